@@ -1,0 +1,118 @@
+//! SVG picture of a plan: every agent's trajectory, start and goal marked.
+
+use formshift::path::{GroupPath, HermitePath};
+use std::fmt::Write;
+
+const WIDTH: f64 = 800.0;
+const MARGIN: f64 = 40.0;
+const CURVE_SAMPLES: usize = 240;
+
+/// Distinct, readable colours for up to a few hundred agents (golden-angle hues).
+fn colour(k: usize) -> String {
+    let hue = (k as f64 * 137.507_764) % 360.0;
+    format!("hsl({hue:.1},70%,42%)")
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// Renders trajectories (sampled along the path) with start (○) and goal (■) marks.
+pub fn svg(title: &str, path: &HermitePath<2>, goal: &[[f64; 2]], radius: f64) -> String {
+    let n = path.agents;
+    let samples: Vec<Vec<[f64; 2]>> = (0..n)
+        .map(|j| {
+            (0..=CURVE_SAMPLES)
+                .map(|i| path.position(j, i as f64 / CURVE_SAMPLES as f64))
+                .collect()
+        })
+        .collect();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in samples.iter().flatten().chain(goal) {
+        for c in 0..2 {
+            lo[c] = lo[c].min(p[c] - radius);
+            hi[c] = hi[c].max(p[c] + radius);
+        }
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-12);
+    let scale = (WIDTH - 2.0 * MARGIN) / span;
+    let height = (hi[1] - lo[1]) * scale + 2.0 * MARGIN + 30.0;
+    let width = (hi[0] - lo[0]) * scale + 2.0 * MARGIN;
+    let width = width.max(420.0);
+    let x = |p: [f64; 2]| MARGIN + (p[0] - lo[0]) * scale;
+    // SVG's y axis points down: flip so the picture is in the usual orientation.
+    let y = |p: [f64; 2]| height - MARGIN - (p[1] - lo[1]) * scale;
+    let mark = (4.0f64).min(0.25 * WIDTH / (n as f64).sqrt()).max(1.2);
+    let stroke = if n > 200 { 0.6 } else { 1.4 };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{MARGIN}" y="22" font-size="16">{} — {n} agents</text>"#,
+        escape(title)
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444">○ start   ■ goal   scale: {:.3} units per 100 px</text>"##,
+        height - 10.0,
+        100.0 / scale
+    );
+    let _ = writeln!(
+        s,
+        r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#ccc"/>"##,
+        MARGIN,
+        y([lo[0], hi[1]]),
+        (hi[0] - lo[0]) * scale,
+        (hi[1] - lo[1]) * scale
+    );
+    for (j, curve) in samples.iter().enumerate() {
+        let mut d = String::new();
+        for (i, p) in curve.iter().enumerate() {
+            let _ = write!(d, "{}{:.2},{:.2}", if i == 0 { "M" } else { " L" }, x(*p), y(*p));
+        }
+        let _ = writeln!(
+            s,
+            r#"<path d="{d}" fill="none" stroke="{}" stroke-width="{stroke}" stroke-opacity="0.85"/>"#,
+            colour(j)
+        );
+    }
+    for (j, curve) in samples.iter().enumerate() {
+        let p = curve[0];
+        if radius > 0.0 {
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="{}" fill-opacity="0.12"/>"#,
+                x(p),
+                y(p),
+                radius * scale,
+                colour(j)
+            );
+        }
+        let _ = writeln!(
+            s,
+            r#"<circle cx="{:.2}" cy="{:.2}" r="{mark:.2}" fill="white" stroke="{}" stroke-width="1.2"/>"#,
+            x(p),
+            y(p),
+            colour(j)
+        );
+        let q = curve[curve.len() - 1];
+        let _ = writeln!(
+            s,
+            r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="{}"/>"#,
+            x(q) - mark,
+            y(q) - mark,
+            2.0 * mark,
+            2.0 * mark,
+            colour(j)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}

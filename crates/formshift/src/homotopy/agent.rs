@@ -1,0 +1,204 @@
+//! Agent-side computation: one agent tracks its own root from the shared plan.
+//!
+//! The shared plan is γ, the start and goal point sets, the normalisation and the
+//! knots in s. Agent k needs nothing else (in particular nothing about the other
+//! agents' current positions): it predicts along its own Hermite extrapolation and
+//! corrects with Newton's method on the product form of H, O(n) per iteration.
+
+use super::kernel::ScaledComplex;
+use super::kernel::{robust_inv, Homotopy};
+use super::tracker::{hermite, start_residue, Reduced};
+use super::Normalisation;
+use num_complex::Complex64 as C64;
+use serde::{Deserialize, Serialize};
+
+/// The small plan every agent receives.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct SharedPlan {
+    /// γ as [re, im].
+    pub gamma: [f64; 2],
+    /// Normalisation applied before tracking.
+    pub normalisation: Normalisation,
+    /// Tracking knots in μ = ln(s/(1-s)) at which every agent evaluates its root.
+    pub mu_knots: Vec<f64>,
+    /// dμ/dσ at each tracking knot (converts dz/dμ into the path's dz/dσ).
+    pub speed_factors: Vec<f64>,
+    /// Knots of the group path in σ: 0, one per tracking knot, 1.
+    pub sigma_knots: Vec<f64>,
+    /// Start points, in agent order.
+    pub start: Vec<[f64; 2]>,
+    /// Goal points.
+    pub goal: Vec<[f64; 2]>,
+}
+
+/// One agent's path: positions and d/ds at the shared knots (real coordinates).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AgentPath {
+    /// The knots (copied from the plan).
+    pub knots: Vec<f64>,
+    /// Position at each knot.
+    pub positions: Vec<[f64; 2]>,
+    /// d/ds at each knot.
+    pub derivatives: Vec<[f64; 2]>,
+    /// The goal index reached.
+    pub goal: usize,
+    /// Newton iterations used in all.
+    pub newton_iterations: usize,
+}
+
+/// Why an agent could not compute its path.
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum AgentError {
+    /// No such agent.
+    #[error("agent index {index} is out of range: the plan has {count} agents (0 to {})", .count.saturating_sub(1))]
+    NoSuchAgent {
+        /// Requested index.
+        index: usize,
+        /// Number of agents.
+        count: usize,
+    },
+    /// Newton's method did not converge at a knot.
+    #[error("Newton's method did not converge at s = {s}")]
+    NoConvergence {
+        /// The knot.
+        s: f64,
+    },
+    /// The plan is malformed.
+    #[error("the shared plan is malformed: {0}")]
+    Malformed(String),
+}
+
+/// Newton correction H/H' and tangent dz/dμ at z, O(n), from the moving points only.
+fn newton_and_tangent(a: &[C64], b: &[C64], hom: Homotopy, z: C64) -> (C64, C64) {
+    let mut sa = C64::new(0.0, 0.0);
+    let mut sb = C64::new(0.0, 0.0);
+    let mut q = ScaledComplex::ONE;
+    let mut block = C64::new(1.0, 0.0);
+    for (k, (&x, &y)) in a.iter().zip(b).enumerate() {
+        let ia = robust_inv(z - x);
+        let ib = robust_inv(z - y);
+        sa += ia;
+        sb += ib;
+        block *= (z - y) * ia;
+        if k % 8 == 7 {
+            q = q.mul_c(block);
+            block = C64::new(1.0, 0.0);
+        }
+    }
+    let (newton, tangent, _) = hom.combine(sa, sb, q.mul_c(block));
+    (newton, tangent)
+}
+
+/// Computes agent `index`'s path from the shared plan alone.
+pub fn agent_path(plan: &SharedPlan, index: usize) -> Result<AgentPath, AgentError> {
+    let n = plan.start.len();
+    if index >= n {
+        return Err(AgentError::NoSuchAgent { index, count: n });
+    }
+    let k = plan.mu_knots.len();
+    if plan.goal.len() != n || k < 1 || plan.speed_factors.len() != k || plan.sigma_knots.len() != k + 2 {
+        return Err(AgentError::Malformed(format!(
+            "needs as many goals as starts ({n}), one speed factor per μ knot ({k}) and two more σ knots"
+        )));
+    }
+    let norm = plan.normalisation;
+    let gamma = C64::new(plan.gamma[0], plan.gamma[1]);
+    let a_all: Vec<C64> = plan.start.iter().map(|&p| norm.to_complex(p)).collect();
+    let b_all: Vec<C64> = plan.goal.iter().map(|&p| norm.to_complex(p)).collect();
+    let reduced = Reduced::new(&a_all, &b_all);
+    if let Some(&(_, goal)) = reduced.fixed.iter().find(|&&(agent, _)| agent == index) {
+        // Start equals a goal point: the agent never moves.
+        let p = plan.start[index];
+        return Ok(AgentPath {
+            knots: plan.sigma_knots.clone(),
+            positions: vec![p; k + 2],
+            derivatives: vec![[0.0, 0.0]; k + 2],
+            goal,
+            newton_iterations: 0,
+        });
+    }
+    let a = reduced.moving_start();
+    let b = reduced.moving_goal();
+    let me = reduced.moving_agents.iter().position(|&j| j == index).expect("a moving agent");
+    let mut zs: Vec<C64> = Vec::with_capacity(k);
+    let mut ts: Vec<C64> = Vec::with_capacity(k);
+    let mut iterations = 0;
+    let c = start_residue(&a, &b, me);
+    // First order near the start: z = a - c λ / γ (exactly a while that does not register).
+    let first_order = |mu: f64| a[me] - C64::from_polar((c.ln_abs() + mu).exp() / gamma.norm(), c.mantissa.arg() - gamma.arg());
+    for i in 0..k {
+        let mu = plan.mu_knots[i];
+        let at_start = zs.last().is_none_or(|&z| z == a[me]);
+        let mut z = if at_start {
+            first_order(mu)
+        } else if i == 1 {
+            zs[0] + ts[0] * (mu - plan.mu_knots[0])
+        } else {
+            hermite(
+                plan.mu_knots[i - 2],
+                zs[i - 2],
+                ts[i - 2],
+                plan.mu_knots[i - 1],
+                zs[i - 1],
+                ts[i - 1],
+                mu,
+            )
+        };
+        let hom = Homotopy::at_mu(gamma, mu);
+        let mut tangent = C64::new(0.0, 0.0);
+        let mut converged = z == a[me];
+        for _ in 0..40 {
+            if converged {
+                break;
+            }
+            let (mut dz, mut t) = newton_and_tangent(&a, &b, hom, z);
+            iterations += 1;
+            if !dz.re.is_finite() || !dz.im.is_finite() {
+                // Exactly on a start or goal point: evaluate a hair away.
+                let nudge = C64::from_polar(1e-13 * (1.0 + z.norm()), 0.7);
+                let (d2, t2) = newton_and_tangent(&a, &b, hom, z + nudge);
+                dz = d2 - nudge;
+                t = t2;
+                if !dz.re.is_finite() || !dz.im.is_finite() {
+                    break;
+                }
+            }
+            z -= dz;
+            tangent = t;
+            if dz.norm() <= 1e-12 {
+                converged = true;
+            }
+        }
+        if !converged {
+            return Err(AgentError::NoConvergence { s: super::s_of_mu(mu) });
+        }
+        zs.push(z);
+        ts.push(tangent);
+    }
+    // The goal point reached: the nearest one at the end of the window.
+    let (goal, _) = b
+        .iter()
+        .enumerate()
+        .map(|(g, &p)| (g, (p - zs[k - 1]).norm()))
+        .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+    let vector = |i: usize| {
+        let v = norm.to_vector(ts[i]);
+        [v[0] * plan.speed_factors[i], v[1] * plan.speed_factors[i]]
+    };
+    let mut positions = vec![plan.start[index]];
+    let mut derivatives = vec![vector(0)];
+    for (i, &z) in zs.iter().enumerate() {
+        positions.push(norm.to_point(z));
+        derivatives.push(vector(i));
+    }
+    positions.push(plan.goal[reduced.moving_goals[goal]]);
+    derivatives.push(vector(k - 1));
+    Ok(AgentPath {
+        knots: plan.sigma_knots.clone(),
+        positions,
+        derivatives,
+        goal: reduced.moving_goals[goal],
+        newton_iterations: iterations,
+    })
+}

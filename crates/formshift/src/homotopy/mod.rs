@@ -1,0 +1,556 @@
+//! The polynomial homotopy planner (Chapter III of the dissertation).
+//!
+//! Agent k sits at the root `z_k = x_k + i y_k` of a polynomial. The path
+//! `H(s, z) = (1 - s) γ P_a(z) + s P_b(z)` from the start polynomial to the goal
+//! polynomial moves the roots; as long as it avoids the discriminant variety (a
+//! double root), no two agents meet. γ = 1 is the text's straight line; other γ on
+//! the unit circle give other braids (and other agent → goal assignments).
+//!
+//! ```
+//! use formshift::homotopy::{plan, GammaChoice, HomotopyOptions};
+//! let start = [[-1.0, 0.0], [1.0, 0.0]];
+//! let goal = [[0.0, -1.0], [0.0, 1.0]];
+//! // The straight path makes the two agents meet at the origin at s = 1/2 ...
+//! let straight = HomotopyOptions { gamma: GammaChoice::Straight, ..Default::default() };
+//! assert!(plan(&start, &goal, &straight).is_err());
+//! // ... a rotated γ does not.
+//! let planned = plan(&start, &goal, &HomotopyOptions::default()).unwrap();
+//! assert!(planned.chosen.separation > 0.5);
+//! ```
+
+mod agent;
+mod discriminant;
+mod kernel;
+mod tracker;
+
+pub use agent::{agent_path, AgentError, AgentPath, SharedPlan};
+pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
+pub use tracker::{s_of_mu, TrackFailure, TrackOptions, TrackStats};
+
+use crate::path::HermitePath;
+use crate::verify::path_separation;
+use num_complex::Complex64 as C64;
+use serde::{Deserialize, Serialize};
+use tracker::Reduced;
+
+/// How γ is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GammaChoice {
+    /// Search the unit circle (see [`HomotopyOptions`]).
+    Auto,
+    /// γ = 1: the text's straight line in polynomial space.
+    Straight,
+    /// A given γ (nonzero).
+    Fixed(C64),
+}
+
+/// Options of the homotopy planner.
+#[derive(Clone, Debug)]
+pub struct HomotopyOptions {
+    /// How γ is chosen.
+    pub gamma: GammaChoice,
+    /// Root tracker settings.
+    pub track: TrackOptions,
+    /// Number of equally spaced angles tried by `Auto` (φ = 2πk/count, φ = π skipped).
+    pub candidates: usize,
+    /// `Auto` considers candidates whose total path length is within this fraction
+    /// of the shortest candidate's, and among them takes the largest certified
+    /// minimum separation.
+    pub length_slack: f64,
+    /// Run the exact discriminant check for groups up to this size.
+    pub exact_check_max_agents: usize,
+}
+
+impl Default for HomotopyOptions {
+    fn default() -> Self {
+        HomotopyOptions {
+            gamma: GammaChoice::Auto,
+            track: TrackOptions::default(),
+            candidates: 12,
+            length_slack: 0.25,
+            exact_check_max_agents: EXACT_CHECK_MAX_AGENTS,
+        }
+    }
+}
+
+/// Translation and scale that map the formations into the unit disc.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Normalisation {
+    /// Centre (subtracted first).
+    pub center: [f64; 2],
+    /// Scale (divided by next).
+    pub scale: f64,
+}
+
+impl Normalisation {
+    /// Centre of the bounding box, radius of the enclosing disc about it.
+    pub fn of(points: impl Iterator<Item = [f64; 2]> + Clone) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in points.clone() {
+            for c in 0..2 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+        }
+        let center = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let radius = points
+            .map(|p| ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt())
+            .fold(0.0, f64::max);
+        Normalisation {
+            center,
+            scale: if radius > 0.0 { radius } else { 1.0 },
+        }
+    }
+
+    /// Real point to normalised complex number.
+    pub fn to_complex(&self, p: [f64; 2]) -> C64 {
+        C64::new((p[0] - self.center[0]) / self.scale, (p[1] - self.center[1]) / self.scale)
+    }
+
+    /// Normalised complex number back to a real point.
+    pub fn to_point(&self, z: C64) -> [f64; 2] {
+        [self.center[0] + self.scale * z.re, self.center[1] + self.scale * z.im]
+    }
+
+    /// Normalised derivative back to real units.
+    pub fn to_vector(&self, dz: C64) -> [f64; 2] {
+        [self.scale * dz.re, self.scale * dz.im]
+    }
+}
+
+/// The outcome of one γ candidate.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Candidate {
+    /// γ = e^{iφ}: the angle φ in radians (or arg γ for a fixed γ).
+    pub angle: f64,
+    /// γ as [re, im].
+    pub gamma: [f64; 2],
+    /// Certified minimum separation along the path (0 if it failed).
+    pub separation: f64,
+    /// Sum of all agents' path lengths (∞ if it failed).
+    pub length: f64,
+    /// Number of knots of the path.
+    pub knots: usize,
+    /// Why it failed, if it did.
+    pub failure: Option<String>,
+}
+
+/// A crossing of the path with the discriminant variety, in real coordinates.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct CrossingReport {
+    /// s* as [re, im].
+    pub s: [f64; 2],
+    /// Where the double root sits.
+    pub at: [f64; 2],
+    /// Real and in [0, 1]: a collision on the path.
+    pub on_path: bool,
+    /// ln |s*/(1 - s*)|: locates s* when it is within e^-700 of 0 or 1.
+    pub mu: f64,
+}
+
+/// A planned homotopy: the shared plan, the agents' paths, and how γ was chosen.
+#[derive(Clone, Debug)]
+pub struct HomotopyPlan {
+    /// What every agent needs to compute its own path.
+    pub shared: SharedPlan,
+    /// All agents' paths in s (real coordinates).
+    pub path: HermitePath<2>,
+    /// Goal index reached by each agent.
+    pub goal_of: Vec<usize>,
+    /// The chosen candidate.
+    pub chosen: Candidate,
+    /// The straight path (γ = 1) for comparison, if it was tried.
+    pub straight: Option<Candidate>,
+    /// Every candidate tried, in the order tried.
+    pub candidates: Vec<Candidate>,
+    /// Crossing parameters of the straight path (Sec. III.B.2), if the exact check ran.
+    pub straight_crossings: Option<Vec<CrossingReport>>,
+    /// Tracker counters of the chosen path.
+    pub stats: TrackStats,
+}
+
+/// Why no plan came out.
+#[derive(Clone, Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum HomotopyError {
+    /// The requested path meets the discriminant variety.
+    #[error("the path with γ = {gamma:?} meets the discriminant variety: {}", describe_crossings(.crossings))]
+    Crosses {
+        /// γ as [re, im].
+        gamma: [f64; 2],
+        /// The crossings on the path.
+        crossings: Vec<CrossingReport>,
+    },
+    /// The leading coefficient vanishes on the path (γ real negative): agents escape to infinity.
+    #[error(
+        "γ = {gamma:?} is real and negative: the leading coefficient (1-s)γ + s vanishes at s = {s:.6} and the agents escape to infinity"
+    )]
+    Escapes {
+        /// γ as [re, im].
+        gamma: [f64; 2],
+        /// Where the degree drops.
+        s: f64,
+    },
+    /// Tracking failed for every γ tried.
+    #[error("no γ gave a collision-free path; {}", describe_failures(.candidates))]
+    NoPath {
+        /// What happened to each.
+        candidates: Vec<Candidate>,
+    },
+}
+
+fn describe_crossings(c: &[CrossingReport]) -> String {
+    c.iter()
+        .filter(|c| c.on_path)
+        .map(|c| {
+            format!(
+                "two agents meet at s = {:.6} (s/(1-s) = e^{:.4}) at ({:.6}, {:.6})",
+                c.s[0], c.mu, c.at[0], c.at[1]
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn describe_failures(c: &[Candidate]) -> String {
+    c.iter()
+        .map(|c| format!("φ = {:.3}: {}", c.angle, c.failure.as_deref().unwrap_or("ok")))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+struct Trial {
+    candidate: Candidate,
+    result: Option<TrialPath>,
+}
+
+struct TrialPath {
+    path: HermitePath<2>,
+    goal_of: Vec<usize>,
+    mu_knots: Vec<f64>,
+    speed_factors: Vec<f64>,
+    stats: TrackStats,
+}
+
+/// Share of σ spread uniformly over the tracked window in μ (see [`to_path`]).
+const IDLE_SHARE: f64 = 0.05;
+
+/// Group path in σ from roots tracked in μ.
+///
+/// σ is the fraction of the group's total path length (summed over agents): the
+/// text's s crowds the motion of a large group into a sliver of [0, 1] (for 1000
+/// agents of a grid going to a circle, into s < 1e-80), so time laws run σ instead.
+/// The first and last segments join the exact start and goal points to the ends of
+/// the tracked window; there the true paths are straight to first order.
+/// Returns the path, the μ knots, and dμ/dσ at each tracked knot.
+fn to_path(
+    start: &[[f64; 2]],
+    goal: &[[f64; 2]],
+    tracked: &tracker::Tracked,
+    norm: &Normalisation,
+) -> (HermitePath<2>, Vec<f64>, Vec<f64>) {
+    let n = tracked.goal_of.len();
+    let k_count = tracked.knots.len();
+    let pos: Vec<Vec<[f64; 2]>> = tracked
+        .positions
+        .iter()
+        .map(|p| p.iter().map(|&z| norm.to_point(z)).collect())
+        .collect();
+    let tan: Vec<Vec<[f64; 2]>> = tracked
+        .tangents
+        .iter()
+        .map(|t| t.iter().map(|&z| norm.to_vector(z)).collect())
+        .collect();
+    let start: Vec<[f64; 2]> = start.to_vec();
+    let goal: Vec<[f64; 2]> = tracked.goal_of.iter().map(|&k| goal[k]).collect();
+    let dist = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+    // Group length of each piece: start chord, tracked segments (in μ), goal chord.
+    let mut lengths = vec![(0..n).map(|j| dist(start[j], pos[0][j])).sum::<f64>()];
+    for i in 0..k_count - 1 {
+        let seg = HermitePath::<2> {
+            knots: vec![tracked.knots[i], tracked.knots[i + 1]],
+            agents: n,
+            positions: pos[i].iter().chain(&pos[i + 1]).copied().collect(),
+            derivatives: tan[i].iter().chain(&tan[i + 1]).copied().collect(),
+        };
+        lengths.push((0..n).map(|j| seg.arc_length(j)).sum());
+    }
+    lengths.push((0..n).map(|j| dist(pos[k_count - 1][j], goal[j])).sum());
+    // A floor on dσ/dμ, so that stretches where the group barely moves (and the
+    // direction of the few moving agents turns) still take a share of σ: without it
+    // those turns would happen in no time, with enormous accelerations.
+    let window = tracked.knots[k_count - 1] - tracked.knots[0];
+    let inner: f64 = lengths[1..lengths.len() - 1].iter().sum();
+    let floor = if window > 0.0 { IDLE_SHARE * inner / window } else { 0.0 };
+    for i in 0..k_count - 1 {
+        lengths[i + 1] += floor * (tracked.knots[i + 1] - tracked.knots[i]);
+    }
+    // The end pieces are straight to first order (z - a ∝ λ, z - b ∝ 1/λ), and their
+    // chord equals the group speed S in μ at the window's ends. Give them the σ-length
+    // that makes the chord's speed match the tangent's: chord (S + floor) / S.
+    let group_speed = |i: usize| -> f64 { tan[i].iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).sum() };
+    let last_piece = lengths.len() - 1;
+    for (piece, knot) in [(0, 0), (last_piece, k_count - 1)] {
+        let speed = group_speed(knot);
+        if speed > 0.0 {
+            lengths[piece] *= (speed + floor) / speed;
+        }
+    }
+    let total: f64 = lengths.iter().sum();
+    if !(total > 0.0) {
+        let still: Vec<[f64; 2]> = start.clone();
+        return (
+            HermitePath {
+                knots: vec![0.0, 1.0],
+                agents: n,
+                positions: still.iter().chain(&still).copied().collect(),
+                derivatives: vec![[0.0, 0.0]; 2 * n],
+            },
+            tracked.knots.clone(),
+            vec![0.0; k_count],
+        );
+    }
+    let mut knots = vec![0.0];
+    let mut acc = 0.0;
+    for l in &lengths[..lengths.len() - 1] {
+        acc += l;
+        knots.push(acc / total);
+    }
+    knots.push(1.0);
+    let factors: Vec<f64> = tan
+        .iter()
+        .map(|t| {
+            let speed: f64 = t.iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).sum::<f64>() + floor;
+            if speed > 0.0 {
+                total / speed
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let scaled = |i: usize| -> Vec<[f64; 2]> { tan[i].iter().map(|v| [v[0] * factors[i], v[1] * factors[i]]).collect() };
+    let mut positions = start.clone();
+    let mut derivatives = scaled(0);
+    for (i, knot_positions) in pos.iter().enumerate() {
+        positions.extend_from_slice(knot_positions);
+        derivatives.extend(scaled(i));
+    }
+    positions.extend_from_slice(&goal);
+    derivatives.extend(scaled(k_count - 1));
+    // Knots must increase strictly even if a piece is too short to register in f64.
+    for i in 1..knots.len() - 1 {
+        if knots[i] <= knots[i - 1] {
+            knots[i] = knots[i - 1] + f64::EPSILON * 0.5;
+        }
+    }
+    let path = HermitePath {
+        knots,
+        agents: n,
+        positions,
+        derivatives,
+    };
+    (path, tracked.knots.clone(), factors)
+}
+
+struct Problem<'a> {
+    start: &'a [[f64; 2]],
+    goal: &'a [[f64; 2]],
+    reduced: Reduced,
+    norm: Normalisation,
+}
+
+fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) -> Trial {
+    let (reduced, norm) = (&problem.reduced, &problem.norm);
+    match tracker::track(reduced, gamma, options) {
+        Ok(tracked) => {
+            let (path, mu_knots, factors) = to_path(problem.start, problem.goal, &tracked, norm);
+            let separation = path_separation(&path).map(|s| s.min).unwrap_or(f64::INFINITY);
+            let length = (0..path.agents).map(|j| path.arc_length(j)).sum();
+            Trial {
+                candidate: Candidate {
+                    angle,
+                    gamma: [gamma.re, gamma.im],
+                    separation,
+                    length,
+                    knots: path.knots.len(),
+                    failure: if separation > 0.0 {
+                        None
+                    } else {
+                        Some("certified separation is zero".into())
+                    },
+                },
+                result: Some(TrialPath {
+                    path,
+                    goal_of: tracked.goal_of,
+                    mu_knots,
+                    speed_factors: factors,
+                    stats: tracked.stats,
+                }),
+            }
+        }
+        Err(f) => {
+            let at = norm.to_point(f.z);
+            Trial {
+                candidate: Candidate {
+                    angle,
+                    gamma: [gamma.re, gamma.im],
+                    separation: 0.0,
+                    length: f64::INFINITY,
+                    knots: 0,
+                    failure: Some(format!(
+                        "{} (agents {} and {} at distance {:.3e} near ({:.4}, {:.4}), s = {:.6})",
+                        f.reason,
+                        f.agents.0,
+                        f.agents.1,
+                        f.distance * norm.scale,
+                        at[0],
+                        at[1],
+                        f.s
+                    )),
+                },
+                result: None,
+            }
+        }
+    }
+}
+
+/// Plans a collision-free formation change with the homotopy method.
+///
+/// `start[k]` and `goal` are points in the plane; the goal set is reached as a set
+/// (the path decides which agent takes which goal point). Inputs must be finite and
+/// distinct within each formation (see [`crate::scenario`] for validation).
+pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) -> Result<HomotopyPlan, HomotopyError> {
+    let norm = Normalisation::of(start.iter().chain(goal).copied());
+    let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
+    let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
+    let problem = Problem {
+        start,
+        goal,
+        reduced: Reduced::new(&a, &b),
+        norm,
+    };
+    // The exact check stands only if every zero of the Wronskian converged.
+    let exact = (start.len() <= options.exact_check_max_agents)
+        .then(|| discriminant::critical_points(&problem.reduced))
+        .filter(|cp| cp.converged);
+    let report = |gamma: C64| -> Option<Vec<CrossingReport>> {
+        exact.as_ref().map(|cp| {
+            cp.crossings(gamma)
+                .into_iter()
+                .map(|c| CrossingReport {
+                    s: [c.s.re, c.s.im],
+                    at: norm.to_point(c.z),
+                    on_path: c.on_path,
+                    mu: c.mu,
+                })
+                .collect()
+        })
+    };
+    let straight_crossings = report(C64::new(1.0, 0.0));
+
+    let single = |gamma: C64| -> Result<Trial, HomotopyError> {
+        if let Some(s) = discriminant::CriticalPoints::leading_vanishes(gamma) {
+            return Err(HomotopyError::Escapes {
+                gamma: [gamma.re, gamma.im],
+                s,
+            });
+        }
+        if let Some(c) = report(gamma) {
+            if c.iter().any(|c| c.on_path) {
+                return Err(HomotopyError::Crosses {
+                    gamma: [gamma.re, gamma.im],
+                    crossings: c.into_iter().filter(|c| c.on_path).collect(),
+                });
+            }
+        }
+        Ok(try_gamma(&problem, gamma, gamma.arg(), &options.track))
+    };
+
+    let (trials, straight_index) = match options.gamma {
+        GammaChoice::Straight => (vec![single(C64::new(1.0, 0.0))?], Some(0)),
+        GammaChoice::Fixed(g) => (vec![single(g)?], None),
+        GammaChoice::Auto => {
+            let count = options.candidates.max(1);
+            let mut angles: Vec<f64> = (0..count)
+                .map(|k| {
+                    let phi = 2.0 * std::f64::consts::PI * k as f64 / count as f64;
+                    if phi > std::f64::consts::PI {
+                        phi - 2.0 * std::f64::consts::PI
+                    } else {
+                        phi
+                    }
+                })
+                .filter(|phi| (phi.abs() - std::f64::consts::PI).abs() > 1e-9)
+                .collect();
+            angles.sort_by(|x, y| x.abs().total_cmp(&y.abs()).then(y.total_cmp(x)));
+            let trials: Vec<Trial> = angles
+                .iter()
+                .map(|&phi| {
+                    let gamma = C64::from_polar(1.0, phi);
+                    match single(gamma) {
+                        Ok(t) => t,
+                        Err(e) => Trial {
+                            candidate: Candidate {
+                                angle: phi,
+                                gamma: [gamma.re, gamma.im],
+                                separation: 0.0,
+                                length: f64::INFINITY,
+                                knots: 0,
+                                failure: Some(e.to_string()),
+                            },
+                            result: None,
+                        },
+                    }
+                })
+                .collect();
+            let straight = angles.iter().position(|&phi| phi == 0.0);
+            (trials, straight)
+        }
+    };
+
+    let candidates: Vec<Candidate> = trials.iter().map(|t| t.candidate.clone()).collect();
+    let ok: Vec<usize> = (0..trials.len())
+        .filter(|&i| trials[i].result.is_some() && trials[i].candidate.failure.is_none())
+        .collect();
+    if ok.is_empty() {
+        return Err(HomotopyError::NoPath { candidates });
+    }
+    let shortest = ok.iter().map(|&i| trials[i].candidate.length).fold(f64::INFINITY, f64::min);
+    let best = ok
+        .iter()
+        .copied()
+        .filter(|&i| trials[i].candidate.length <= (1.0 + options.length_slack) * shortest)
+        .max_by(|&i, &j| trials[i].candidate.separation.total_cmp(&trials[j].candidate.separation))
+        .expect("the shortest candidate qualifies");
+    let straight = straight_index.map(|i| trials[i].candidate.clone());
+    let chosen = trials[best].candidate.clone();
+    let TrialPath {
+        path,
+        goal_of,
+        mu_knots,
+        speed_factors,
+        stats,
+    } = trials
+        .into_iter()
+        .nth(best)
+        .and_then(|t| t.result)
+        .expect("chosen candidate has a path");
+    Ok(HomotopyPlan {
+        shared: SharedPlan {
+            gamma: chosen.gamma,
+            normalisation: norm,
+            mu_knots,
+            speed_factors,
+            sigma_knots: path.knots.clone(),
+            start: start.to_vec(),
+            goal: goal.to_vec(),
+        },
+        path,
+        goal_of,
+        chosen,
+        straight,
+        candidates,
+        straight_crossings,
+        stats,
+    })
+}

@@ -1,0 +1,558 @@
+//! Predictor–corrector tracking of all roots of the homotopy together.
+//!
+//! Each step predicts every root by cubic Hermite extrapolation from the last two
+//! accepted knots, corrects all roots simultaneously with Aberth–Ehrlich sweeps,
+//! and accepts the step only if
+//! - the predictor error is small against the distance to the nearest other root
+//!   (so the corrector converges to this root's continuation, not a neighbour's),
+//! - the Smith inclusion discs `|z - z_j| ≤ m |W_j|` are pairwise disjoint (each
+//!   then holds exactly one root of the reduced homotopy), and
+//! - each root's move lies well inside the disc of radius half its nearest-neighbour
+//!   distance, at both ends of the step: no agent can jump to another's path.
+
+use super::kernel::{ratio_product, Endpoints, Homotopy, RootEval, Roots, ScaledComplex};
+use num_complex::Complex64 as C64;
+
+/// Tuning of the tracker. All lengths are in normalised units (formation radius 1).
+#[derive(Clone, Debug)]
+pub struct TrackOptions {
+    /// Largest step in μ = ln(s / (1 - s)).
+    pub max_step: f64,
+    /// A step below this fails the path (it is at or next to the discriminant variety).
+    pub min_step: f64,
+    /// Largest predictor error as a fraction of half the nearest-neighbour distance.
+    pub predictor_fraction: f64,
+    /// Largest predictor error, absolute: bounds how far the cubic Hermite trajectory
+    /// between two knots can be from the true root path.
+    pub path_tolerance: f64,
+    /// Largest move in one step as a fraction of half the nearest-neighbour distance.
+    pub move_fraction: f64,
+    /// Corrector stops when every Aberth correction is below this.
+    pub corrector_tolerance: f64,
+    /// Corrector sweeps allowed per step.
+    pub max_corrector_sweeps: usize,
+    /// Give up after this many steps (accepted and rejected).
+    pub max_steps: usize,
+}
+
+impl Default for TrackOptions {
+    fn default() -> Self {
+        TrackOptions {
+            max_step: 1.0,
+            min_step: 1e-9,
+            predictor_fraction: 0.1,
+            path_tolerance: 2e-3,
+            move_fraction: 0.5,
+            corrector_tolerance: 1e-12,
+            max_corrector_sweeps: 8,
+            max_steps: 200_000,
+        }
+    }
+}
+
+/// Why tracking stopped short of s = 1.
+#[derive(Clone, Debug)]
+pub struct TrackFailure {
+    /// The text's path parameter s at the last accepted knot.
+    pub s: f64,
+    /// Normalised position where the two closest roots were at that knot.
+    pub z: C64,
+    /// Indices (start order) of the two closest agents there.
+    pub agents: (usize, usize),
+    /// Their distance, normalised.
+    pub distance: f64,
+    /// What went wrong.
+    pub reason: String,
+}
+
+/// The tracked root paths at the accepted knots, in normalised coordinates.
+#[derive(Clone, Debug)]
+pub struct Tracked {
+    /// Accepted knots in μ = ln(s / (1 - s)), increasing.
+    pub knots: Vec<f64>,
+    /// `positions[i][j]`: agent j (start order) at knot i.
+    pub positions: Vec<Vec<C64>>,
+    /// `tangents[i][j]`: dz/dμ of agent j at knot i.
+    pub tangents: Vec<Vec<C64>>,
+    /// Goal index reached by each agent.
+    pub goal_of: Vec<usize>,
+    /// Counters for the summary and benchmarks.
+    pub stats: TrackStats,
+}
+
+/// Work counters of one tracking run.
+#[derive(Clone, Debug, Default)]
+pub struct TrackStats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// O(n²) sweeps over all roots.
+    pub sweeps: usize,
+    /// Smallest ratio of a Smith disc radius to half the nearest-neighbour distance
+    /// margin seen at an accepted knot (`< 1` always; small is comfortable).
+    pub worst_disc_ratio: f64,
+}
+
+/// Normalised homotopy problem: agents whose start is also a goal point are
+/// fixed; the rest are "moving" and are the roots of the reduced homotopy.
+#[derive(Clone, Debug)]
+pub(crate) struct Reduced {
+    /// Start positions in agent order.
+    pub start: Vec<C64>,
+    /// Goal positions in goal order.
+    pub goal: Vec<C64>,
+    /// Agent indices of the moving roots, in kernel order.
+    pub moving_agents: Vec<usize>,
+    /// Goal indices paired with the moving roots (any order: the path decides).
+    pub moving_goals: Vec<usize>,
+    /// (agent, goal) pairs whose start equals the goal point.
+    pub fixed: Vec<(usize, usize)>,
+}
+
+impl Reduced {
+    pub fn new(start: &[C64], goal: &[C64]) -> Self {
+        let mut goal_used = vec![false; goal.len()];
+        let mut fixed = Vec::new();
+        let mut moving_agents = Vec::new();
+        // Exact coincidences only: the input file names the same point twice.
+        let mut by_bits: std::collections::HashMap<(u64, u64), usize> = std::collections::HashMap::new();
+        for (k, g) in goal.iter().enumerate() {
+            by_bits.insert((g.re.to_bits(), g.im.to_bits()), k);
+        }
+        for (j, a) in start.iter().enumerate() {
+            match by_bits.get(&(a.re.to_bits(), a.im.to_bits())) {
+                Some(&k) if !goal_used[k] => {
+                    goal_used[k] = true;
+                    fixed.push((j, k));
+                }
+                _ => moving_agents.push(j),
+            }
+        }
+        let moving_goals = (0..goal.len()).filter(|&k| !goal_used[k]).collect();
+        Reduced {
+            start: start.to_vec(),
+            goal: goal.to_vec(),
+            moving_agents,
+            moving_goals,
+            fixed,
+        }
+    }
+
+    pub fn moving_start(&self) -> Vec<C64> {
+        self.moving_agents.iter().map(|&j| self.start[j]).collect()
+    }
+
+    pub fn moving_goal(&self) -> Vec<C64> {
+        self.moving_goals.iter().map(|&k| self.goal[k]).collect()
+    }
+
+    pub fn fixed_points(&self) -> Vec<C64> {
+        self.fixed.iter().map(|&(j, _)| self.start[j]).collect()
+    }
+}
+
+/// Cubic Hermite extrapolation (or interpolation) through two knots.
+pub(crate) fn hermite(s0: f64, z0: C64, t0: C64, s1: f64, z1: C64, t1: C64, s: f64) -> C64 {
+    let h = s1 - s0;
+    let u = (s - s0) / h;
+    let u2 = u * u;
+    let u3 = u2 * u;
+    let h00 = 2.0 * u3 - 3.0 * u2 + 1.0;
+    let h10 = u3 - 2.0 * u2 + u;
+    let h01 = -2.0 * u3 + 3.0 * u2;
+    let h11 = u3 - u2;
+    z0 * h00 + t0 * (h10 * h) + z1 * h01 + t1 * (h11 * h)
+}
+
+/// Residue of `P_b/P_a` at a_j: near s = 0, `z_j ≈ a_j - c_j λ / γ` with `c_j = P_b(a_j) / P_a'(a_j)`.
+pub(crate) fn start_residue(a: &[C64], b: &[C64], j: usize) -> ScaledComplex {
+    ratio_product(a[j], b, a, j)
+}
+
+/// Near s = 1, `z ≈ b_k - γ / (λ e_k)` with `e_k = P_b'(b_k) / P_a(b_k)`; returns `1/e_k`.
+pub(crate) fn end_residue(a: &[C64], b: &[C64], k: usize) -> ScaledComplex {
+    ratio_product(b[k], a, b, k)
+}
+
+/// The text's s from μ = ln(s / (1 - s)).
+pub fn s_of_mu(mu: f64) -> f64 {
+    if mu > 0.0 {
+        1.0 / (1.0 + (-mu).exp())
+    } else {
+        let e = mu.exp();
+        e / (1.0 + e)
+    }
+}
+
+/// Window [μ₀, μ₁] outside which every root is within `fraction` of its nearest-neighbour
+/// distance of its start (below μ₀) or goal (above μ₁) point, by the first-order expansions.
+pub(crate) fn mu_window(gamma: C64, a: &[C64], b: &[C64], fixed: &[C64], fraction: f64) -> (f64, f64) {
+    let mut all_a: Vec<C64> = a.to_vec();
+    all_a.extend_from_slice(fixed);
+    let mut all_b: Vec<C64> = b.to_vec();
+    all_b.extend_from_slice(fixed);
+    let gap_a = nearest_distances(&all_a);
+    let gap_b = nearest_distances(&all_b);
+    let mut mu0 = f64::INFINITY;
+    let mut mu1 = f64::NEG_INFINITY;
+    for j in 0..a.len() {
+        let c = start_residue(a, b, j).ln_abs() - gamma.norm().ln();
+        mu0 = mu0.min((fraction * gap_a[j]).ln() - c);
+        let e_inv = end_residue(a, b, j).ln_abs() + gamma.norm().ln();
+        mu1 = mu1.max(e_inv - (fraction * gap_b[j]).ln());
+    }
+    if mu1 <= mu0 {
+        let mid = 0.5 * (mu0 + mu1);
+        (mid - 1.0, mid + 1.0)
+    } else {
+        (mu0, mu1)
+    }
+}
+
+/// Fraction of the nearest-neighbour distance a root may be from its endpoint at the
+/// ends of the tracked window (the first-order expansion error is its square).
+const END_FRACTION: f64 = 1e-6;
+
+/// Tracks all roots of `γ P_a + λ P_b` for μ = ln λ over the window where they move.
+///
+/// Knots are in μ; positions at the two ends of the window are within
+/// [`END_FRACTION`] of a nearest-neighbour distance of the start and goal points.
+pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Result<Tracked, TrackFailure> {
+    let a = reduced.moving_start();
+    let b = reduced.moving_goal();
+    let fixed = reduced.fixed_points();
+    let m = a.len();
+    let n = reduced.start.len();
+    let ends = Endpoints::new(&a, &b);
+    let (mu_start, mu_end) = if m > 0 {
+        mu_window(gamma, &a, &b, &fixed, END_FRACTION)
+    } else {
+        (0.0, 1.0)
+    };
+
+    // First-order start: z_j = a_j - c_j λ / γ. Roots whose offset is below the
+    // resolution of f64 sit exactly on their start point; the kernel cannot evaluate
+    // there (a zero factor), so they keep this prediction until it registers.
+    let residues: Vec<ScaledComplex> = (0..m).map(|j| start_residue(&a, &b, j)).collect();
+    let first_order = |j: usize, mu: f64| -> C64 {
+        let c = residues[j];
+        let shift = (c.ln_abs() + mu).exp() / gamma.norm();
+        a[j] - C64::from_polar(shift, c.mantissa.arg() - gamma.arg())
+    };
+    // An iterate exactly on its start point is a root to f64 precision while its
+    // first-order offset does not register.
+    let exact_hit = |j: usize, z: C64, mu: f64| z == a[j] && first_order(j, mu) == a[j];
+    // An iterate exactly on another start or goal point cannot be evaluated (a zero
+    // factor): evaluate a hair away instead, folding the nudge into the correction.
+    let nudged = |hom: &Homotopy, roots: &Roots, evals: &mut Vec<RootEval>, mu: f64| {
+        for (j, e) in evals.iter_mut().enumerate() {
+            let z = roots.get(j);
+            if !e.is_finite() && !exact_hit(j, z, mu) {
+                let nudge = C64::from_polar(1e-13 * (1.0 + z.norm()), 0.7);
+                let mut again = hom.eval(&ends, roots, m, j, z + nudge);
+                again.aberth -= nudge;
+                *e = again;
+            }
+        }
+    };
+    let mut all: Vec<C64> = (0..m).map(|j| first_order(j, mu_start)).collect();
+    all.extend_from_slice(&fixed);
+    let mut roots = Roots::from_points(&all);
+    let mut near_now = nearest_distances(&all);
+    let mut stats = TrackStats::default();
+    let mut evals: Vec<RootEval> = Vec::with_capacity(m);
+    let fail = |mu: f64, roots: &Roots, reason: String| -> TrackFailure {
+        let (i, k, d) = closest_pair(roots);
+        let agent_of = |idx: usize| {
+            if idx < m {
+                reduced.moving_agents[idx]
+            } else {
+                reduced.fixed[idx - m].0
+            }
+        };
+        TrackFailure {
+            s: s_of_mu(mu),
+            z: (roots.get(i) + roots.get(k)) * 0.5,
+            agents: (agent_of(i), agent_of(k)),
+            distance: d,
+            reason,
+        }
+    };
+
+    // Converge the first knot.
+    let mut tangents = vec![C64::new(0.0, 0.0); m];
+    if m > 0 {
+        let hom = Homotopy::at_mu(gamma, mu_start);
+        let mut converged = false;
+        for _ in 0..options.max_corrector_sweeps {
+            hom.sweep(&ends, &roots, m, &mut evals);
+            nudged(&hom, &roots, &mut evals, mu_start);
+            stats.sweeps += 1;
+            let mut max_corr: f64 = 0.0;
+            for (j, e) in evals.iter().enumerate() {
+                if e.is_finite() {
+                    max_corr = max_corr.max(e.aberth.norm());
+                    roots.set(j, roots.get(j) - e.aberth);
+                    tangents[j] = e.tangent;
+                } else if exact_hit(j, roots.get(j), mu_start) {
+                    tangents[j] = C64::new(0.0, 0.0);
+                } else {
+                    max_corr = f64::INFINITY;
+                }
+            }
+            if max_corr <= options.corrector_tolerance {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            return Err(fail(mu_start, &roots, "the roots near the start points did not converge".into()));
+        }
+    }
+
+    let mut knots = vec![mu_start];
+    let mut kernel_positions = vec![(0..n).map(|j| roots.get(j)).collect::<Vec<_>>()];
+    let mut kernel_tangents = vec![tangents.clone()];
+    let mut mu = mu_start;
+    let mut h = options.max_step.min(0.25);
+    let mut trial = roots.clone();
+
+    while mu < mu_end && m > 0 {
+        if stats.accepted + stats.rejected >= options.max_steps {
+            return Err(fail(mu, &roots, format!("no progress after {} steps", options.max_steps)));
+        }
+        if h < options.min_step {
+            return Err(fail(
+                mu,
+                &roots,
+                format!(
+                    "step size fell below {:e}: the path runs into the discriminant variety (two agents meet)",
+                    options.min_step
+                ),
+            ));
+        }
+        let mu_new = if mu + h >= mu_end - 1e-9 { mu_end } else { mu + h };
+        let hom = Homotopy::at_mu(gamma, mu_new);
+        // Predict.
+        let last = knots.len() - 1;
+        for j in 0..m {
+            let z = roots.get(j);
+            let t = tangents[j];
+            let p = if z == a[j] {
+                first_order(j, mu_new)
+            } else if last == 0 {
+                z + t * (mu_new - mu)
+            } else {
+                hermite(
+                    knots[last - 1],
+                    kernel_positions[last - 1][j],
+                    kernel_tangents[last - 1][j],
+                    mu,
+                    z,
+                    t,
+                    mu_new,
+                )
+            };
+            trial.set(j, p);
+        }
+        // Correct.
+        let mut ok = true;
+        let mut predictor_ratio: f64 = 0.0;
+        let mut sweeps = 0;
+        let mut last_max = f64::INFINITY;
+        let mut converged = false;
+        while sweeps < options.max_corrector_sweeps {
+            hom.sweep(&ends, &trial, m, &mut evals);
+            nudged(&hom, &trial, &mut evals, mu_new);
+            sweeps += 1;
+            stats.sweeps += 1;
+            let mut max_corr: f64 = 0.0;
+            for (j, e) in evals.iter().enumerate() {
+                let c = if e.is_finite() {
+                    e.aberth.norm()
+                } else if exact_hit(j, trial.get(j), mu_new) {
+                    0.0
+                } else {
+                    f64::INFINITY
+                };
+                if sweeps == 1 {
+                    let half_gap = 0.5 * near_now[j];
+                    predictor_ratio = predictor_ratio
+                        .max(c / (options.predictor_fraction * half_gap))
+                        .max(c / options.path_tolerance);
+                }
+                max_corr = max_corr.max(c);
+            }
+            if !max_corr.is_finite() || (sweeps == 1 && predictor_ratio > 1.0) {
+                ok = false;
+                break;
+            }
+            for (j, e) in evals.iter().enumerate() {
+                if e.is_finite() {
+                    trial.set(j, trial.get(j) - e.aberth);
+                }
+            }
+            if max_corr <= options.corrector_tolerance {
+                converged = true;
+                break;
+            }
+            if sweeps > 2 && max_corr > 0.5 * last_max {
+                ok = false;
+                break;
+            }
+            last_max = max_corr;
+        }
+        if ok && !converged {
+            ok = false;
+        }
+        let mut new_near = vec![0.0; n];
+        let mut worst_disc: f64 = 0.0;
+        if ok {
+            // Certificates at the new knot, from the last sweep (evaluated at the
+            // pre-update points, which differ from the accepted ones by < tolerance).
+            let shift = options.corrector_tolerance;
+            let deg = m as f64;
+            for (j, e) in evals.iter().enumerate() {
+                let d = e.nearest2.sqrt() - 2.0 * shift;
+                new_near[j] = d;
+                let radius = if e.ln_weierstrass.is_finite() {
+                    deg * e.ln_weierstrass.exp() * (1.0 + 1e-9) + shift + 1e-15
+                } else {
+                    shift + 1e-15
+                };
+                let ratio = radius / (0.5 * d);
+                worst_disc = worst_disc.max(ratio);
+                let moved = (trial.get(j) - roots.get(j)).norm();
+                let move_limit = options.move_fraction * 0.5 * d.min(near_now[j]);
+                if !(ratio < 1.0) || !(moved <= move_limit) {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        if !ok {
+            stats.rejected += 1;
+            h *= if predictor_ratio > 1.0 {
+                (0.8 / predictor_ratio.powf(0.25)).clamp(0.1, 0.5)
+            } else {
+                0.5
+            };
+            trial = roots.clone();
+            continue;
+        }
+        // Accept.
+        stats.accepted += 1;
+        stats.worst_disc_ratio = stats.worst_disc_ratio.max(worst_disc);
+        for (j, e) in evals.iter().enumerate() {
+            tangents[j] = if e.is_finite() { e.tangent } else { C64::new(0.0, 0.0) };
+        }
+        if m < n {
+            let fixed_near = fixed_nearest(&trial, m);
+            new_near[m..].copy_from_slice(&fixed_near);
+        }
+        roots = trial.clone();
+        mu = mu_new;
+        knots.push(mu);
+        kernel_positions.push((0..n).map(|j| roots.get(j)).collect());
+        kernel_tangents.push(tangents.clone());
+        near_now = new_near;
+        let growth = if predictor_ratio > 0.0 {
+            (0.7 / predictor_ratio).powf(0.25).clamp(0.5, 2.0)
+        } else {
+            2.0
+        };
+        h = (h * growth).min(options.max_step);
+    }
+
+    // Which goal point each root ends on.
+    let mut goal_of_root = vec![usize::MAX; m];
+    let mut taken = vec![false; m];
+    for j in 0..m {
+        let z = roots.get(j);
+        let (best, dist) = (0..m)
+            .map(|k| (k, (b[k] - z).norm()))
+            .fold((usize::MAX, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+        let limit = 0.25 * near_now[j];
+        if best == usize::MAX || taken[best] || !(dist <= limit) {
+            return Err(fail(
+                mu,
+                &roots,
+                format!("an agent did not end next to a free goal point (distance {dist:.3e})"),
+            ));
+        }
+        taken[best] = true;
+        goal_of_root[j] = best;
+    }
+
+    // Reorder from kernel order to agent order.
+    let mut positions = Vec::with_capacity(knots.len());
+    let mut tangents_out = Vec::with_capacity(knots.len());
+    for (kp, kt) in kernel_positions.iter().zip(&kernel_tangents) {
+        let mut p = vec![C64::new(0.0, 0.0); n];
+        let mut t = vec![C64::new(0.0, 0.0); n];
+        for (idx, &agent) in reduced.moving_agents.iter().enumerate() {
+            p[agent] = kp[idx];
+            t[agent] = kt[idx];
+        }
+        for (f, &(agent, _)) in reduced.fixed.iter().enumerate() {
+            p[agent] = kp[m + f];
+        }
+        positions.push(p);
+        tangents_out.push(t);
+    }
+    let mut goal_of = vec![0; n];
+    for (idx, &agent) in reduced.moving_agents.iter().enumerate() {
+        goal_of[agent] = reduced.moving_goals[goal_of_root[idx]];
+    }
+    for &(agent, goal) in &reduced.fixed {
+        goal_of[agent] = goal;
+    }
+    Ok(Tracked {
+        knots,
+        positions,
+        tangents: tangents_out,
+        goal_of,
+        stats,
+    })
+}
+
+/// Nearest-other distance of each point (O(n²): used once at the start).
+fn nearest_distances(points: &[C64]) -> Vec<f64> {
+    (0..points.len())
+        .map(|j| {
+            points
+                .iter()
+                .enumerate()
+                .filter(|&(k, _)| k != j)
+                .map(|(_, p)| (p - points[j]).norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+/// Nearest distance of each fixed root (index ≥ m) to any other root.
+fn fixed_nearest(roots: &Roots, m: usize) -> Vec<f64> {
+    (m..roots.len())
+        .map(|j| {
+            let z = roots.get(j);
+            (0..roots.len())
+                .filter(|&k| k != j)
+                .map(|k| (roots.get(k) - z).norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+fn closest_pair(roots: &Roots) -> (usize, usize, f64) {
+    let mut best = (0, 0, f64::INFINITY);
+    for i in 0..roots.len() {
+        for k in i + 1..roots.len() {
+            let d = (roots.get(i) - roots.get(k)).norm();
+            if d < best.2 {
+                best = (i, k, d);
+            }
+        }
+    }
+    best
+}

@@ -1,0 +1,245 @@
+//! Group paths: every agent's position as a function of one shared parameter s ∈ [0, 1].
+
+use serde::{Deserialize, Serialize};
+
+/// A point or vector in D dimensions.
+pub type Point<const D: usize> = [f64; D];
+
+/// All agents' positions as functions of one shared path parameter s ∈ [0, 1].
+///
+/// Planners produce one; time laws turn it into trajectories in t.
+pub trait GroupPath<const D: usize> {
+    /// Number of agents.
+    fn agent_count(&self) -> usize;
+    /// Position of agent `agent` at parameter `s`.
+    fn position(&self, agent: usize, s: f64) -> Point<D>;
+    /// d/ds of the position.
+    fn velocity(&self, agent: usize, s: f64) -> Point<D>;
+    /// d²/ds² of the position.
+    fn acceleration(&self, agent: usize, s: f64) -> Point<D>;
+}
+
+/// Piecewise cubic Hermite curves for all agents with shared knots in s.
+///
+/// Between knots each agent's curve is the cubic with the given positions and
+/// derivatives d/ds at both ends (C¹ across knots).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct HermitePath<const D: usize> {
+    /// Increasing knots, from 0 to 1.
+    pub knots: Vec<f64>,
+    /// Number of agents.
+    pub agents: usize,
+    /// `positions[i * agents + j]`: agent j at knot i.
+    #[serde(with = "point_vec")]
+    pub positions: Vec<Point<D>>,
+    /// `derivatives[i * agents + j]`: d/ds of agent j at knot i.
+    #[serde(with = "point_vec")]
+    pub derivatives: Vec<Point<D>>,
+}
+
+/// Serde helper: a list of points as nested arrays.
+mod point_vec {
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer, const D: usize>(points: &[[f64; D]], serializer: S) -> Result<S::Ok, S::Error> {
+        let rows: Vec<Vec<f64>> = points.iter().map(|p| p.to_vec()).collect();
+        rows.serialize(serializer)
+    }
+
+    pub fn deserialize<'de, De: Deserializer<'de>, const D: usize>(deserializer: De) -> Result<Vec<[f64; D]>, De::Error> {
+        let rows: Vec<Vec<f64>> = Vec::deserialize(deserializer)?;
+        rows.into_iter()
+            .enumerate()
+            .map(|(i, r)| {
+                <[f64; D]>::try_from(r.as_slice())
+                    .map_err(|_| De::Error::custom(format!("point {i} has {} coordinates, expected {D}", r.len())))
+            })
+            .collect()
+    }
+}
+
+impl<const D: usize> HermitePath<D> {
+    /// Number of segments (knots - 1).
+    pub fn segment_count(&self) -> usize {
+        self.knots.len().saturating_sub(1)
+    }
+
+    /// Segment index containing s (clamped to the last segment at s = 1).
+    pub fn segment_of(&self, s: f64) -> usize {
+        let last = self.segment_count().saturating_sub(1);
+        match self
+            .knots
+            .binary_search_by(|k| k.partial_cmp(&s).unwrap_or(std::cmp::Ordering::Less))
+        {
+            Ok(i) => i.min(last),
+            Err(i) => i.saturating_sub(1).min(last),
+        }
+    }
+
+    /// Bézier control points of agent `agent` on segment `seg`, in the segment's
+    /// local parameter u ∈ [0, 1].
+    pub fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; 4] {
+        let h = self.knots[seg + 1] - self.knots[seg];
+        let p0 = self.positions[seg * self.agents + agent];
+        let p3 = self.positions[(seg + 1) * self.agents + agent];
+        let d0 = self.derivatives[seg * self.agents + agent];
+        let d3 = self.derivatives[(seg + 1) * self.agents + agent];
+        let mut p1 = p0;
+        let mut p2 = p3;
+        for c in 0..D {
+            p1[c] += d0[c] * h / 3.0;
+            p2[c] -= d3[c] * h / 3.0;
+        }
+        [p0, p1, p2, p3]
+    }
+
+    fn local(&self, s: f64) -> (usize, f64, f64) {
+        let seg = self.segment_of(s);
+        let h = self.knots[seg + 1] - self.knots[seg];
+        (seg, ((s - self.knots[seg]) / h).clamp(0.0, 1.0), h)
+    }
+
+    /// Arc length of one agent's curve (Gauss–Legendre, 5 points per segment).
+    pub fn arc_length(&self, agent: usize) -> f64 {
+        const X: [f64; 5] = [
+            -0.906_179_845_938_664,
+            -0.538_469_310_105_683,
+            0.0,
+            0.538_469_310_105_683,
+            0.906_179_845_938_664,
+        ];
+        const W: [f64; 5] = [
+            0.236_926_885_056_189,
+            0.478_628_670_499_366,
+            0.568_888_888_888_889,
+            0.478_628_670_499_366,
+            0.236_926_885_056_189,
+        ];
+        let mut total = 0.0;
+        for seg in 0..self.segment_count() {
+            let cp = self.control_points(seg, agent);
+            let mut len = 0.0;
+            for (x, w) in X.iter().zip(W) {
+                let u = 0.5 * (x + 1.0);
+                let d = bezier_derivative(&cp, u);
+                len += w * norm(&d);
+            }
+            total += 0.5 * len;
+        }
+        total
+    }
+}
+
+impl<const D: usize> GroupPath<D> for HermitePath<D> {
+    fn agent_count(&self) -> usize {
+        self.agents
+    }
+
+    fn position(&self, agent: usize, s: f64) -> Point<D> {
+        let (seg, u, _) = self.local(s);
+        bezier_point(&self.control_points(seg, agent), u)
+    }
+
+    fn velocity(&self, agent: usize, s: f64) -> Point<D> {
+        let (seg, u, h) = self.local(s);
+        let d = bezier_derivative(&self.control_points(seg, agent), u);
+        d.map(|x| x / h)
+    }
+
+    fn acceleration(&self, agent: usize, s: f64) -> Point<D> {
+        let (seg, u, h) = self.local(s);
+        let d = bezier_second_derivative(&self.control_points(seg, agent), u);
+        d.map(|x| x / (h * h))
+    }
+}
+
+/// Euclidean norm.
+pub fn norm<const D: usize>(v: &Point<D>) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Point of a cubic Bézier curve at u.
+pub fn bezier_point<const D: usize>(cp: &[Point<D>; 4], u: f64) -> Point<D> {
+    let v = 1.0 - u;
+    let (b0, b1, b2, b3) = (v * v * v, 3.0 * u * v * v, 3.0 * u * u * v, u * u * u);
+    std::array::from_fn(|c| b0 * cp[0][c] + b1 * cp[1][c] + b2 * cp[2][c] + b3 * cp[3][c])
+}
+
+/// d/du of a cubic Bézier curve.
+pub fn bezier_derivative<const D: usize>(cp: &[Point<D>; 4], u: f64) -> Point<D> {
+    let v = 1.0 - u;
+    std::array::from_fn(|c| 3.0 * (v * v * (cp[1][c] - cp[0][c]) + 2.0 * u * v * (cp[2][c] - cp[1][c]) + u * u * (cp[3][c] - cp[2][c])))
+}
+
+/// d²/du² of a cubic Bézier curve.
+pub fn bezier_second_derivative<const D: usize>(cp: &[Point<D>; 4], u: f64) -> Point<D> {
+    std::array::from_fn(|c| 6.0 * ((1.0 - u) * (cp[2][c] - 2.0 * cp[1][c] + cp[0][c]) + u * (cp[3][c] - 2.0 * cp[2][c] + cp[1][c])))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_path() -> HermitePath<2> {
+        // One agent on x = s³, y = sin(s), knots 0, 0.5, 1 with exact derivatives.
+        let knots = vec![0.0, 0.4, 1.0];
+        let positions = knots.iter().map(|&s: &f64| [s * s * s, s.sin()]).collect();
+        let derivatives = knots.iter().map(|&s: &f64| [3.0 * s * s, s.cos()]).collect();
+        HermitePath {
+            knots,
+            agents: 1,
+            positions,
+            derivatives,
+        }
+    }
+
+    #[test]
+    fn hermite_interpolates_knots_and_derivatives() {
+        let p = sample_path();
+        for (i, &s) in p.knots.iter().enumerate() {
+            let x = p.position(0, s);
+            assert!((x[0] - p.positions[i][0]).abs() < 1e-15, "position at knot {i}");
+            let v = p.velocity(0, s);
+            let expected = if i == 0 { p.derivatives[0] } else { p.derivatives[i] };
+            assert!(
+                (v[0] - expected[0]).abs() < 1e-12 && (v[1] - expected[1]).abs() < 1e-12,
+                "derivative at knot {i}"
+            );
+        }
+        // A cubic in x is reproduced exactly.
+        for k in 0..=20 {
+            let s = k as f64 / 20.0;
+            assert!((p.position(0, s)[0] - s * s * s).abs() < 1e-14, "cubic reproduced at {s}");
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let p = sample_path();
+        let h = 1e-6;
+        for &s in &[0.1, 0.3, 0.55, 0.9] {
+            let v = p.velocity(0, s);
+            let fd: Vec<f64> = (0..2)
+                .map(|c| (p.position(0, s + h)[c] - p.position(0, s - h)[c]) / (2.0 * h))
+                .collect();
+            assert!((v[0] - fd[0]).abs() < 1e-7 && (v[1] - fd[1]).abs() < 1e-7, "velocity at {s}");
+            let a = p.acceleration(0, s);
+            let fd2: Vec<f64> = (0..2)
+                .map(|c| (p.velocity(0, s + h)[c] - p.velocity(0, s - h)[c]) / (2.0 * h))
+                .collect();
+            assert!((a[0] - fd2[0]).abs() < 1e-5 && (a[1] - fd2[1]).abs() < 1e-5, "acceleration at {s}");
+        }
+    }
+
+    #[test]
+    fn arc_length_of_a_straight_segment() {
+        let p = HermitePath::<2> {
+            knots: vec![0.0, 1.0],
+            agents: 1,
+            positions: vec![[0.0, 0.0], [3.0, 4.0]],
+            derivatives: vec![[3.0, 4.0], [3.0, 4.0]],
+        };
+        assert!((p.arc_length(0) - 5.0).abs() < 1e-12, "length 5");
+    }
+}

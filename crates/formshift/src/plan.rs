@@ -1,0 +1,160 @@
+//! The plan file: what a planner hands to agents, the verifier and exporters (JSON, versioned).
+
+use crate::homotopy::{Candidate, CrossingReport, Normalisation, SharedPlan};
+use crate::path::HermitePath;
+use crate::timing::TimeLaw;
+use crate::verify::Report;
+use serde::{Deserialize, Serialize};
+
+/// Value of the `format` field.
+pub const PLAN_FORMAT: &str = "formshift-plan";
+/// Current plan format version.
+pub const PLAN_VERSION: u32 = 1;
+
+/// Homotopy-specific part of a plan: the shared data every agent needs, and how γ was chosen.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HomotopySection {
+    /// γ as [re, im].
+    pub gamma: [f64; 2],
+    /// Normalisation used when tracking.
+    pub normalisation: Normalisation,
+    /// Tracking knots in μ = ln(s/(1-s)); the path's σ knots are 0, one per μ knot, 1.
+    pub mu_knots: Vec<f64>,
+    /// dμ/dσ at each tracking knot.
+    pub speed_factors: Vec<f64>,
+    /// The chosen candidate.
+    pub chosen: Candidate,
+    /// The straight path (γ = 1), if tried.
+    pub straight: Option<Candidate>,
+    /// All candidates tried.
+    pub candidates: Vec<Candidate>,
+    /// Crossing parameters of the straight path, if the exact check ran.
+    pub straight_crossings: Option<Vec<CrossingReport>>,
+}
+
+/// A plan file.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Always [`PLAN_FORMAT`].
+    pub format: String,
+    /// [`PLAN_VERSION`] when written by this version.
+    pub version: u32,
+    /// Scenario name.
+    pub name: String,
+    /// Planner that produced it.
+    pub method: String,
+    /// 2 (the plane).
+    pub dimension: usize,
+    /// Time law with duration.
+    pub time_law: TimeLaw,
+    /// Agent radius the plan was checked for.
+    pub radius: f64,
+    /// Start positions in agent order.
+    pub start: Vec<[f64; 2]>,
+    /// Goal set.
+    pub goal: Vec<[f64; 2]>,
+    /// Goal index reached by each agent.
+    pub goal_of: Vec<usize>,
+    /// Homotopy data (method = "homotopy").
+    pub homotopy: Option<HomotopySection>,
+    /// Every agent's path in s.
+    pub path: HermitePath<2>,
+    /// The verifier's report at planning time.
+    pub summary: Report,
+}
+
+/// Why a plan file cannot be used.
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// Not JSON of the plan structure.
+    #[error("not a formshift plan: {0}")]
+    Malformed(String),
+    /// Another version.
+    #[error("plan format version {found} is not supported (this program reads version {PLAN_VERSION})")]
+    Version {
+        /// Version in the file.
+        found: u32,
+    },
+    /// Inconsistent content.
+    #[error("{key}: {message}")]
+    Inconsistent {
+        /// Field.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl Plan {
+    /// Parses and checks a plan file.
+    pub fn from_json(text: &str) -> Result<Plan, PlanError> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        if value.get("format").and_then(|f| f.as_str()) != Some(PLAN_FORMAT) {
+            return Err(PlanError::Malformed(format!("field \"format\" must be \"{PLAN_FORMAT}\"")));
+        }
+        if let Some(v) = value.get("version").and_then(|v| v.as_u64()) {
+            if v != PLAN_VERSION as u64 {
+                return Err(PlanError::Version { found: v as u32 });
+            }
+        }
+        let plan: Plan = serde_json::from_value(value).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        plan.check()?;
+        Ok(plan)
+    }
+
+    fn check(&self) -> Result<(), PlanError> {
+        let bad = |key: &str, message: String| PlanError::Inconsistent { key: key.into(), message };
+        let n = self.start.len();
+        if self.goal.len() != n || self.goal_of.len() != n {
+            return Err(bad(
+                "goal",
+                format!(
+                    "{} goal points and {} assignments for {n} agents",
+                    self.goal.len(),
+                    self.goal_of.len()
+                ),
+            ));
+        }
+        let p = &self.path;
+        if p.agents != n || p.knots.len() < 2 {
+            return Err(bad(
+                "path",
+                format!(
+                    "{} agents and {} knots; needs {n} agents and two knots or more",
+                    p.agents,
+                    p.knots.len()
+                ),
+            ));
+        }
+        if p.positions.len() != p.knots.len() * n || p.derivatives.len() != p.knots.len() * n {
+            return Err(bad("path", "positions and derivatives need one entry per knot per agent".into()));
+        }
+        if p.knots[0] != 0.0 || p.knots[p.knots.len() - 1] != 1.0 || p.knots.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(bad("path.knots", "must increase strictly from 0 to 1".into()));
+        }
+        let finite = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
+        if !finite(&p.positions) || !finite(&p.derivatives) || !finite(&self.start) || !finite(&self.goal) {
+            return Err(bad("path", "contains a value that is not a finite number".into()));
+        }
+        if !(self.time_law.duration.is_finite() && self.time_law.duration > 0.0) {
+            return Err(bad("time_law.duration", "must be positive".into()));
+        }
+        Ok(())
+    }
+
+    /// The data an agent needs (homotopy plans).
+    pub fn shared(&self) -> Option<SharedPlan> {
+        self.homotopy.as_ref().map(|h| SharedPlan {
+            gamma: h.gamma,
+            normalisation: h.normalisation,
+            mu_knots: h.mu_knots.clone(),
+            speed_factors: h.speed_factors.clone(),
+            sigma_knots: self.path.knots.clone(),
+            start: self.start.clone(),
+            goal: self.goal.clone(),
+        })
+    }
+}

@@ -1,0 +1,220 @@
+//! Time laws s(t): how fast the shared path parameter runs. They know nothing about planners.
+
+use serde::{Deserialize, Serialize};
+
+/// Shape of a time law on [0, T]; `u = t / T`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LawShape {
+    /// `s = u`: the text's λ = t/T. Starts and stops with a velocity jump.
+    Linear,
+    /// `s = u^m`, m ≥ 1: the text's "other polynomial paths" (Sec. III.B.6).
+    Power {
+        /// The exponent m.
+        exponent: f64,
+    },
+    /// `s = 10u³ - 15u⁴ + 6u⁵`: rest to rest with zero velocity and acceleration at both ends.
+    Smooth,
+}
+
+/// A time law: shape and duration.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeLaw {
+    /// The shape.
+    #[serde(flatten)]
+    pub shape: LawShape,
+    /// Duration T in seconds.
+    pub duration: f64,
+}
+
+impl TimeLaw {
+    /// A law of the given shape and duration.
+    pub fn new(shape: LawShape, duration: f64) -> Self {
+        TimeLaw { shape, duration }
+    }
+
+    fn u(&self, t: f64) -> f64 {
+        (t / self.duration).clamp(0.0, 1.0)
+    }
+
+    /// s(t).
+    pub fn s(&self, t: f64) -> f64 {
+        let u = self.u(t);
+        match self.shape {
+            LawShape::Linear => u,
+            LawShape::Power { exponent } => u.powf(exponent),
+            LawShape::Smooth => u * u * u * (10.0 - 15.0 * u + 6.0 * u * u),
+        }
+    }
+
+    /// ds/dt.
+    pub fn rate(&self, t: f64) -> f64 {
+        self.rate_u(self.u(t))
+    }
+
+    fn rate_u(&self, u: f64) -> f64 {
+        let t = self.duration;
+        match self.shape {
+            LawShape::Linear => 1.0 / t,
+            LawShape::Power { exponent } => exponent * u.powf(exponent - 1.0) / t,
+            LawShape::Smooth => 30.0 * u * u * (1.0 - u) * (1.0 - u) / t,
+        }
+    }
+
+    /// d²s/dt².
+    pub fn accel(&self, t: f64) -> f64 {
+        self.accel_u(self.u(t))
+    }
+
+    fn accel_u(&self, u: f64) -> f64 {
+        let t2 = self.duration * self.duration;
+        match self.shape {
+            LawShape::Linear => 0.0,
+            LawShape::Power { exponent } => {
+                if exponent == 1.0 {
+                    0.0
+                } else {
+                    exponent * (exponent - 1.0) * u.powf(exponent - 2.0) / t2
+                }
+            }
+            LawShape::Smooth => 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / t2,
+        }
+    }
+
+    /// The time at which s is reached (inverse of the law).
+    pub fn t_of_s(&self, s: f64) -> f64 {
+        let s = s.clamp(0.0, 1.0);
+        if s == 0.0 || s == 1.0 {
+            return s * self.duration;
+        }
+        match self.shape {
+            LawShape::Linear => s * self.duration,
+            LawShape::Power { exponent } => s.powf(1.0 / exponent) * self.duration,
+            LawShape::Smooth => {
+                let (mut lo, mut hi) = (0.0f64, 1.0f64);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if (TimeLaw {
+                        shape: self.shape,
+                        duration: 1.0,
+                    })
+                    .s(mid)
+                        < s
+                    {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                0.5 * (lo + hi) * self.duration
+            }
+        }
+    }
+
+    /// Ranges of ds/dt and d²s/dt² over t ∈ [t0, t1] (exact): `([min, max], [min, max])`.
+    pub fn ranges(&self, t0: f64, t1: f64) -> ([f64; 2], [f64; 2]) {
+        let (u0, u1) = (self.u(t0), self.u(t1));
+        let mut us = vec![u0, u1];
+        if self.shape == LawShape::Smooth {
+            let c = 0.5 / 3f64.sqrt();
+            us.extend([0.5, 0.5 - c, 0.5 + c].into_iter().filter(|&u| u > u0 && u < u1));
+        }
+        let mut rate = [f64::INFINITY, f64::NEG_INFINITY];
+        let mut accel = [f64::INFINITY, f64::NEG_INFINITY];
+        for &u in &us {
+            let (r, a) = (self.rate_u(u), self.accel_u(u));
+            rate = [rate[0].min(r), rate[1].max(r)];
+            accel = [accel[0].min(a), accel[1].max(a)];
+        }
+        (rate, accel)
+    }
+
+    /// Largest ds/dt and largest |d²s/dt²| over t ∈ [t0, t1] (exact).
+    pub fn bounds(&self, t0: f64, t1: f64) -> (f64, f64) {
+        let (u0, u1) = (self.u(t0), self.u(t1));
+        let mut us = vec![u0, u1];
+        match self.shape {
+            LawShape::Smooth => {
+                // ṡ peaks at 1/2; |s̈| at 1/2 ± 1/(2√3).
+                let c = 0.5 / 3f64.sqrt();
+                us.extend([0.5, 0.5 - c, 0.5 + c].into_iter().filter(|&u| u > u0 && u < u1));
+            }
+            LawShape::Linear | LawShape::Power { .. } => {}
+        }
+        let rate = us.iter().map(|&u| self.rate_u(u)).fold(0.0, f64::max);
+        let accel = us.iter().map(|&u| self.accel_u(u).abs()).fold(0.0, f64::max);
+        (rate, accel)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn laws() -> Vec<TimeLaw> {
+        vec![
+            TimeLaw::new(LawShape::Linear, 4.0),
+            TimeLaw::new(LawShape::Power { exponent: 3.0 }, 2.5),
+            TimeLaw::new(LawShape::Smooth, 7.0),
+        ]
+    }
+
+    #[test]
+    fn laws_run_from_zero_to_one() {
+        for law in laws() {
+            assert_eq!(law.s(0.0), 0.0, "{law:?} starts at 0");
+            assert!((law.s(law.duration) - 1.0).abs() < 1e-15, "{law:?} ends at 1");
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        for law in laws() {
+            let h = 1e-5;
+            for k in 1..20 {
+                let t = law.duration * k as f64 / 20.0;
+                let fd = (law.s(t + h) - law.s(t - h)) / (2.0 * h);
+                assert!((law.rate(t) - fd).abs() < 1e-7, "{law:?} rate at {t}");
+                let fd2 = (law.rate(t + h) - law.rate(t - h)) / (2.0 * h);
+                assert!((law.accel(t) - fd2).abs() < 1e-6, "{law:?} accel at {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn inverse_inverts() {
+        for law in laws() {
+            for k in 0..=10 {
+                let t = law.duration * k as f64 / 10.0;
+                let s = law.s(t);
+                // At rest (smooth law ends) s is flat in t: compare in s, and t loosely.
+                assert!((law.s(law.t_of_s(s)) - s).abs() < 1e-15, "{law:?} inverse at {t}");
+                assert!((law.t_of_s(s) - t).abs() < 1e-4 * law.duration, "{law:?} inverse at {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn smooth_law_is_rest_to_rest_with_known_peaks() {
+        let law = TimeLaw::new(LawShape::Smooth, 2.0);
+        assert_eq!(law.rate(0.0), 0.0, "starts at rest");
+        assert_eq!(law.rate(2.0), 0.0, "ends at rest");
+        let (rate, accel) = law.bounds(0.0, 2.0);
+        assert!((rate - 1.875 / 2.0).abs() < 1e-15, "peak rate 15/8 / T");
+        assert!((accel - 10.0 / 3f64.sqrt() / 4.0).abs() < 1e-12, "peak accel 10/√3 / T²");
+    }
+
+    #[test]
+    fn bounds_dominate_samples() {
+        for law in laws() {
+            let (t0, t1) = (0.3 * law.duration, 0.8 * law.duration);
+            let (rate, accel) = law.bounds(t0, t1);
+            for k in 0..=100 {
+                let t = t0 + (t1 - t0) * k as f64 / 100.0;
+                assert!(law.rate(t) <= rate + 1e-12, "{law:?} rate bound");
+                assert!(law.accel(t).abs() <= accel + 1e-12, "{law:?} accel bound");
+            }
+        }
+    }
+}

@@ -1,0 +1,196 @@
+//! Trajectory CSV files: `t,agent,x,y` (or `t,agent,x,y,z`), one row per agent per sample.
+
+use crate::path::{GroupPath, Point};
+use crate::timing::TimeLaw;
+use crate::verify::Sampled;
+use std::io::Write;
+
+/// Writes `samples` evenly spaced samples over [0, T] (both ends included).
+pub fn write_csv<W: Write, const D: usize>(out: &mut W, path: &impl GroupPath<D>, law: &TimeLaw, samples: usize) -> std::io::Result<()> {
+    let names = ["x", "y", "z"];
+    let mut w = csv::Writer::from_writer(out);
+    let mut header = vec!["t".to_string(), "agent".to_string()];
+    header.extend(names.iter().take(D).map(|s| s.to_string()));
+    w.write_record(&header)?;
+    let samples = samples.max(2);
+    let mut row: Vec<String> = Vec::with_capacity(D + 2);
+    for i in 0..samples {
+        let t = if i + 1 == samples {
+            law.duration
+        } else {
+            law.duration * i as f64 / (samples - 1) as f64
+        };
+        let s = law.s(t);
+        for j in 0..path.agent_count() {
+            let p = path.position(j, s);
+            row.clear();
+            row.push(t.to_string());
+            row.push(j.to_string());
+            row.extend(p.iter().map(|x| x.to_string()));
+            w.write_record(&row)?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// A CSV problem, with the line it is on.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("line {line}: {message}")]
+pub struct CsvError {
+    /// 1-based line number (1 is the header).
+    pub line: u64,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Sampled trajectories of either dimension.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnySampled {
+    /// `t,agent,x,y`.
+    Planar(Sampled<2>),
+    /// `t,agent,x,y,z`.
+    Spatial(Sampled<3>),
+}
+
+/// Reads a trajectory CSV. Rows may come in any order; every sample time must list
+/// every agent 0..n-1 exactly once.
+pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
+    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| CsvError {
+            line: 1,
+            message: e.to_string(),
+        })?
+        .iter()
+        .map(|h| h.to_ascii_lowercase())
+        .collect();
+    let dim = match header.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+        ["t", "agent", "x", "y"] => 2,
+        ["t", "agent", "x", "y", "z"] => 3,
+        _ => {
+            return Err(CsvError {
+                line: 1,
+                message: format!("header must be t,agent,x,y or t,agent,x,y,z, got {}", header.join(",")),
+            })
+        }
+    };
+    let mut rows: Vec<(f64, usize, [f64; 3], u64)> = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| CsvError {
+            line: e.position().map(|p| p.line()).unwrap_or(0),
+            message: e.to_string(),
+        })?;
+        let line = record.position().map(|p| p.line()).unwrap_or(0);
+        let bad = |message: String| CsvError { line, message };
+        if record.len() != dim + 2 {
+            return Err(bad(format!("expected {} fields, got {}", dim + 2, record.len())));
+        }
+        let num = |i: usize| -> Result<f64, CsvError> {
+            let v: f64 = record[i]
+                .parse()
+                .map_err(|_| bad(format!("{} = \"{}\" is not a number", header[i], &record[i])))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(bad(format!("{} = {v} is not finite", header[i])))
+            }
+        };
+        let t = num(0)?;
+        let agent: usize = record[1]
+            .parse()
+            .map_err(|_| bad(format!("agent = \"{}\" is not a non-negative integer", &record[1])))?;
+        let mut p = [0.0; 3];
+        for (c, value) in p.iter_mut().take(dim).enumerate() {
+            *value = num(2 + c)?;
+        }
+        rows.push((t, agent, p, line));
+    }
+    if rows.is_empty() {
+        return Err(CsvError {
+            line: 1,
+            message: "no rows".into(),
+        });
+    }
+    let agents = rows.iter().map(|r| r.1).max().unwrap_or(0) + 1;
+    rows.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let mut times = Vec::new();
+    let mut positions: Vec<[f64; 3]> = Vec::new();
+    for chunk in rows.chunk_by(|x, y| x.0 == y.0) {
+        let t = chunk[0].0;
+        if chunk.len() != agents || chunk.iter().enumerate().any(|(k, r)| r.1 != k) {
+            let missing = (0..agents).find(|&k| !chunk.iter().any(|r| r.1 == k));
+            let line = chunk[0].3;
+            return Err(CsvError {
+                line,
+                message: match missing {
+                    Some(k) => format!("time {t} has no row for agent {k}"),
+                    None => format!("time {t} lists an agent twice"),
+                },
+            });
+        }
+        times.push(t);
+        positions.extend(chunk.iter().map(|r| r.2));
+    }
+    if times.len() < 2 {
+        return Err(CsvError {
+            line: 2,
+            message: "needs at least two sample times".into(),
+        });
+    }
+    fn take<const D: usize>(p: &[[f64; 3]]) -> Vec<Point<D>> {
+        p.iter().map(|q| std::array::from_fn(|c| q[c])).collect()
+    }
+    Ok(if dim == 2 {
+        AnySampled::Planar(Sampled {
+            times,
+            agents,
+            positions: take(&positions),
+        })
+    } else {
+        AnySampled::Spatial(Sampled {
+            times,
+            agents,
+            positions: take(&positions),
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::HermitePath;
+    use crate::timing::LawShape;
+
+    #[test]
+    fn written_csv_reads_back() {
+        let path = HermitePath::<2> {
+            knots: vec![0.0, 1.0],
+            agents: 2,
+            positions: vec![[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [1.0, 2.0]],
+            derivatives: vec![[0.0, 2.0], [0.0, 2.0], [0.0, 2.0], [0.0, 2.0]],
+        };
+        let law = TimeLaw::new(LawShape::Linear, 4.0);
+        let mut buf = Vec::new();
+        write_csv(&mut buf, &path, &law, 5).expect("write to memory");
+        let text = String::from_utf8(buf).expect("utf-8");
+        assert!(text.starts_with("t,agent,x,y\n"), "header: {text}");
+        assert_eq!(text.lines().count(), 1 + 5 * 2, "one row per agent per sample");
+        let AnySampled::Planar(s) = read_csv(&text).expect("reads back") else {
+            panic!("planar")
+        };
+        assert_eq!(s.times, vec![0.0, 1.0, 2.0, 3.0, 4.0], "sample times include both ends");
+        assert_eq!(s.positions[9], [1.0, 2.0], "last agent at its goal");
+    }
+
+    #[test]
+    fn bad_rows_name_their_line() {
+        let e = read_csv("t,agent,x,y\n0,0,1,2\n0,1,x,2\n").expect_err("not a number");
+        assert_eq!(e.line, 3, "{e}");
+        let e = read_csv("t,agent,x,y\n0,0,1,2\n0,1,1,3\n1,0,2,2\n").expect_err("missing agent");
+        assert!(e.message.contains("agent 1"), "{e}");
+        let e = read_csv("time,id,x,y\n").expect_err("bad header");
+        assert_eq!(e.line, 1, "{e}");
+    }
+}

@@ -1,0 +1,256 @@
+//! Uniform grid over axis-aligned boxes for fixed-radius neighbour queries.
+//!
+//! Counting-sort layout (compressed rows): cell index → items, built in O(items + cells).
+
+use crate::path::Point;
+
+/// Axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb<const D: usize> {
+    /// Lower corner.
+    pub lo: Point<D>,
+    /// Upper corner.
+    pub hi: Point<D>,
+}
+
+impl<const D: usize> Aabb<D> {
+    /// The box of one point.
+    pub fn point(p: Point<D>) -> Self {
+        Aabb { lo: p, hi: p }
+    }
+
+    /// Smallest box holding all points.
+    pub fn of_points(points: &[Point<D>]) -> Self {
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for p in points {
+            for c in 0..D {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+        }
+        Aabb { lo, hi }
+    }
+
+    /// Squared Euclidean distance between two boxes (0 if they overlap).
+    pub fn distance_2(&self, other: &Aabb<D>) -> f64 {
+        let mut d2 = 0.0;
+        for c in 0..D {
+            let gap = (self.lo[c] - other.hi[c]).max(other.lo[c] - self.hi[c]).max(0.0);
+            d2 += gap * gap;
+        }
+        d2
+    }
+
+    /// Squared distance from the origin to the box.
+    pub fn origin_distance_2(&self) -> f64 {
+        let mut d2 = 0.0;
+        for c in 0..D {
+            let gap = self.lo[c].max(-self.hi[c]).max(0.0);
+            d2 += gap * gap;
+        }
+        d2
+    }
+
+    /// Longest side.
+    pub fn extent(&self) -> f64 {
+        (0..D).map(|c| self.hi[c] - self.lo[c]).fold(0.0, f64::max)
+    }
+}
+
+/// Items (boxes) bucketed in a uniform grid.
+pub struct Grid<const D: usize> {
+    origin: Point<D>,
+    cell: f64,
+    dims: [usize; D],
+    starts: Vec<u32>,
+    items: Vec<u32>,
+    boxes: Vec<Aabb<D>>,
+}
+
+impl<const D: usize> Grid<D> {
+    /// Buckets `boxes` in cells of side at least `cell` (grown if the grid would
+    /// have far more cells than items).
+    pub fn new(boxes: Vec<Aabb<D>>, cell: f64) -> Self {
+        let all = Aabb::of_points(&boxes.iter().flat_map(|b| [b.lo, b.hi]).collect::<Vec<_>>());
+        let mut cell = if cell.is_finite() && cell > 0.0 { cell } else { 1.0 };
+        let max_cells = (4 * boxes.len()).max(64) as f64;
+        loop {
+            let count: f64 = (0..D).map(|c| ((all.hi[c] - all.lo[c]) / cell).floor() + 1.0).product();
+            if count <= max_cells || !count.is_finite() {
+                break;
+            }
+            cell *= (count / max_cells).powf(1.0 / D as f64).max(1.01);
+        }
+        let dims: [usize; D] = std::array::from_fn(|c| ((all.hi[c] - all.lo[c]) / cell).floor() as usize + 1);
+        let total: usize = dims.iter().product();
+        let mut grid = Grid {
+            origin: if boxes.is_empty() { [0.0; D] } else { all.lo },
+            cell,
+            dims,
+            starts: vec![0; total + 1],
+            items: Vec::new(),
+            boxes,
+        };
+        // Count, prefix-sum, fill.
+        let mut counts = vec![0u32; total];
+        for b in &grid.boxes {
+            grid.for_cells(b, |idx| counts[idx] += 1);
+        }
+        let mut acc = 0u32;
+        for (i, c) in counts.iter().enumerate() {
+            grid.starts[i] = acc;
+            acc += c;
+        }
+        grid.starts[total] = acc;
+        let mut fill = grid.starts.clone();
+        grid.items = vec![0; acc as usize];
+        for (id, b) in grid.boxes.iter().enumerate() {
+            let (items, origin, cell, dims) = (&mut grid.items, grid.origin, grid.cell, grid.dims);
+            for_cells_of(origin, cell, dims, b, |idx| {
+                items[fill[idx] as usize] = id as u32;
+                fill[idx] += 1;
+            });
+        }
+        grid
+    }
+
+    fn for_cells(&self, b: &Aabb<D>, f: impl FnMut(usize)) {
+        for_cells_of(self.origin, self.cell, self.dims, b, f)
+    }
+
+    /// Calls `f(j)` once for every item j ≠ `id`, j > `id` if `upper_only`, whose box
+    /// is within distance `radius` of item `id`'s box. `marks` must have one entry per
+    /// item and is used to avoid duplicates (pass the same buffer each time).
+    pub fn neighbours(&self, id: usize, radius: f64, upper_only: bool, marks: &mut [u32], mut f: impl FnMut(usize, f64)) {
+        let b = self.boxes[id];
+        let expanded = Aabb {
+            lo: std::array::from_fn(|c| b.lo[c] - radius),
+            hi: std::array::from_fn(|c| b.hi[c] + radius),
+        };
+        let tag = id as u32 + 1;
+        let r2 = radius * radius;
+        self.for_cells(&expanded, |idx| {
+            for &j in &self.items[self.starts[idx] as usize..self.starts[idx + 1] as usize] {
+                let j = j as usize;
+                if j == id || (upper_only && j < id) || marks[j] == tag {
+                    continue;
+                }
+                marks[j] = tag;
+                let d2 = b.distance_2(&self.boxes[j]);
+                if d2 <= r2 {
+                    f(j, d2);
+                }
+            }
+        });
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> usize {
+        self.boxes.len()
+    }
+
+    /// Whether there are no items.
+    pub fn is_empty(&self) -> bool {
+        self.boxes.is_empty()
+    }
+}
+
+fn for_cells_of<const D: usize>(origin: Point<D>, cell: f64, dims: [usize; D], b: &Aabb<D>, mut f: impl FnMut(usize)) {
+    let lo: [usize; D] = std::array::from_fn(|c| (((b.lo[c] - origin[c]) / cell).floor().max(0.0) as usize).min(dims[c] - 1));
+    let hi: [usize; D] = std::array::from_fn(|c| (((b.hi[c] - origin[c]) / cell).floor().max(0.0) as usize).min(dims[c] - 1));
+    let mut idx = lo;
+    loop {
+        let mut linear = 0;
+        for c in (0..D).rev() {
+            linear = linear * dims[c] + idx[c];
+        }
+        f(linear);
+        let mut c = 0;
+        loop {
+            if c == D {
+                return;
+            }
+            if idx[c] < hi[c] {
+                idx[c] += 1;
+                break;
+            }
+            idx[c] = lo[c];
+            c += 1;
+        }
+    }
+}
+
+/// The closest pair of points: (i, j, distance), i < j. `None` for fewer than two points.
+pub fn closest_pair<const D: usize>(points: &[Point<D>]) -> Option<(usize, usize, f64)> {
+    if points.len() < 2 {
+        return None;
+    }
+    let all = Aabb::of_points(points);
+    let volume: f64 = (0..D).map(|c| (all.hi[c] - all.lo[c]).max(1e-300)).product();
+    let mut cell = (volume / points.len() as f64).powf(1.0 / D as f64);
+    if !(cell > 0.0) || !cell.is_finite() {
+        cell = all.extent().max(1e-300);
+    }
+    let boxes: Vec<Aabb<D>> = points.iter().map(|&p| Aabb::point(p)).collect();
+    loop {
+        let grid = Grid::new(boxes.clone(), cell);
+        let mut marks = vec![0u32; points.len()];
+        let mut best: Option<(usize, usize, f64)> = None;
+        for i in 0..points.len() {
+            grid.neighbours(i, cell, true, &mut marks, |j, d2| {
+                if best.is_none_or(|b| d2 < b.2) {
+                    best = Some((i, j, d2));
+                }
+            });
+        }
+        if let Some((i, j, d2)) = best {
+            return Some((i, j, d2.sqrt()));
+        }
+        cell *= 2.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn brute_closest(points: &[[f64; 2]]) -> f64 {
+        let mut best = f64::INFINITY;
+        for i in 0..points.len() {
+            for j in i + 1..points.len() {
+                let d = ((points[i][0] - points[j][0]).powi(2) + (points[i][1] - points[j][1]).powi(2)).sqrt();
+                best = best.min(d);
+            }
+        }
+        best
+    }
+
+    proptest! {
+        #[test]
+        fn closest_pair_matches_brute_force(points in prop::collection::vec((-100.0f64..100.0, -3.0f64..3.0), 2..200)) {
+            let pts: Vec<[f64; 2]> = points.iter().map(|&(x, y)| [x, y]).collect();
+            let (i, j, d) = closest_pair(&pts).expect("two points or more");
+            prop_assert!(i < j, "ordered pair");
+            prop_assert!((d - brute_closest(&pts)).abs() <= 1e-12, "grid {} vs brute {}", d, brute_closest(&pts));
+        }
+
+        #[test]
+        fn box_neighbours_match_brute_force(
+            boxes in prop::collection::vec((-50.0f64..50.0, -50.0f64..50.0, 0.0f64..8.0, 0.0f64..8.0), 1..120),
+            radius in 0.0f64..10.0,
+        ) {
+            let bs: Vec<Aabb<2>> = boxes.iter().map(|&(x, y, w, h)| Aabb { lo: [x, y], hi: [x + w, y + h] }).collect();
+            let grid = Grid::new(bs.clone(), 3.0);
+            let mut marks = vec![0u32; bs.len()];
+            for i in 0..bs.len() {
+                let mut found = Vec::new();
+                grid.neighbours(i, radius, true, &mut marks, |j, _| found.push(j));
+                found.sort();
+                let expected: Vec<usize> = (i + 1..bs.len()).filter(|&j| bs[i].distance_2(&bs[j]) <= radius * radius).collect();
+                prop_assert_eq!(found, expected, "neighbours of {}", i);
+            }
+        }
+    }
+}

@@ -1,0 +1,732 @@
+//! The independent verifier: certifies a set of trajectories over continuous time.
+//!
+//! It knows nothing about planners. It takes trajectories either as a planned group
+//! path (piecewise cubic in s) with a time law, or as samples in time joined by
+//! straight lines (a CSV from any tool), and certifies
+//! - the minimum pairwise separation over all t, between samples too (branch and
+//!   bound on Bézier control-point boxes; candidate pairs from a uniform grid, so
+//!   the cost is near-linear in the number of agents),
+//! - that the final positions are the goal set (agents are anonymous),
+//! - the maximum speed and acceleration.
+
+mod grid;
+
+pub use grid::{closest_pair, Aabb, Grid};
+
+use crate::path::{bezier_point, norm, HermitePath, Point};
+use crate::timing::TimeLaw;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Trajectories to verify.
+#[derive(Clone, Debug)]
+pub enum Trajectories<const D: usize> {
+    /// A group path in s and the time law that runs it.
+    Planned {
+        /// Geometry.
+        path: HermitePath<D>,
+        /// Timing.
+        law: TimeLaw,
+    },
+    /// Positions at sample times, straight lines in between.
+    Sampled(Sampled<D>),
+}
+
+/// Positions of all agents at increasing sample times.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sampled<const D: usize> {
+    /// Sample times, strictly increasing.
+    pub times: Vec<f64>,
+    /// Number of agents.
+    pub agents: usize,
+    /// `positions[i * agents + j]`: agent j at time i.
+    pub positions: Vec<Point<D>>,
+}
+
+/// What to check besides separation.
+#[derive(Clone, Debug, Default)]
+pub struct VerifyOptions<const D: usize> {
+    /// Agent radius: separation must be at least twice this.
+    pub radius: f64,
+    /// Goal set the final positions must equal (any order).
+    pub goal: Option<Vec<Point<D>>>,
+    /// Largest distance of a final position from its goal point; `None` picks 1e-9
+    /// of the goal set's diameter.
+    pub goal_tolerance: Option<f64>,
+}
+
+/// Certified minimum pairwise distance over continuous time.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Separation {
+    /// Certified lower bound.
+    pub min: f64,
+    /// A distance actually attained (an upper bound on the minimum).
+    pub attained: f64,
+    /// Time at which `attained` occurs.
+    pub at_t: f64,
+    /// The two agents.
+    pub agents: (usize, usize),
+}
+
+/// A maximum over agents and continuous time.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Extremum {
+    /// Upper bound (certified for planned trajectories).
+    pub bound: f64,
+    /// A value actually attained.
+    pub attained: f64,
+    /// Agent attaining it.
+    pub agent: usize,
+    /// Time at which it is attained.
+    pub at_t: f64,
+}
+
+/// How speed and acceleration were obtained.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionBasis {
+    /// Certified bounds over continuous time on the piecewise cubic path.
+    Certified,
+    /// Straight lines between samples: exact speeds; acceleration by finite differences
+    /// at the samples (a piecewise linear motion has impulsive acceleration).
+    PiecewiseLinear,
+}
+
+/// Whether the final positions are the goal set.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct GoalCheck {
+    /// Largest distance from a final position to its matched goal point.
+    pub max_error: f64,
+    /// The tolerance used.
+    pub tolerance: f64,
+    /// Every goal point is matched by exactly one agent within tolerance.
+    pub reached: bool,
+    /// Agents not matched to a free goal point within tolerance.
+    pub unmatched: Vec<usize>,
+}
+
+/// Everything the verifier certifies.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Report {
+    /// Number of agents.
+    pub agents: usize,
+    /// Duration in seconds.
+    pub duration: f64,
+    /// Minimum separation over [0, T]; `None` for a single agent.
+    pub separation: Option<Separation>,
+    /// Closest pair distance at t = 0.
+    pub start_separation: Option<f64>,
+    /// Closest pair distance at t = T.
+    pub end_separation: Option<f64>,
+    /// Maximum speed.
+    pub speed: Extremum,
+    /// Maximum acceleration.
+    pub acceleration: Extremum,
+    /// How speed and acceleration were computed.
+    pub motion_basis: MotionBasis,
+    /// Goal check, if a goal set was given.
+    pub goal: Option<GoalCheck>,
+    /// Agent radius checked against.
+    pub radius: f64,
+}
+
+impl Report {
+    /// Certified: no two agents (discs of `radius`) ever touch, and the goal (if given) is reached.
+    pub fn passed(&self) -> bool {
+        self.separation_ok() && self.goal.as_ref().is_none_or(|g| g.reached)
+    }
+
+    /// The certified separation exceeds twice the radius (and is positive).
+    pub fn separation_ok(&self) -> bool {
+        self.separation.as_ref().is_none_or(|s| s.min > 2.0 * self.radius && s.min > 0.0)
+    }
+
+    /// Separation along the path over the smaller endpoint separation.
+    pub fn separation_ratio(&self) -> Option<f64> {
+        let s = self.separation.as_ref()?;
+        let ends = self.start_separation?.min(self.end_separation?);
+        Some(s.min / ends)
+    }
+}
+
+/// Relative accuracy of the branch-and-bound searches.
+pub const DEFAULT_RELATIVE_ACCURACY: f64 = 1e-9;
+
+trait Segments<const D: usize>: Sync {
+    fn agents(&self) -> usize;
+    fn segments(&self) -> usize;
+    fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; 4];
+    fn time(&self, seg: usize, u: f64) -> f64;
+    fn knot(&self, knot: usize, agent: usize) -> Point<D>;
+}
+
+struct PlannedSegments<'a, const D: usize> {
+    path: &'a HermitePath<D>,
+    law: &'a TimeLaw,
+}
+
+impl<const D: usize> Segments<D> for PlannedSegments<'_, D> {
+    fn agents(&self) -> usize {
+        self.path.agents
+    }
+    fn segments(&self) -> usize {
+        self.path.segment_count()
+    }
+    fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; 4] {
+        self.path.control_points(seg, agent)
+    }
+    fn time(&self, seg: usize, u: f64) -> f64 {
+        let k = &self.path.knots;
+        self.law.t_of_s(k[seg] + u * (k[seg + 1] - k[seg]))
+    }
+    fn knot(&self, knot: usize, agent: usize) -> Point<D> {
+        self.path.positions[knot * self.path.agents + agent]
+    }
+}
+
+impl<const D: usize> Segments<D> for Sampled<D> {
+    fn agents(&self) -> usize {
+        self.agents
+    }
+    fn segments(&self) -> usize {
+        self.times.len().saturating_sub(1)
+    }
+    fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; 4] {
+        let p0 = self.positions[seg * self.agents + agent];
+        let p3 = self.positions[(seg + 1) * self.agents + agent];
+        // Degree elevation: the straight line as a cubic Bézier.
+        let p1 = std::array::from_fn(|c| (2.0 * p0[c] + p3[c]) / 3.0);
+        let p2 = std::array::from_fn(|c| (p0[c] + 2.0 * p3[c]) / 3.0);
+        [p0, p1, p2, p3]
+    }
+    fn time(&self, seg: usize, u: f64) -> f64 {
+        self.times[seg] + u * (self.times[seg + 1] - self.times[seg])
+    }
+    fn knot(&self, knot: usize, agent: usize) -> Point<D> {
+        self.positions[knot * self.agents + agent]
+    }
+}
+
+/// de Casteljau split at u = 1/2.
+fn split<const D: usize>(cp: &[Point<D>; 4]) -> ([Point<D>; 4], [Point<D>; 4]) {
+    let mid = |p: Point<D>, q: Point<D>| -> Point<D> { std::array::from_fn(|c| 0.5 * (p[c] + q[c])) };
+    let p01 = mid(cp[0], cp[1]);
+    let p12 = mid(cp[1], cp[2]);
+    let p23 = mid(cp[2], cp[3]);
+    let p012 = mid(p01, p12);
+    let p123 = mid(p12, p23);
+    let m = mid(p012, p123);
+    ([cp[0], p01, p012, m], [m, p123, p23, cp[3]])
+}
+
+/// Certified minimum of |B(u)| over u ∈ [0, 1] for a cubic Bézier B, refined only
+/// while it can matter (below `stop_above`). Returns (lower bound, attained, u).
+fn min_norm<const D: usize>(cp: [Point<D>; 4], stop_above: f64, tol: f64) -> (f64, f64, f64) {
+    let mut upper = norm(&cp[0]);
+    let mut at = 0.0;
+    let end = norm(&cp[3]);
+    if end < upper {
+        upper = end;
+        at = 1.0;
+    }
+    let mut lower = f64::INFINITY;
+    let mut stack = vec![(cp, 0.0, 1.0, 0u32)];
+    while let Some((piece, u0, u1, depth)) = stack.pop() {
+        let lb = Aabb::of_points(&piece).origin_distance_2().sqrt();
+        let um = 0.5 * (u0 + u1);
+        let mid = norm(&bezier_point(&piece, 0.5));
+        if mid < upper {
+            upper = mid;
+            at = um;
+        }
+        if lb >= stop_above || lb >= upper || upper - lb <= tol || depth >= 52 {
+            lower = lower.min(lb);
+            continue;
+        }
+        let (l, r) = split(&piece);
+        stack.push((l, u0, um, depth + 1));
+        stack.push((r, um, u1, depth + 1));
+    }
+    (lower.min(upper), upper, at)
+}
+
+fn diameter<const D: usize>(points: &[Point<D>]) -> f64 {
+    let b = Aabb::of_points(points);
+    norm(&std::array::from_fn::<f64, D, _>(|c| b.hi[c] - b.lo[c]))
+}
+
+fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(Separation, f64, f64)> {
+    let n = src.agents();
+    if n < 2 {
+        return None;
+    }
+    let knots = src.segments() + 1;
+    let knot_points = |i: usize| -> Vec<Point<D>> { (0..n).map(|j| src.knot(i, j)).collect() };
+    // Upper bound from the knots.
+    let at_knots: Vec<(usize, usize, f64)> = (0..knots)
+        .into_par_iter()
+        .map(|i| closest_pair(&knot_points(i)).expect("two agents or more"))
+        .collect();
+    let (first, last) = (at_knots[0].2, at_knots[knots - 1].2);
+    let (knot_best, &(i0, j0, d0)) = at_knots
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1 .2.total_cmp(&b.1 .2))
+        .expect("at least one knot");
+    let scale = diameter(&knot_points(0)).max(diameter(&knot_points(knots - 1))).max(1e-300);
+    let tol = accuracy * scale;
+    let u0 = d0;
+    let best_knot = Separation {
+        min: d0,
+        attained: d0,
+        at_t: if knot_best == 0 {
+            src.time(0, 0.0)
+        } else {
+            src.time(knot_best - 1, 1.0)
+        },
+        agents: (i0, j0),
+    };
+    let per_segment: Vec<Separation> = (0..src.segments())
+        .into_par_iter()
+        .map(|seg| {
+            let cps: Vec<[Point<D>; 4]> = (0..n).map(|j| src.control_points(seg, j)).collect();
+            let boxes: Vec<Aabb<D>> = cps.iter().map(|cp| Aabb::of_points(cp)).collect();
+            let mut extents: Vec<f64> = boxes.iter().map(|b| b.extent()).collect();
+            let mid = extents.len() / 2;
+            let median = *extents.select_nth_unstable_by(mid, f64::total_cmp).1;
+            let grid = Grid::new(boxes, u0.max(2.0 * median));
+            let mut marks = vec![0u32; n];
+            let mut best = Separation {
+                min: u0,
+                attained: f64::INFINITY,
+                at_t: 0.0,
+                agents: (0, 0),
+            };
+            let mut attained = u0;
+            for i in 0..n {
+                grid.neighbours(i, u0, true, &mut marks, |j, _| {
+                    let diff: [Point<D>; 4] = std::array::from_fn(|k| std::array::from_fn(|c| cps[i][k][c] - cps[j][k][c]));
+                    let (lo, up, u) = min_norm(diff, attained.min(u0), tol);
+                    best.min = best.min.min(lo);
+                    if up < best.attained {
+                        best.attained = up;
+                        best.at_t = src.time(seg, u);
+                        best.agents = (i, j);
+                    }
+                    attained = attained.min(up);
+                });
+            }
+            best
+        })
+        .collect();
+    let mut result = best_knot;
+    for s in per_segment {
+        result.min = result.min.min(s.min);
+        if s.attained < result.attained {
+            result.attained = s.attained;
+            result.at_t = s.at_t;
+            result.agents = s.agents;
+        }
+    }
+    result.min = result.min.min(result.attained);
+    Some((result, first, last))
+}
+
+/// Speed and acceleration of one piece of a segment, from the segment's velocity
+/// (a quadratic Bézier in s-units) and acceleration (linear) restricted to the piece.
+/// Subdividing these directly, not the positions, keeps round-off from growing as
+/// the pieces shrink.
+#[derive(Clone, Copy)]
+struct MotionPiece<const D: usize> {
+    velocity: [Point<D>; 3],
+    acceleration: [Point<D>; 2],
+    s0: f64,
+    s1: f64,
+}
+
+impl<const D: usize> MotionPiece<D> {
+    fn of_segment(cp: &[Point<D>; 4], s0: f64, s1: f64) -> Self {
+        let h = s1 - s0;
+        MotionPiece {
+            velocity: std::array::from_fn(|k| std::array::from_fn(|c| 3.0 * (cp[k + 1][c] - cp[k][c]) / h)),
+            acceleration: std::array::from_fn(|k| std::array::from_fn(|c| 6.0 * (cp[k + 2][c] - 2.0 * cp[k + 1][c] + cp[k][c]) / (h * h))),
+            s0,
+            s1,
+        }
+    }
+
+    fn split(&self) -> (Self, Self) {
+        let mid = |p: Point<D>, q: Point<D>| -> Point<D> { std::array::from_fn(|c| 0.5 * (p[c] + q[c])) };
+        let v = &self.velocity;
+        let (v01, v12) = (mid(v[0], v[1]), mid(v[1], v[2]));
+        let vm = mid(v01, v12);
+        let am = mid(self.acceleration[0], self.acceleration[1]);
+        let sm = 0.5 * (self.s0 + self.s1);
+        (
+            MotionPiece {
+                velocity: [v[0], v01, vm],
+                acceleration: [self.acceleration[0], am],
+                s0: self.s0,
+                s1: sm,
+            },
+            MotionPiece {
+                velocity: [vm, v12, v[2]],
+                acceleration: [am, self.acceleration[1]],
+                s0: sm,
+                s1: self.s1,
+            },
+        )
+    }
+
+    /// ([speed bound, accel bound], [speed, accel] at the middle, t of the middle).
+    ///
+    /// The acceleration `x'' ṡ² + x' s̈` is bounded componentwise by interval
+    /// arithmetic, so the bound tends to the value as the piece shrinks.
+    fn evaluate(&self, law: &TimeLaw) -> ([f64; 2], [f64; 2], f64) {
+        let v_max = self.velocity.iter().map(norm).fold(0.0, f64::max);
+        let (rate_range, accel_range) = law.ranges(law.t_of_s(self.s0), law.t_of_s(self.s1));
+        let rate = rate_range[1];
+        let rate2 = [rate_range[0] * rate_range[0], rate_range[1] * rate_range[1]];
+        let product = |x: [f64; 2], y: [f64; 2]| -> [f64; 2] {
+            let c = [x[0] * y[0], x[0] * y[1], x[1] * y[0], x[1] * y[1]];
+            [
+                c.iter().copied().fold(f64::INFINITY, f64::min),
+                c.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ]
+        };
+        let mut corner2 = 0.0;
+        for c in 0..D {
+            let xa = [
+                self.acceleration[0][c].min(self.acceleration[1][c]),
+                self.acceleration[0][c].max(self.acceleration[1][c]),
+            ];
+            let xv = [
+                self.velocity.iter().map(|p| p[c]).fold(f64::INFINITY, f64::min),
+                self.velocity.iter().map(|p| p[c]).fold(f64::NEG_INFINITY, f64::max),
+            ];
+            let (p1, p2) = (product(xa, rate2), product(xv, accel_range));
+            let lo = p1[0] + p2[0];
+            let hi = p1[1] + p2[1];
+            let m = lo.abs().max(hi.abs());
+            corner2 += m * m;
+        }
+        let tm = law.t_of_s(0.5 * (self.s0 + self.s1));
+        let (rm, am) = (law.rate(tm), law.accel(tm));
+        let v = &self.velocity;
+        let vm: Point<D> = std::array::from_fn(|c| 0.25 * (v[0][c] + 2.0 * v[1][c] + v[2][c]));
+        let acc: Point<D> = std::array::from_fn(|c| 0.5 * (self.acceleration[0][c] + self.acceleration[1][c]) * rm * rm + vm[c] * am);
+        ([v_max * rate, corner2.sqrt()], [norm(&vm) * rm, norm(&acc)], tm)
+    }
+}
+
+fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy: f64) -> (Extremum, Extremum) {
+    let n = path.agents;
+    let seg_count = path.segment_count();
+    let segment = |seg: usize, j: usize| MotionPiece::of_segment(&path.control_points(seg, j), path.knots[seg], path.knots[seg + 1]);
+    // Values at piece middles give the thresholds; then refine only the pieces whose
+    // bound exceeds them (branch and bound).
+    let mut best = [(0.0f64, 0usize, 0.0f64); 2];
+    for seg in 0..seg_count {
+        for j in 0..n {
+            let (_, val, tm) = segment(seg, j).evaluate(law);
+            for q in 0..2 {
+                if val[q] > best[q].0 {
+                    best[q] = (val[q], j, tm);
+                }
+            }
+        }
+    }
+    let mut bound = [best[0].0, best[1].0];
+    for seg in 0..seg_count {
+        for j in 0..n {
+            let mut stack = vec![(segment(seg, j), 0u32)];
+            while let Some((piece, depth)) = stack.pop() {
+                let (ub, val, tm) = piece.evaluate(law);
+                let mut split_needed = false;
+                for q in 0..2 {
+                    if val[q] > best[q].0 {
+                        best[q] = (val[q], j, tm);
+                    }
+                    if ub[q] > best[q].0 * (1.0 + accuracy) {
+                        if depth >= 30 {
+                            bound[q] = bound[q].max(ub[q]);
+                        } else {
+                            split_needed = true;
+                        }
+                    }
+                }
+                if split_needed {
+                    let (l, r) = piece.split();
+                    stack.push((l, depth + 1));
+                    stack.push((r, depth + 1));
+                }
+            }
+        }
+    }
+    let make = |q: usize| Extremum {
+        bound: bound[q].max(best[q].0 * (1.0 + accuracy)),
+        attained: best[q].0,
+        agent: best[q].1,
+        at_t: best[q].2,
+    };
+    (make(0), make(1))
+}
+
+fn sampled_motion<const D: usize>(s: &Sampled<D>) -> (Extremum, Extremum) {
+    let n = s.agents;
+    let mut speed = Extremum {
+        bound: 0.0,
+        attained: 0.0,
+        agent: 0,
+        at_t: 0.0,
+    };
+    let mut accel = speed.clone();
+    let vel = |i: usize, j: usize| -> Point<D> {
+        let dt = s.times[i + 1] - s.times[i];
+        let p0 = s.positions[i * n + j];
+        let p1 = s.positions[(i + 1) * n + j];
+        std::array::from_fn(|c| (p1[c] - p0[c]) / dt)
+    };
+    for i in 0..s.times.len().saturating_sub(1) {
+        for j in 0..n {
+            let v = norm(&vel(i, j));
+            if v > speed.attained {
+                speed = Extremum {
+                    bound: v,
+                    attained: v,
+                    agent: j,
+                    at_t: 0.5 * (s.times[i] + s.times[i + 1]),
+                };
+            }
+            if i + 2 < s.times.len() {
+                let (va, vb) = (vel(i, j), vel(i + 1, j));
+                let dt = 0.5 * (s.times[i + 2] - s.times[i]);
+                let a = norm(&std::array::from_fn::<f64, D, _>(|c| (vb[c] - va[c]) / dt));
+                if a > accel.attained {
+                    accel = Extremum {
+                        bound: a,
+                        attained: a,
+                        agent: j,
+                        at_t: s.times[i + 1],
+                    };
+                }
+            }
+        }
+    }
+    (speed, accel)
+}
+
+fn goal_check<const D: usize>(finals: &[Point<D>], goal: &[Point<D>], tolerance: Option<f64>) -> GoalCheck {
+    let tol = tolerance.unwrap_or(1e-9 * diameter(goal).max(1e-300));
+    let mut boxes: Vec<Aabb<D>> = goal.iter().map(|&p| Aabb::point(p)).collect();
+    let goal_count = boxes.len();
+    boxes.extend(finals.iter().map(|&p| Aabb::point(p)));
+    let grid = Grid::new(boxes, tol.max(diameter(goal) / (goal.len() as f64).sqrt().max(1.0)));
+    let mut marks = vec![0u32; grid.len()];
+    let mut used = vec![false; goal_count];
+    let mut unmatched = Vec::new();
+    let mut max_error: f64 = 0.0;
+    for (j, _) in finals.iter().enumerate() {
+        let mut nearest: Option<(usize, f64)> = None;
+        grid.neighbours(goal_count + j, tol, false, &mut marks, |k, d2| {
+            if k < goal_count && !used[k] && nearest.is_none_or(|(_, b)| d2 < b) {
+                nearest = Some((k, d2));
+            }
+        });
+        match nearest {
+            Some((k, d2)) => {
+                used[k] = true;
+                max_error = max_error.max(d2.sqrt());
+            }
+            None => unmatched.push(j),
+        }
+    }
+    if !unmatched.is_empty() {
+        // Report how far off the unmatched agents are.
+        for &j in &unmatched {
+            let d = goal
+                .iter()
+                .map(|g| norm(&std::array::from_fn::<f64, D, _>(|c| g[c] - finals[j][c])))
+                .fold(f64::INFINITY, f64::min);
+            max_error = max_error.max(d);
+        }
+    }
+    GoalCheck {
+        max_error,
+        tolerance: tol,
+        reached: unmatched.is_empty() && finals.len() == goal.len(),
+        unmatched,
+    }
+}
+
+/// Certified minimum separation of a group path over s ∈ [0, 1] (`at_t` is then s).
+///
+/// All agents share s, so any monotone time law has the same minimum.
+pub fn path_separation<const D: usize>(path: &HermitePath<D>) -> Option<Separation> {
+    let law = TimeLaw::new(crate::timing::LawShape::Linear, 1.0);
+    separation(&PlannedSegments { path, law: &law }, DEFAULT_RELATIVE_ACCURACY).map(|s| s.0)
+}
+
+/// Verifies trajectories. Never panics on finite input.
+pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>) -> Report {
+    let accuracy = DEFAULT_RELATIVE_ACCURACY;
+    let (src, duration): (Box<dyn Segments<D> + '_>, f64) = match traj {
+        Trajectories::Planned { path, law } => (Box::new(PlannedSegments { path, law }), law.duration),
+        Trajectories::Sampled(s) => (
+            Box::new(s.clone()),
+            s.times.last().copied().unwrap_or(0.0) - s.times.first().copied().unwrap_or(0.0),
+        ),
+    };
+    let sep = separation(src.as_ref(), accuracy);
+    let ((speed, acceleration), motion_basis) = match traj {
+        Trajectories::Planned { path, law } => (planned_motion(path, law, 1e-6), MotionBasis::Certified),
+        Trajectories::Sampled(s) => (sampled_motion(s), MotionBasis::PiecewiseLinear),
+    };
+    let n = src.agents();
+    let last = src.segments();
+    let finals: Vec<Point<D>> = (0..n).map(|j| src.knot(last, j)).collect();
+    let goal = options.goal.as_ref().map(|g| goal_check(&finals, g, options.goal_tolerance));
+    Report {
+        agents: n,
+        duration,
+        start_separation: sep.as_ref().map(|s| s.1),
+        end_separation: sep.as_ref().map(|s| s.2),
+        separation: sep.map(|s| s.0),
+        speed,
+        acceleration,
+        motion_basis,
+        goal,
+        radius: options.radius,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::timing::LawShape;
+    use proptest::prelude::*;
+
+    /// Dense brute force: every pair, fine sampling plus local refinement.
+    fn brute_min_separation<const D: usize>(path: &HermitePath<D>) -> f64 {
+        use crate::path::GroupPath;
+        let n = path.agents;
+        let mut best = f64::INFINITY;
+        let steps = 4000;
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in 0..=steps {
+                    let s = k as f64 / steps as f64;
+                    let (p, q) = (path.position(i, s), path.position(j, s));
+                    best = best.min(norm(&std::array::from_fn::<f64, D, _>(|c| p[c] - q[c])));
+                }
+            }
+        }
+        best
+    }
+
+    fn random_path(seed: u64, agents: usize, knots: usize) -> HermitePath<2> {
+        let mut state = seed.wrapping_add(0x9e3779b97f4a7c15);
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let knot_list: Vec<f64> = (0..knots).map(|i| i as f64 / (knots - 1) as f64).collect();
+        let positions = (0..knots * agents).map(|_| [4.0 * next(), 4.0 * next()]).collect();
+        let derivatives = (0..knots * agents).map(|_| [3.0 * next(), 3.0 * next()]).collect();
+        HermitePath {
+            knots: knot_list,
+            agents,
+            positions,
+            derivatives,
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn certified_separation_brackets_brute_force(seed in any::<u64>(), agents in 2usize..9, knots in 2usize..5) {
+            let path = random_path(seed, agents, knots);
+            let law = TimeLaw::new(LawShape::Smooth, 3.0);
+            let report = verify(&Trajectories::Planned { path: path.clone(), law }, &VerifyOptions::default());
+            let sep = report.separation.expect("several agents");
+            let brute = brute_min_separation(&path);
+            prop_assert!(sep.min <= brute + 1e-12, "lower bound {} above brute {}", sep.min, brute);
+            prop_assert!(sep.attained >= sep.min, "attained below bound");
+            // Brute force samples finely but not exactly: it is an upper bound within sampling error.
+            prop_assert!(sep.attained <= brute + 1e-9, "attained {} worse than brute {}", sep.attained, brute);
+            prop_assert!(brute - sep.min <= 1e-3 * (1.0 + brute), "bound {} far below brute {}", sep.min, brute);
+        }
+    }
+
+    #[test]
+    fn crossing_lines_between_samples_are_caught() {
+        // Two agents swap through the same point between samples: a sampled check would miss it.
+        let s = Sampled {
+            times: vec![0.0, 1.0],
+            agents: 2,
+            positions: vec![[-1.0, 0.0], [1.0, 0.0], [1.0, 0.0], [-1.0, 0.0]],
+        };
+        let report = verify(&Trajectories::Sampled(s), &VerifyOptions::default());
+        let sep = report.separation.clone().expect("two agents");
+        assert!(sep.min <= 1e-9, "they meet at t = 0.5: {sep:?}");
+        assert!((sep.at_t - 0.5).abs() < 1e-6, "at the middle: {sep:?}");
+        assert!(!report.passed(), "a collision fails");
+    }
+
+    #[test]
+    fn straight_line_speeds_are_exact() {
+        let path = HermitePath::<2> {
+            knots: vec![0.0, 1.0],
+            agents: 1,
+            positions: vec![[0.0, 0.0], [3.0, 4.0]],
+            derivatives: vec![[3.0, 4.0], [3.0, 4.0]],
+        };
+        let law = TimeLaw::new(LawShape::Smooth, 2.0);
+        let report = verify(&Trajectories::Planned { path, law }, &VerifyOptions::default());
+        // Peak speed 5 · 15/8 / 2; peak accel 5 · 10/√3 / 4.
+        let v = 5.0 * 1.875 / 2.0;
+        assert!((report.speed.attained - v).abs() < 1e-6 * v, "speed {:?}", report.speed);
+        assert!(
+            report.speed.bound >= v && report.speed.bound <= v * (1.0 + 1e-5),
+            "bound {:?}",
+            report.speed
+        );
+        let a = 5.0 * 10.0 / 3f64.sqrt() / 4.0;
+        assert!(
+            report.acceleration.bound >= a * (1.0 - 1e-12),
+            "accel bound {:?} vs {a}",
+            report.acceleration
+        );
+        assert!(
+            (report.acceleration.attained - a).abs() < 1e-3 * a,
+            "accel {:?} vs {a}",
+            report.acceleration
+        );
+    }
+
+    #[test]
+    fn goal_set_is_checked_without_order() {
+        let s = Sampled {
+            times: vec![0.0, 1.0],
+            agents: 2,
+            positions: vec![[0.0, 0.0], [1.0, 0.0], [5.0, 5.0], [6.0, 5.0]],
+        };
+        let goal = vec![[6.0, 5.0], [5.0, 5.0]];
+        let options = VerifyOptions {
+            goal: Some(goal),
+            ..Default::default()
+        };
+        let report = verify(&Trajectories::Sampled(s.clone()), &options);
+        assert!(report.goal.as_ref().expect("goal given").reached, "{:?}", report.goal);
+        let wrong = VerifyOptions {
+            goal: Some(vec![[6.0, 5.0], [5.0, 5.1]]),
+            ..Default::default()
+        };
+        let report = verify(&Trajectories::Sampled(s), &wrong);
+        let g = report.goal.expect("goal given");
+        assert!(!g.reached && g.unmatched == vec![0], "{g:?}");
+        assert!((g.max_error - 0.1).abs() < 1e-12, "error 0.1: {g:?}");
+    }
+}

@@ -1,0 +1,322 @@
+//! End-to-end tests of the homotopy planner against the text's examples and oracles.
+
+use formshift::homotopy::{agent_path, plan, GammaChoice, HomotopyError, HomotopyOptions};
+use formshift::scenario::{Format, Scenario};
+use formshift::timing::{LawShape, TimeLaw};
+use formshift::verify::{verify, Trajectories, VerifyOptions};
+use num_complex::Complex64 as C64;
+use proptest::prelude::*;
+
+fn examples_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+fn load(name: &str) -> Scenario {
+    let path = examples_dir().join(name);
+    let text = std::fs::read_to_string(&path).expect("example exists");
+    Scenario::parse(&text, Format::of_path(name), name).expect("example is valid")
+}
+
+fn options(s: &Scenario) -> HomotopyOptions {
+    HomotopyOptions {
+        gamma: s.homotopy.gamma,
+        candidates: s.homotopy.candidates,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn the_texts_examples_are_collision_free_and_reach_the_goal() {
+    for name in [
+        "square-to-line.toml",
+        "square-to-triangle.toml",
+        "arbitrary-to-circle.toml",
+        "eight-agents-bounding-disc.toml",
+        "square-to-line-power.json",
+        "grid-to-circle-100.toml",
+    ] {
+        let s = load(name);
+        let planned = plan(&s.start, &s.goal, &options(&s)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let report = verify(
+            &Trajectories::Planned {
+                path: planned.path.clone(),
+                law: s.time_law,
+            },
+            &VerifyOptions {
+                radius: s.radius,
+                goal: Some(s.goal.clone()),
+                goal_tolerance: None,
+            },
+        );
+        assert!(report.passed(), "{name}: {report:?}");
+        let sep = report.separation.expect("several agents");
+        assert!(sep.min > 0.0, "{name}: positive certified separation");
+        assert_eq!(
+            report.goal.expect("goal checked").max_error,
+            0.0,
+            "{name}: ends exactly on the goal set"
+        );
+        // The planner's own figure is the verifier's.
+        assert!(
+            (planned.chosen.separation - sep.min).abs() <= 1e-9 * sep.min.max(1.0),
+            "{name}: separation agrees"
+        );
+    }
+}
+
+/// Discriminant of a polynomial (coefficients, highest first) by the Sylvester
+/// determinant of p and p' (complex Gaussian elimination): an oracle independent of
+/// the planner's Wronskian construction.
+fn discriminant(coeffs: &[C64]) -> C64 {
+    let n = coeffs.len() - 1;
+    let deriv: Vec<C64> = coeffs[..n].iter().enumerate().map(|(i, &c)| c * (n - i) as f64).collect();
+    let size = 2 * n - 1;
+    let mut m = vec![vec![C64::new(0.0, 0.0); size]; size];
+    for r in 0..n - 1 {
+        for (i, &c) in coeffs.iter().enumerate() {
+            m[r][r + i] = c;
+        }
+    }
+    for r in 0..n {
+        for (i, &c) in deriv.iter().enumerate() {
+            m[n - 1 + r][r + i] = c;
+        }
+    }
+    let mut det = C64::new(1.0, 0.0);
+    for col in 0..size {
+        let pivot = (col..size)
+            .max_by(|&a, &b| m[a][col].norm().total_cmp(&m[b][col].norm()))
+            .expect("rows");
+        if m[pivot][col].norm() == 0.0 {
+            return C64::new(0.0, 0.0);
+        }
+        if pivot != col {
+            m.swap(pivot, col);
+            det = -det;
+        }
+        det *= m[col][col];
+        let pivot_row = m[col].clone();
+        for row in m.iter_mut().skip(col + 1) {
+            let f = row[col] / pivot_row[col];
+            for (x, &p) in row.iter_mut().zip(&pivot_row).skip(col) {
+                *x -= f * p;
+            }
+        }
+    }
+    det
+}
+
+fn expand(roots: &[C64]) -> Vec<C64> {
+    let mut c = vec![C64::new(1.0, 0.0)];
+    for &r in roots {
+        let mut next = vec![C64::new(0.0, 0.0); c.len() + 1];
+        for (i, &x) in c.iter().enumerate() {
+            next[i] += x;
+            next[i + 1] -= x * r;
+        }
+        c = next;
+    }
+    c
+}
+
+/// Roots of a polynomial (coefficients highest first) by Durand–Kerner.
+fn poly_roots(coeffs: &[C64]) -> Vec<C64> {
+    let n = coeffs.len() - 1;
+    let lead = coeffs[0];
+    let eval = |z: C64| coeffs.iter().fold(C64::new(0.0, 0.0), |acc, &c| acc * z + c) / lead;
+    let mut z: Vec<C64> = (0..n).map(|k| C64::new(0.4, 0.9).powu(k as u32 + 1)).collect();
+    for _ in 0..2000 {
+        let old = z.clone();
+        for i in 0..n {
+            let denom: C64 = (0..n).filter(|&j| j != i).map(|j| old[i] - old[j]).product();
+            z[i] = old[i] - eval(old[i]) / denom;
+        }
+    }
+    z
+}
+
+#[test]
+fn straight_check_matches_an_independent_discriminant_in_s() {
+    // Sec. III.B.3.a: the square to line example.
+    let s = load("square-to-line.toml");
+    let a: Vec<C64> = s.start.iter().map(|p| C64::new(p[0], p[1])).collect();
+    let b: Vec<C64> = s.goal.iter().map(|p| C64::new(p[0], p[1])).collect();
+    let (pa, pb) = (expand(&a), expand(&b));
+    // D(s) = Disc((1 - s) P_a + s P_b) is a polynomial in s of degree ≤ 2n - 2:
+    // sample it on a circle and interpolate (discrete Fourier transform).
+    let degree = 2 * a.len() - 2;
+    let count = degree + 1;
+    let radius = 2.0;
+    let values: Vec<C64> = (0..count)
+        .map(|k| {
+            let sk = C64::from_polar(radius, 2.0 * std::f64::consts::PI * k as f64 / count as f64);
+            let h: Vec<C64> = pa.iter().zip(&pb).map(|(x, y)| x * (1.0 - sk) + y * sk).collect();
+            discriminant(&h)
+        })
+        .collect();
+    let mut coeffs: Vec<C64> = (0..count)
+        .map(|p| {
+            let sum: C64 = (0..count)
+                .map(|k| values[k] * C64::from_polar(1.0, -2.0 * std::f64::consts::PI * (k * p) as f64 / count as f64))
+                .sum();
+            sum / count as f64 / radius.powi(p as i32)
+        })
+        .collect();
+    let scale = coeffs.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    while coeffs.last().is_some_and(|c| c.norm() < 1e-10 * scale) {
+        coeffs.pop();
+    }
+    coeffs.reverse();
+    let oracle = poly_roots(&coeffs);
+
+    let planned = plan(
+        &s.start,
+        &s.goal,
+        &HomotopyOptions {
+            gamma: GammaChoice::Straight,
+            ..Default::default()
+        },
+    )
+    .expect("the straight path is fine");
+    let ours: Vec<C64> = planned
+        .straight_crossings
+        .expect("exact check ran")
+        .iter()
+        .map(|c| C64::new(c.s[0], c.s[1]))
+        .collect();
+    assert_eq!(
+        ours.len(),
+        oracle.len(),
+        "same number of crossing parameters: ours {ours:?}, oracle {oracle:?}"
+    );
+    for o in &oracle {
+        assert!(
+            ours.iter().any(|x| (x - o).norm() < 1e-6 * (1.0 + o.norm())),
+            "oracle root {o} among ours {ours:?}"
+        );
+    }
+    // The text's conclusion: no crossing parameter is real in [0, 1].
+    assert!(
+        oracle.iter().all(|o| o.im.abs() > 1e-6 || o.re < 0.0 || o.re > 1.0),
+        "oracle agrees: no crossing"
+    );
+}
+
+#[test]
+fn two_agents_onto_the_other_axis_need_a_complex_gamma() {
+    let start = [[-1.0, 0.0], [1.0, 0.0]];
+    let goal = [[0.0, -1.0], [0.0, 1.0]];
+    let straight = plan(
+        &start,
+        &goal,
+        &HomotopyOptions {
+            gamma: GammaChoice::Straight,
+            ..Default::default()
+        },
+    );
+    match straight {
+        Err(HomotopyError::Crosses { crossings, .. }) => {
+            assert_eq!(crossings.len(), 1, "one crossing");
+            assert!(
+                (crossings[0].s[0] - 0.5).abs() < 1e-12 && crossings[0].s[1].abs() < 1e-12,
+                "at s = 1/2"
+            );
+            assert!(
+                crossings[0].at[0].abs() < 1e-12 && crossings[0].at[1].abs() < 1e-12,
+                "at the origin"
+            );
+        }
+        other => panic!("straight must be refused, got {other:?}"),
+    }
+    let auto = plan(&start, &goal, &HomotopyOptions::default()).expect("auto solves it");
+    assert!(auto.chosen.separation > 0.5, "well separated: {:?}", auto.chosen);
+}
+
+#[test]
+fn every_agent_computes_its_own_path_from_the_shared_plan() {
+    for name in ["square-to-line.toml", "arbitrary-to-circle.toml", "grid-to-circle-100.toml"] {
+        let s = load(name);
+        let planned = plan(&s.start, &s.goal, &options(&s)).expect("plans");
+        let n = s.start.len();
+        let scale = planned.shared.normalisation.scale;
+        for k in 0..n {
+            let mine = agent_path(&planned.shared, k).expect("agent converges");
+            assert_eq!(mine.goal, planned.goal_of[k], "{name}: agent {k} reaches the same goal");
+            assert_eq!(mine.knots, planned.path.knots, "{name}: same knots");
+            for (i, p) in mine.positions.iter().enumerate() {
+                let q = planned.path.positions[i * n + k];
+                let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+                assert!(d <= 1e-9 * scale, "{name}: agent {k} knot {i} off by {d}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_start_point_on_a_goal_point_stays_put() {
+    let start = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]];
+    let goal = [[0.0, 0.0], [-4.0, 1.0], [2.0, -3.0]];
+    let planned = plan(&start, &goal, &HomotopyOptions::default()).expect("plans");
+    let law = TimeLaw::new(LawShape::Smooth, 5.0);
+    let report = verify(
+        &Trajectories::Planned {
+            path: planned.path.clone(),
+            law,
+        },
+        &VerifyOptions {
+            goal: Some(goal.to_vec()),
+            ..Default::default()
+        },
+    );
+    assert!(report.passed(), "{report:?}");
+    let n = start.len();
+    for i in 0..planned.path.knots.len() {
+        assert_eq!(planned.path.positions[i * n], [0.0, 0.0], "agent 0 never moves");
+    }
+}
+
+fn formation(seed: u64, n: usize, scale: f64, offset: (f64, f64)) -> Vec<[f64; 2]> {
+    let mut state = seed | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| [offset.0 + scale * (2.0 * next() - 1.0), offset.1 + scale * (2.0 * next() - 1.0)])
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    /// Random formations: a certified plan ending on the goal set, or an explicit
+    /// failure; never a silent collision.
+    #[test]
+    fn random_formations_plan_or_fail_explicitly(
+        seed in any::<u64>(),
+        n in 2usize..64,
+        log_scale in -3.0f64..4.0,
+        ox in -1e3f64..1e3,
+        oy in -1e3f64..1e3,
+    ) {
+        let scale = 10f64.powf(log_scale);
+        let start = formation(seed, n, scale, (ox, oy));
+        let goal = formation(seed.wrapping_mul(31).wrapping_add(7), n, scale * 1.3, (ox + scale, oy - scale));
+        let options = HomotopyOptions { candidates: 6, ..Default::default() };
+        match plan(&start, &goal, &options) {
+            Ok(planned) => {
+                let law = TimeLaw::new(LawShape::Smooth, 1.0);
+                let report = verify(&Trajectories::Planned { path: planned.path.clone(), law }, &VerifyOptions { goal: Some(goal.clone()), ..Default::default() });
+                prop_assert!(report.passed(), "a returned plan must verify: {:?}", report);
+                let g = report.goal.expect("goal checked");
+                let diameter = scale * 4.0;
+                prop_assert!(g.max_error <= 1e-9 * diameter, "on the goal set: {}", g.max_error);
+            }
+            Err(e) => {
+                // An explicit failure must say why.
+                prop_assert!(!e.to_string().is_empty(), "failure explains itself");
+            }
+        }
+    }
+}
