@@ -1,2 +1,35 @@
-//! Placeholder.
-fn main() {}
+//! Criterion benchmarks: the O(n²) sweep, and whole plans for small groups.
+//! Run by hand: `cargo bench -p formshift-bench --bench homotopy`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use formshift::homotopy::{plan, HomotopyOptions, SweepBench};
+use formshift_bench::{grid_to_circle, random_to_grid};
+use std::hint::black_box;
+
+fn sweep(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sweep");
+    for n in [100usize, 1000, 4000] {
+        let mut bench = SweepBench::new(n, 42);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| b.iter(|| black_box(bench.run())));
+    }
+    group.finish();
+}
+
+fn plans(c: &mut Criterion) {
+    let mut group = c.benchmark_group("plan_auto");
+    group.sample_size(10);
+    for n in [10usize, 100] {
+        let (start, goal) = grid_to_circle(n);
+        group.bench_with_input(BenchmarkId::new("grid_to_circle", n), &n, |b, _| {
+            b.iter(|| black_box(plan(&start, &goal, &HomotopyOptions::default()).expect("plans")))
+        });
+        let (start, goal) = random_to_grid(n, 7);
+        group.bench_with_input(BenchmarkId::new("random_to_grid", n), &n, |b, _| {
+            b.iter(|| black_box(plan(&start, &goal, &HomotopyOptions::default()).expect("plans")))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, sweep, plans);
+criterion_main!(benches);

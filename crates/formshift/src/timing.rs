@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 /// Shape of a time law on [0, T]; `u = t / T`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum LawShape {
     /// `s = u`: the text's λ = t/T. Starts and stops with a velocity jump.
     Linear,
@@ -17,9 +17,8 @@ pub enum LawShape {
     Smooth,
 }
 
-/// A time law: shape and duration.
+/// A time law: shape and duration. (No `deny_unknown_fields`: serde cannot combine it with `flatten`.)
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct TimeLaw {
     /// The shape.
     #[serde(flatten)]
@@ -92,22 +91,33 @@ impl TimeLaw {
             LawShape::Linear => s * self.duration,
             LawShape::Power { exponent } => s.powf(1.0 / exponent) * self.duration,
             LawShape::Smooth => {
+                // Newton on the monotone quintic, safeguarded by bisection.
+                let unit = TimeLaw {
+                    shape: self.shape,
+                    duration: 1.0,
+                };
                 let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if (TimeLaw {
-                        shape: self.shape,
-                        duration: 1.0,
-                    })
-                    .s(mid)
-                        < s
-                    {
-                        lo = mid;
-                    } else {
-                        hi = mid;
+                let mut u = 0.5;
+                for _ in 0..100 {
+                    let f = unit.s(u) - s;
+                    if f == 0.0 {
+                        break;
                     }
+                    if f < 0.0 {
+                        lo = u;
+                    } else {
+                        hi = u;
+                    }
+                    let d = unit.rate_u(u);
+                    let next = u - f / d;
+                    let step = if d > 0.0 && next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+                    if (step - u).abs() <= 1e-16 || hi - lo <= 1e-16 {
+                        u = step;
+                        break;
+                    }
+                    u = step;
                 }
-                0.5 * (lo + hi) * self.duration
+                u * self.duration
             }
         }
     }
@@ -161,6 +171,15 @@ mod tests {
     }
 
     #[test]
+    fn laws_round_trip_through_json() {
+        for law in laws() {
+            let text = serde_json::to_string(&law).expect("serialises");
+            let back: TimeLaw = serde_json::from_str(&text).expect("deserialises");
+            assert_eq!(back, law, "{text}");
+        }
+    }
+
+    #[test]
     fn laws_run_from_zero_to_one() {
         for law in laws() {
             assert_eq!(law.s(0.0), 0.0, "{law:?} starts at 0");
@@ -189,7 +208,11 @@ mod tests {
                 let t = law.duration * k as f64 / 10.0;
                 let s = law.s(t);
                 // At rest (smooth law ends) s is flat in t: compare in s, and t loosely.
-                assert!((law.s(law.t_of_s(s)) - s).abs() < 1e-15, "{law:?} inverse at {t}");
+                assert!(
+                    (law.s(law.t_of_s(s)) - s).abs() < 1e-15,
+                    "{law:?} inverse at {t}: {} vs {s}",
+                    law.s(law.t_of_s(s))
+                );
                 assert!((law.t_of_s(s) - t).abs() < 1e-4 * law.duration, "{law:?} inverse at {t}");
             }
         }

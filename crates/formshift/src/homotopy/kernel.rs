@@ -15,8 +15,9 @@ use rayon::prelude::*;
 /// Number of independent accumulator lanes (two SSE2 or one AVX2 register of f64).
 const LANES: usize = 4;
 /// Chunks of `LANES` between two renormalisations of the running products: at most
-/// eight factors per lane, each bounded by the normalised formation's aspect ratio.
-const RENORM_CHUNKS: usize = 8;
+/// sixteen factors per lane, each bounded by the normalised formation's aspect ratio
+/// (diameter over the 1e-9 duplicate tolerance), so no product can overflow.
+const RENORM_CHUNKS: usize = 16;
 /// Below this many moving roots a sweep is not worth splitting across threads.
 const PARALLEL_MIN_ROOTS: usize = 96;
 
@@ -188,6 +189,18 @@ impl RootEval {
     }
 }
 
+/// One chunk of `LANES` consecutive pairs (a_k, b_k, z_k), by value so the
+/// compiler keeps it in registers.
+#[derive(Clone, Copy, Default)]
+struct Chunk {
+    ar: [f64; LANES],
+    ai: [f64; LANES],
+    br: [f64; LANES],
+    bi: [f64; LANES],
+    wr: [f64; LANES],
+    wi: [f64; LANES],
+}
+
 #[derive(Clone, Copy)]
 struct Lanes {
     sa_re: [f64; LANES],
@@ -231,17 +244,16 @@ impl Lanes {
         }
     }
 
-    /// Adds the terms of pairs k with (a_k, b_k, z_k), all lanes at once.
+    /// Adds the terms of pairs k with (a_k, b_k, z_k) for the first `count` lanes.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn add_full(&mut self, zr: f64, zi: f64, ar: &[f64], ai: &[f64], br: &[f64], bi: &[f64], wr: &[f64], wi: &[f64]) {
-        for l in 0..ar.len().min(LANES) {
-            let dar = zr - ar[l];
-            let dai = zi - ai[l];
-            let dbr = zr - br[l];
-            let dbi = zi - bi[l];
-            let dzr = zr - wr[l];
-            let dzi = zi - wi[l];
+    fn add_full(&mut self, zr: f64, zi: f64, k: Chunk, count: usize) {
+        for l in 0..count {
+            let dar = zr - k.ar[l];
+            let dai = zi - k.ai[l];
+            let dbr = zr - k.br[l];
+            let dbi = zi - k.bi[l];
+            let dzr = zr - k.wr[l];
+            let dzi = zi - k.wi[l];
             // An iterate exactly on (or within 1e-100 of) a point makes this NaN; the
             // tracker then evaluates a hair away.
             let na = dar * dar + dai * dai;
@@ -290,16 +302,16 @@ impl Lanes {
         let mut chunk = 0;
         let mut k = 0;
         while k < whole {
-            self.add_full(
-                zr,
-                zi,
-                &ar[k..k + LANES],
-                &ai[k..k + LANES],
-                &br[k..k + LANES],
-                &bi[k..k + LANES],
-                &wr[k..k + LANES],
-                &wi[k..k + LANES],
-            );
+            let lanes = |x: &[f64]| -> [f64; LANES] { x[k..k + LANES].try_into().expect("a whole chunk") };
+            let c = Chunk {
+                ar: lanes(ar),
+                ai: lanes(ai),
+                br: lanes(br),
+                bi: lanes(bi),
+                wr: lanes(wr),
+                wi: lanes(wi),
+            };
+            self.add_full(zr, zi, c, LANES);
             k += LANES;
             chunk += 1;
             if chunk == RENORM_CHUNKS {
@@ -308,16 +320,11 @@ impl Lanes {
             }
         }
         if whole < n {
-            self.add_full(
-                zr,
-                zi,
-                &ar[whole..],
-                &ai[whole..],
-                &br[whole..],
-                &bi[whole..],
-                &wr[whole..],
-                &wi[whole..],
-            );
+            let mut c = Chunk::default();
+            for (l, i) in (whole..n).enumerate() {
+                (c.ar[l], c.ai[l], c.br[l], c.bi[l], c.wr[l], c.wi[l]) = (ar[i], ai[i], br[i], bi[i], wr[i], wi[i]);
+            }
+            self.add_full(zr, zi, c, n - whole);
         }
         self.renormalize();
     }
@@ -465,13 +472,16 @@ impl Homotopy {
     }
 
     /// One simultaneous sweep: evaluates every moving root at its current approximation.
-    pub fn sweep(&self, ends: &Endpoints, roots: &Roots, moving: usize, out: &mut Vec<RootEval>) {
-        let eval = |j: usize| self.eval(ends, roots, moving, j, roots.get(j));
+    ///
+    /// Only the roots listed in `active` are evaluated (in that order); every root
+    /// still takes part in the others' sums.
+    pub fn sweep(&self, ends: &Endpoints, roots: &Roots, moving: usize, active: &[usize], out: &mut Vec<RootEval>) {
+        let eval = |&j: &usize| self.eval(ends, roots, moving, j, roots.get(j));
         out.clear();
-        if moving >= PARALLEL_MIN_ROOTS {
-            (0..moving).into_par_iter().with_min_len(8).map(eval).collect_into_vec(out);
+        if active.len() * moving >= PARALLEL_MIN_ROOTS * PARALLEL_MIN_ROOTS {
+            active.par_iter().with_min_len(8).map(eval).collect_into_vec(out);
         } else {
-            out.extend((0..moving).map(eval));
+            out.extend(active.iter().map(eval));
         }
     }
 }

@@ -30,8 +30,16 @@ pub use tracker::{s_of_mu, TrackFailure, TrackOptions, TrackStats};
 use crate::path::HermitePath;
 use crate::verify::path_separation;
 use num_complex::Complex64 as C64;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tracker::Reduced;
+
+/// `Auto` runs the exact check (of every candidate) only up to this many agents;
+/// beyond, each candidate's tracking certificates and the verifier stand alone.
+pub const EXACT_CHECK_AUTO_MAX_AGENTS: usize = 32;
+
+/// Below this many agents, `Auto` tracks its candidates in parallel.
+const PARALLEL_CANDIDATES_BELOW: usize = 96;
 
 /// How γ is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -430,7 +438,11 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
         norm,
     };
     // The exact check stands only if every zero of the Wronskian converged.
-    let exact = (start.len() <= options.exact_check_max_agents)
+    let exact_limit = match options.gamma {
+        GammaChoice::Auto => options.exact_check_max_agents.min(EXACT_CHECK_AUTO_MAX_AGENTS),
+        _ => options.exact_check_max_agents,
+    };
+    let exact = (start.len() <= exact_limit)
         .then(|| discriminant::critical_points(&problem.reduced))
         .filter(|cp| cp.converged);
     let report = |gamma: C64| -> Option<Vec<CrossingReport>> {
@@ -483,26 +495,29 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
                 .filter(|phi| (phi.abs() - std::f64::consts::PI).abs() > 1e-9)
                 .collect();
             angles.sort_by(|x, y| x.abs().total_cmp(&y.abs()).then(y.total_cmp(x)));
-            let trials: Vec<Trial> = angles
-                .iter()
-                .map(|&phi| {
-                    let gamma = C64::from_polar(1.0, phi);
-                    match single(gamma) {
-                        Ok(t) => t,
-                        Err(e) => Trial {
-                            candidate: Candidate {
-                                angle: phi,
-                                gamma: [gamma.re, gamma.im],
-                                separation: 0.0,
-                                length: f64::INFINITY,
-                                knots: 0,
-                                failure: Some(e.to_string()),
-                            },
-                            result: None,
+            let run = |&phi: &f64| {
+                let gamma = C64::from_polar(1.0, phi);
+                match single(gamma) {
+                    Ok(t) => t,
+                    Err(e) => Trial {
+                        candidate: Candidate {
+                            angle: phi,
+                            gamma: [gamma.re, gamma.im],
+                            separation: 0.0,
+                            length: f64::INFINITY,
+                            knots: 0,
+                            failure: Some(e.to_string()),
                         },
-                    }
-                })
-                .collect();
+                        result: None,
+                    },
+                }
+            };
+            // Small groups: one candidate per thread. Large groups: the sweeps are parallel already.
+            let trials: Vec<Trial> = if start.len() < PARALLEL_CANDIDATES_BELOW {
+                angles.par_iter().map(run).collect()
+            } else {
+                angles.iter().map(run).collect()
+            };
             let straight = angles.iter().position(|&phi| phi == 0.0);
             (trials, straight)
         }
@@ -553,4 +568,40 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
         straight_crossings,
         stats,
     })
+}
+
+/// One O(n²) sweep of the tracker's kernel over fixed data, for benchmarks: every
+/// root evaluated against all start points, goal points and other roots.
+pub struct SweepBench {
+    ends: kernel::Endpoints,
+    roots: kernel::Roots,
+    out: Vec<kernel::RootEval>,
+}
+
+impl SweepBench {
+    /// Random start, goal and root points in the unit square (fixed seed).
+    pub fn new(n: usize, seed: u64) -> Self {
+        let mut state = seed | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut points = |_| -> Vec<C64> { (0..n).map(|_| C64::new(next(), next())).collect() };
+        let (a, b, z) = (points(0), points(1), points(2));
+        SweepBench {
+            ends: kernel::Endpoints::new(&a, &b),
+            roots: kernel::Roots::from_points(&z),
+            out: Vec::with_capacity(n),
+        }
+    }
+
+    /// Runs one sweep; returns a checksum so the work cannot be optimised away.
+    pub fn run(&mut self) -> f64 {
+        let hom = kernel::Homotopy::at_mu(C64::from_polar(1.0, 0.5), 0.3);
+        let all: Vec<usize> = (0..self.roots.len()).collect();
+        hom.sweep(&self.ends, &self.roots, self.roots.len(), &all, &mut self.out);
+        self.out.iter().map(|e| e.aberth.re).sum()
+    }
 }

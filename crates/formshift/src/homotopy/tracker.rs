@@ -214,6 +214,23 @@ pub(crate) fn mu_window(gamma: C64, a: &[C64], b: &[C64], fixed: &[C64], fractio
 /// ends of the tracked window (the first-order expansion error is its square).
 const END_FRACTION: f64 = 1e-6;
 
+/// A root is frozen (not evaluated) while it is within this fraction of its
+/// nearest-neighbour distance of its start point by the first-order expansion, or
+/// once it moves slower than this (per unit of μ) next to a goal point. Roots in a
+/// large group move one wave at a time, so most are frozen at any step: a step
+/// costs O(active · n), not O(n²).
+const FREEZE_FRACTION: f64 = 1e-10;
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum RootState {
+    /// At z = a_j - c_j λ / γ to first order, not evaluated.
+    AtStart,
+    /// Tracked.
+    Active,
+    /// Next to a goal point and no longer moving; not evaluated.
+    Arrived,
+}
+
 /// Tracks all roots of `γ P_a + λ P_b` for μ = ln λ over the window where they move.
 ///
 /// Knots are in μ; positions at the two ends of the window are within
@@ -230,38 +247,50 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
     } else {
         (0.0, 1.0)
     };
+    let mut all_a: Vec<C64> = a.clone();
+    all_a.extend_from_slice(&fixed);
+    let gap_start = nearest_distances(&all_a);
+    let mut all_b: Vec<C64> = b.clone();
+    all_b.extend_from_slice(&fixed);
+    let gap_goal = nearest_distances(&all_b);
 
-    // First-order start: z_j = a_j - c_j λ / γ. Roots whose offset is below the
-    // resolution of f64 sit exactly on their start point; the kernel cannot evaluate
-    // there (a zero factor), so they keep this prediction until it registers.
+    // First-order start: z_j = a_j - c_j λ / γ.
     let residues: Vec<ScaledComplex> = (0..m).map(|j| start_residue(&a, &b, j)).collect();
-    let first_order = |j: usize, mu: f64| -> C64 {
+    let offset = |j: usize, mu: f64| -> C64 {
         let c = residues[j];
-        let shift = (c.ln_abs() + mu).exp() / gamma.norm();
-        a[j] - C64::from_polar(shift, c.mantissa.arg() - gamma.arg())
+        C64::from_polar(
+            (c.ln_abs() + mu).exp() / gamma.norm(),
+            c.mantissa.arg() - gamma.arg() + std::f64::consts::PI,
+        )
     };
-    // An iterate exactly on its start point is a root to f64 precision while its
-    // first-order offset does not register.
-    let exact_hit = |j: usize, z: C64, mu: f64| z == a[j] && first_order(j, mu) == a[j];
-    // An iterate exactly on another start or goal point cannot be evaluated (a zero
+    let frozen_at_start = |j: usize, mu: f64| offset(j, mu).norm() <= FREEZE_FRACTION * gap_start[j];
+    // An iterate exactly on a start or goal point cannot be evaluated (a zero
     // factor): evaluate a hair away instead, folding the nudge into the correction.
-    let nudged = |hom: &Homotopy, roots: &Roots, evals: &mut Vec<RootEval>, mu: f64| {
-        for (j, e) in evals.iter_mut().enumerate() {
+    let eval_nudged = |hom: &Homotopy, roots: &Roots, j: usize, e: &mut RootEval| {
+        if !e.is_finite() {
             let z = roots.get(j);
-            if !e.is_finite() && !exact_hit(j, z, mu) {
-                let nudge = C64::from_polar(1e-13 * (1.0 + z.norm()), 0.7);
-                let mut again = hom.eval(&ends, roots, m, j, z + nudge);
-                again.aberth -= nudge;
-                *e = again;
-            }
+            let nudge = C64::from_polar(1e-13 * (1.0 + z.norm()), 0.7);
+            let mut again = hom.eval(&ends, roots, m, j, z + nudge);
+            again.aberth -= nudge;
+            *e = again;
         }
     };
-    let mut all: Vec<C64> = (0..m).map(|j| first_order(j, mu_start)).collect();
+    let mut state: Vec<RootState> = (0..m)
+        .map(|j| {
+            if frozen_at_start(j, mu_start) {
+                RootState::AtStart
+            } else {
+                RootState::Active
+            }
+        })
+        .collect();
+    let mut all: Vec<C64> = (0..m).map(|j| a[j] + offset(j, mu_start)).collect();
     all.extend_from_slice(&fixed);
     let mut roots = Roots::from_points(&all);
     let mut near_now = nearest_distances(&all);
     let mut stats = TrackStats::default();
     let mut evals: Vec<RootEval> = Vec::with_capacity(m);
+    let mut active: Vec<usize> = (0..m).filter(|&j| state[j] == RootState::Active).collect();
     let fail = |mu: f64, roots: &Roots, reason: String| -> TrackFailure {
         let (i, k, d) = closest_pair(roots);
         let agent_of = |idx: usize| {
@@ -282,23 +311,28 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
 
     // Converge the first knot.
     let mut tangents = vec![C64::new(0.0, 0.0); m];
-    if m > 0 {
+    for j in 0..m {
+        if state[j] == RootState::AtStart {
+            tangents[j] = offset(j, mu_start);
+        }
+    }
+    if !active.is_empty() {
         let hom = Homotopy::at_mu(gamma, mu_start);
         let mut converged = false;
         for _ in 0..options.max_corrector_sweeps {
-            hom.sweep(&ends, &roots, m, &mut evals);
-            nudged(&hom, &roots, &mut evals, mu_start);
+            hom.sweep(&ends, &roots, m, &active, &mut evals);
             stats.sweeps += 1;
             let mut max_corr: f64 = 0.0;
-            for (j, e) in evals.iter().enumerate() {
+            for (idx, &j) in active.iter().enumerate() {
+                let e = &mut evals[idx];
+                eval_nudged(&hom, &roots, j, e);
+                max_corr = max_corr.max(if e.is_finite() { e.aberth.norm() } else { f64::INFINITY });
+            }
+            for (idx, &j) in active.iter().enumerate() {
+                let e = evals[idx];
                 if e.is_finite() {
-                    max_corr = max_corr.max(e.aberth.norm());
                     roots.set(j, roots.get(j) - e.aberth);
                     tangents[j] = e.tangent;
-                } else if exact_hit(j, roots.get(j), mu_start) {
-                    tangents[j] = C64::new(0.0, 0.0);
-                } else {
-                    max_corr = f64::INFINITY;
                 }
             }
             if max_corr <= options.corrector_tolerance {
@@ -334,25 +368,30 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         }
         let mu_new = if mu + h >= mu_end - 1e-9 { mu_end } else { mu + h };
         let hom = Homotopy::at_mu(gamma, mu_new);
+        // Wake the roots whose first-order offset now matters.
+        let mut step_state = state.clone();
+        for (j, st) in step_state.iter_mut().enumerate() {
+            if *st == RootState::AtStart && !frozen_at_start(j, mu_new) {
+                *st = RootState::Active;
+            }
+        }
+        let step_active: Vec<usize> = (0..m).filter(|&j| step_state[j] == RootState::Active).collect();
         // Predict.
         let last = knots.len() - 1;
         for j in 0..m {
-            let z = roots.get(j);
-            let t = tangents[j];
-            let p = if z == a[j] {
-                first_order(j, mu_new)
-            } else if last == 0 {
-                z + t * (mu_new - mu)
-            } else {
-                hermite(
+            let p = match step_state[j] {
+                RootState::Arrived => roots.get(j),
+                _ if state[j] == RootState::AtStart => a[j] + offset(j, mu_new),
+                _ if last == 0 => roots.get(j) + tangents[j] * (mu_new - mu),
+                _ => hermite(
                     knots[last - 1],
                     kernel_positions[last - 1][j],
                     kernel_tangents[last - 1][j],
                     mu,
-                    z,
-                    t,
+                    roots.get(j),
+                    tangents[j],
                     mu_new,
-                )
+                ),
             };
             trial.set(j, p);
         }
@@ -361,21 +400,16 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         let mut predictor_ratio: f64 = 0.0;
         let mut sweeps = 0;
         let mut last_max = f64::INFINITY;
-        let mut converged = false;
-        while sweeps < options.max_corrector_sweeps {
-            hom.sweep(&ends, &trial, m, &mut evals);
-            nudged(&hom, &trial, &mut evals, mu_new);
+        let mut converged = step_active.is_empty();
+        while !converged && sweeps < options.max_corrector_sweeps {
+            hom.sweep(&ends, &trial, m, &step_active, &mut evals);
             sweeps += 1;
             stats.sweeps += 1;
             let mut max_corr: f64 = 0.0;
-            for (j, e) in evals.iter().enumerate() {
-                let c = if e.is_finite() {
-                    e.aberth.norm()
-                } else if exact_hit(j, trial.get(j), mu_new) {
-                    0.0
-                } else {
-                    f64::INFINITY
-                };
+            for (idx, &j) in step_active.iter().enumerate() {
+                let e = &mut evals[idx];
+                eval_nudged(&hom, &trial, j, e);
+                let c = if e.is_finite() { e.aberth.norm_sqr().sqrt() } else { f64::INFINITY };
                 if sweeps == 1 {
                     let half_gap = 0.5 * near_now[j];
                     predictor_ratio = predictor_ratio
@@ -388,10 +422,8 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
                 ok = false;
                 break;
             }
-            for (j, e) in evals.iter().enumerate() {
-                if e.is_finite() {
-                    trial.set(j, trial.get(j) - e.aberth);
-                }
+            for (idx, &j) in step_active.iter().enumerate() {
+                trial.set(j, trial.get(j) - evals[idx].aberth);
             }
             if max_corr <= options.corrector_tolerance {
                 converged = true;
@@ -406,14 +438,15 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         if ok && !converged {
             ok = false;
         }
-        let mut new_near = vec![0.0; n];
+        let mut new_near = near_now.clone();
         let mut worst_disc: f64 = 0.0;
-        if ok {
+        if ok && !step_active.is_empty() {
             // Certificates at the new knot, from the last sweep (evaluated at the
             // pre-update points, which differ from the accepted ones by < tolerance).
             let shift = options.corrector_tolerance;
             let deg = m as f64;
-            for (j, e) in evals.iter().enumerate() {
+            for (idx, &j) in step_active.iter().enumerate() {
+                let e = &evals[idx];
                 let d = e.nearest2.sqrt() - 2.0 * shift;
                 new_near[j] = d;
                 let radius = if e.ln_weierstrass.is_finite() {
@@ -423,7 +456,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
                 };
                 let ratio = radius / (0.5 * d);
                 worst_disc = worst_disc.max(ratio);
-                let moved = (trial.get(j) - roots.get(j)).norm();
+                let moved = (trial.get(j) - roots.get(j)).norm_sqr().sqrt();
                 let move_limit = options.move_fraction * 0.5 * d.min(near_now[j]);
                 if !(ratio < 1.0) || !(moved <= move_limit) {
                     ok = false;
@@ -444,8 +477,14 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         // Accept.
         stats.accepted += 1;
         stats.worst_disc_ratio = stats.worst_disc_ratio.max(worst_disc);
-        for (j, e) in evals.iter().enumerate() {
+        for (idx, &j) in step_active.iter().enumerate() {
+            let e = &evals[idx];
             tangents[j] = if e.is_finite() { e.tangent } else { C64::new(0.0, 0.0) };
+        }
+        for j in 0..m {
+            if step_state[j] == RootState::AtStart {
+                tangents[j] = offset(j, mu_new);
+            }
         }
         if m < n {
             let fixed_near = fixed_nearest(&trial, m);
@@ -457,6 +496,18 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         kernel_positions.push((0..n).map(|j| roots.get(j)).collect());
         kernel_tangents.push(tangents.clone());
         near_now = new_near;
+        // Freeze the roots that have come to rest next to a goal point.
+        for &j in &step_active {
+            let z = roots.get(j);
+            if tangents[j].norm() <= FREEZE_FRACTION * near_now[j] {
+                let near_goal = b.iter().zip(&gap_goal).any(|(&g, &gap)| (g - z).norm() <= 1e-3 * gap);
+                if near_goal {
+                    step_state[j] = RootState::Arrived;
+                    tangents[j] = C64::new(0.0, 0.0);
+                }
+            }
+        }
+        state = step_state;
         let growth = if predictor_ratio > 0.0 {
             (0.7 / predictor_ratio).powf(0.25).clamp(0.5, 2.0)
         } else {
@@ -464,6 +515,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         };
         h = (h * growth).min(options.max_step);
     }
+    active.clear();
 
     // Which goal point each root ends on.
     let mut goal_of_root = vec![usize::MAX; m];
@@ -473,7 +525,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         let (best, dist) = (0..m)
             .map(|k| (k, (b[k] - z).norm()))
             .fold((usize::MAX, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
-        let limit = 0.25 * near_now[j];
+        let limit = 0.25 * near_now[j].min(gap_goal[best.min(m - 1)]);
         if best == usize::MAX || taken[best] || !(dist <= limit) {
             return Err(fail(
                 mu,

@@ -1,0 +1,174 @@
+//! The command-line program end to end: exit codes, messages, output files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_formshift"))
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("formshift-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+fn run(cmd: &mut Command) -> (i32, String, String) {
+    let Output { status, stdout, stderr } = cmd.output().expect("runs");
+    (
+        status.code().expect("exit code"),
+        String::from_utf8_lossy(&stdout).into_owned(),
+        String::from_utf8_lossy(&stderr).into_owned(),
+    )
+}
+
+#[test]
+fn plan_writes_plan_csv_and_svg_and_they_verify() {
+    let dir = scratch("plan");
+    let (plan, csv, svg) = (dir.join("plan.json"), dir.join("traj.csv"), dir.join("pic.svg"));
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("square-to-line.toml"))
+        .args([
+            "--out",
+            plan.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+            "--svg",
+            svg.to_str().unwrap(),
+        ])
+        .args(["--samples", "11"]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("none is real in [0, 1]"), "straight-path check reported: {out}");
+    assert!(out.contains("result: PASS"), "{out}");
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    assert!(text.starts_with("t,agent,x,y\n"), "header");
+    assert_eq!(text.lines().count(), 1 + 11 * 4, "11 samples of 4 agents");
+    assert!(
+        text.lines().nth(1).unwrap().starts_with("0,0,-10,-10"),
+        "starts at agent 0's start: {text}"
+    );
+    let last = text.lines().last().unwrap();
+    assert!(last.starts_with("10,3,"), "ends at t = T: {last}");
+    assert!(std::fs::read_to_string(&svg).expect("svg written").contains("<svg"), "an SVG");
+
+    let (code, out, err) = run(bin().arg("verify").arg(&plan));
+    assert_eq!(code, 0, "plan verifies: {out}{err}");
+    // The CSV has 11 samples: straight lines between them cut corners but still avoid collisions.
+    let (code, out, err) = run(bin().arg("verify").arg(&csv).args([
+        "--scenario",
+        example("square-to-line.toml").to_str().unwrap(),
+        "--goal-tolerance",
+        "1e-6",
+    ]));
+    assert_eq!(code, 0, "csv verifies: {out}{err}");
+    assert!(out.contains("straight lines between samples"), "{out}");
+
+    let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", "2"]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("largest distance from the centralised plan"), "{out}");
+    let (code, _, err) = run(bin().arg("agent").arg(&plan).args(["--index", "9"]));
+    assert_eq!(code, 2, "bad index is bad input");
+    assert!(err.contains("--index") && err.contains("out of range"), "{err}");
+}
+
+#[test]
+fn straight_path_through_the_discriminant_is_refused_without_output() {
+    let dir = scratch("refuse");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("axis-swap-straight.toml"))
+        .args(["--out", plan.to_str().unwrap()]));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("s = 0.500000") && err.contains("(0.000000, 0.000000)"),
+        "says where: {err}"
+    );
+    assert!(!plan.exists(), "no output file");
+}
+
+#[test]
+fn bad_input_names_file_key_and_agent_and_writes_nothing() {
+    let dir = scratch("bad");
+    let cases = [
+        (
+            "dup.toml",
+            "method = \"homotopy\"\nduration = 1.0\n[agents]\nstart = [[0, 0], [1, 0], [0, 0]]\ngoal = [[5, 5], [6, 5], [7, 5]]\n",
+            "agents.start[2]",
+        ),
+        (
+            "count.toml",
+            "method = \"homotopy\"\nduration = 1.0\n[agents]\nstart = [[0, 0], [1, 0]]\ngoal = [[5, 5]]\n",
+            "agents.goal",
+        ),
+        (
+            "nan.toml",
+            "method = \"homotopy\"\nduration = 1.0\n[agents]\nstart = [[0, 0], [1, nan]]\ngoal = [[5, 5], [6, 6]]\n",
+            "agents.start[1]",
+        ),
+        (
+            "dim.toml",
+            "method = \"homotopy\"\nduration = 1.0\n[agents]\nstart = [[0, 0, 1], [1, 0, 1]]\ngoal = [[5, 5, 1], [6, 6, 1]]\n",
+            "agents.start[0]",
+        ),
+        (
+            "neg.toml",
+            "method = \"homotopy\"\nduration = -1.0\n[agents]\nstart = [[0, 0]]\ngoal = [[5, 5]]\n",
+            "duration",
+        ),
+        (
+            "key.toml",
+            "method = \"homotopy\"\nduration = 1.0\nspeed = 2\n[agents]\nstart = [[0, 0]]\ngoal = [[5, 5]]\n",
+            "speed",
+        ),
+        (
+            "method.toml",
+            "method = \"magic\"\nduration = 1.0\n[agents]\nstart = [[0, 0]]\ngoal = [[5, 5]]\n",
+            "method",
+        ),
+        ("broken.toml", "method = \"homotopy\nduration = 1.0\n", "malformed TOML"),
+        ("broken.json", "{\"method\": \"homotopy\", ", "malformed JSON"),
+    ];
+    for (file, text, key) in cases {
+        let path = dir.join(file);
+        std::fs::write(&path, text).expect("write case");
+        let out_file = dir.join(format!("{file}.plan.json"));
+        let (code, out, err) = run(bin().arg("plan").arg(&path).args(["--out", out_file.to_str().unwrap()]));
+        assert_eq!(code, 2, "{file}: {out}{err}");
+        assert!(err.contains(file) && err.contains(key), "{file}: names file and {key}: {err}");
+        assert!(!out_file.exists(), "{file}: no output");
+        assert!(!err.contains("panicked"), "{file}: no panic");
+    }
+    let (code, _, err) = run(bin().arg("plan").arg(dir.join("missing.toml")));
+    assert_eq!(code, 2, "unreadable file");
+    assert!(err.contains("missing.toml") && err.contains("cannot read"), "{err}");
+    let (code, _, err) = run(bin().arg("verify").arg(dir.join("dup.toml")));
+    assert_eq!(code, 2, "a scenario is not a trajectory CSV: {err}");
+}
+
+#[test]
+fn verify_catches_a_collision_between_samples_in_a_foreign_csv() {
+    let dir = scratch("foreign");
+    let csv = dir.join("swap.csv");
+    // Two agents swap places through the same point between t = 0 and t = 2.
+    std::fs::write(&csv, "t,agent,x,y\n0,0,-1,0\n0,1,1,0\n2,0,1,0\n2,1,-1,0\n").expect("write");
+    let (code, out, err) = run(bin().arg("verify").arg(&csv));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(out.contains("FAIL") && err.contains("separation"), "{out}{err}");
+}
+
+#[test]
+fn json_summary_is_machine_readable() {
+    let (code, out, err) = run(bin().arg("plan").arg(example("arbitrary-to-circle.toml")).arg("--json"));
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("valid JSON");
+    assert_eq!(v["agents"], 8, "agent count");
+    assert!(v["verification"]["separation"]["min"].as_f64().expect("number") > 0.0, "separation");
+    assert!(v["homotopy"]["chosen"]["length"].as_f64().expect("number") > 0.0, "length");
+}
