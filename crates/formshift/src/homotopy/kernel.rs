@@ -105,9 +105,10 @@ impl ScaledComplex {
         self.mul(ScaledComplex { mantissa: factor, exp: 0 })
     }
 
-    /// Natural logarithm of the modulus (−∞ for zero).
+    /// Natural logarithm of the modulus (−∞ for zero). The mantissa is kept near 1,
+    /// so |m|² cannot under- or overflow.
     pub fn ln_abs(self) -> f64 {
-        self.mantissa.norm().ln() + self.exp as f64 * std::f64::consts::LN_2
+        0.5 * self.mantissa.norm_sqr().ln() + self.exp as f64 * std::f64::consts::LN_2
     }
 
     /// The value as a plain complex number (may overflow to ∞ or underflow to 0).
@@ -410,12 +411,12 @@ impl Homotopy {
             let rinv = r.recip().value();
             let num = g * rinv + 1.0;
             let den = g * rinv * sa + sb;
-            (num / den, -den.inv(), r.ln_abs() + num.norm().ln())
+            (num / den, -den.inv(), r.ln_abs() + 0.5 * num.norm_sqr().ln())
         } else {
             let rv = r.value();
             let num = g + rv;
             let den = g * sa + rv * sb;
-            (num / den, -rv / den, num.norm().ln())
+            (num / den, -rv / den, 0.5 * num.norm_sqr().ln())
         }
     }
 

@@ -422,6 +422,14 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
     }
 }
 
+/// Whether a normalised point set equals its complex conjugate (mirror image in
+/// the real axis), to 1e-12: then P has real coefficients.
+fn mirror_symmetric(points: &[C64]) -> bool {
+    let key = |z: C64| ((z.re * 1e12).round() as i64, (z.im * 1e12).round() as i64);
+    let set: std::collections::HashSet<(i64, i64)> = points.iter().map(|&z| key(z)).collect();
+    points.iter().all(|&z| set.contains(&key(z.conj())))
+}
+
 /// Plans a collision-free formation change with the homotopy method.
 ///
 /// `start[k]` and `goal` are points in the plane; the goal set is reached as a set
@@ -495,6 +503,12 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
                 .filter(|phi| (phi.abs() - std::f64::consts::PI).abs() > 1e-9)
                 .collect();
             angles.sort_by(|x, y| x.abs().total_cmp(&y.abs()).then(y.total_cmp(x)));
+            // Mirror-symmetric formations: γ̄ gives the mirror image of γ's path (same
+            // separation and length), so only φ ≥ 0 needs tracking.
+            let mirrored = mirror_symmetric(&a) && mirror_symmetric(&b);
+            if mirrored {
+                angles.retain(|&phi| phi >= 0.0);
+            }
             let run = |&phi: &f64| {
                 let gamma = C64::from_polar(1.0, phi);
                 match single(gamma) {

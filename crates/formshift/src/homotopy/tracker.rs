@@ -38,12 +38,14 @@ pub struct TrackOptions {
 impl Default for TrackOptions {
     fn default() -> Self {
         TrackOptions {
-            max_step: 1.0,
+            max_step: 4.0,
             min_step: 1e-9,
-            predictor_fraction: 0.1,
-            path_tolerance: 2e-3,
+            predictor_fraction: 0.2,
+            path_tolerance: 2e-2,
             move_fraction: 0.5,
-            corrector_tolerance: 1e-12,
+            // Aberth converges cubically: once a correction is this small, the updated
+            // root is accurate to about its cube.
+            corrector_tolerance: 1e-9,
             max_corrector_sweeps: 8,
             max_steps: 200_000,
         }
@@ -87,6 +89,12 @@ pub struct TrackStats {
     pub accepted: usize,
     /// Rejected steps.
     pub rejected: usize,
+    /// Rejections because the predictor was too far from the corrected roots.
+    pub rejected_predictor: usize,
+    /// Rejections because the corrector did not converge.
+    pub rejected_corrector: usize,
+    /// Rejections because inclusion discs overlapped or a root moved too far.
+    pub rejected_isolation: usize,
     /// O(n²) sweeps over all roots.
     pub sweeps: usize,
     /// Smallest ratio of a Smith disc radius to half the nearest-neighbour distance
@@ -419,6 +427,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
                 max_corr = max_corr.max(c);
             }
             if !max_corr.is_finite() || (sweeps == 1 && predictor_ratio > 1.0) {
+                stats.rejected_predictor += 1;
                 ok = false;
                 break;
             }
@@ -430,16 +439,17 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
                 break;
             }
             if sweeps > 2 && max_corr > 0.5 * last_max {
-                ok = false;
                 break;
             }
             last_max = max_corr;
         }
         if ok && !converged {
+            stats.rejected_corrector += 1;
             ok = false;
         }
         let mut new_near = near_now.clone();
         let mut worst_disc: f64 = 0.0;
+        let mut move_ratio: f64 = 0.0;
         if ok && !step_active.is_empty() {
             // Certificates at the new knot, from the last sweep (evaluated at the
             // pre-update points, which differ from the accepted ones by < tolerance).
@@ -458,16 +468,23 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
                 worst_disc = worst_disc.max(ratio);
                 let moved = (trial.get(j) - roots.get(j)).norm_sqr().sqrt();
                 let move_limit = options.move_fraction * 0.5 * d.min(near_now[j]);
-                if !(ratio < 1.0) || !(moved <= move_limit) {
+                move_ratio = move_ratio.max(moved / move_limit);
+                if !(ratio < 1.0) {
                     ok = false;
-                    break;
                 }
+            }
+            if !ok || !(move_ratio <= 1.0) {
+                stats.rejected_isolation += 1;
+                ok = false;
             }
         }
         if !ok {
             stats.rejected += 1;
             h *= if predictor_ratio > 1.0 {
                 (0.8 / predictor_ratio.powf(0.25)).clamp(0.1, 0.5)
+            } else if move_ratio > 1.0 && move_ratio.is_finite() {
+                // Moves grow linearly with the step.
+                (0.8 / move_ratio).clamp(0.1, 0.8)
             } else {
                 0.5
             };
@@ -508,11 +525,13 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
             }
         }
         state = step_state;
-        let growth = if predictor_ratio > 0.0 {
-            (0.7 / predictor_ratio).powf(0.25).clamp(0.5, 2.0)
+        let predictor_growth = if predictor_ratio > 0.0 {
+            (0.7 / predictor_ratio).powf(0.25)
         } else {
             2.0
         };
+        let move_growth = if move_ratio > 0.0 { 0.8 / move_ratio } else { 2.0 };
+        let growth = predictor_growth.min(move_growth).clamp(0.5, 2.0);
         h = (h * growth).min(options.max_step);
     }
     active.clear();
