@@ -19,7 +19,7 @@ const LANES: usize = 4;
 /// (diameter over the 1e-9 duplicate tolerance), so no product can overflow.
 const RENORM_CHUNKS: usize = 16;
 /// Below this many moving roots a sweep is not worth splitting across threads.
-const PARALLEL_MIN_ROOTS: usize = 96;
+const PARALLEL_MIN_ROOTS: usize = 200;
 
 /// Start and goal points of the moving agents, normalised, as structure of arrays.
 #[derive(Clone, Debug)]
@@ -217,6 +217,8 @@ struct Lanes {
     u_im: [f64; LANES],
     u_exp: [i64; LANES],
     near2: [f64; LANES],
+    /// Chunks added since the last renormalisation (carried across calls).
+    since_renorm: usize,
 }
 
 impl Lanes {
@@ -235,6 +237,7 @@ impl Lanes {
             u_im: [0.0; LANES],
             u_exp: [0; LANES],
             near2: [f64::INFINITY; LANES],
+            since_renorm: 0,
         }
     }
 
@@ -300,7 +303,6 @@ impl Lanes {
     fn accumulate_full(&mut self, zr: f64, zi: f64, ar: &[f64], ai: &[f64], br: &[f64], bi: &[f64], wr: &[f64], wi: &[f64]) {
         let n = ar.len();
         let whole = n / LANES * LANES;
-        let mut chunk = 0;
         let mut k = 0;
         while k < whole {
             let lanes = |x: &[f64]| -> [f64; LANES] { x[k..k + LANES].try_into().expect("a whole chunk") };
@@ -314,10 +316,10 @@ impl Lanes {
             };
             self.add_full(zr, zi, c, LANES);
             k += LANES;
-            chunk += 1;
-            if chunk == RENORM_CHUNKS {
+            self.since_renorm += 1;
+            if self.since_renorm == RENORM_CHUNKS {
                 self.renormalize();
-                chunk = 0;
+                self.since_renorm = 0;
             }
         }
         if whole < n {
@@ -326,8 +328,12 @@ impl Lanes {
                 (c.ar[l], c.ai[l], c.br[l], c.bi[l], c.wr[l], c.wi[l]) = (ar[i], ai[i], br[i], bi[i], wr[i], wi[i]);
             }
             self.add_full(zr, zi, c, n - whole);
+            self.since_renorm += 1;
+            if self.since_renorm == RENORM_CHUNKS {
+                self.renormalize();
+                self.since_renorm = 0;
+            }
         }
-        self.renormalize();
     }
 
     /// Nearest-distance update against agents that never move.

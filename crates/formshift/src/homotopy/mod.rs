@@ -39,7 +39,7 @@ use tracker::Reduced;
 pub const EXACT_CHECK_AUTO_MAX_AGENTS: usize = 32;
 
 /// Below this many agents, `Auto` tracks its candidates in parallel.
-const PARALLEL_CANDIDATES_BELOW: usize = 96;
+const PARALLEL_CANDIDATES_BELOW: usize = 400;
 
 /// How γ is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -530,7 +530,19 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
             let trials: Vec<Trial> = if start.len() < PARALLEL_CANDIDATES_BELOW {
                 angles.par_iter().map(run).collect()
             } else {
-                angles.iter().map(run).collect()
+                // One at a time; drop the paths of candidates that can no longer be
+                // chosen (longer than the slack over the shortest so far) to bound memory.
+                let mut trials: Vec<Trial> = Vec::with_capacity(angles.len());
+                for phi in &angles {
+                    trials.push(run(phi));
+                    let shortest = trials.iter().map(|t| t.candidate.length).fold(f64::INFINITY, f64::min);
+                    for t in trials.iter_mut() {
+                        if t.candidate.length > (1.0 + options.length_slack) * shortest {
+                            t.result = None;
+                        }
+                    }
+                }
+                trials
             };
             let straight = angles.iter().position(|&phi| phi == 0.0);
             (trials, straight)
