@@ -356,9 +356,15 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
             }
         }
     }
+    let st = &planned.stats;
     println!(
-        "  tracking: {} steps accepted, {} rejected, {} O(n²) sweeps; worst inclusion-disc ratio {:.2e}",
-        planned.stats.accepted, planned.stats.rejected, planned.stats.sweeps, planned.stats.worst_disc_ratio
+        "  tracking: {} steps accepted, {} rejected ({} predictor, {} corrector, {} isolation), {} sweeps",
+        st.accepted, st.rejected, st.rejected_predictor, st.rejected_corrector, st.rejected_isolation, st.sweeps
+    );
+    println!(
+        "    {:.1}% of roots active per sweep on average (the rest frozen at a start or goal point); worst inclusion-disc ratio {:.2e}",
+        100.0 * st.root_evaluations as f64 / (st.sweeps.max(1) * n) as f64,
+        st.worst_disc_ratio
     );
 }
 

@@ -631,3 +631,42 @@ impl SweepBench {
         self.out.iter().map(|e| e.aberth.re).sum()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirror_symmetry_is_detected_exactly() {
+        let symmetric = [C64::new(0.5, 0.25), C64::new(0.5, -0.25), C64::new(-0.3, 0.0)];
+        assert!(mirror_symmetric(&symmetric), "closed under conjugation");
+        let skewed = [C64::new(0.5, 0.25), C64::new(0.5, -0.2), C64::new(-0.3, 0.0)];
+        assert!(!mirror_symmetric(&skewed), "not closed under conjugation");
+    }
+
+    #[test]
+    fn conjugate_gamma_gives_the_mirror_image_path() {
+        // Both formations symmetric about the x-axis: γ̄'s path is γ's reflected.
+        let start = [[-2.0, 1.0], [-2.0, -1.0], [1.0, 0.0]];
+        let goal = [[2.0, 1.5], [2.0, -1.5], [0.5, 0.0]];
+        let track = |phi: f64| {
+            let options = HomotopyOptions {
+                gamma: GammaChoice::Fixed(C64::from_polar(1.0, phi)),
+                ..Default::default()
+            };
+            plan(&start, &goal, &options).expect("plans")
+        };
+        let (up, down) = (track(0.7), track(-0.7));
+        assert!((up.chosen.separation - down.chosen.separation).abs() < 1e-9, "same separation");
+        assert!((up.chosen.length - down.chosen.length).abs() < 1e-9, "same length");
+        let n = start.len();
+        let mid = up.path.knots.len() / 2;
+        let p = up.path.positions[mid * n];
+        // Agent 0's reflection is agent 1 (the mirror of its start).
+        let q = down.path.positions[mid * n + 1];
+        assert!(
+            (p[0] - q[0]).abs() < 1e-9 && (p[1] + q[1]).abs() < 1e-9,
+            "mirror image: {p:?} vs {q:?}"
+        );
+    }
+}

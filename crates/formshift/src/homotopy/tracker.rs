@@ -95,8 +95,10 @@ pub struct TrackStats {
     pub rejected_corrector: usize,
     /// Rejections because inclusion discs overlapped or a root moved too far.
     pub rejected_isolation: usize,
-    /// O(n²) sweeps over all roots.
+    /// Corrector sweeps (each evaluates the active roots against all n).
     pub sweeps: usize,
+    /// Root evaluations in all sweeps (a full sweep is n of them, each O(n)).
+    pub root_evaluations: usize,
     /// Smallest ratio of a Smith disc radius to half the nearest-neighbour distance
     /// margin seen at an accepted knot (`< 1` always; small is comfortable).
     pub worst_disc_ratio: f64,
@@ -330,6 +332,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         for _ in 0..options.max_corrector_sweeps {
             hom.sweep(&ends, &roots, m, &active, &mut evals);
             stats.sweeps += 1;
+            stats.root_evaluations += active.len();
             let mut max_corr: f64 = 0.0;
             for (idx, &j) in active.iter().enumerate() {
                 let e = &mut evals[idx];
@@ -413,6 +416,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
             hom.sweep(&ends, &trial, m, &step_active, &mut evals);
             sweeps += 1;
             stats.sweeps += 1;
+            stats.root_evaluations += step_active.len();
             let mut max_corr: f64 = 0.0;
             for (idx, &j) in step_active.iter().enumerate() {
                 let e = &mut evals[idx];
