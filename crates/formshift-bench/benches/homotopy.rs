@@ -2,14 +2,14 @@
 //! Run by hand: `cargo bench -p formshift-bench --bench homotopy`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use formshift::homotopy::{plan, HomotopyOptions, SweepBench};
-use formshift_bench::{grid_to_circle, random_to_grid};
+use formshift::homotopy::{plan, HomotopyOptions};
+use formshift_bench::{grid_to_circle, random_to_grid, sweep_bench};
 use std::hint::black_box;
 
 fn sweep(c: &mut Criterion) {
     let mut group = c.benchmark_group("sweep");
     for n in [100usize, 1000, 4000] {
-        let mut bench = SweepBench::new(n, 42);
+        let mut bench = sweep_bench(n, 42);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| b.iter(|| black_box(bench.run())));
     }
     group.finish();

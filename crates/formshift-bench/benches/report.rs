@@ -2,10 +2,10 @@
 //! takes minutes, too long for criterion's repetitions).
 //! Run by hand: `cargo bench -p formshift-bench --bench report [-- 10 100 1000]`.
 
-use formshift::homotopy::{plan, HomotopyOptions, SweepBench};
+use formshift::homotopy::{plan, HomotopyOptions};
 use formshift::timing::{LawShape, TimeLaw};
 use formshift::verify::{verify, Trajectories, VerifyOptions};
-use formshift_bench::{grid_to_circle, random_to_grid};
+use formshift_bench::{grid_to_circle, random_to_grid, sweep_bench};
 use std::time::Instant;
 
 fn main() {
@@ -47,7 +47,7 @@ fn main() {
         }
     }
     for n in [100usize, 1000] {
-        let mut bench = SweepBench::new(n, 42);
+        let mut bench = sweep_bench(n, 42);
         let reps = 200_000 / n;
         let t0 = Instant::now();
         let mut checksum = 0.0;

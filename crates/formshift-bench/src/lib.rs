@@ -15,9 +15,8 @@ pub fn grid_to_circle(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
     (start, goal)
 }
 
-/// Uniform random points in the grid's square (fixed seed) going to the grid.
-pub fn random_to_grid(n: usize, seed: u64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
-    let side = (n as f64).sqrt().ceil() as usize;
+/// `n` uniform random points in `[0, span]²` (xorshift, fixed seed).
+pub fn random_points(n: usize, span: f64, seed: u64) -> Vec<[f64; 2]> {
     let mut state = seed | 1;
     let mut next = move || {
         state ^= state << 13;
@@ -25,8 +24,26 @@ pub fn random_to_grid(n: usize, seed: u64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         state ^= state << 17;
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
-    let span = side as f64;
-    let start = (0..n).map(|_| [span * next() - 0.5, span * next() - 0.5]).collect();
+    (0..n).map(|_| [span * next(), span * next()]).collect()
+}
+
+/// Uniform random points in the grid's square (fixed seed) going to the grid.
+pub fn random_to_grid(n: usize, seed: u64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let start = random_points(n, side as f64, seed)
+        .into_iter()
+        .map(|p| [p[0] - 0.5, p[1] - 0.5])
+        .collect();
     let goal = (0..n).map(|k| [(k % side) as f64, (k / side) as f64]).collect();
     (start, goal)
+}
+
+/// The kernel benchmark's data: random start, goal and root points in the unit square.
+pub fn sweep_bench(n: usize, seed: u64) -> formshift::homotopy::SweepBench {
+    let (a, b, z) = (
+        random_points(n, 1.0, seed),
+        random_points(n, 1.0, seed + 1),
+        random_points(n, 1.0, seed + 2),
+    );
+    formshift::homotopy::SweepBench::new(&a, &b, &z)
 }

@@ -11,7 +11,7 @@ use formshift::path::{GroupPath, HermitePath};
 use formshift::plan::{HomotopySection, Plan, PLAN_FORMAT, PLAN_VERSION};
 use formshift::scenario::{Format, Scenario};
 use formshift::timing::TimeLaw;
-use formshift::trajectory::{read_csv, write_csv, AnySampled};
+use formshift::trajectory::{read_csv, write_csv, write_csv_with_ids, AnySampled};
 use formshift::verify::{verify, Report, Trajectories, VerifyOptions};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -468,22 +468,9 @@ fn run_agent(plan_path: &Path, index: usize, csv: Option<PathBuf>, samples: usiz
             positions: mine.positions.clone(),
             derivatives: mine.derivatives.clone(),
         };
-        let bytes = csv_bytes(&single, &plan.time_law, samples);
-        // Report the agent's own index, not 0.
-        let text = String::from_utf8(bytes).expect("utf-8");
-        let mut out = String::new();
-        for (i, line) in text.lines().enumerate() {
-            if i == 0 {
-                out.push_str(line);
-            } else {
-                let mut f: Vec<&str> = line.split(',').collect();
-                let idx = index.to_string();
-                f[1] = &idx;
-                out.push_str(&f.join(","));
-            }
-            out.push('\n');
-        }
-        write_all(vec![(path, out.into_bytes())])?;
+        let mut bytes = Vec::new();
+        write_csv_with_ids(&mut bytes, &single, &plan.time_law, samples, &[index]).expect("writing to memory cannot fail");
+        write_all(vec![(path, bytes)])?;
     }
     Ok(())
 }

@@ -172,3 +172,30 @@ fn json_summary_is_machine_readable() {
     assert!(v["verification"]["separation"]["min"].as_f64().expect("number") > 0.0, "separation");
     assert!(v["homotopy"]["chosen"]["length"].as_f64().expect("number") > 0.0, "length");
 }
+
+#[test]
+fn agent_csv_uses_the_agents_own_index() {
+    let dir = scratch("agentcsv");
+    let plan = dir.join("plan.json");
+    let (code, _, err) = run(bin()
+        .arg("plan")
+        .arg(example("square-to-line.toml"))
+        .args(["--out", plan.to_str().unwrap()]));
+    assert_eq!(code, 0, "{err}");
+    let csv = dir.join("agent.csv");
+    let (code, out, err) = run(bin()
+        .arg("agent")
+        .arg(&plan)
+        .args(["--index", "3", "--samples", "5", "--csv", csv.to_str().unwrap()]));
+    assert_eq!(code, 0, "{out}{err}");
+    let text = std::fs::read_to_string(&csv).expect("written");
+    assert_eq!(text.lines().count(), 6, "header and five samples");
+    assert!(
+        text.lines().skip(1).all(|l| l.split(',').nth(1) == Some("3")),
+        "agent column is 3: {text}"
+    );
+    assert!(
+        text.lines().nth(1).unwrap().ends_with(",10,10"),
+        "starts at agent 3's start: {text}"
+    );
+}

@@ -182,7 +182,7 @@ mod tests {
     use super::*;
 
     fn sample_path() -> HermitePath<2> {
-        // One agent on x = s³, y = sin(s), knots 0, 0.5, 1 with exact derivatives.
+        // One agent on x = s³, y = sin(s), knots 0, 0.4, 1 with exact derivatives.
         let knots = vec![0.0, 0.4, 1.0];
         let positions = knots.iter().map(|&s: &f64| [s * s * s, s.sin()]).collect();
         let derivatives = knots.iter().map(|&s: &f64| [3.0 * s * s, s.cos()]).collect();

@@ -7,6 +7,19 @@ use std::io::Write;
 
 /// Writes `samples` evenly spaced samples over [0, T] (both ends included).
 pub fn write_csv<W: Write, const D: usize>(out: &mut W, path: &impl GroupPath<D>, law: &TimeLaw, samples: usize) -> std::io::Result<()> {
+    let ids: Vec<usize> = (0..path.agent_count()).collect();
+    write_csv_with_ids(out, path, law, samples, &ids)
+}
+
+/// As [`write_csv`], with `ids[j]` written as the agent index of path agent j (for
+/// example one agent's own trajectory under its index in the whole group).
+pub fn write_csv_with_ids<W: Write, const D: usize>(
+    out: &mut W,
+    path: &impl GroupPath<D>,
+    law: &TimeLaw,
+    samples: usize,
+    ids: &[usize],
+) -> std::io::Result<()> {
     let names = ["x", "y", "z"];
     let mut w = csv::Writer::from_writer(out);
     let mut header = vec!["t".to_string(), "agent".to_string()];
@@ -21,11 +34,11 @@ pub fn write_csv<W: Write, const D: usize>(out: &mut W, path: &impl GroupPath<D>
             law.duration * i as f64 / (samples - 1) as f64
         };
         let s = law.s(t);
-        for j in 0..path.agent_count() {
+        for (j, id) in ids.iter().enumerate().take(path.agent_count()) {
             let p = path.position(j, s);
             row.clear();
             row.push(t.to_string());
-            row.push(j.to_string());
+            row.push(id.to_string());
             row.extend(p.iter().map(|x| x.to_string()));
             w.write_record(&row)?;
         }

@@ -605,20 +605,14 @@ pub struct SweepBench {
 }
 
 impl SweepBench {
-    /// Random start, goal and root points in the unit square (fixed seed).
-    pub fn new(n: usize, seed: u64) -> Self {
-        let mut state = seed | 1;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut points = |_| -> Vec<C64> { (0..n).map(|_| C64::new(next(), next())).collect() };
-        let (a, b, z) = (points(0), points(1), points(2));
+    /// A sweep of the roots `roots` against start points `start` and goal points `goal`
+    /// (all three of the same length).
+    pub fn new(start: &[[f64; 2]], goal: &[[f64; 2]], roots: &[[f64; 2]]) -> Self {
+        let complex = |p: &[[f64; 2]]| -> Vec<C64> { p.iter().map(|q| C64::new(q[0], q[1])).collect() };
+        let n = roots.len();
         SweepBench {
-            ends: kernel::Endpoints::new(&a, &b),
-            roots: kernel::Roots::from_points(&z),
+            ends: kernel::Endpoints::new(&complex(start), &complex(goal)),
+            roots: kernel::Roots::from_points(&complex(roots)),
             out: Vec::with_capacity(n),
         }
     }

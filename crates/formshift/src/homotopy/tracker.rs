@@ -300,7 +300,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
     let mut near_now = nearest_distances(&all);
     let mut stats = TrackStats::default();
     let mut evals: Vec<RootEval> = Vec::with_capacity(m);
-    let mut active: Vec<usize> = (0..m).filter(|&j| state[j] == RootState::Active).collect();
+    let active: Vec<usize> = (0..m).filter(|&j| state[j] == RootState::Active).collect();
     let fail = |mu: f64, roots: &Roots, reason: String| -> TrackFailure {
         let (i, k, d) = closest_pair(roots);
         let agent_of = |idx: usize| {
@@ -538,8 +538,6 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         let growth = predictor_growth.min(move_growth).clamp(0.5, 2.0);
         h = (h * growth).min(options.max_step);
     }
-    active.clear();
-
     // Which goal point each root ends on.
     let mut goal_of_root = vec![usize::MAX; m];
     let mut taken = vec![false; m];
