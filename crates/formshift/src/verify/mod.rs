@@ -423,46 +423,67 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
     let n = path.agents;
     let seg_count = path.segment_count();
     let segment = |seg: usize, j: usize| MotionPiece::of_segment(&path.control_points(seg, j), path.knots[seg], path.knots[seg + 1]);
-    // Values at piece middles give the thresholds; then refine only the pieces whose
-    // bound exceeds them (branch and bound).
-    let mut best = [(0.0f64, 0usize, 0.0f64); 2];
-    for seg in 0..seg_count {
-        for j in 0..n {
-            let (_, val, tm) = segment(seg, j).evaluate(law);
-            for q in 0..2 {
-                if val[q] > best[q].0 {
-                    best[q] = (val[q], j, tm);
-                }
+    type Best = [(f64, usize, f64); 2];
+    let better = |mut x: Best, y: Best| -> Best {
+        for q in 0..2 {
+            if y[q].0 > x[q].0 {
+                x[q] = y[q];
             }
         }
-    }
-    let mut bound = [best[0].0, best[1].0];
-    for seg in 0..seg_count {
-        for j in 0..n {
-            let mut stack = vec![(segment(seg, j), 0u32)];
-            while let Some((piece, depth)) = stack.pop() {
-                let (ub, val, tm) = piece.evaluate(law);
-                let mut split_needed = false;
+        x
+    };
+    // Values at piece middles give the thresholds (per agent, in parallel) ...
+    let best: Best = (0..n)
+        .into_par_iter()
+        .map(|j| {
+            let mut best = [(0.0f64, j, 0.0f64); 2];
+            for seg in 0..seg_count {
+                let (_, val, tm) = segment(seg, j).evaluate(law);
                 for q in 0..2 {
                     if val[q] > best[q].0 {
                         best[q] = (val[q], j, tm);
                     }
-                    if ub[q] > best[q].0 * (1.0 + accuracy) {
-                        if depth >= 30 {
-                            bound[q] = bound[q].max(ub[q]);
-                        } else {
-                            split_needed = true;
-                        }
-                    }
-                }
-                if split_needed {
-                    let (l, r) = piece.split();
-                    stack.push((l, depth + 1));
-                    stack.push((r, depth + 1));
                 }
             }
-        }
-    }
+            best
+        })
+        .reduce(|| [(0.0, 0, 0.0); 2], better);
+    // ... then branch and bound refines only the pieces whose bound exceeds them.
+    let (best, bound) = (0..n)
+        .into_par_iter()
+        .map(|j| {
+            let mut local = best;
+            let mut bound = [0.0f64; 2];
+            for seg in 0..seg_count {
+                let mut stack = vec![(segment(seg, j), 0u32)];
+                while let Some((piece, depth)) = stack.pop() {
+                    let (ub, val, tm) = piece.evaluate(law);
+                    let mut split_needed = false;
+                    for q in 0..2 {
+                        if val[q] > local[q].0 {
+                            local[q] = (val[q], j, tm);
+                        }
+                        if ub[q] > local[q].0 * (1.0 + accuracy) {
+                            if depth >= 30 {
+                                bound[q] = bound[q].max(ub[q]);
+                            } else {
+                                split_needed = true;
+                            }
+                        }
+                    }
+                    if split_needed {
+                        let (l, r) = piece.split();
+                        stack.push((l, depth + 1));
+                        stack.push((r, depth + 1));
+                    }
+                }
+            }
+            (local, bound)
+        })
+        .reduce(
+            || (best, [0.0; 2]),
+            |x, y| (better(x.0, y.0), [x.1[0].max(y.1[0]), x.1[1].max(y.1[1])]),
+        );
     let make = |q: usize| Extremum {
         bound: bound[q].max(best[q].0 * (1.0 + accuracy)),
         attained: best[q].0,
