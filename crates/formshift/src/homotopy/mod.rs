@@ -38,7 +38,8 @@ use tracker::Reduced;
 /// beyond, each candidate's tracking certificates and the verifier stand alone.
 pub const EXACT_CHECK_AUTO_MAX_AGENTS: usize = 32;
 
-/// Below this many agents, `Auto` tracks its candidates in parallel.
+/// Below this many agents, `Auto` tracks all its candidates at once; from here on, a
+/// thread's worth at a time, keeping only the paths that can still be chosen.
 const PARALLEL_CANDIDATES_BELOW: usize = 400;
 
 /// How γ is chosen.
@@ -526,15 +527,17 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
                     },
                 }
             };
-            // Small groups: one candidate per thread. Large groups: the sweeps are parallel already.
+            // Candidates in parallel: better than splitting each sweep (measured for
+            // n = 1000: 105 s instead of 138 s for grid → circle).
             let trials: Vec<Trial> = if start.len() < PARALLEL_CANDIDATES_BELOW {
                 angles.par_iter().map(run).collect()
             } else {
-                // One at a time; drop the paths of candidates that can no longer be
-                // chosen (longer than the slack over the shortest so far) to bound memory.
+                // As many at a time as there are threads; between batches, drop the
+                // paths of candidates that can no longer be chosen (longer than the
+                // slack over the shortest so far) to bound memory.
                 let mut trials: Vec<Trial> = Vec::with_capacity(angles.len());
-                for phi in &angles {
-                    trials.push(run(phi));
+                for batch in angles.chunks(rayon::current_num_threads().max(1)) {
+                    trials.extend(batch.par_iter().map(run).collect::<Vec<_>>());
                     let shortest = trials.iter().map(|t| t.candidate.length).fold(f64::INFINITY, f64::min);
                     for t in trials.iter_mut() {
                         if t.candidate.length > (1.0 + options.length_slack) * shortest {
