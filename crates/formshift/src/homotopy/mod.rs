@@ -38,8 +38,8 @@ use tracker::Reduced;
 /// beyond, each candidate's tracking certificates and the verifier stand alone.
 pub const EXACT_CHECK_AUTO_MAX_AGENTS: usize = 32;
 
-/// Below this many agents, `Auto` tracks all its candidates at once; from here on, a
-/// thread's worth at a time, keeping only the paths that can still be chosen.
+/// Below this many agents, `Auto` tracks all its candidates at once and keeps their
+/// paths; from here on, a thread's worth at a time, keeping only their figures.
 const PARALLEL_CANDIDATES_BELOW: usize = 400;
 
 /// How γ is chosen.
@@ -532,18 +532,16 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
             let trials: Vec<Trial> = if start.len() < PARALLEL_CANDIDATES_BELOW {
                 angles.par_iter().map(run).collect()
             } else {
-                // As many at a time as there are threads; between batches, drop the
-                // paths of candidates that can no longer be chosen (longer than the
-                // slack over the shortest so far) to bound memory.
+                // As many at a time as there are threads, keeping only the figures: the
+                // winner is tracked again at the end (the same path: tracking is
+                // deterministic), so memory holds one batch of paths, not all of them.
                 let mut trials: Vec<Trial> = Vec::with_capacity(angles.len());
                 for batch in angles.chunks(rayon::current_num_threads().max(1)) {
-                    trials.extend(batch.par_iter().map(run).collect::<Vec<_>>());
-                    let shortest = trials.iter().map(|t| t.candidate.length).fold(f64::INFINITY, f64::min);
-                    for t in trials.iter_mut() {
-                        if t.candidate.length > (1.0 + options.length_slack) * shortest {
-                            t.result = None;
-                        }
-                    }
+                    let done: Vec<Trial> = batch.par_iter().map(run).collect();
+                    trials.extend(done.into_iter().map(|mut t| {
+                        t.result = None;
+                        t
+                    }));
                 }
                 trials
             };
@@ -553,9 +551,7 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
     };
 
     let candidates: Vec<Candidate> = trials.iter().map(|t| t.candidate.clone()).collect();
-    let ok: Vec<usize> = (0..trials.len())
-        .filter(|&i| trials[i].result.is_some() && trials[i].candidate.failure.is_none())
-        .collect();
+    let ok: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].candidate.failure.is_none()).collect();
     if ok.is_empty() {
         return Err(HomotopyError::NoPath { candidates });
     }
@@ -568,17 +564,19 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
         .expect("the shortest candidate qualifies");
     let straight = straight_index.map(|i| trials[i].candidate.clone());
     let chosen = trials[best].candidate.clone();
+    let winner = trials.into_iter().nth(best).expect("chosen candidate exists");
     let TrialPath {
         path,
         goal_of,
         mu_knots,
         speed_factors,
         stats,
-    } = trials
-        .into_iter()
-        .nth(best)
-        .and_then(|t| t.result)
-        .expect("chosen candidate has a path");
+    } = match winner.result {
+        Some(r) => r,
+        None => try_gamma(&problem, C64::new(chosen.gamma[0], chosen.gamma[1]), chosen.angle, &options.track)
+            .result
+            .expect("a candidate that tracked once tracks again"),
+    };
     Ok(HomotopyPlan {
         shared: SharedPlan {
             gamma: chosen.gamma,
