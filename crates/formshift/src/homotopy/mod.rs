@@ -38,9 +38,8 @@ use tracker::Reduced;
 /// beyond, each candidate's tracking certificates and the verifier stand alone.
 pub const EXACT_CHECK_AUTO_MAX_AGENTS: usize = 32;
 
-/// Below this many agents, `Auto` tracks all its candidates at once and keeps their
-/// paths; from here on, a thread's worth at a time, keeping only their figures.
-const PARALLEL_CANDIDATES_BELOW: usize = 400;
+/// Default of [`HomotopyOptions::keep_paths_below`].
+pub const KEEP_PATHS_BELOW: usize = 400;
 
 /// How γ is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,6 +67,9 @@ pub struct HomotopyOptions {
     pub length_slack: f64,
     /// Run the exact discriminant check for groups up to this size.
     pub exact_check_max_agents: usize,
+    /// Below this many agents `Auto` keeps every candidate's path; from here on it
+    /// keeps only their figures and tracks the winner again (bounded memory).
+    pub keep_paths_below: usize,
 }
 
 impl Default for HomotopyOptions {
@@ -78,6 +80,7 @@ impl Default for HomotopyOptions {
             candidates: 12,
             length_slack: 0.25,
             exact_check_max_agents: EXACT_CHECK_MAX_AGENTS,
+            keep_paths_below: KEEP_PATHS_BELOW,
         }
     }
 }
@@ -529,7 +532,7 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
             };
             // Candidates in parallel: better than splitting each sweep (measured for
             // n = 1000: 105 s instead of 138 s for grid → circle).
-            let trials: Vec<Trial> = if start.len() < PARALLEL_CANDIDATES_BELOW {
+            let trials: Vec<Trial> = if start.len() < options.keep_paths_below {
                 angles.par_iter().map(run).collect()
             } else {
                 // As many at a time as there are threads, keeping only the figures: the
@@ -630,6 +633,20 @@ impl SweepBench {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn re_tracking_the_winner_gives_the_same_plan() {
+        let start = [[0.0, 0.0], [3.0, 0.5], [1.0, 2.0], [-1.0, 2.5], [2.0, -2.0]];
+        let goal = [[5.0, 5.0], [7.0, 5.5], [6.0, 7.5], [4.0, 6.0], [8.0, 7.0]];
+        let kept = plan(&start, &goal, &HomotopyOptions::default()).expect("plans");
+        let lean = HomotopyOptions {
+            keep_paths_below: 0,
+            ..Default::default()
+        };
+        let again = plan(&start, &goal, &lean).expect("plans");
+        assert_eq!(kept.chosen, again.chosen, "same winner");
+        assert_eq!(kept.path, again.path, "same path, bit for bit");
+    }
 
     #[test]
     fn mirror_symmetry_is_detected_exactly() {
