@@ -627,18 +627,37 @@ mod tests {
     use crate::timing::LawShape;
     use proptest::prelude::*;
 
-    /// Dense brute force: every pair, fine sampling plus local refinement.
+    /// Brute force: every pair, dense sampling, then every sampled local minimum
+    /// refined by golden-section search (the distance is smooth between knots).
     fn brute_min_separation<const D: usize>(path: &HermitePath<D>) -> f64 {
         use crate::path::GroupPath;
         let n = path.agents;
+        let dist = |i: usize, j: usize, s: f64| {
+            let (p, q) = (path.position(i, s), path.position(j, s));
+            norm(&std::array::from_fn::<f64, D, _>(|c| p[c] - q[c]))
+        };
         let mut best = f64::INFINITY;
         let steps = 4000;
         for i in 0..n {
             for j in i + 1..n {
+                let d: Vec<f64> = (0..=steps).map(|k| dist(i, j, k as f64 / steps as f64)).collect();
                 for k in 0..=steps {
-                    let s = k as f64 / steps as f64;
-                    let (p, q) = (path.position(i, s), path.position(j, s));
-                    best = best.min(norm(&std::array::from_fn::<f64, D, _>(|c| p[c] - q[c])));
+                    best = best.min(d[k]);
+                    let left = if k == 0 { f64::INFINITY } else { d[k - 1] };
+                    let right = if k == steps { f64::INFINITY } else { d[k + 1] };
+                    if d[k] <= left && d[k] <= right {
+                        let (mut lo, mut hi) = (k.saturating_sub(1) as f64 / steps as f64, (k + 1).min(steps) as f64 / steps as f64);
+                        let g = 0.5 * (5f64.sqrt() - 1.0);
+                        for _ in 0..80 {
+                            let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                            if dist(i, j, x1) < dist(i, j, x2) {
+                                hi = x2;
+                            } else {
+                                lo = x1;
+                            }
+                        }
+                        best = best.min(dist(i, j, 0.5 * (lo + hi)));
+                    }
                 }
             }
         }
@@ -675,9 +694,9 @@ mod tests {
             let brute = brute_min_separation(&path);
             prop_assert!(sep.min <= brute + 1e-12, "lower bound {} above brute {}", sep.min, brute);
             prop_assert!(sep.attained >= sep.min, "attained below bound");
-            // Brute force samples finely but not exactly: it is an upper bound within sampling error.
             prop_assert!(sep.attained <= brute + 1e-9, "attained {} worse than brute {}", sep.attained, brute);
-            prop_assert!(brute - sep.min <= 1e-3 * (1.0 + brute), "bound {} far below brute {}", sep.min, brute);
+            // The verifier's accuracy is 1e-9 of the formation's diameter (≤ 12 here).
+            prop_assert!(brute - sep.min <= 2e-8, "bound {} far below brute {}", sep.min, brute);
         }
     }
 
