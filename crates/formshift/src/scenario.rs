@@ -22,6 +22,9 @@ use crate::verify::closest_pair;
 use num_complex::Complex64 as C64;
 use serde::Deserialize;
 
+/// Largest coordinate accepted (distances between points must stay finite in f64).
+pub const MAX_COORDINATE: f64 = 1e100;
+
 /// Start or goal points closer than this fraction of the formation's diameter are duplicates.
 pub const DUPLICATE_TOLERANCE: f64 = 1e-9;
 
@@ -320,6 +323,13 @@ fn points(raw: &[Vec<f64>], key: &str, err: &dyn Fn(&str, Option<usize>, String)
             if let Some(c) = p.iter().position(|x| !x.is_finite()) {
                 return Err(err(key, Some(i), format!("coordinate {c} is {}, must be a finite number", p[c])));
             }
+            if let Some(c) = p.iter().position(|x| x.abs() > MAX_COORDINATE) {
+                return Err(err(
+                    key,
+                    Some(i),
+                    format!("coordinate {c} is {:e}, larger than {MAX_COORDINATE:e}: use larger units", p[c]),
+                ));
+            }
             Ok([p[0], p[1]])
         })
         .collect()
@@ -379,6 +389,7 @@ gamma = "straight"
         );
         expect_error(&GOOD.replace("[-3.75, -6.5]", "[-3.75, nan]"), "agents.goal", Some(1));
         expect_error(&GOOD.replace("[-3.75, -6.5]", "[-3.75, inf]"), "agents.goal", Some(1));
+        expect_error(&GOOD.replace("[-3.75, -6.5]", "[-3.75, -6e300]"), "agents.goal", Some(1));
         expect_error(&GOOD.replace("[10.0, 10.0]]", "[10.0, 10.0, 1.0]]"), "agents.start", Some(3));
         expect_error(&GOOD.replace("duration = 10.0", "duration = -1.0"), "duration", None);
         expect_error(&GOOD.replace("[agents]", "[agents]\nradius = -2"), "agents.radius", None);

@@ -253,6 +253,51 @@ fn every_agent_computes_its_own_path_from_the_shared_plan() {
 }
 
 #[test]
+fn a_single_agent_goes_to_its_goal() {
+    let (start, goal) = ([[0.0, 0.0]], [[3.0, 4.0]]);
+    for gamma in [GammaChoice::Straight, GammaChoice::Auto] {
+        let planned = plan(
+            &start,
+            &goal,
+            &HomotopyOptions {
+                gamma,
+                ..Default::default()
+            },
+        )
+        .expect("one agent always plans");
+        let law = TimeLaw::new(LawShape::Smooth, 2.0);
+        let report = verify(
+            &Trajectories::Planned {
+                path: planned.path.clone(),
+                law,
+            },
+            &VerifyOptions {
+                goal: Some(goal.to_vec()),
+                ..Default::default()
+            },
+        );
+        assert!(report.passed() && report.separation.is_none(), "{report:?}");
+        // With γ = 1 the root (a + λ b)/(1 + λ) runs straight from a to b. (The σ
+        // reparameterisation wiggles back and forth along it by < 1e-4 of the length
+        // near the end: a known defect, see the README.)
+        if gamma == GammaChoice::Straight {
+            for i in 0..planned.path.knots.len() {
+                let p = planned.path.positions[i];
+                assert!((0.8 * p[0] - 0.6 * p[1]).abs() < 1e-9, "on the line at knot {i}: {p:?}");
+            }
+            let excess = planned.chosen.length - 5.0;
+            assert!(
+                (0.0..1e-3).contains(&excess),
+                "straight line of length 5: {}",
+                planned.chosen.length
+            );
+        }
+        let mine = agent_path(&planned.shared, 0).expect("agent side");
+        assert_eq!(mine.positions.last().copied(), Some([3.0, 4.0]), "ends on the goal");
+    }
+}
+
+#[test]
 fn a_start_point_on_a_goal_point_stays_put() {
     let start = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]];
     let goal = [[0.0, 0.0], [-4.0, 1.0], [2.0, -3.0]];

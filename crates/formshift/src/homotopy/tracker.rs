@@ -590,16 +590,22 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
     })
 }
 
-/// Nearest-other distance of each point (O(n²): used once at the start).
+/// Nearest-other distance of each point (O(n²): used once at the start). A lone
+/// point gets 1, the normalised formation radius: nothing is near it.
 fn nearest_distances(points: &[C64]) -> Vec<f64> {
     (0..points.len())
         .map(|j| {
-            points
+            let d = points
                 .iter()
                 .enumerate()
                 .filter(|&(k, _)| k != j)
                 .map(|(_, p)| (p - points[j]).norm())
-                .fold(f64::INFINITY, f64::min)
+                .fold(f64::INFINITY, f64::min);
+            if d.is_finite() {
+                d
+            } else {
+                1.0
+            }
         })
         .collect()
 }
