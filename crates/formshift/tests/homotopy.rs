@@ -17,6 +17,18 @@ fn load(name: &str) -> Scenario {
     Scenario::parse(&text, Format::of_path(name), name).expect("example is valid")
 }
 
+/// The verifier's report on a planned path run by the smooth law, against the goal set.
+fn certify(path: &formshift::path::HermitePath<2>, goal: &[[f64; 2]], duration: f64) -> formshift::verify::Report {
+    let law = TimeLaw::new(LawShape::Smooth, duration);
+    verify(
+        &Trajectories::Planned { path: path.clone(), law },
+        &VerifyOptions {
+            goal: Some(goal.to_vec()),
+            ..Default::default()
+        },
+    )
+}
+
 fn options(s: &Scenario) -> HomotopyOptions {
     HomotopyOptions {
         gamma: s.homotopy.gamma,
@@ -265,17 +277,7 @@ fn a_single_agent_goes_to_its_goal() {
             },
         )
         .expect("one agent always plans");
-        let law = TimeLaw::new(LawShape::Smooth, 2.0);
-        let report = verify(
-            &Trajectories::Planned {
-                path: planned.path.clone(),
-                law,
-            },
-            &VerifyOptions {
-                goal: Some(goal.to_vec()),
-                ..Default::default()
-            },
-        );
+        let report = certify(&planned.path, &goal, 2.0);
         assert!(report.passed() && report.separation.is_none(), "{report:?}");
         // With γ = 1 the root (a + λ b)/(1 + λ) runs straight from a to b. (The σ
         // reparameterisation wiggles back and forth along it by < 1e-4 of the length
@@ -302,17 +304,7 @@ fn a_start_point_on_a_goal_point_stays_put() {
     let start = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]];
     let goal = [[0.0, 0.0], [-4.0, 1.0], [2.0, -3.0]];
     let planned = plan(&start, &goal, &HomotopyOptions::default()).expect("plans");
-    let law = TimeLaw::new(LawShape::Smooth, 5.0);
-    let report = verify(
-        &Trajectories::Planned {
-            path: planned.path.clone(),
-            law,
-        },
-        &VerifyOptions {
-            goal: Some(goal.to_vec()),
-            ..Default::default()
-        },
-    );
+    let report = certify(&planned.path, &goal, 5.0);
     assert!(report.passed(), "{report:?}");
     let n = start.len();
     for i in 0..planned.path.knots.len() {

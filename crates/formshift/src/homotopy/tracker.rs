@@ -197,13 +197,8 @@ pub fn s_of_mu(mu: f64) -> f64 {
 
 /// Window [μ₀, μ₁] outside which every root is within `fraction` of its nearest-neighbour
 /// distance of its start (below μ₀) or goal (above μ₁) point, by the first-order expansions.
-pub(crate) fn mu_window(gamma: C64, a: &[C64], b: &[C64], fixed: &[C64], fraction: f64) -> (f64, f64) {
-    let mut all_a: Vec<C64> = a.to_vec();
-    all_a.extend_from_slice(fixed);
-    let mut all_b: Vec<C64> = b.to_vec();
-    all_b.extend_from_slice(fixed);
-    let gap_a = nearest_distances(&all_a);
-    let gap_b = nearest_distances(&all_b);
+/// `gap_a[j]`, `gap_b[j]`: nearest-neighbour distances within the start and goal sets.
+pub(crate) fn mu_window(gamma: C64, a: &[C64], b: &[C64], gap_a: &[f64], gap_b: &[f64], fraction: f64) -> (f64, f64) {
     let mut mu0 = f64::INFINITY;
     let mut mu1 = f64::NEG_INFINITY;
     for j in 0..a.len() {
@@ -252,17 +247,17 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
     let m = a.len();
     let n = reduced.start.len();
     let ends = Endpoints::new(&a, &b);
-    let (mu_start, mu_end) = if m > 0 {
-        mu_window(gamma, &a, &b, &fixed, END_FRACTION)
-    } else {
-        (0.0, 1.0)
-    };
     let mut all_a: Vec<C64> = a.clone();
     all_a.extend_from_slice(&fixed);
     let gap_start = nearest_distances(&all_a);
     let mut all_b: Vec<C64> = b.clone();
     all_b.extend_from_slice(&fixed);
     let gap_goal = nearest_distances(&all_b);
+    let (mu_start, mu_end) = if m > 0 {
+        mu_window(gamma, &a, &b, &gap_start, &gap_goal, END_FRACTION)
+    } else {
+        (0.0, 1.0)
+    };
 
     // First-order start: z_j = a_j - c_j λ / γ.
     let residues: Vec<ScaledComplex> = (0..m).map(|j| start_residue(&a, &b, j)).collect();
