@@ -316,19 +316,37 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
     let c = &planned.chosen;
     println!("  γ = {} (angle {:.4} rad)", fmt_c(c.gamma), c.angle);
     match scenario.homotopy.gamma {
-        homotopy::GammaChoice::Auto => println!(
-            "  auto: {} candidates on the unit circle; chosen: largest certified separation among paths within 25% of the shortest",
-            planned.candidates.len()
-        ),
+        homotopy::GammaChoice::Auto => {
+            println!(
+                "  auto: {} candidates on the unit circle; chosen: largest certified separation among paths within 25% of the shortest",
+                planned.candidates.len()
+            );
+            let certified = planned
+                .candidates
+                .iter()
+                .filter(|c| c.failure.is_none() && c.separation.is_some())
+                .count();
+            let failed = planned.candidates.iter().filter(|c| c.failure.is_some()).count();
+            println!(
+                "    {certified} certified, {failed} failed, {} skipped (their separation at the knots was already no better)",
+                planned.candidates.len() - certified - failed
+            );
+        }
         homotopy::GammaChoice::Straight => println!("  straight line in polynomial space (the text's γ = 1)"),
         homotopy::GammaChoice::Fixed(_) => println!("  γ as given"),
     }
     println!(
         "  chosen path:   separation {:.6}, total length {:.4}, {} knots",
-        c.separation, c.length, c.knots
+        c.separation.unwrap_or(0.0),
+        c.length,
+        c.knots
     );
     match &planned.straight {
-        Some(s) if s.failure.is_none() => println!("  straight path: separation {:.6}, total length {:.4}", s.separation, s.length),
+        Some(s) if s.failure.is_none() => println!(
+            "  straight path: separation {:.6}, total length {:.4}",
+            s.separation.unwrap_or(0.0),
+            s.length
+        ),
         Some(s) => println!("  straight path: failed: {}", s.failure.as_deref().unwrap_or("")),
         None => {}
     }

@@ -70,7 +70,7 @@ fn the_texts_examples_are_collision_free_and_reach_the_goal() {
         );
         // The planner's own figure is the verifier's.
         assert!(
-            (planned.chosen.separation - sep.min).abs() <= 1e-9 * sep.min.max(1.0),
+            (planned.chosen.separation.expect("chosen is certified") - sep.min).abs() <= 1e-9 * sep.min.max(1.0),
             "{name}: separation agrees"
         );
     }
@@ -241,7 +241,7 @@ fn two_agents_onto_the_other_axis_need_a_complex_gamma() {
         other => panic!("straight must be refused, got {other:?}"),
     }
     let auto = plan(&start, &goal, &HomotopyOptions::default()).expect("auto solves it");
-    assert!(auto.chosen.separation > 0.5, "well separated: {:?}", auto.chosen);
+    assert!(auto.chosen.separation.is_some_and(|s| s > 0.5), "well separated: {:?}", auto.chosen);
 }
 
 #[test]
@@ -356,4 +356,51 @@ proptest! {
             }
         }
     }
+}
+
+/// `auto` certifies only the candidates whose knot separation could still win; the
+/// choice must equal the one made by certifying every candidate.
+#[test]
+fn auto_chooses_what_certifying_every_candidate_would() {
+    let mut skipped = 0;
+    for seed in [3u64, 11, 29] {
+        let start = formation(seed, 12, 5.0, (0.0, 0.0));
+        let goal = formation(seed * 7 + 1, 12, 6.0, (3.0, -2.0));
+        let auto = plan(&start, &goal, &HomotopyOptions::default()).expect("auto plans");
+        skipped += auto.candidates.iter().filter(|c| c.separation.is_none()).count();
+        let mut exhaustive = Vec::new();
+        for c in &auto.candidates {
+            let fixed = HomotopyOptions {
+                gamma: GammaChoice::Fixed(C64::new(c.gamma[0], c.gamma[1])),
+                ..Default::default()
+            };
+            match plan(&start, &goal, &fixed) {
+                Ok(p) => {
+                    let separation = p.chosen.separation.expect("a single candidate is certified");
+                    assert!(
+                        separation <= c.knot_separation * (1.0 + 1e-12),
+                        "knot separation {} bounds the certified {separation}",
+                        c.knot_separation
+                    );
+                    if let Some(s) = c.separation {
+                        assert!((s - separation).abs() <= 1e-12 * separation, "same certificate");
+                    }
+                    exhaustive.push((p.chosen.length, separation));
+                }
+                Err(_) => assert!(c.failure.is_some(), "a failed fixed γ failed in auto too"),
+            }
+        }
+        let shortest = exhaustive.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);
+        let best = exhaustive
+            .iter()
+            .filter(|e| e.0 <= 1.25 * shortest)
+            .map(|e| e.1)
+            .fold(0.0, f64::max);
+        assert_eq!(
+            auto.chosen.separation,
+            Some(best),
+            "seed {seed}: auto picks the best certified separation"
+        );
+    }
+    assert!(skipped > 0, "the cases exercise skipping");
 }

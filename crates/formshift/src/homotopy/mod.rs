@@ -15,7 +15,7 @@
 //! assert!(plan(&start, &goal, &straight).is_err());
 //! // ... a rotated γ does not.
 //! let planned = plan(&start, &goal, &HomotopyOptions::default()).unwrap();
-//! assert!(planned.chosen.separation > 0.5);
+//! assert!(planned.chosen.separation.is_some_and(|s| s > 0.5));
 //! ```
 
 mod agent;
@@ -28,7 +28,7 @@ pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
 pub use tracker::{s_of_mu, TrackFailure, TrackOptions, TrackStats};
 
 use crate::path::HermitePath;
-use crate::verify::path_separation;
+use crate::verify::{closest_pair, path_separation};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -137,8 +137,14 @@ pub struct Candidate {
     pub angle: f64,
     /// γ as [re, im].
     pub gamma: [f64; 2],
-    /// Certified minimum separation along the path (0 if it failed).
-    pub separation: f64,
+    /// Certified minimum separation along the path (0 if it failed). `None` when it
+    /// was not certified: its separation at the knots (an upper bound) already showed
+    /// that it could not beat the chosen candidate.
+    pub separation: Option<f64>,
+    /// An upper bound on the separation along the path from the distances measured
+    /// at the knots while tracking (0 if it failed).
+    #[serde(default)]
+    pub knot_separation: f64,
     /// Sum of all agents' path lengths (∞ if it failed).
     pub length: f64,
     /// Number of knots of the path.
@@ -371,25 +377,40 @@ struct Problem<'a> {
     norm: Normalisation,
 }
 
+impl Trial {
+    /// Certifies the separation along the path (once); a zero separation fails it.
+    fn certify(&mut self) {
+        if self.candidate.separation.is_some() {
+            return;
+        }
+        let Some(result) = &self.result else { return };
+        let separation = path_separation(&result.path).map(|s| s.min).unwrap_or(f64::INFINITY);
+        self.candidate.separation = Some(separation);
+        if !(separation > 0.0) {
+            self.candidate.failure = Some("certified separation is zero".into());
+        }
+    }
+}
+
 fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) -> Trial {
     let (reduced, norm) = (&problem.reduced, &problem.norm);
     match tracker::track(reduced, gamma, options) {
         Ok(tracked) => {
             let (path, mu_knots, factors) = to_path(problem.start, problem.goal, &tracked, norm);
-            let separation = path_separation(&path).map(|s| s.min).unwrap_or(f64::INFINITY);
+            // The path's own ends (start and goal formations) and the tracked knots.
+            let ends = [0, path.knots.len() - 1]
+                .map(|i| closest_pair(&path.positions[i * path.agents..(i + 1) * path.agents]).map_or(f64::INFINITY, |(_, _, d)| d));
+            let knot_separation = (tracked.knot_separation * norm.scale).min(ends[0]).min(ends[1]);
             let length = (0..path.agents).map(|j| path.arc_length(j)).sum();
             Trial {
                 candidate: Candidate {
                     angle,
                     gamma: [gamma.re, gamma.im],
-                    separation,
+                    separation: None,
+                    knot_separation,
                     length,
                     knots: path.knots.len(),
-                    failure: if separation > 0.0 {
-                        None
-                    } else {
-                        Some("certified separation is zero".into())
-                    },
+                    failure: None,
                 },
                 result: Some(TrialPath {
                     path,
@@ -406,7 +427,8 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
                 candidate: Candidate {
                     angle,
                     gamma: [gamma.re, gamma.im],
-                    separation: 0.0,
+                    separation: Some(0.0),
+                    knot_separation: 0.0,
                     length: f64::INFINITY,
                     knots: 0,
                     failure: Some(format!(
@@ -521,7 +543,8 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
                         candidate: Candidate {
                             angle: phi,
                             gamma: [gamma.re, gamma.im],
-                            separation: 0.0,
+                            separation: Some(0.0),
+                            knot_separation: 0.0,
                             length: f64::INFINITY,
                             knots: 0,
                             failure: Some(e.to_string()),
@@ -542,6 +565,7 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
                 for batch in angles.chunks(rayon::current_num_threads().max(1)) {
                     let done: Vec<Trial> = batch.par_iter().map(run).collect();
                     trials.extend(done.into_iter().map(|mut t| {
+                        t.certify();
                         t.result = None;
                         t
                     }));
@@ -553,18 +577,15 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
         }
     };
 
-    let candidates: Vec<Candidate> = trials.iter().map(|t| t.candidate.clone()).collect();
-    let ok: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].candidate.failure.is_none()).collect();
-    if ok.is_empty() {
-        return Err(HomotopyError::NoPath { candidates });
+    let mut trials = trials;
+    let best = choose(&mut trials, options.length_slack);
+    if let Some(i) = straight_index {
+        trials[i].certify();
     }
-    let shortest = ok.iter().map(|&i| trials[i].candidate.length).fold(f64::INFINITY, f64::min);
-    let best = ok
-        .iter()
-        .copied()
-        .filter(|&i| trials[i].candidate.length <= (1.0 + options.length_slack) * shortest)
-        .max_by(|&i, &j| trials[i].candidate.separation.total_cmp(&trials[j].candidate.separation))
-        .expect("the shortest candidate qualifies");
+    let candidates: Vec<Candidate> = trials.iter().map(|t| t.candidate.clone()).collect();
+    let Some(best) = best else {
+        return Err(HomotopyError::NoPath { candidates });
+    };
     let straight = straight_index.map(|i| trials[i].candidate.clone());
     let chosen = trials[best].candidate.clone();
     let winner = trials.into_iter().nth(best).expect("chosen candidate exists");
@@ -598,6 +619,45 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
         straight_crossings,
         stats,
     })
+}
+
+/// The candidate with the largest certified separation among those whose length is
+/// within `1 + slack` of the shortest; `None` if every candidate failed.
+///
+/// Candidates are certified in decreasing order of their knot separation (an upper
+/// bound on the certified one) and the search stops once no remaining upper bound
+/// exceeds the best certified separation, so most candidates are never certified.
+/// Ties go to the candidate certified first. A candidate that fails certification
+/// is dropped, and the selection restarts if it was the shortest.
+fn choose(trials: &mut [Trial], slack: f64) -> Option<usize> {
+    'select: loop {
+        let ok: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].candidate.failure.is_none()).collect();
+        let shortest = ok.iter().map(|&i| trials[i].candidate.length).fold(f64::INFINITY, f64::min);
+        let mut eligible: Vec<usize> = ok
+            .into_iter()
+            .filter(|&i| trials[i].candidate.length <= (1.0 + slack) * shortest)
+            .collect();
+        eligible.sort_by(|&i, &j| trials[j].candidate.knot_separation.total_cmp(&trials[i].candidate.knot_separation));
+        let mut best: Option<(usize, f64)> = None;
+        for i in eligible {
+            if best.is_some_and(|(_, s)| trials[i].candidate.knot_separation <= s) {
+                break;
+            }
+            trials[i].certify();
+            let candidate = &trials[i].candidate;
+            if candidate.failure.is_some() {
+                if candidate.length == shortest {
+                    continue 'select;
+                }
+                continue;
+            }
+            let separation = candidate.separation.unwrap_or(0.0);
+            if best.is_none_or(|(_, s)| separation > s) {
+                best = Some((i, separation));
+            }
+        }
+        return best.map(|(i, _)| i);
+    }
 }
 
 /// One O(n²) sweep of the tracker's kernel over fixed data, for benchmarks: every
@@ -669,7 +729,10 @@ mod tests {
             plan(&start, &goal, &options).expect("plans")
         };
         let (up, down) = (track(0.7), track(-0.7));
-        assert!((up.chosen.separation - down.chosen.separation).abs() < 1e-9, "same separation");
+        assert!(
+            (up.chosen.separation.expect("certified") - down.chosen.separation.expect("certified")).abs() < 1e-9,
+            "same separation"
+        );
         assert!((up.chosen.length - down.chosen.length).abs() < 1e-9, "same length");
         let n = start.len();
         let mid = up.path.knots.len() / 2;

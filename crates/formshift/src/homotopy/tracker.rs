@@ -44,8 +44,8 @@ impl Default for TrackOptions {
             path_tolerance: 2e-2,
             move_fraction: 0.5,
             // Aberth converges cubically: once a correction is this small, the updated
-            // root is accurate to about its cube.
-            corrector_tolerance: 1e-9,
+            // root is accurate to about its cube (over the squared gap to its neighbour).
+            corrector_tolerance: 1e-6,
             max_corrector_sweeps: 8,
             max_steps: 200_000,
         }
@@ -78,6 +78,10 @@ pub struct Tracked {
     pub tangents: Vec<Vec<C64>>,
     /// Goal index reached by each agent.
     pub goal_of: Vec<usize>,
+    /// An upper bound on the smallest distance between two roots at the accepted
+    /// knots (each nearest-neighbour distance measured in the last sweep, plus the
+    /// final corrections of both roots). Normalised; ∞ if no root moved.
+    pub knot_separation: f64,
     /// Counters for the summary and benchmarks.
     pub stats: TrackStats,
 }
@@ -357,6 +361,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
     let mut mu = mu_start;
     let mut h = options.max_step.min(0.25);
     let mut trial = roots.clone();
+    let mut knot_separation = f64::INFINITY;
 
     while mu < mu_end && m > 0 {
         if stats.accepted + stats.rejected >= options.max_steps {
@@ -401,12 +406,27 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
             };
             trial.set(j, p);
         }
+        // A step whose predicted move already breaks the move limit is refused
+        // before any sweep (the corrected move differs from the predicted one by
+        // the predictor error, a fifth of the same gap at most).
+        let predicted_move_ratio = step_active
+            .iter()
+            .map(|&j| (trial.get(j) - roots.get(j)).norm() / (options.move_fraction * 0.5 * near_now[j]))
+            .fold(0.0, f64::max);
+        if predicted_move_ratio > 1.0 {
+            stats.rejected += 1;
+            stats.rejected_isolation += 1;
+            h *= (0.8 / predicted_move_ratio).clamp(0.1, 0.8);
+            trial = roots.clone();
+            continue;
+        }
         // Correct.
         let mut ok = true;
         let mut predictor_ratio: f64 = 0.0;
         let mut sweeps = 0;
         let mut last_max = f64::INFINITY;
         let mut converged = step_active.is_empty();
+        let mut final_correction: f64 = 0.0;
         while !converged && sweeps < options.max_corrector_sweeps {
             hom.sweep(&ends, &trial, m, &step_active, &mut evals);
             sweeps += 1;
@@ -433,6 +453,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
             for (idx, &j) in step_active.iter().enumerate() {
                 trial.set(j, trial.get(j) - evals[idx].aberth);
             }
+            final_correction = max_corr;
             if max_corr <= options.corrector_tolerance {
                 converged = true;
                 break;
@@ -449,15 +470,18 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         let mut new_near = near_now.clone();
         let mut worst_disc: f64 = 0.0;
         let mut move_ratio: f64 = 0.0;
+        let mut step_separation = f64::INFINITY;
         if ok && !step_active.is_empty() {
             // Certificates at the new knot, from the last sweep (evaluated at the
             // pre-update points, which differ from the accepted ones by < tolerance).
-            let shift = options.corrector_tolerance;
+            let shift = final_correction;
             let deg = m as f64;
             for (idx, &j) in step_active.iter().enumerate() {
                 let e = &evals[idx];
-                let d = e.nearest2.sqrt() - 2.0 * shift;
+                let measured = e.nearest2.sqrt();
+                let d = measured - 2.0 * shift;
                 new_near[j] = d;
+                step_separation = step_separation.min(measured + 2.0 * shift);
                 let radius = if e.ln_weierstrass.is_finite() {
                     deg * e.ln_weierstrass.exp() * (1.0 + 1e-9) + shift + 1e-15
                 } else {
@@ -492,6 +516,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         }
         // Accept.
         stats.accepted += 1;
+        knot_separation = knot_separation.min(step_separation);
         stats.worst_disc_ratio = stats.worst_disc_ratio.max(worst_disc);
         for (idx, &j) in step_active.iter().enumerate() {
             let e = &evals[idx];
@@ -581,6 +606,7 @@ pub(crate) fn track(reduced: &Reduced, gamma: C64, options: &TrackOptions) -> Re
         positions,
         tangents: tangents_out,
         goal_of,
+        knot_separation,
         stats,
     })
 }
