@@ -6,10 +6,11 @@
 mod render;
 
 use clap::{Parser, Subcommand};
+use formshift::continuum::{self, AffineFormation, ContinuumOptions, ContinuumPlan};
 use formshift::homotopy::{self, agent_path, HomotopyOptions, HomotopyPlan};
-use formshift::path::{GroupPath, HermitePath};
-use formshift::plan::{HomotopySection, Plan, PLAN_FORMAT, PLAN_VERSION};
-use formshift::scenario::{Format, Scenario};
+use formshift::path::{GroupPath, HermitePath, Point};
+use formshift::plan::{AnyPlan, ContinuumPlanFile, HomotopySection, Plan, PLAN_FORMAT, PLAN_VERSION};
+use formshift::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Format, Scenario};
 use formshift::timing::TimeLaw;
 use formshift::trajectory::{read_csv, write_csv, write_csv_with_ids, AnySampled};
 use formshift::verify::{verify, Report, Trajectories, VerifyOptions};
@@ -49,9 +50,16 @@ enum Command {
     Agent {
         /// Plan file written by `formshift plan --out`.
         plan: PathBuf,
-        /// Agent index (0-based, order of agents.start).
+        /// Agent index (0-based, order of agents.start). Continuum plans hold no
+        /// agent positions: give --start, or --index with --scenario.
         #[arg(long)]
-        index: usize,
+        index: Option<usize>,
+        /// The agent's own start position, "x,y" or "x,y,z" (continuum plans).
+        #[arg(long, allow_hyphen_values = true)]
+        start: Option<String>,
+        /// Scenario holding the start formation (continuum plans, with --index).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
         /// Write the agent's sampled trajectory (t,agent,x,y) here.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -66,7 +74,8 @@ enum Command {
         /// Agent radius: separation must exceed twice this.
         #[arg(long)]
         radius: Option<f64>,
-        /// Scenario whose goal set the final positions must equal (CSV input).
+        /// Scenario whose goal set the final positions must equal (CSV input); for a
+        /// continuum plan, the scenario holding the start formation.
         #[arg(long)]
         scenario: Option<PathBuf>,
         /// Largest distance from a final position to its goal point (default 1e-9 of the goal diameter).
@@ -148,7 +157,14 @@ fn main() -> ExitCode {
             svg,
             json,
         } => run_plan(&scenario, out, csv, samples, svg, json),
-        Command::Agent { plan, index, csv, samples } => run_agent(&plan, index, csv, samples),
+        Command::Agent {
+            plan,
+            index,
+            start,
+            scenario,
+            csv,
+            samples,
+        } => run_agent(&plan, index, start.as_deref(), scenario.as_deref(), csv, samples),
         Command::Verify {
             input,
             radius,
@@ -166,10 +182,10 @@ fn main() -> ExitCode {
     }
 }
 
-fn load_scenario(path: &Path) -> Result<Scenario, Failure> {
+fn load_scenario(path: &Path) -> Result<AnyScenario, Failure> {
     let text = read(path)?;
     let name = path.display().to_string();
-    Scenario::parse(&text, Format::of_path(&name), &name).map_err(|e| bad_input(e.to_string()))
+    AnyScenario::parse(&text, Format::of_path(&name), &name).map_err(|e| bad_input(e.to_string()))
 }
 
 fn run_plan(
@@ -183,7 +199,22 @@ fn run_plan(
     if samples < 2 {
         return Err(bad_input(format!("--samples must be at least 2 (both ends), got {samples}")));
     }
-    let scenario = load_scenario(scenario_path)?;
+    let scenario = match load_scenario(scenario_path)? {
+        AnyScenario::Homotopy(s) => s,
+        AnyScenario::Continuum(c) => {
+            let outputs = Outputs {
+                out,
+                csv,
+                samples,
+                svg,
+                json,
+            };
+            return match &c.problem {
+                ContinuumProblem::Planar(setup) => run_plan_continuum(scenario_path, &c, setup, outputs),
+                ContinuumProblem::Spatial(setup) => run_plan_continuum(scenario_path, &c, setup, outputs),
+            };
+        }
+    };
     let started = std::time::Instant::now();
     let options = HomotopyOptions {
         gamma: scenario.homotopy.gamma,
@@ -236,6 +267,238 @@ fn run_plan(
         ));
     }
     write_all(outputs)
+}
+
+/// Output options of `plan`.
+struct Outputs {
+    out: Option<PathBuf>,
+    csv: Option<PathBuf>,
+    samples: usize,
+    svg: Option<PathBuf>,
+    json: bool,
+}
+
+fn fmt_vec(v: &[f64]) -> String {
+    format!("({})", v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", "))
+}
+
+fn run_plan_continuum<const D: usize>(
+    scenario_path: &Path,
+    scenario: &ContinuumScenario,
+    setup: &ContinuumSetup<D>,
+    outputs: Outputs,
+) -> Result<(), Failure> {
+    let started = std::time::Instant::now();
+    let options = ContinuumOptions {
+        map: setup.map,
+        radius: scenario.radius,
+        ..Default::default()
+    };
+    let planned = continuum::plan(&setup.start, &setup.goal, scenario.time_law, &options)
+        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
+    let planning_seconds = started.elapsed().as_secs_f64();
+    let report = verify(
+        &Trajectories::Affine {
+            map: planned.map.clone(),
+            start: setup.start.clone(),
+            law: planned.law,
+        },
+        &VerifyOptions {
+            radius: scenario.radius,
+            goal: setup.goal_positions(),
+            goal_tolerance: None,
+        },
+    );
+    let agreement = certificate_agreement(&planned, &report);
+    let file = continuum_plan_file(scenario, setup.start.len(), &planned, report.clone());
+    if outputs.json {
+        let summary = serde_json::json!({
+            "name": scenario.name,
+            "agents": setup.start.len(),
+            "planning_seconds": planning_seconds,
+            "continuum": {
+                "map": file.map,
+                "certificates": file.certificates,
+                "quadratic": file.quadratic,
+                "fit_residual": file.fit_residual,
+            },
+            "verification": report,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
+    } else {
+        print_continuum_summary(scenario, setup, &planned, planning_seconds);
+        print_report(&report, "verification (independent of the planner)");
+        if let Some(a) = &agreement {
+            println!("  {a}");
+        }
+    }
+    if !report.passed() {
+        return Err(infeasible(failure_reason(&report)));
+    }
+    if let Some(Err(a)) = agreement.as_ref().map(|a| {
+        if a.starts_with("planner and verifier agree") {
+            Ok(())
+        } else {
+            Err(a.clone())
+        }
+    }) {
+        return Err(infeasible(a));
+    }
+    let formation = AffineFormation {
+        map: &planned.map,
+        start: &setup.start,
+    };
+    let mut files = Vec::new();
+    if let Some(path) = outputs.out {
+        files.push((path, serde_json::to_vec_pretty(&file).expect("serialisable")));
+    }
+    if let Some(path) = outputs.csv {
+        let mut buf = Vec::new();
+        write_csv(&mut buf, &formation, &planned.law, outputs.samples).expect("writing to memory cannot fail");
+        files.push((path, buf));
+    }
+    if let Some(path) = outputs.svg {
+        let goal: Vec<[f64; 2]> = setup.goal_positions().unwrap_or_default().iter().map(|p| [p[0], p[1]]).collect();
+        let title = if D == 3 {
+            format!("{} (seen from above: x, y)", scenario.name)
+        } else {
+            scenario.name.clone()
+        };
+        files.push((
+            path,
+            render::svg(&title, &render::TopView(&formation), &goal, scenario.radius).into_bytes(),
+        ));
+    }
+    write_all(files)
+}
+
+/// The planner's exact closest approach must lie within the verifier's bracket.
+fn certificate_agreement<const D: usize>(planned: &ContinuumPlan<D>, report: &Report) -> Option<String> {
+    let exact = planned.certificates.min_distance.as_ref()?.value;
+    let s = report.separation.as_ref()?;
+    let tol = 1e-6 * exact.max(1e-300);
+    Some(if s.min <= exact + tol && exact <= s.attained + tol {
+        format!(
+            "planner and verifier agree: exact closest approach {exact:.9} lies in the verifier's bracket [{:.9}, {:.9}]",
+            s.min, s.attained
+        )
+    } else {
+        format!(
+            "planner and verifier DISAGREE: exact closest approach {exact:.9} outside the verifier's bracket [{:.9}, {:.9}]",
+            s.min, s.attained
+        )
+    })
+}
+
+fn continuum_plan_file<const D: usize>(
+    scenario: &ContinuumScenario,
+    agents: usize,
+    planned: &ContinuumPlan<D>,
+    summary: Report,
+) -> ContinuumPlanFile {
+    ContinuumPlanFile {
+        format: PLAN_FORMAT.into(),
+        version: PLAN_VERSION,
+        name: scenario.name.clone(),
+        method: "continuum".into(),
+        dimension: D,
+        time_law: planned.law,
+        radius: scenario.radius,
+        agents,
+        map: planned.map.spec(),
+        final_matrix: planned.final_matrix.iter().map(|r| r.to_vec()).collect(),
+        final_translation: planned.final_translation.to_vec(),
+        fit_residual: planned.fit_residual,
+        certificates: planned.certificates.clone(),
+        quadratic: planned.quadratic.clone(),
+        summary,
+    }
+}
+
+fn print_continuum_summary<const D: usize>(
+    scenario: &ContinuumScenario,
+    setup: &ContinuumSetup<D>,
+    planned: &ContinuumPlan<D>,
+    seconds: f64,
+) {
+    let n = setup.start.len();
+    println!(
+        "formshift plan: {} ({n} agents, continuum, {D}-D, {:.3} s to plan)",
+        scenario.name, seconds
+    );
+    let rows: Vec<String> = planned.final_matrix.iter().map(|r| fmt_vec(r)).collect();
+    println!(
+        "  goal map Q_T = [{}], b_T = {}",
+        rows.join(", "),
+        fmt_vec(&planned.final_translation)
+    );
+    if let Some(r) = planned.fit_residual {
+        println!("  fitted to the goal positions by least squares: largest residual {r:.3e}");
+    }
+    match &planned.map {
+        continuum::AffineMap::Polar(p) => {
+            let angle = formshift::continuum::matrix::frobenius(&p.generator) / std::f64::consts::SQRT_2;
+            println!(
+                "  polar path Q(s) = R(sθ) exp(s log S): rotation {:.6} rad, log-stretches {}, about the centroid {}",
+                angle,
+                fmt_vec(&p.stretch_logs()),
+                fmt_vec(&p.center)
+            );
+        }
+        continuum::AffineMap::Polynomial(_) => {
+            if let Some(q) = &planned.quadratic {
+                println!(
+                    "  quadratic family (Sec. IV.B.2, solution {}): γ = {}, every t² coefficient of Q = γ/(4√2) = {:.6}, T = {}",
+                    q.family, q.accel_bound, q.coefficient, q.duration
+                );
+                let window: Vec<String> = q
+                    .admissible
+                    .iter()
+                    .map(|(a, b)| match b {
+                        Some(b) => format!("{a:.6} < T < {b:.6}"),
+                        None => format!("T > {a:.6}"),
+                    })
+                    .collect();
+                println!(
+                    "    admissible T (det Q(t) > 0 on [0, T], exact): {}; det Q(t) has {} real roots in [0, T] (Sturm)",
+                    window.join(", "),
+                    q.det_roots
+                );
+                println!(
+                    "    acceleration (constant in time) at most {:.6} over the formation: {} the text's claim |a| ≤ γ = {}",
+                    q.max_accel,
+                    if q.max_accel <= q.accel_bound * (1.0 + 1e-12) {
+                        "meets"
+                    } else {
+                        "BREAKS"
+                    },
+                    q.accel_bound
+                );
+            }
+        }
+    }
+    let c = &planned.certificates;
+    println!("certificates (planner, exact):");
+    println!("  min det Q(t)     {:.6} at t = {:.4} s", c.det_min.value, c.det_min.at_t);
+    println!(
+        "  min σ_min(Q(t))  {:.6} at t = {:.4} s (smallest singular value; the text's \"minimum eigenvalue\" is no bound for non-normal Q)",
+        c.sigma_min.value, c.sigma_min.at_t
+    );
+    if let (Some(d), Some(m)) = (c.start_min_distance, &c.min_distance) {
+        println!(
+            "  closest approach {:.6} (agents {} and {} at t = {:.4} s; {} candidate pairs examined); at the start D_min = {d:.6}",
+            m.value, m.agents.0, m.agents.1, m.at_t, c.candidate_pairs
+        );
+        println!(
+            "  largest agent radius: {:.6} exactly, {:.6} by D_min · min σ_min / 2",
+            c.radius_exact.unwrap_or(0.0),
+            c.radius_bound.unwrap_or(0.0)
+        );
+    }
+    println!(
+        "  speed and acceleration maxima at the {} vertices of the formation's convex hull",
+        c.hull_vertices
+    );
 }
 
 fn failure_reason(report: &Report) -> String {
@@ -432,16 +695,143 @@ fn print_report(r: &Report, title: &str) {
     println!("  result: {}", if r.passed() { "PASS" } else { "FAIL" });
 }
 
-fn load_plan(path: &Path) -> Result<Plan, Failure> {
+fn load_plan(path: &Path) -> Result<AnyPlan, Failure> {
     let text = read(path)?;
-    Plan::from_json(&text).map_err(|e| bad_input(format!("{}: {e}", path.display())))
+    AnyPlan::from_json(&text).map_err(|e| bad_input(format!("{}: {e}", path.display())))
 }
 
-fn run_agent(plan_path: &Path, index: usize, csv: Option<PathBuf>, samples: usize) -> Result<(), Failure> {
+fn run_agent(
+    plan_path: &Path,
+    index: Option<usize>,
+    start: Option<&str>,
+    scenario: Option<&Path>,
+    csv: Option<PathBuf>,
+    samples: usize,
+) -> Result<(), Failure> {
     if samples < 2 {
         return Err(bad_input(format!("--samples must be at least 2, got {samples}")));
     }
-    let plan = load_plan(plan_path)?;
+    match load_plan(plan_path)? {
+        AnyPlan::Homotopy(plan) => {
+            let Some(index) = index else {
+                return Err(bad_input(format!("{}: a homotopy plan needs --index", plan_path.display())));
+            };
+            if start.is_some() || scenario.is_some() {
+                return Err(bad_input(format!(
+                    "{}: a homotopy plan holds every start position: give --index only",
+                    plan_path.display()
+                )));
+            }
+            run_agent_homotopy(plan_path, &plan, index, csv, samples)
+        }
+        AnyPlan::Continuum(plan) => match plan.dimension {
+            2 => run_agent_continuum::<2>(plan_path, &plan, index, start, scenario, csv, samples),
+            _ => run_agent_continuum::<3>(plan_path, &plan, index, start, scenario, csv, samples),
+        },
+    }
+}
+
+/// The start formation of a continuum scenario in `D` dimensions.
+fn continuum_start<const D: usize>(path: &Path) -> Result<Vec<Point<D>>, Failure> {
+    let name = path.display();
+    match load_scenario(path)? {
+        AnyScenario::Continuum(c) => {
+            let start: Option<Vec<Point<D>>> = match &c.problem {
+                ContinuumProblem::Planar(s) => convert(&s.start),
+                ContinuumProblem::Spatial(s) => convert(&s.start),
+            };
+            start.ok_or_else(|| bad_input(format!("{name}: agents.start: the formation is not {D}-D like the plan")))
+        }
+        AnyScenario::Homotopy(_) => Err(bad_input(format!("{name}: method: a continuum plan needs a continuum scenario"))),
+    }
+}
+
+fn convert<const A: usize, const B: usize>(points: &[Point<A>]) -> Option<Vec<Point<B>>> {
+    (A == B).then(|| points.iter().map(|p| std::array::from_fn(|i| p[i])).collect())
+}
+
+fn run_agent_continuum<const D: usize>(
+    plan_path: &Path,
+    plan: &ContinuumPlanFile,
+    index: Option<usize>,
+    start: Option<&str>,
+    scenario: Option<&Path>,
+    csv: Option<PathBuf>,
+    samples: usize,
+) -> Result<(), Failure> {
+    let map = plan
+        .affine_map::<D>()
+        .map_err(|e| bad_input(format!("{}: {e}", plan_path.display())))?;
+    let (me, id): (Point<D>, usize) = match (start, index, scenario) {
+        (Some(text), None, None) => {
+            let values: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
+            match values {
+                Ok(v) if v.len() == D && v.iter().all(|x| x.is_finite()) => (std::array::from_fn(|i| v[i]), 0),
+                _ => {
+                    return Err(bad_input(format!(
+                        "--start: expected {D} finite numbers separated by commas (the plan is {D}-D), got \"{text}\""
+                    )))
+                }
+            }
+        }
+        (None, Some(k), Some(path)) => {
+            let formation = continuum_start::<D>(path)?;
+            let Some(&p) = formation.get(k) else {
+                return Err(bad_input(format!(
+                    "{}: --index: agent {k} does not exist (the scenario has {} agents)",
+                    path.display(),
+                    formation.len()
+                )));
+            };
+            (p, k)
+        }
+        _ => {
+            return Err(bad_input(format!(
+                "{}: a continuum plan holds no agent positions (it is the map alone): give --start x,y[,z], or --index with --scenario",
+                plan_path.display()
+            )))
+        }
+    };
+    let started = std::time::Instant::now();
+    let law = plan.time_law;
+    let end = continuum::agent_position(&map, &law, &me, law.duration);
+    let seconds = started.elapsed().as_secs_f64();
+    println!(
+        "formshift agent: computed from the shared map ({} numbers) and its own start alone",
+        map_size(&plan.map)
+    );
+    println!(
+        "  start {} → end {} at t = {:.4} s ({:.3} µs)",
+        fmt_vec(&me),
+        fmt_vec(&end),
+        law.duration,
+        seconds * 1e6
+    );
+    if let Some(path) = csv {
+        let single = [me];
+        let formation = AffineFormation { map: &map, start: &single };
+        let mut bytes = Vec::new();
+        write_csv_with_ids(&mut bytes, &formation, &law, samples, &[id]).expect("writing to memory cannot fail");
+        write_all(vec![(path, bytes)])?;
+    }
+    Ok(())
+}
+
+fn map_size(spec: &formshift::continuum::MapSpec) -> usize {
+    match spec {
+        formshift::continuum::MapSpec::Polar {
+            center,
+            shift,
+            generator,
+            log_stretch,
+        } => center.len() + shift.len() + generator.iter().map(Vec::len).sum::<usize>() + log_stretch.iter().map(Vec::len).sum::<usize>(),
+        formshift::continuum::MapSpec::Polynomial { q, b } => {
+            q.iter().flatten().map(Vec::len).sum::<usize>() + b.iter().map(Vec::len).sum::<usize>()
+        }
+    }
+}
+
+fn run_agent_homotopy(plan_path: &Path, plan: &Plan, index: usize, csv: Option<PathBuf>, samples: usize) -> Result<(), Failure> {
     let shared = plan.shared().ok_or_else(|| {
         bad_input(format!(
             "{}: the plan has no homotopy section (method \"{}\")",
@@ -493,6 +883,29 @@ fn run_agent(plan_path: &Path, index: usize, csv: Option<PathBuf>, samples: usiz
     Ok(())
 }
 
+fn verify_continuum<const D: usize>(
+    input: &Path,
+    plan: &ContinuumPlanFile,
+    start: Vec<Point<D>>,
+    goal: Option<Vec<Point<D>>>,
+    radius: f64,
+    goal_tolerance: Option<f64>,
+) -> Result<Report, Failure> {
+    let map = plan.affine_map::<D>().map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
+    Ok(verify(
+        &Trajectories::Affine {
+            map,
+            start,
+            law: plan.time_law,
+        },
+        &VerifyOptions {
+            radius,
+            goal,
+            goal_tolerance,
+        },
+    ))
+}
+
 fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_tolerance: Option<f64>, json: bool) -> Result<(), Failure> {
     if let Some(r) = radius {
         if !(r.is_finite() && r >= 0.0) {
@@ -504,54 +917,99 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
             return Err(bad_input(format!("--goal-tolerance must be positive, got {t}")));
         }
     }
-    let goal_from_scenario = scenario.map(load_scenario).transpose()?.map(|s| s.goal);
+    let loaded = scenario.map(|p| load_scenario(p).map(|s| (p, s))).transpose()?;
+    // The goal the final positions must reach, by dimension.
+    let (goal2, goal3): (Option<Vec<Point<2>>>, Option<Vec<Point<3>>>) = match &loaded {
+        None => (None, None),
+        Some((_, AnyScenario::Homotopy(h))) => (Some(h.goal.clone()), None),
+        Some((_, AnyScenario::Continuum(c))) => match &c.problem {
+            ContinuumProblem::Planar(p) => (p.goal_positions(), None),
+            ContinuumProblem::Spatial(p) => (None, p.goal_positions()),
+        },
+    };
     let text = read(input)?;
     let is_plan = text.trim_start().starts_with('{');
+    let check_count = |agents: usize, goal: usize| -> Result<(), Failure> {
+        if agents != goal {
+            return Err(bad_input(format!(
+                "{}: has {agents} agents but the scenario's goal has {goal}",
+                input.display()
+            )));
+        }
+        Ok(())
+    };
     let report = if is_plan {
-        let plan = load_plan(input)?;
-        let options = VerifyOptions {
-            radius: radius.unwrap_or(plan.radius),
-            goal: Some(goal_from_scenario.unwrap_or_else(|| plan.goal.clone())),
-            goal_tolerance,
-        };
-        verify(
-            &Trajectories::Planned {
-                path: plan.path,
-                law: plan.time_law,
-            },
-            &options,
-        )
+        match load_plan(input)? {
+            AnyPlan::Homotopy(plan) => {
+                if goal3.is_some() {
+                    return Err(bad_input(format!(
+                        "{}: a 2-D plan cannot be checked against a 3-D scenario",
+                        input.display()
+                    )));
+                }
+                let options = VerifyOptions {
+                    radius: radius.unwrap_or(plan.radius),
+                    goal: Some(goal2.unwrap_or_else(|| plan.goal.clone())),
+                    goal_tolerance,
+                };
+                verify(
+                    &Trajectories::Planned {
+                        path: plan.path,
+                        law: plan.time_law,
+                    },
+                    &options,
+                )
+            }
+            AnyPlan::Continuum(plan) => {
+                let Some((scenario_path, _)) = &loaded else {
+                    return Err(bad_input(format!(
+                        "{}: a continuum plan holds no agent positions (it is the map alone): give --scenario with the start formation",
+                        input.display()
+                    )));
+                };
+                let r = radius.unwrap_or(plan.radius);
+                if plan.dimension == 2 {
+                    let start = continuum_start::<2>(scenario_path)?;
+                    verify_continuum(input, &plan, start, goal2, r, goal_tolerance)?
+                } else {
+                    let start = continuum_start::<3>(scenario_path)?;
+                    verify_continuum(input, &plan, start, goal3, r, goal_tolerance)?
+                }
+            }
+        }
     } else {
         let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
         match sampled {
             AnySampled::Planar(s) => {
-                if let Some(g) = &goal_from_scenario {
-                    if g.len() != s.agents {
-                        return Err(bad_input(format!(
-                            "{}: has {} agents but the scenario's agents.goal has {}",
-                            input.display(),
-                            s.agents,
-                            g.len()
-                        )));
-                    }
+                if goal3.is_some() {
+                    return Err(bad_input(format!(
+                        "{}: 2-D trajectories cannot be checked against a 3-D scenario's goal",
+                        input.display()
+                    )));
+                }
+                if let Some(g) = &goal2 {
+                    check_count(s.agents, g.len())?;
                 }
                 let options = VerifyOptions {
                     radius: radius.unwrap_or(0.0),
-                    goal: goal_from_scenario,
+                    goal: goal2,
                     goal_tolerance,
                 };
                 verify(&Trajectories::Sampled(s), &options)
             }
             AnySampled::Spatial(s) => {
-                if goal_from_scenario.is_some() {
+                if goal2.is_some() {
                     return Err(bad_input(format!(
                         "{}: 3-D trajectories cannot be checked against a 2-D scenario's goal",
                         input.display()
                     )));
                 }
+                if let Some(g) = &goal3 {
+                    check_count(s.agents, g.len())?;
+                }
                 let options = VerifyOptions {
                     radius: radius.unwrap_or(0.0),
-                    goal: None,
+                    goal: goal3,
                     goal_tolerance,
                 };
                 verify(&Trajectories::Sampled(s), &options)

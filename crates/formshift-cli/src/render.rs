@@ -1,6 +1,6 @@
 //! SVG picture of a plan: every agent's trajectory, start and goal marked.
 
-use formshift::path::{GroupPath, HermitePath};
+use formshift::path::GroupPath;
 use std::fmt::Write;
 
 const WIDTH: f64 = 800.0;
@@ -21,8 +21,8 @@ fn escape(s: &str) -> String {
 }
 
 /// Renders trajectories (sampled along the path) with start (○) and goal (■) marks.
-pub fn svg(title: &str, path: &HermitePath<2>, goal: &[[f64; 2]], radius: f64) -> String {
-    let n = path.agents;
+pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64) -> String {
+    let n = path.agent_count();
     let samples: Vec<Vec<[f64; 2]>> = (0..n)
         .map(|j| {
             (0..=CURVE_SAMPLES)
@@ -115,4 +115,25 @@ pub fn svg(title: &str, path: &HermitePath<2>, goal: &[[f64; 2]], radius: f64) -
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// A group path seen from above (its x and y coordinates), for pictures of 3-D plans.
+pub struct TopView<'a, const D: usize, P: GroupPath<D>>(pub &'a P);
+
+impl<const D: usize, P: GroupPath<D>> GroupPath<2> for TopView<'_, D, P> {
+    fn agent_count(&self) -> usize {
+        self.0.agent_count()
+    }
+    fn position(&self, agent: usize, s: f64) -> [f64; 2] {
+        let p = self.0.position(agent, s);
+        [p[0], p[1]]
+    }
+    fn velocity(&self, agent: usize, s: f64) -> [f64; 2] {
+        let p = self.0.velocity(agent, s);
+        [p[0], p[1]]
+    }
+    fn acceleration(&self, agent: usize, s: f64) -> [f64; 2] {
+        let p = self.0.acceleration(agent, s);
+        [p[0], p[1]]
+    }
 }

@@ -3,7 +3,7 @@
 //! Collision-free motion of a group of mobile agents from one formation to another.
 //!
 //! The data flow is: a [`scenario`] file is parsed and validated; a planner
-//! ([`homotopy`]) produces a group path in a shared parameter s ∈ [0, 1]
+//! ([`homotopy`] or [`continuum`]) produces a group path in a shared parameter s ∈ [0, 1]
 //! ([`path::HermitePath`]); a [`timing::TimeLaw`] runs it in time; the
 //! independent [`verify`] module certifies separation, goal and motion; the
 //! [`plan`] file and [`trajectory`] CSV carry the result to agents and other tools.
@@ -28,6 +28,7 @@
 // `!(x <= limit)` is deliberate throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod continuum;
 pub mod homotopy;
 pub mod path;
 pub mod plan;

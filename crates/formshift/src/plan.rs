@@ -1,5 +1,6 @@
 //! The plan file: what a planner hands to agents, the verifier and exporters (JSON, versioned).
 
+use crate::continuum::{AffineMap, Certificates, MapSpec, QuadraticReport};
 use crate::homotopy::{Candidate, CrossingReport, Normalisation, SharedPlan};
 use crate::path::HermitePath;
 use crate::timing::TimeLaw;
@@ -65,6 +66,111 @@ pub struct Plan {
     pub summary: Report,
 }
 
+/// A continuum plan: the map's coefficients are the whole plan; it holds no
+/// per-agent data, so its size does not grow with the group. Each agent applies
+/// the map to its own start.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuumPlanFile {
+    /// Always [`PLAN_FORMAT`].
+    pub format: String,
+    /// [`PLAN_VERSION`] when written by this version.
+    pub version: u32,
+    /// Scenario name.
+    pub name: String,
+    /// Always "continuum".
+    pub method: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Time law with duration.
+    pub time_law: TimeLaw,
+    /// Agent radius the plan was checked for.
+    pub radius: f64,
+    /// Number of agents it was planned and verified for (any formation can use the map).
+    pub agents: usize,
+    /// x(s) = Q(s) X + b(s).
+    pub map: MapSpec,
+    /// Q_T.
+    pub final_matrix: Vec<Vec<f64>>,
+    /// b_T.
+    pub final_translation: Vec<f64>,
+    /// Least-squares residual when the goal was given as positions.
+    pub fit_residual: Option<f64>,
+    /// The planner's certificates.
+    pub certificates: Certificates,
+    /// The quadratic family's exact window of final times, when used.
+    pub quadratic: Option<QuadraticReport>,
+    /// The verifier's report at planning time.
+    pub summary: Report,
+}
+
+impl ContinuumPlanFile {
+    /// The map in `D` dimensions (`None` if the file's dimension differs or the map is malformed).
+    pub fn affine_map<const D: usize>(&self) -> Result<AffineMap<D>, PlanError> {
+        if self.dimension != D {
+            return Err(PlanError::Inconsistent {
+                key: "dimension".into(),
+                message: format!("is {}, expected {D}", self.dimension),
+            });
+        }
+        AffineMap::from_spec(&self.map).map_err(|message| PlanError::Inconsistent {
+            key: "map".into(),
+            message,
+        })
+    }
+}
+
+/// A plan file of either method.
+#[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum AnyPlan {
+    /// `method = "homotopy"`.
+    Homotopy(Plan),
+    /// `method = "continuum"`.
+    Continuum(ContinuumPlanFile),
+}
+
+impl AnyPlan {
+    /// Parses and checks a plan file of either method.
+    pub fn from_json(text: &str) -> Result<AnyPlan, PlanError> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        if value.get("method").and_then(|m| m.as_str()) != Some("continuum") {
+            return Plan::from_json(text).map(AnyPlan::Homotopy);
+        }
+        check_header(&value)?;
+        let plan: ContinuumPlanFile = serde_json::from_value(value).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        if plan.dimension != 2 && plan.dimension != 3 {
+            return Err(PlanError::Inconsistent {
+                key: "dimension".into(),
+                message: format!("must be 2 or 3, got {}", plan.dimension),
+            });
+        }
+        if !(plan.time_law.duration.is_finite() && plan.time_law.duration > 0.0) {
+            return Err(PlanError::Inconsistent {
+                key: "time_law.duration".into(),
+                message: "must be positive".into(),
+            });
+        }
+        match plan.dimension {
+            2 => plan.affine_map::<2>().map(|_| ()),
+            _ => plan.affine_map::<3>().map(|_| ()),
+        }?;
+        Ok(AnyPlan::Continuum(plan))
+    }
+}
+
+fn check_header(value: &serde_json::Value) -> Result<(), PlanError> {
+    if value.get("format").and_then(|f| f.as_str()) != Some(PLAN_FORMAT) {
+        return Err(PlanError::Malformed(format!("field \"format\" must be \"{PLAN_FORMAT}\"")));
+    }
+    if let Some(v) = value.get("version").and_then(|v| v.as_u64()) {
+        if v != PLAN_VERSION as u64 {
+            return Err(PlanError::Version { found: v as u32 });
+        }
+    }
+    Ok(())
+}
+
 /// Why a plan file cannot be used.
 #[derive(Clone, Debug, thiserror::Error, PartialEq)]
 #[non_exhaustive]
@@ -92,14 +198,7 @@ impl Plan {
     /// Parses and checks a plan file.
     pub fn from_json(text: &str) -> Result<Plan, PlanError> {
         let value: serde_json::Value = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
-        if value.get("format").and_then(|f| f.as_str()) != Some(PLAN_FORMAT) {
-            return Err(PlanError::Malformed(format!("field \"format\" must be \"{PLAN_FORMAT}\"")));
-        }
-        if let Some(v) = value.get("version").and_then(|v| v.as_u64()) {
-            if v != PLAN_VERSION as u64 {
-                return Err(PlanError::Version { found: v as u32 });
-            }
-        }
+        check_header(&value)?;
         let plan: Plan = serde_json::from_value(value).map_err(|e| PlanError::Malformed(e.to_string()))?;
         plan.check()?;
         Ok(plan)

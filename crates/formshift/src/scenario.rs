@@ -16,6 +16,7 @@
 //! ```
 //! Every error names the file, the key and (where there is one) the agent index.
 
+use crate::continuum::{GoalSpec, MapChoice};
 use crate::homotopy::GammaChoice;
 use crate::timing::{LawShape, TimeLaw};
 use crate::verify::closest_pair;
@@ -48,10 +49,12 @@ pub struct ScenarioError {
 pub enum Method {
     /// Polynomial homotopy (Chapter III).
     Homotopy,
+    /// Homogeneous deformation x = Q(t) X + b(t) (Chapter IV).
+    Continuum,
 }
 
 /// Methods accepted in `method`.
-pub const METHODS: &[&str] = &["homotopy"];
+pub const METHODS: &[&str] = &["homotopy", "continuum"];
 
 /// Homotopy planner settings from the scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -81,6 +84,71 @@ pub struct Scenario {
     pub homotopy: HomotopySettings,
 }
 
+/// A validated scenario of either method.
+#[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum AnyScenario {
+    /// `method = "homotopy"`.
+    Homotopy(Scenario),
+    /// `method = "continuum"`.
+    Continuum(ContinuumScenario),
+}
+
+/// A validated continuum scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContinuumScenario {
+    /// Display name.
+    pub name: String,
+    /// Time law with the duration.
+    pub time_law: TimeLaw,
+    /// Agent radius (0 for points).
+    pub radius: f64,
+    /// The formation and goal, in 2-D or 3-D.
+    pub problem: ContinuumProblem,
+}
+
+/// A continuum problem in its dimension.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ContinuumProblem {
+    /// In the plane.
+    Planar(ContinuumSetup<2>),
+    /// In space.
+    Spatial(ContinuumSetup<3>),
+}
+
+/// Start formation, goal and map family of a continuum scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContinuumSetup<const D: usize> {
+    /// Start positions X, in agent order.
+    pub start: Vec<[f64; D]>,
+    /// Where the formation must end.
+    pub goal: GoalSpec<D>,
+    /// Map family.
+    pub map: MapChoice,
+}
+
+impl<const D: usize> ContinuumSetup<D> {
+    /// Where each agent must end, computed from the scenario alone (for the
+    /// verifier's goal check): the transform or box applied to the start, or the
+    /// given positions.
+    pub fn goal_positions(&self) -> Option<Vec<[f64; D]>> {
+        let (q, b, _) = crate::continuum::goal_map(&self.start, &self.goal, f64::INFINITY).ok()?;
+        Some(
+            self.start
+                .iter()
+                .map(|x| {
+                    let y = crate::continuum::matrix::apply(&q, x);
+                    std::array::from_fn(|i| y[i] + b[i])
+                })
+                .collect(),
+        )
+        .map(|fitted: Vec<[f64; D]>| match &self.goal {
+            GoalSpec::Positions(p) => p.clone(),
+            _ => fitted,
+        })
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScenario {
@@ -90,6 +158,41 @@ struct RawScenario {
     time_law: Option<RawTimeLaw>,
     agents: RawAgents,
     homotopy: Option<RawHomotopy>,
+    continuum: Option<RawContinuum>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawContinuum {
+    map: Option<String>,
+    family: Option<i64>,
+    accel_bound: Option<f64>,
+    transform: Option<RawTransform>,
+    #[serde(rename = "box")]
+    goal_box: Option<RawBox>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTransform {
+    matrix: Vec<Vec<f64>>,
+    translation: Vec<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBox {
+    center: Vec<f64>,
+    sides: Vec<f64>,
+    rotation: Option<RawRotation>,
+    quaternion: Option<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawRotation {
+    Angle(f64),
+    Vector(Vec<f64>),
 }
 
 #[derive(Deserialize)]
@@ -104,7 +207,7 @@ struct RawTimeLaw {
 struct RawAgents {
     radius: Option<f64>,
     start: Vec<Vec<f64>>,
-    goal: Vec<Vec<f64>>,
+    goal: Option<Vec<Vec<f64>>>,
 }
 
 #[derive(Deserialize)]
@@ -142,8 +245,24 @@ impl Format {
 }
 
 impl Scenario {
-    /// Parses and validates a scenario; `file` is used in error messages.
+    /// Parses and validates a homotopy scenario; `file` is used in error messages.
+    /// A continuum scenario is an error here: use [`AnyScenario::parse`].
     pub fn parse(text: &str, format: Format, file: &str) -> Result<Scenario, ScenarioError> {
+        match AnyScenario::parse(text, format, file)? {
+            AnyScenario::Homotopy(s) => Ok(s),
+            AnyScenario::Continuum(_) => Err(ScenarioError {
+                file: file.to_string(),
+                key: "method".into(),
+                agent: None,
+                message: "this is a continuum scenario, not a homotopy one".into(),
+            }),
+        }
+    }
+}
+
+impl AnyScenario {
+    /// Parses and validates a scenario of any method; `file` is used in error messages.
+    pub fn parse(text: &str, format: Format, file: &str) -> Result<AnyScenario, ScenarioError> {
         let err = |key: &str, agent: Option<usize>, message: String| ScenarioError {
             file: file.to_string(),
             key: key.to_string(),
@@ -176,6 +295,7 @@ impl Scenario {
 
         let method = match raw.method.as_str() {
             "homotopy" => Method::Homotopy,
+            "continuum" => Method::Continuum,
             other => {
                 return Err(err(
                     "method",
@@ -221,8 +341,21 @@ impl Scenario {
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(err("agents.radius", None, format!("must be a finite number ≥ 0, got {radius}")));
         }
+        if method == Method::Continuum {
+            return continuum_scenario(raw, shape, radius, file, &err).map(AnyScenario::Continuum);
+        }
+        if raw.continuum.is_some() {
+            return Err(err("continuum", None, "only applies to method = \"continuum\"".into()));
+        }
+        let Some(raw_goal) = &raw.agents.goal else {
+            return Err(err(
+                "agents.goal",
+                None,
+                "is required: the goal positions (a set: any agent may take any goal point)".into(),
+            ));
+        };
         let start = points(&raw.agents.start, "agents.start", &err)?;
-        let goal = points(&raw.agents.goal, "agents.goal", &err)?;
+        let goal = points(raw_goal, "agents.goal", &err)?;
         if start.is_empty() {
             return Err(err("agents.start", None, "needs at least one agent".into()));
         }
@@ -238,28 +371,9 @@ impl Scenario {
             ));
         }
         let all: Vec<[f64; 2]> = start.iter().chain(&goal).copied().collect();
-        let b = crate::verify::Aabb::of_points(&all);
-        let diameter = ((b.hi[0] - b.lo[0]).powi(2) + (b.hi[1] - b.lo[1]).powi(2)).sqrt();
-        for (key, pts) in [("agents.start", &start), ("agents.goal", &goal)] {
-            if let Some((i, j, d)) = closest_pair(pts) {
-                if d <= DUPLICATE_TOLERANCE * diameter {
-                    return Err(err(
-                        key,
-                        Some(j),
-                        format!(
-                            "coincides with {key}[{i}] (distance {d:.3e}, below {DUPLICATE_TOLERANCE:e} of the formation's diameter {diameter:.6}): two agents cannot share a point"
-                        ),
-                    ));
-                }
-                if radius > 0.0 && d < 2.0 * radius {
-                    return Err(err(
-                        key,
-                        Some(j),
-                        format!("is {d:.6} from {key}[{i}], less than twice agents.radius = {radius}: the discs overlap"),
-                    ));
-                }
-            }
-        }
+        let diameter = diameter_of(&all);
+        distinct("agents.start", &start, diameter, radius, &err)?;
+        distinct("agents.goal", &goal, diameter, radius, &err)?;
         let homotopy = raw.homotopy.unwrap_or(RawHomotopy {
             gamma: None,
             candidates: None,
@@ -296,7 +410,7 @@ impl Scenario {
                 format!("must be between 1 and 360, got {candidates}"),
             ));
         }
-        Ok(Scenario {
+        Ok(AnyScenario::Homotopy(Scenario {
             name: raw.name.unwrap_or_else(|| file.to_string()),
             method,
             time_law: TimeLaw::new(shape, raw.duration),
@@ -304,7 +418,7 @@ impl Scenario {
             start,
             goal,
             homotopy: HomotopySettings { gamma, candidates },
-        })
+        }))
     }
 }
 
@@ -314,7 +428,7 @@ fn points(raw: &[Vec<f64>], key: &str, err: &dyn Fn(&str, Option<usize>, String)
         .map(|(i, p)| {
             if p.len() != 2 {
                 let hint = if p.len() == 3 {
-                    "; the homotopy planner works in the plane: give [x, y]"
+                    "; the homotopy planner works in the plane: give [x, y] (3-D formations: method = \"continuum\")"
                 } else {
                     ""
                 };
@@ -333,6 +447,309 @@ fn points(raw: &[Vec<f64>], key: &str, err: &dyn Fn(&str, Option<usize>, String)
             Ok([p[0], p[1]])
         })
         .collect()
+}
+
+type ErrFn<'a> = dyn Fn(&str, Option<usize>, String) -> ScenarioError + 'a;
+
+fn diameter_of<const D: usize>(points: &[[f64; D]]) -> f64 {
+    let b = crate::verify::Aabb::of_points(points);
+    (0..D).map(|c| (b.hi[c] - b.lo[c]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// No two points within `DUPLICATE_TOLERANCE` of the diameter, or closer than 2 · radius.
+fn distinct<const D: usize>(key: &str, pts: &[[f64; D]], diameter: f64, radius: f64, err: &ErrFn) -> Result<(), ScenarioError> {
+    if let Some((i, j, d)) = closest_pair(pts) {
+        if d <= DUPLICATE_TOLERANCE * diameter {
+            return Err(err(
+                key,
+                Some(j),
+                format!(
+                    "coincides with {key}[{i}] (distance {d:.3e}, below {DUPLICATE_TOLERANCE:e} of the formation's diameter {diameter:.6}): two agents cannot share a point"
+                ),
+            ));
+        }
+        if radius > 0.0 && d < 2.0 * radius {
+            return Err(err(
+                key,
+                Some(j),
+                format!("is {d:.6} from {key}[{i}], less than twice agents.radius = {radius}: the discs overlap"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Finite, not huge numbers; `what` names them in the message.
+fn finite_values(v: &[f64], key: &str, agent: Option<usize>, err: &ErrFn) -> Result<(), ScenarioError> {
+    if let Some(c) = v.iter().position(|x| !x.is_finite()) {
+        return Err(err(key, agent, format!("entry {c} is {}, must be a finite number", v[c])));
+    }
+    if let Some(c) = v.iter().position(|x| x.abs() > MAX_COORDINATE) {
+        return Err(err(
+            key,
+            agent,
+            format!("entry {c} is {:e}, larger than {MAX_COORDINATE:e}: use larger units", v[c]),
+        ));
+    }
+    Ok(())
+}
+
+fn points_of<const D: usize>(raw: &[Vec<f64>], key: &str, err: &ErrFn) -> Result<Vec<[f64; D]>, ScenarioError> {
+    let names = if D == 2 { "[x, y]" } else { "[x, y, z]" };
+    raw.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if p.len() != D {
+                return Err(err(
+                    key,
+                    Some(i),
+                    format!("has {} coordinates, expected {D} ({names}) like agents.start[0]", p.len()),
+                ));
+            }
+            finite_values(p, key, Some(i), err)?;
+            Ok(std::array::from_fn(|c| p[c]))
+        })
+        .collect()
+}
+
+fn vector_of<const D: usize>(v: &[f64], key: &str, err: &ErrFn) -> Result<[f64; D], ScenarioError> {
+    if v.len() != D {
+        return Err(err(
+            key,
+            None,
+            format!("must have {D} entries (the formation is {D}-D), got {}", v.len()),
+        ));
+    }
+    finite_values(v, key, None, err)?;
+    Ok(std::array::from_fn(|c| v[c]))
+}
+
+fn continuum_scenario(raw: RawScenario, shape: LawShape, radius: f64, file: &str, err: &ErrFn) -> Result<ContinuumScenario, ScenarioError> {
+    if raw.homotopy.is_some() {
+        return Err(err("homotopy", None, "only applies to method = \"homotopy\"".into()));
+    }
+    let dimension = raw.agents.start.first().map(|p| p.len()).unwrap_or(2);
+    let problem = match dimension {
+        2 => ContinuumProblem::Planar(continuum_setup::<2>(&raw, radius, err)?),
+        3 => ContinuumProblem::Spatial(continuum_setup::<3>(&raw, radius, err)?),
+        k => {
+            return Err(err(
+                "agents.start",
+                Some(0),
+                format!("has {k} coordinates, expected 2 ([x, y]) or 3 ([x, y, z])"),
+            ))
+        }
+    };
+    let quadratic = matches!(
+        &problem,
+        ContinuumProblem::Planar(ContinuumSetup {
+            map: MapChoice::Quadratic { .. },
+            ..
+        }) | ContinuumProblem::Spatial(ContinuumSetup {
+            map: MapChoice::Quadratic { .. },
+            ..
+        })
+    );
+    // The quadratic family is defined in time: it runs with the linear law.
+    if quadratic && shape != LawShape::Linear && raw.time_law.is_some() {
+        return Err(err(
+            "time_law.kind",
+            None,
+            "the quadratic family is defined in time (x = Q(t) X + b(t), t ∈ [0, T]): it runs with the linear law; remove time_law or use map = \"polar\"".into(),
+        ));
+    }
+    let shape = if quadratic { LawShape::Linear } else { shape };
+    Ok(ContinuumScenario {
+        name: raw.name.clone().unwrap_or_else(|| file.to_string()),
+        time_law: TimeLaw::new(shape, raw.duration),
+        radius,
+        problem,
+    })
+}
+
+fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) -> Result<ContinuumSetup<D>, ScenarioError> {
+    let start: Vec<[f64; D]> = points_of(&raw.agents.start, "agents.start", err)?;
+    if start.is_empty() {
+        return Err(err("agents.start", None, "needs at least one agent".into()));
+    }
+    let none = RawContinuum {
+        map: None,
+        family: None,
+        accel_bound: None,
+        transform: None,
+        goal_box: None,
+    };
+    let c = raw.continuum.as_ref().unwrap_or(&none);
+    let given = [raw.agents.goal.is_some(), c.transform.is_some(), c.goal_box.is_some()];
+    let count = given.iter().filter(|&&g| g).count();
+    if count != 1 {
+        return Err(err(
+            "continuum",
+            None,
+            format!(
+                "give exactly one goal: agents.goal (positions, agent i → goal i), [continuum.transform] (matrix, translation) or [continuum.box] (center, sides, rotation); {count} given"
+            ),
+        ));
+    }
+    let goal = if let Some(g) = &raw.agents.goal {
+        let goal: Vec<[f64; D]> = points_of(g, "agents.goal", err)?;
+        if goal.len() != start.len() {
+            return Err(err(
+                "agents.goal",
+                None,
+                format!(
+                    "has {} points but agents.start has {}: agent i goes to goal i",
+                    goal.len(),
+                    start.len()
+                ),
+            ));
+        }
+        GoalSpec::Positions(goal)
+    } else if let Some(t) = &c.transform {
+        if t.matrix.len() != D {
+            return Err(err(
+                "continuum.transform.matrix",
+                None,
+                format!("must have {D} rows, got {}", t.matrix.len()),
+            ));
+        }
+        let mut m = [[0.0; D]; D];
+        for (i, row) in t.matrix.iter().enumerate() {
+            m[i] = vector_of(row, &format!("continuum.transform.matrix[{i}]"), err)?;
+        }
+        GoalSpec::Transform {
+            matrix: m,
+            translation: vector_of(&t.translation, "continuum.transform.translation", err)?,
+        }
+    } else {
+        let b = c.goal_box.as_ref().expect("counted above");
+        let sides: [f64; D] = vector_of(&b.sides, "continuum.box.sides", err)?;
+        if let Some(i) = sides.iter().position(|&x| x < 0.0) {
+            return Err(err("continuum.box.sides", None, format!("side {i} is {}, must be ≥ 0", sides[i])));
+        }
+        let rotation = box_rotation::<D>(b, err)?;
+        GoalSpec::Box {
+            center: vector_of(&b.center, "continuum.box.center", err)?,
+            sides,
+            rotation,
+        }
+    };
+    let map = match c.map.as_deref() {
+        None | Some("polar") => {
+            if c.family.is_some() || c.accel_bound.is_some() {
+                return Err(err(
+                    if c.family.is_some() {
+                        "continuum.family"
+                    } else {
+                        "continuum.accel_bound"
+                    },
+                    None,
+                    "only applies to map = \"quadratic\"".into(),
+                ));
+            }
+            MapChoice::Polar
+        }
+        Some("quadratic") => {
+            let family = c.family.unwrap_or(1);
+            if family != 1 && family != 2 {
+                return Err(err(
+                    "continuum.family",
+                    None,
+                    format!("must be 1 or 2 (the text's two solutions), got {family}"),
+                ));
+            }
+            let Some(gamma) = c.accel_bound else {
+                return Err(err(
+                    "continuum.accel_bound",
+                    None,
+                    "is required for map = \"quadratic\" (the text's γ)".into(),
+                ));
+            };
+            if !(gamma.is_finite() && gamma > 0.0) {
+                return Err(err(
+                    "continuum.accel_bound",
+                    None,
+                    format!("must be a positive number, got {gamma}"),
+                ));
+            }
+            MapChoice::Quadratic {
+                family: family as u8,
+                accel_bound: gamma,
+            }
+        }
+        Some(other) => {
+            return Err(err(
+                "continuum.map",
+                None,
+                format!("unknown map family \"{other}\"; known: polar, quadratic"),
+            ))
+        }
+    };
+    let mut all = start.clone();
+    if let GoalSpec::Positions(g) = &goal {
+        all.extend_from_slice(g);
+    }
+    let diameter = diameter_of(&all);
+    distinct("agents.start", &start, diameter, radius, err)?;
+    if let GoalSpec::Positions(g) = &goal {
+        distinct("agents.goal", g, diameter, radius, err)?;
+    }
+    Ok(ContinuumSetup { start, goal, map })
+}
+
+/// The goal box's rotation: an angle (2-D), a rotation vector θ · axis or a unit
+/// quaternion [w, x, y, z] (3-D); none means no rotation.
+fn box_rotation<const D: usize>(b: &RawBox, err: &ErrFn) -> Result<[[f64; D]; D], ScenarioError> {
+    use crate::continuum::matrix;
+    match (&b.rotation, &b.quaternion) {
+        (Some(_), Some(_)) => Err(err("continuum.box", None, "give rotation or quaternion, not both".into())),
+        (None, None) => Ok(matrix::identity()),
+        (Some(RawRotation::Angle(a)), None) if D == 2 => {
+            finite_values(&[*a], "continuum.box.rotation", None, err)?;
+            let mut g = matrix::zero::<D>();
+            g[0][1] = -a;
+            g[1][0] = *a;
+            Ok(matrix::rotation_exp(&g))
+        }
+        (Some(RawRotation::Vector(v)), None) if D == 3 => {
+            let w: [f64; 3] = vector_of(v, "continuum.box.rotation", err)?;
+            Ok(matrix::rotation_exp(&matrix::skew3::<D>(w)))
+        }
+        (Some(_), None) => Err(err(
+            "continuum.box.rotation",
+            None,
+            if D == 2 {
+                "must be an angle in radians in 2-D".into()
+            } else {
+                "must be a rotation vector [x, y, z] (axis times angle in radians) in 3-D, or give quaternion = [w, x, y, z]".into()
+            },
+        )),
+        (None, Some(q)) => {
+            if D != 3 {
+                return Err(err(
+                    "continuum.box.quaternion",
+                    None,
+                    "only for 3-D formations; in 2-D give rotation as an angle".into(),
+                ));
+            }
+            let q: [f64; 4] = vector_of(q, "continuum.box.quaternion", err)?;
+            let len = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !(len > 0.0) || (len - 1.0).abs() > 1e-6 {
+                return Err(err(
+                    "continuum.box.quaternion",
+                    None,
+                    format!("must be a unit quaternion [w, x, y, z], its norm is {len}"),
+                ));
+            }
+            let [w, x, y, z] = q.map(|c| c / len);
+            let r = [
+                [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+                [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+                [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+            ];
+            Ok(std::array::from_fn(|i| std::array::from_fn(|j| r[i][j])))
+        }
+    }
 }
 
 #[cfg(test)]

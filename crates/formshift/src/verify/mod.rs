@@ -9,8 +9,10 @@
 //! - that the final positions are the goal set (agents are anonymous),
 //! - the maximum speed and acceleration.
 
+mod affine;
 mod grid;
 
+pub use affine::hull_vertices;
 pub use grid::{closest_pair, Aabb, Grid};
 
 use crate::path::{bezier_point, norm, HermitePath, Point};
@@ -30,6 +32,15 @@ pub enum Trajectories<const D: usize> {
     },
     /// Positions at sample times, straight lines in between.
     Sampled(Sampled<D>),
+    /// An affine motion of a formation (the continuum planner's output).
+    Affine {
+        /// x(s) = Q(s) X + b(s).
+        map: crate::continuum::AffineMap<D>,
+        /// The formation X, in agent order.
+        start: Vec<Point<D>>,
+        /// Timing.
+        law: TimeLaw,
+    },
 }
 
 /// Positions of all agents at increasing sample times.
@@ -591,17 +602,22 @@ pub fn path_separation<const D: usize>(path: &HermitePath<D>) -> Option<Separati
 /// Verifies trajectories. Never panics on finite input.
 pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>) -> Report {
     let accuracy = DEFAULT_RELATIVE_ACCURACY;
+    if let Trajectories::Affine { map, start, law } = traj {
+        return affine::verify_affine(map, start, law, options, accuracy);
+    }
     let (src, duration): (Box<dyn Segments<D> + '_>, f64) = match traj {
         Trajectories::Planned { path, law } => (Box::new(PlannedSegments { path, law }), law.duration),
         Trajectories::Sampled(s) => (
             Box::new(s.clone()),
             s.times.last().copied().unwrap_or(0.0) - s.times.first().copied().unwrap_or(0.0),
         ),
+        Trajectories::Affine { .. } => unreachable!("handled above"),
     };
     let sep = separation(src.as_ref(), accuracy);
     let ((speed, acceleration), motion_basis) = match traj {
         Trajectories::Planned { path, law } => (planned_motion(path, law, 1e-6), MotionBasis::Certified),
         Trajectories::Sampled(s) => (sampled_motion(s), MotionBasis::PiecewiseLinear),
+        Trajectories::Affine { .. } => unreachable!("handled above"),
     };
     let n = src.agents();
     let last = src.segments();
