@@ -47,3 +47,26 @@ pub fn sweep_bench(n: usize, seed: u64) -> formshift::homotopy::SweepBench {
     );
     formshift::homotopy::SweepBench::new(&a, &b, &z)
 }
+
+/// `n` random points in a 3-D cube of side `span` (fixed seed), a jittered lattice so
+/// that no two are closer than a tenth of the lattice spacing.
+pub fn random_block(n: usize, span: f64, seed: u64) -> Vec<[f64; 3]> {
+    let side = (n as f64).cbrt().ceil() as usize;
+    let h = span / side as f64;
+    let jitter = random_points(n, 0.8 * h, seed);
+    let lift = random_points(n, 0.8 * h, seed + 1);
+    (0..n)
+        .map(|k| {
+            let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
+            [i as f64 * h + jitter[k][0], j as f64 * h + jitter[k][1], l as f64 * h + lift[k][0]]
+        })
+        .collect()
+}
+
+/// A fixed 3-D goal map with det > 0 (a turn, a stretch and a shear) for benchmarks.
+pub fn block_goal() -> formshift::continuum::GoalSpec<3> {
+    formshift::continuum::GoalSpec::Transform {
+        matrix: [[0.2, -1.6, 0.1], [1.4, 0.3, 0.2], [0.1, 0.0, 0.6]],
+        translation: [50.0, -20.0, 10.0],
+    }
+}

@@ -6,6 +6,7 @@ use std::fmt::Write;
 const WIDTH: f64 = 800.0;
 const MARGIN: f64 = 40.0;
 const CURVE_SAMPLES: usize = 240;
+const MAX_DRAWN: usize = 2000;
 
 /// Distinct, readable colours for up to a few hundred agents (golden-angle hues).
 fn colour(k: usize) -> String {
@@ -23,7 +24,11 @@ fn escape(s: &str) -> String {
 /// Renders trajectories (sampled along the path) with start (○) and goal (■) marks.
 pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64) -> String {
     let n = path.agent_count();
+    // A picture of more than a few thousand curves is unreadable (and huge): draw an
+    // evenly spread subset and say so in the title.
+    let stride = n.div_ceil(MAX_DRAWN).max(1);
     let samples: Vec<Vec<[f64; 2]>> = (0..n)
+        .step_by(stride)
         .map(|j| {
             (0..=CURVE_SAMPLES)
                 .map(|i| path.position(j, i as f64 / CURVE_SAMPLES as f64))
@@ -55,8 +60,13 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let _ = writeln!(
         s,
-        r#"<text x="{MARGIN}" y="22" font-size="16">{} — {n} agents</text>"#,
-        escape(title)
+        r#"<text x="{MARGIN}" y="22" font-size="16">{} — {n} agents{}</text>"#,
+        escape(title),
+        if stride > 1 {
+            format!(" (every {stride}th drawn)")
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(
         s,

@@ -199,3 +199,108 @@ fn agent_csv_uses_the_agents_own_index() {
         "starts at agent 3's start: {text}"
     );
 }
+
+#[test]
+fn continuum_3d_plan_is_small_verifies_and_serves_agents() {
+    let dir = scratch("continuum");
+    let (plan, csv, svg) = (dir.join("plan.json"), dir.join("traj.csv"), dir.join("pic.svg"));
+    let scenario = example("continuum-block-3d.toml");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).args([
+        "--out",
+        plan.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--samples",
+        "5",
+    ]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("planner and verifier agree"), "{out}");
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    assert!(text.starts_with("t,agent,x,y,z\n"), "3-D header");
+    assert_eq!(text.lines().count(), 1 + 5 * 27, "5 samples of 27 agents");
+    let plan_text = std::fs::read_to_string(&plan).expect("plan");
+    assert!(!plan_text.contains("\"start\""), "no per-agent data in a continuum plan");
+    assert!(plan_text.len() < 12_000, "small: {} bytes", plan_text.len());
+    // The verifier needs the formation: without it, a clear bad-input error.
+    let (code, _, err) = run(bin().arg("verify").arg(&plan));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--scenario"), "{err}");
+    let (code, out, err) = run(bin().arg("verify").arg(&plan).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 0, "{out}{err}");
+    // An agent from its own start alone, and by index from the scenario: same last row.
+    let last = text.lines().last().unwrap().to_string();
+    let mine = dir.join("mine.csv");
+    let (code, out, err) = run(bin()
+        .arg("agent")
+        .arg(&plan)
+        .args(["--index", "26", "--scenario"])
+        .arg(&scenario)
+        .args(["--csv", mine.to_str().unwrap(), "--samples", "5"]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert_eq!(
+        std::fs::read_to_string(&mine).unwrap().lines().last().unwrap(),
+        last,
+        "same end as the plan's CSV"
+    );
+    let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--start", "4,4,4"]));
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, _, err) = run(bin().arg("agent").arg(&plan).args(["--start", "4,4"]));
+    assert_eq!(code, 2, "wrong dimension: {err}");
+}
+
+#[test]
+fn continuum_refusals_exit_1_with_the_reason_and_no_output() {
+    let dir = scratch("continuum-refusals");
+    let out_file = dir.join("plan.json");
+    let (code, _, err) = run(bin()
+        .arg("plan")
+        .arg(example("continuum-quadratic-too-long.toml"))
+        .args(["--out", out_file.to_str().unwrap()]));
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("3.357"), "names the exact largest T: {err}");
+    assert!(!out_file.exists(), "no output");
+    let mirror = dir.join("mirror.toml");
+    std::fs::write(
+        &mirror,
+        "method = \"continuum\"\nduration = 2.0\n[agents]\nstart = [[0,0],[1,0],[0,1]]\n[continuum.transform]\nmatrix = [[-1,0],[0,1]]\ntranslation = [0,0]\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(bin().arg("plan").arg(&mirror).args(["--out", out_file.to_str().unwrap()]));
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("mirror image") && err.contains("homotopy"), "{err}");
+    assert!(!out_file.exists(), "no output");
+    let bent = dir.join("bent.toml");
+    std::fs::write(
+        &bent,
+        "method = \"continuum\"\nduration = 2.0\n[agents]\nstart = [[0,0],[1,0],[0,1],[1,1]]\ngoal = [[0,0],[2,0],[0,2],[2,2.5]]\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(bin().arg("plan").arg(&bent));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("not an affine image") && err.contains("misses agent") && err.contains("homotopy"),
+        "{err}"
+    );
+}
+
+#[test]
+fn continuum_bad_input_names_file_key_and_agent() {
+    let dir = scratch("continuum-bad");
+    let cases = [
+        ("start = [[0,0,0],[1,0,0],[0,1]]", "agents.start[2]"),
+        ("start = [[0,0],[1,0],[0,1]]\ngoal = [[0,0],[1,0]]", "agents.goal"),
+        ("start = [[0,0],[1,0],[0,1]]\n[continuum]\nmap = \"bent\"", "continuum"),
+        ("start = [[0,0],[1,0],[0,1]]\n[continuum]\nmap = \"quadratic\"\n[continuum.transform]\nmatrix = [[1,0],[0,1]]\ntranslation = [1,1]", "continuum.accel_bound"),
+        ("start = [[0,0],[1,0],[0,1]]\n[continuum.transform]\nmatrix = [[1,0],[0,1]]\ntranslation = [1,1,1]", "continuum.transform.translation"),
+        ("start = [[0,0],[1,0],[0,1]]\n[continuum.box]\ncenter = [0,0]\nsides = [1,-1]", "continuum.box.sides"),
+    ];
+    for (i, (agents, key)) in cases.iter().enumerate() {
+        let file = dir.join(format!("bad{i}.toml"));
+        std::fs::write(&file, format!("method = \"continuum\"\nduration = 2.0\n[agents]\n{agents}\n")).unwrap();
+        let (code, _, err) = run(bin().arg("plan").arg(&file));
+        assert_eq!(code, 2, "case {i}: {err}");
+        assert!(err.contains(&format!("bad{i}.toml: {key}")), "case {i} names {key}: {err}");
+    }
+}

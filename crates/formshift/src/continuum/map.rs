@@ -288,6 +288,37 @@ impl<const D: usize> AffineMap<D> {
     }
 }
 
+impl<const D: usize> AffineMap<D> {
+    /// Positions of all agents at many values of s, streamed block by block: for each
+    /// block of `block` agents and each s (in order), `consume(sample, first_agent,
+    /// positions)` gets that block's positions. The block stays in cache across all
+    /// samples, so this runs at arithmetic speed rather than memory speed; blocks are
+    /// processed in parallel (the consumer must be `Sync`).
+    pub fn stream_positions(&self, s_values: &[f64], start: &[Point<D>], block: usize, consume: impl Fn(usize, usize, &[Point<D>]) + Sync) {
+        use rayon::prelude::*;
+        let maps: Vec<(Mat<D>, Point<D>)> = s_values.iter().map(|&s| self.at(s)).collect();
+        let block = block.max(1);
+        start.par_chunks(block).enumerate().for_each_init(
+            || vec![[0.0; D]; block],
+            |buffer, (k, xs)| {
+                let out = &mut buffer[..xs.len()];
+                for (sample, (q, b)) in maps.iter().enumerate() {
+                    for (x, y) in xs.iter().zip(out.iter_mut()) {
+                        *y = std::array::from_fn(|i| {
+                            let mut acc = b[i];
+                            for c in 0..D {
+                                acc = q[i][c].mul_add(x[c], acc);
+                            }
+                            acc
+                        });
+                    }
+                    consume(sample, k * block, out);
+                }
+            },
+        );
+    }
+}
+
 fn falling(j: usize, k: usize) -> f64 {
     (0..k).map(|i| (j - i) as f64).product()
 }
@@ -353,6 +384,24 @@ mod tests {
         }
         let (q, bb) = m.at(s);
         assert_eq!((q, bb), (j.q[0], j.b[0]), "at and jet agree");
+    }
+
+    #[test]
+    fn streamed_positions_equal_the_full_evaluation() {
+        let m = polar3();
+        let start: Vec<Point<3>> = (0..1000).map(|k| [k as f64, (k * k % 17) as f64, -(k as f64) * 0.5]).collect();
+        let s_values = [0.0, 0.25, 0.9, 1.0];
+        let seen = std::sync::Mutex::new(vec![vec![[f64::NAN; 3]; start.len()]; s_values.len()]);
+        m.stream_positions(&s_values, &start, 64, |sample, first, block| {
+            let mut seen = seen.lock().expect("not poisoned");
+            seen[sample][first..first + block.len()].copy_from_slice(block);
+        });
+        let seen = seen.into_inner().expect("not poisoned");
+        let mut full = vec![[0.0; 3]; start.len()];
+        for (k, &s) in s_values.iter().enumerate() {
+            m.positions_into(s, &start, &mut full);
+            assert_eq!(seen[k], full, "sample {k} streamed as evaluated");
+        }
     }
 
     #[test]
