@@ -11,9 +11,9 @@ use formshift::homotopy::{self, agent_path, HomotopyOptions, HomotopyPlan};
 use formshift::path::{GroupPath, HermitePath, Point};
 use formshift::plan::{AnyPlan, ContinuumPlanFile, HomotopySection, Plan, PLAN_FORMAT, PLAN_VERSION};
 use formshift::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Format, Scenario};
-use formshift::timing::TimeLaw;
+use formshift::timing::{optimal, TimeLaw};
 use formshift::trajectory::{read_csv, write_csv, write_csv_with_ids, AnySampled};
-use formshift::verify::{verify, Report, Trajectories, VerifyOptions};
+use formshift::verify::{affine_motion_bounds, motion_bounds, verify, Report, Trajectories, VerifyOptions};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -224,11 +224,22 @@ fn run_plan(
     let planned =
         homotopy::plan(&scenario.start, &scenario.goal, &options).map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
     let planning_seconds = started.elapsed().as_secs_f64();
-    let law = scenario.time_law;
+    let (law, timing) = match &scenario.limits {
+        None => (scenario.time_law.clone(), None),
+        Some(settings) => {
+            let path = &planned.path;
+            let (law, report) = optimal::plan_law(path, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
+                let (v, a) = motion_bounds(path, law);
+                (v.bound, a.bound)
+            })
+            .map_err(|e| infeasible(format!("{}: limits: {e}", scenario_path.display())))?;
+            (law, Some(report))
+        }
+    };
     let report = verify(
         &Trajectories::Planned {
             path: planned.path.clone(),
-            law,
+            law: law.clone(),
         },
         &VerifyOptions {
             radius: scenario.radius,
@@ -236,7 +247,9 @@ fn run_plan(
             goal_tolerance: None,
         },
     );
-    let plan = to_plan(&scenario, &planned, report.clone());
+    let mut plan = to_plan(&scenario, &planned, report.clone());
+    plan.time_law = law.clone();
+    plan.timing = timing.clone();
     if json {
         let summary = serde_json::json!({
             "name": scenario.name,
@@ -248,6 +261,9 @@ fn run_plan(
         println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
     } else {
         print_plan_summary(&scenario, &planned, planning_seconds);
+        if let Some(t) = &timing {
+            print_timing(t);
+        }
         print_report(&report, "verification (independent of the planner)");
     }
     if !report.passed() {
@@ -263,7 +279,7 @@ fn run_plan(
     if let Some(path) = svg {
         outputs.push((
             path,
-            render::svg(&scenario.name, &planned.path, &scenario.goal, scenario.radius).into_bytes(),
+            render::svg(&scenario.name, &planned.path, &scenario.goal, scenario.radius, Some(&law)).into_bytes(),
         ));
     }
     write_all(outputs)
@@ -294,14 +310,29 @@ fn run_plan_continuum<const D: usize>(
         radius: scenario.radius,
         ..Default::default()
     };
-    let planned = continuum::plan(&setup.start, &setup.goal, scenario.time_law, &options)
-        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
+    let fail = |e: continuum::ContinuumError| infeasible(format!("{}: {e}", scenario_path.display()));
+    let mut planned = continuum::plan(&setup.start, &setup.goal, scenario.time_law.clone(), &options).map_err(fail)?;
+    let mut timing = None;
+    if let Some(settings) = &scenario.limits {
+        let formation = AffineFormation {
+            map: &planned.map,
+            start: &setup.start,
+        };
+        let (law, report) = optimal::plan_law(&formation, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
+            let (v, a) = affine_motion_bounds(&planned.map, &setup.start, law);
+            (v.bound, a.bound)
+        })
+        .map_err(|e| infeasible(format!("{}: limits: {e}", scenario_path.display())))?;
+        // The same map; the certificates' times follow the new law.
+        planned = continuum::plan(&setup.start, &setup.goal, law, &options).map_err(fail)?;
+        timing = Some(report);
+    }
     let planning_seconds = started.elapsed().as_secs_f64();
     let report = verify(
         &Trajectories::Affine {
             map: planned.map.clone(),
             start: setup.start.clone(),
-            law: planned.law,
+            law: planned.law.clone(),
         },
         &VerifyOptions {
             radius: scenario.radius,
@@ -310,7 +341,8 @@ fn run_plan_continuum<const D: usize>(
         },
     );
     let agreement = certificate_agreement(&planned, &report);
-    let file = continuum_plan_file(scenario, setup.start.len(), &planned, report.clone());
+    let mut file = continuum_plan_file(scenario, setup.start.len(), &planned, report.clone());
+    file.timing = timing.clone();
     if outputs.json {
         let summary = serde_json::json!({
             "name": scenario.name,
@@ -327,6 +359,9 @@ fn run_plan_continuum<const D: usize>(
         println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
     } else {
         print_continuum_summary(scenario, setup, &planned, planning_seconds);
+        if let Some(t) = &timing {
+            print_timing(t);
+        }
         print_report(&report, "verification (independent of the planner)");
         if let Some(a) = &agreement {
             println!("  {a}");
@@ -366,7 +401,7 @@ fn run_plan_continuum<const D: usize>(
         };
         files.push((
             path,
-            render::svg(&title, &render::TopView(&formation), &goal, scenario.radius).into_bytes(),
+            render::svg(&title, &render::TopView(&formation), &goal, scenario.radius, Some(&planned.law)).into_bytes(),
         ));
     }
     write_all(files)
@@ -402,7 +437,7 @@ fn continuum_plan_file<const D: usize>(
         name: scenario.name.clone(),
         method: "continuum".into(),
         dimension: D,
-        time_law: planned.law,
+        time_law: planned.law.clone(),
         radius: scenario.radius,
         agents,
         map: planned.map.spec(),
@@ -411,6 +446,7 @@ fn continuum_plan_file<const D: usize>(
         fit_residual: planned.fit_residual,
         certificates: planned.certificates.clone(),
         quadratic: planned.quadratic.clone(),
+        timing: None,
         summary,
     }
 }
@@ -536,7 +572,7 @@ fn to_plan(scenario: &Scenario, planned: &HomotopyPlan, summary: Report) -> Plan
         name: scenario.name.clone(),
         method: "homotopy".into(),
         dimension: 2,
-        time_law: scenario.time_law,
+        time_law: scenario.time_law.clone(),
         radius: scenario.radius,
         start: scenario.start.clone(),
         goal: scenario.goal.clone(),
@@ -552,7 +588,27 @@ fn to_plan(scenario: &Scenario, planned: &HomotopyPlan, summary: Report) -> Plan
             straight_crossings: planned.straight_crossings.clone(),
         }),
         path: planned.path.clone(),
+        timing: None,
         summary,
+    }
+}
+
+fn print_timing(t: &optimal::TimingReport) {
+    let fmt = |x: Option<f64>| x.map_or("none".to_string(), |v| format!("{v}"));
+    println!(
+        "  time-optimal law (limits: speed {}, acceleration {}; grid of {} intervals in s):",
+        fmt(t.max_speed),
+        fmt(t.max_accel),
+        t.grid
+    );
+    println!(
+        "    fastest admissible duration {:.6} s; grid optimum {:.6} s (limits at the grid points only); gap {:.3}% (slow-down for continuous time)",
+        t.minimum_duration,
+        t.grid_duration,
+        100.0 * (t.minimum_duration / t.grid_duration - 1.0)
+    );
+    if let Some(d) = t.requested_duration {
+        println!("    slowed to the requested duration {d} s");
     }
 }
 
@@ -793,7 +849,7 @@ fn run_agent_continuum<const D: usize>(
         }
     };
     let started = std::time::Instant::now();
-    let law = plan.time_law;
+    let law = plan.time_law.clone();
     let end = continuum::agent_position(&map, &law, &me, law.duration);
     let seconds = started.elapsed().as_secs_f64();
     println!(
@@ -896,7 +952,7 @@ fn verify_continuum<const D: usize>(
         &Trajectories::Affine {
             map,
             start,
-            law: plan.time_law,
+            law: plan.time_law.clone(),
         },
         &VerifyOptions {
             radius,
@@ -955,7 +1011,7 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
                 verify(
                     &Trajectories::Planned {
                         path: plan.path,
-                        law: plan.time_law,
+                        law: plan.time_law.clone(),
                     },
                     &options,
                 )

@@ -1,12 +1,14 @@
 //! SVG picture of a plan: every agent's trajectory, start and goal marked.
 
 use formshift::path::GroupPath;
+use formshift::timing::TimeLaw;
 use std::fmt::Write;
 
 const WIDTH: f64 = 800.0;
 const MARGIN: f64 = 40.0;
 const CURVE_SAMPLES: usize = 240;
 const MAX_DRAWN: usize = 2000;
+const TIME_DOTS: usize = 40;
 
 /// Distinct, readable colours for up to a few hundred agents (golden-angle hues).
 fn colour(k: usize) -> String {
@@ -22,7 +24,9 @@ fn escape(s: &str) -> String {
 }
 
 /// Renders trajectories (sampled along the path) with start (○) and goal (■) marks.
-pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64) -> String {
+/// With a time law, small dots mark every agent's position at equal time steps, so the
+/// picture shows where agents move fast (sparse dots) and slow (dense).
+pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64, law: Option<&TimeLaw>) -> String {
     let n = path.agent_count();
     // A picture of more than a few thousand curves is unreadable (and huge): draw an
     // evenly spread subset and say so in the title.
@@ -91,6 +95,24 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
             s,
             r#"<path d="{d}" fill="none" stroke="{}" stroke-width="{stroke}" stroke-opacity="0.85"/>"#,
             colour(j)
+        );
+    }
+    if let Some(law) = law.filter(|_| samples.len() <= 200) {
+        for agent in (0..n).step_by(stride) {
+            for k in 1..TIME_DOTS {
+                let p = path.position(agent, law.s(law.duration * k as f64 / TIME_DOTS as f64));
+                let _ = writeln!(
+                    s,
+                    r##"<circle cx="{:.2}" cy="{:.2}" r="2.2" fill="#111" fill-opacity="0.75"/>"##,
+                    x(p),
+                    y(p)
+                );
+            }
+        }
+        let _ = writeln!(
+            s,
+            r##"<text x="{MARGIN}" y="40" font-size="12" fill="#444">dots every {:.4} s (T/{TIME_DOTS})</text>"##,
+            law.duration / TIME_DOTS as f64
         );
     }
     for (j, curve) in samples.iter().enumerate() {

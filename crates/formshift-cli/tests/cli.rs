@@ -304,3 +304,55 @@ fn continuum_bad_input_names_file_key_and_agent() {
         assert!(err.contains(&format!("bad{i}.toml: {key}")), "case {i} names {key}: {err}");
     }
 }
+
+#[test]
+fn limits_give_the_time_optimal_law_or_the_minimum_duration() {
+    let dir = scratch("limits");
+    let (code, out, err) = run(bin().arg("plan").arg(example("square-to-circle-limits.toml")).arg("--json"));
+    assert_eq!(code, 0, "{out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let report = &v["verification"];
+    assert!(
+        report["speed"]["bound"].as_f64().unwrap() <= 2.0 * (1.0 + 1e-6),
+        "speed within the limit: {report}"
+    );
+    assert!(
+        report["acceleration"]["bound"].as_f64().unwrap() <= 1.0 * (1.0 + 1e-6),
+        "accel within the limit"
+    );
+    let minimum = report["duration"].as_f64().unwrap();
+    // A duration below the minimum: exit 1 naming the minimum, no output.
+    let text = std::fs::read_to_string(example("square-to-circle-limits.toml")).unwrap();
+    let short = dir.join("short.toml");
+    std::fs::write(
+        &short,
+        text.replace("[limits]", &format!("duration = {}\n\n[limits]", 0.5 * minimum)),
+    )
+    .unwrap();
+    let out_file = dir.join("plan.json");
+    let (code, _, err) = run(bin().arg("plan").arg(&short).args(["--out", out_file.to_str().unwrap()]));
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("fastest admissible law takes"), "{err}");
+    assert!(!out_file.exists(), "no output");
+    // A longer duration is met.
+    let long = dir.join("long.toml");
+    std::fs::write(
+        &long,
+        text.replace("[limits]", &format!("duration = {}\n\n[limits]", 2.0 * minimum)),
+    )
+    .unwrap();
+    let (code, out, err) = run(bin().arg("plan").arg(&long));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("slowed to the requested duration"), "{out}");
+    // Bad limits: exit 2 naming the key.
+    for (from, to, key) in [
+        ("max_speed = 2.0", "max_speed = -1.0", "limits.max_speed"),
+        ("max_accel = 1.0", "max_accel = 0.0", "limits.max_accel"),
+    ] {
+        let file = dir.join("bad.toml");
+        std::fs::write(&file, text.replace(from, to)).unwrap();
+        let (code, _, err) = run(bin().arg("plan").arg(&file));
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(key), "{key}: {err}");
+    }
+}

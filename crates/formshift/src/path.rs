@@ -17,6 +17,11 @@ pub trait GroupPath<const D: usize> {
     fn velocity(&self, agent: usize, s: f64) -> Point<D>;
     /// d²/ds² of the position.
     fn acceleration(&self, agent: usize, s: f64) -> Point<D>;
+    /// Values of s in (0, 1) where the derivatives may jump (piece boundaries); none
+    /// for a smooth path.
+    fn breakpoints(&self) -> Vec<f64> {
+        Vec::new()
+    }
 }
 
 /// Piecewise cubic Hermite curves for all agents with shared knots in s.
@@ -134,6 +139,14 @@ impl<const D: usize> HermitePath<D> {
 impl<const D: usize> GroupPath<D> for HermitePath<D> {
     fn agent_count(&self) -> usize {
         self.agents
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        // Knots, and a few points inside each piece so short pieces are resolved.
+        self.knots
+            .windows(2)
+            .flat_map(|w| (0..4).map(move |k| w[0] + (w[1] - w[0]) * k as f64 / 4.0))
+            .collect()
     }
 
     fn position(&self, agent: usize, s: f64) -> Point<D> {

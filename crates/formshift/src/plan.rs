@@ -62,6 +62,9 @@ pub struct Plan {
     pub homotopy: Option<HomotopySection>,
     /// Every agent's path in s.
     pub path: HermitePath<2>,
+    /// The time-optimal law's figures, when `[limits]` were given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<crate::timing::optimal::TimingReport>,
     /// The verifier's report at planning time.
     pub summary: Report,
 }
@@ -100,6 +103,9 @@ pub struct ContinuumPlanFile {
     pub certificates: Certificates,
     /// The quadratic family's exact window of final times, when used.
     pub quadratic: Option<QuadraticReport>,
+    /// The time-optimal law's figures, when `[limits]` were given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<crate::timing::optimal::TimingReport>,
     /// The verifier's report at planning time.
     pub summary: Report,
 }

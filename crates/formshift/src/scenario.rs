@@ -82,6 +82,17 @@ pub struct Scenario {
     pub goal: Vec<[f64; 2]>,
     /// Homotopy settings.
     pub homotopy: HomotopySettings,
+    /// Speed and acceleration limits: the time law is then the time-optimal one.
+    pub limits: Option<LimitSettings>,
+}
+
+/// `[limits]`: the time law becomes the fastest one within them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitSettings {
+    /// The limits (a missing one is `f64::INFINITY`).
+    pub limits: crate::timing::optimal::Limits,
+    /// The duration to meet, if one was given (it must not be below the minimum).
+    pub duration: Option<f64>,
 }
 
 /// A validated scenario of either method.
@@ -105,6 +116,8 @@ pub struct ContinuumScenario {
     pub radius: f64,
     /// The formation and goal, in 2-D or 3-D.
     pub problem: ContinuumProblem,
+    /// Speed and acceleration limits (polar path only).
+    pub limits: Option<LimitSettings>,
 }
 
 /// A continuum problem in its dimension.
@@ -154,11 +167,19 @@ impl<const D: usize> ContinuumSetup<D> {
 struct RawScenario {
     name: Option<String>,
     method: String,
-    duration: f64,
+    duration: Option<f64>,
+    limits: Option<RawLimits>,
     time_law: Option<RawTimeLaw>,
     agents: RawAgents,
     homotopy: Option<RawHomotopy>,
     continuum: Option<RawContinuum>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLimits {
+    max_speed: Option<f64>,
+    max_accel: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -304,13 +325,46 @@ impl AnyScenario {
                 ))
             }
         };
-        if !(raw.duration.is_finite() && raw.duration > 0.0) {
-            return Err(err(
-                "duration",
-                None,
-                format!("must be a positive number of seconds, got {}", raw.duration),
-            ));
+        if let Some(d) = raw.duration {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(err("duration", None, format!("must be a positive number of seconds, got {d}")));
+            }
         }
+        let limits = match &raw.limits {
+            None => None,
+            Some(l) => {
+                for (key, v) in [("limits.max_speed", l.max_speed), ("limits.max_accel", l.max_accel)] {
+                    if let Some(v) = v {
+                        if !(v.is_finite() && v > 0.0) {
+                            return Err(err(key, None, format!("must be a positive number, got {v}")));
+                        }
+                    }
+                }
+                if l.max_speed.is_none() && l.max_accel.is_none() {
+                    return Err(err("limits", None, "give max_speed, max_accel or both".into()));
+                }
+                if raw.time_law.is_some() {
+                    return Err(err(
+                        "time_law",
+                        None,
+                        "with [limits] the time law is the time-optimal one: remove time_law (a duration is still met if it is feasible)"
+                            .into(),
+                    ));
+                }
+                Some(LimitSettings {
+                    limits: crate::timing::optimal::Limits {
+                        max_speed: l.max_speed.unwrap_or(f64::INFINITY),
+                        max_accel: l.max_accel.unwrap_or(f64::INFINITY),
+                    },
+                    duration: raw.duration,
+                })
+            }
+        };
+        if raw.duration.is_none() && limits.is_none() {
+            return Err(err("duration", None, "is required (seconds), unless [limits] are given".into()));
+        }
+        // Without a duration the optimal law sets it; 1 s stands in until then.
+        let duration = raw.duration.unwrap_or(1.0);
         let shape = match &raw.time_law {
             None => LawShape::Smooth,
             Some(t) => match (t.kind.as_str(), t.exponent) {
@@ -342,7 +396,7 @@ impl AnyScenario {
             return Err(err("agents.radius", None, format!("must be a finite number ≥ 0, got {radius}")));
         }
         if method == Method::Continuum {
-            return continuum_scenario(raw, shape, radius, file, &err).map(AnyScenario::Continuum);
+            return continuum_scenario(raw, shape, radius, limits, file, &err).map(AnyScenario::Continuum);
         }
         if raw.continuum.is_some() {
             return Err(err("continuum", None, "only applies to method = \"continuum\"".into()));
@@ -413,11 +467,12 @@ impl AnyScenario {
         Ok(AnyScenario::Homotopy(Scenario {
             name: raw.name.unwrap_or_else(|| file.to_string()),
             method,
-            time_law: TimeLaw::new(shape, raw.duration),
+            time_law: TimeLaw::new(shape, duration),
             radius,
             start,
             goal,
             homotopy: HomotopySettings { gamma, candidates },
+            limits,
         }))
     }
 }
@@ -524,7 +579,14 @@ fn vector_of<const D: usize>(v: &[f64], key: &str, err: &ErrFn) -> Result<[f64; 
     Ok(std::array::from_fn(|c| v[c]))
 }
 
-fn continuum_scenario(raw: RawScenario, shape: LawShape, radius: f64, file: &str, err: &ErrFn) -> Result<ContinuumScenario, ScenarioError> {
+fn continuum_scenario(
+    raw: RawScenario,
+    shape: LawShape,
+    radius: f64,
+    limits: Option<LimitSettings>,
+    file: &str,
+    err: &ErrFn,
+) -> Result<ContinuumScenario, ScenarioError> {
     if raw.homotopy.is_some() {
         return Err(err("homotopy", None, "only applies to method = \"homotopy\"".into()));
     }
@@ -559,11 +621,19 @@ fn continuum_scenario(raw: RawScenario, shape: LawShape, radius: f64, file: &str
         ));
     }
     let shape = if quadratic { LawShape::Linear } else { shape };
+    if quadratic && limits.is_some() {
+        return Err(err(
+            "limits",
+            None,
+            "the quadratic family is defined in time with its own γ: use map = \"polar\" with [limits]".into(),
+        ));
+    }
     Ok(ContinuumScenario {
         name: raw.name.clone().unwrap_or_else(|| file.to_string()),
-        time_law: TimeLaw::new(shape, raw.duration),
+        time_law: TimeLaw::new(shape, raw.duration.unwrap_or(1.0)),
         radius,
         problem,
+        limits,
     })
 }
 

@@ -44,7 +44,7 @@ fn verified<const D: usize>(planned: &ContinuumPlan<D>, start: &[Point<D>], goal
         &Trajectories::Affine {
             map: planned.map.clone(),
             start: start.to_vec(),
-            law: planned.law,
+            law: planned.law.clone(),
         },
         &VerifyOptions {
             goal,
@@ -186,7 +186,7 @@ fn the_3d_example_is_certified_and_every_agent_computes_its_own_path() {
         radius: s.radius,
         ..Default::default()
     };
-    let planned = plan(&setup.start, &setup.goal, s.time_law, &options).expect("plans");
+    let planned = plan(&setup.start, &setup.goal, s.time_law.clone(), &options).expect("plans");
     let goal = setup.goal_positions().expect("goal");
     let report = verified(&planned, &setup.start, Some(goal.clone()));
     assert!(report.passed(), "{report:?}");
@@ -257,4 +257,33 @@ fn the_texts_example_reports_the_exact_window_and_refuses_beyond_it() {
         plan(&setup.start, &setup.goal, long.time_law, &options).is_err(),
         "T = 4 (the text's T < 5) is refused"
     );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    /// Random continuum plans under random limits: the certified maxima respect the
+    /// limits and the duration is within the reported gap of the grid optimum.
+    #[test]
+    fn random_limits_hold_for_continuum_plans(seed in any::<u64>(), n in 3usize..30, v in 0.2f64..5.0, a in 0.05f64..3.0) {
+        use formshift::continuum::AffineFormation;
+        use formshift::timing::optimal::{plan_law, Limits};
+        let start: Vec<Point<2>> = formation(seed, n, 5.0);
+        prop_assume!(closest_pair(&start).is_some_and(|c| c.2 > 1e-3));
+        let q = goal_matrix::<2>(seed);
+        let goal = GoalSpec::Transform { matrix: q, translation: [20.0, -5.0] };
+        let first = plan(&start, &goal, TimeLaw::new(LawShape::Smooth, 1.0), &ContinuumOptions::default()).expect("plans");
+        let formation = AffineFormation { map: &first.map, start: &start };
+        let limits = Limits { max_speed: v, max_accel: a };
+        let measure = |law: &TimeLaw| {
+            let (s, acc) = formshift::verify::affine_motion_bounds(&first.map, &start, law);
+            (s.bound, acc.bound)
+        };
+        let (law, report) = plan_law(&formation, &limits, None, 400, measure).expect("a law");
+        let (speed, accel) = formshift::verify::affine_motion_bounds(&first.map, &start, &law);
+        prop_assert!(speed.bound <= v * (1.0 + 1e-6), "speed {} > {v}", speed.bound);
+        prop_assert!(accel.bound <= a * (1.0 + 1e-6), "accel {} > {a}", accel.bound);
+        prop_assert!(report.minimum_duration >= report.grid_duration * (1.0 - 1e-12), "not below the grid optimum");
+        prop_assert!(report.minimum_duration <= report.grid_duration * report.slowdown * (1.0 + 1e-9), "within the stated gap");
+        prop_assert!(report.slowdown < 1.5, "the grid resolves the path: slow-down {}", report.slowdown);
+    }
 }

@@ -404,3 +404,31 @@ fn auto_chooses_what_certifying_every_candidate_would() {
     }
     assert!(skipped > 0, "the cases exercise skipping");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+    /// Random homotopy plans under random limits: the verifier's certified maxima
+    /// respect the limits, and the duration is within the reported gap of the grid optimum.
+    #[test]
+    fn random_limits_hold_for_homotopy_plans(seed in any::<u64>(), n in 2usize..12, v in 0.2f64..5.0, a in 0.05f64..3.0) {
+        use formshift::timing::optimal::{plan_law, Limits};
+        use formshift::verify::motion_bounds;
+        let start = formation(seed, n, 5.0, (0.0, 0.0));
+        let goal = formation(seed.wrapping_mul(31).wrapping_add(7), n, 6.0, (4.0, -3.0));
+        let Ok(planned) = plan(&start, &goal, &HomotopyOptions { candidates: 4, ..Default::default() }) else { return Ok(()) };
+        let limits = Limits { max_speed: v, max_accel: a };
+        let measure = |law: &TimeLaw| {
+            let (s, acc) = motion_bounds(&planned.path, law);
+            (s.bound, acc.bound)
+        };
+        let (law, report) = plan_law(&planned.path, &limits, None, 400, measure).expect("a law");
+        let (speed, accel) = motion_bounds(&planned.path, &law);
+        prop_assert!(speed.bound <= v * (1.0 + 1e-6), "speed {} > {v}", speed.bound);
+        prop_assert!(accel.bound <= a * (1.0 + 1e-6), "accel {} > {a}", accel.bound);
+        prop_assert!(report.minimum_duration <= report.grid_duration * report.slowdown * (1.0 + 1e-9), "within the stated gap");
+        // Meeting a longer duration slows the law down; a shorter one is refused.
+        let (slow, _) = plan_law(&planned.path, &limits, Some(2.0 * report.minimum_duration), 400, measure).expect("feasible");
+        prop_assert!((slow.duration - 2.0 * report.minimum_duration).abs() < 1e-9 * slow.duration, "duration met");
+        prop_assert!(plan_law(&planned.path, &limits, Some(0.5 * report.minimum_duration), 400, measure).is_err(), "too short");
+    }
+}

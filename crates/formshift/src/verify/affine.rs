@@ -198,7 +198,7 @@ fn affine_separation<const D: usize>(map: &AffineMap<D>, start: &[Point<D>], law
 
 /// Certified maximum speed and acceleration over continuous time, at the convex
 /// hull's vertices (both are convex functions of X for an affine map).
-fn affine_motion<const D: usize>(map: &AffineMap<D>, start: &[Point<D>], law: &TimeLaw, accuracy: f64) -> (Extremum, Extremum) {
+pub(super) fn affine_motion<const D: usize>(map: &AffineMap<D>, start: &[Point<D>], law: &TimeLaw, accuracy: f64) -> (Extremum, Extremum) {
     let q = map.q_bounds();
     let bb = map.b_bounds();
     let vertices = hull_vertices(start);

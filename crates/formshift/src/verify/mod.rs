@@ -367,12 +367,17 @@ impl<const D: usize> MotionPiece<D> {
     }
 
     fn split(&self) -> (Self, Self) {
-        let mid = |p: Point<D>, q: Point<D>| -> Point<D> { std::array::from_fn(|c| 0.5 * (p[c] + q[c])) };
+        self.split_at(0.5)
+    }
+
+    /// Splits at the fraction `r` of the piece (de Casteljau).
+    fn split_at(&self, r: f64) -> (Self, Self) {
+        let mid = |p: Point<D>, q: Point<D>| -> Point<D> { std::array::from_fn(|c| p[c] + r * (q[c] - p[c])) };
         let v = &self.velocity;
         let (v01, v12) = (mid(v[0], v[1]), mid(v[1], v[2]));
         let vm = mid(v01, v12);
         let am = mid(self.acceleration[0], self.acceleration[1]);
-        let sm = 0.5 * (self.s0 + self.s1);
+        let sm = self.s0 + r * (self.s1 - self.s0);
         (
             MotionPiece {
                 velocity: [v[0], v01, vm],
@@ -433,7 +438,28 @@ impl<const D: usize> MotionPiece<D> {
 fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy: f64) -> (Extremum, Extremum) {
     let n = path.agents;
     let seg_count = path.segment_count();
-    let segment = |seg: usize, j: usize| MotionPiece::of_segment(&path.control_points(seg, j), path.knots[seg], path.knots[seg + 1]);
+    // A tabulated law's s̈ jumps at its knots: pieces are cut there, so that no piece
+    // mixes two accelerations (interval bounds across a jump would never tighten).
+    let law_knots: Vec<f64> = match &law.shape {
+        crate::timing::LawShape::Tabulated { s, .. } => s.clone(),
+        _ => Vec::new(),
+    };
+    let segment_pieces = |seg: usize, j: usize| -> Vec<MotionPiece<D>> {
+        let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
+        let mut pieces = Vec::new();
+        let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1);
+        let lo = law_knots.partition_point(|&k| k <= s0);
+        for &k in law_knots[lo..].iter().take_while(|&&k| k < s1) {
+            let r = (k - rest.s0) / (rest.s1 - rest.s0);
+            if r > 1e-12 && r < 1.0 - 1e-12 {
+                let (left, right) = rest.split_at(r);
+                pieces.push(left);
+                rest = right;
+            }
+        }
+        pieces.push(rest);
+        pieces
+    };
     type Best = [(f64, usize, f64); 2];
     let better = |mut x: Best, y: Best| -> Best {
         for q in 0..2 {
@@ -449,10 +475,12 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         .map(|j| {
             let mut best = [(0.0f64, j, 0.0f64); 2];
             for seg in 0..seg_count {
-                let (_, val, tm) = segment(seg, j).evaluate(law);
-                for q in 0..2 {
-                    if val[q] > best[q].0 {
-                        best[q] = (val[q], j, tm);
+                for piece in segment_pieces(seg, j) {
+                    let (_, val, tm) = piece.evaluate(law);
+                    for q in 0..2 {
+                        if val[q] > best[q].0 {
+                            best[q] = (val[q], j, tm);
+                        }
                     }
                 }
             }
@@ -466,7 +494,7 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
             let mut local = best;
             let mut bound = [0.0f64; 2];
             for seg in 0..seg_count {
-                let mut stack = vec![(segment(seg, j), 0u32)];
+                let mut stack: Vec<(MotionPiece<D>, u32)> = segment_pieces(seg, j).into_iter().map(|p| (p, 0u32)).collect();
                 while let Some((piece, depth)) = stack.pop() {
                     let (ub, val, tm) = piece.evaluate(law);
                     let mut split_needed = false;
@@ -589,6 +617,21 @@ fn goal_check<const D: usize>(finals: &[Point<D>], goal: &[Point<D>], tolerance:
         reached: unmatched.is_empty() && finals.len() == goal.len(),
         unmatched,
     }
+}
+
+/// Certified maximum speed and acceleration (upper bounds) of a planned path run by a
+/// law, over continuous time: what the time-optimal law is checked against.
+pub fn motion_bounds<const D: usize>(path: &HermitePath<D>, law: &TimeLaw) -> (Extremum, Extremum) {
+    planned_motion(path, law, 1e-6)
+}
+
+/// The same for an affine motion of a formation (maxima at the hull's vertices).
+pub fn affine_motion_bounds<const D: usize>(
+    map: &crate::continuum::AffineMap<D>,
+    start: &[Point<D>],
+    law: &TimeLaw,
+) -> (Extremum, Extremum) {
+    affine::affine_motion(map, start, law, 1e-5)
 }
 
 /// Certified minimum separation of a group path over s ∈ [0, 1] (`at_t` is then s).

@@ -2,8 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod optimal;
+
 /// Shape of a time law on [0, T]; `u = t / T`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum LawShape {
     /// `s = u`: the text's λ = t/T. Starts and stops with a velocity jump.
@@ -15,10 +17,21 @@ pub enum LawShape {
     },
     /// `s = 10u³ - 15u⁴ + 6u⁵`: rest to rest with zero velocity and acceleration at both ends.
     Smooth,
+    /// A profile tabulated at knots (the time-optimal law): constant d²s/dt² between
+    /// knots, so s is piecewise quadratic in t. Knot times are for the profile's own
+    /// duration `t[last]`; a longer law duration runs it slower by the ratio.
+    Tabulated {
+        /// Knots in s, increasing from 0 to 1.
+        s: Vec<f64>,
+        /// Knot times, increasing from 0.
+        t: Vec<f64>,
+        /// ds/dt at the knots.
+        rate: Vec<f64>,
+    },
 }
 
 /// A time law: shape and duration. (No `deny_unknown_fields`: serde cannot combine it with `flatten`.)
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TimeLaw {
     /// The shape.
     #[serde(flatten)]
@@ -39,16 +52,49 @@ impl TimeLaw {
 
     /// s(t).
     pub fn s(&self, t: f64) -> f64 {
+        if let LawShape::Tabulated { .. } = self.shape {
+            return self.tabulated(t).0;
+        }
         let u = self.u(t);
         match self.shape {
             LawShape::Linear => u,
             LawShape::Power { exponent } => u.powf(exponent),
             LawShape::Smooth => u * u * u * (10.0 - 15.0 * u + 6.0 * u * u),
+            LawShape::Tabulated { .. } => unreachable!("handled above"),
         }
+    }
+
+    /// Speed-up of a tabulated profile: its own duration over the law's (≤ 1).
+    fn profile_scale(&self) -> f64 {
+        match &self.shape {
+            LawShape::Tabulated { t, .. } => t.last().copied().unwrap_or(1.0) / self.duration,
+            _ => 1.0,
+        }
+    }
+
+    /// (s, ds/dt, d²s/dt²) of a tabulated profile at law time t.
+    fn tabulated(&self, t: f64) -> (f64, f64, f64) {
+        let LawShape::Tabulated { s, t: knots, rate } = &self.shape else {
+            return (0.0, 0.0, 0.0);
+        };
+        let k = self.profile_scale();
+        let tp = (t * k).clamp(0.0, knots.last().copied().unwrap_or(0.0));
+        let i = knots
+            .partition_point(|&x| x <= tp)
+            .saturating_sub(1)
+            .min(knots.len().saturating_sub(2));
+        let dt = knots[i + 1] - knots[i];
+        let acc = if dt > 0.0 { (rate[i + 1] - rate[i]) / dt } else { 0.0 };
+        let tau = tp - knots[i];
+        let value = (s[i] + rate[i] * tau + 0.5 * acc * tau * tau).clamp(s[i], s[i + 1]);
+        (value, (rate[i] + acc * tau) * k, acc * k * k)
     }
 
     /// ds/dt.
     pub fn rate(&self, t: f64) -> f64 {
+        if let LawShape::Tabulated { .. } = self.shape {
+            return self.tabulated(t).1;
+        }
         self.rate_u(self.u(t))
     }
 
@@ -58,11 +104,15 @@ impl TimeLaw {
             LawShape::Linear => 1.0 / t,
             LawShape::Power { exponent } => exponent * u.powf(exponent - 1.0) / t,
             LawShape::Smooth => 30.0 * u * u * (1.0 - u) * (1.0 - u) / t,
+            LawShape::Tabulated { .. } => self.tabulated(u * t).1,
         }
     }
 
     /// d²s/dt².
     pub fn accel(&self, t: f64) -> f64 {
+        if let LawShape::Tabulated { .. } = self.shape {
+            return self.tabulated(t).2;
+        }
         self.accel_u(self.u(t))
     }
 
@@ -78,6 +128,7 @@ impl TimeLaw {
                 }
             }
             LawShape::Smooth => 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / t2,
+            LawShape::Tabulated { .. } => self.tabulated(u * self.duration).2,
         }
     }
 
@@ -87,13 +138,28 @@ impl TimeLaw {
         if s == 0.0 || s == 1.0 {
             return s * self.duration;
         }
-        match self.shape {
+        match &self.shape {
             LawShape::Linear => s * self.duration,
             LawShape::Power { exponent } => s.powf(1.0 / exponent) * self.duration,
+            LawShape::Tabulated { s: knots, t, rate } => {
+                // Invert the quadratic piece holding s.
+                let i = knots
+                    .partition_point(|&x| x <= s)
+                    .saturating_sub(1)
+                    .min(knots.len().saturating_sub(2));
+                let dt = t[i + 1] - t[i];
+                let acc = if dt > 0.0 { (rate[i + 1] - rate[i]) / dt } else { 0.0 };
+                let ds = s - knots[i];
+                // ½ acc τ² + rate τ − ds = 0, the root in [0, dt], without cancellation.
+                let disc = (rate[i] * rate[i] + 2.0 * acc * ds).max(0.0);
+                let denom = rate[i] + disc.sqrt();
+                let tau = if denom > 0.0 { (2.0 * ds / denom).clamp(0.0, dt) } else { 0.0 };
+                (t[i] + tau) / self.profile_scale()
+            }
             LawShape::Smooth => {
                 // Newton on the monotone quintic, safeguarded by bisection.
                 let unit = TimeLaw {
-                    shape: self.shape,
+                    shape: LawShape::Smooth,
                     duration: 1.0,
                 };
                 let (mut lo, mut hi) = (0.0f64, 1.0f64);
@@ -124,6 +190,32 @@ impl TimeLaw {
 
     /// Ranges of ds/dt and d²s/dt² over t ∈ [t0, t1] (exact): `([min, max], [min, max])`.
     pub fn ranges(&self, t0: f64, t1: f64) -> ([f64; 2], [f64; 2]) {
+        if let LawShape::Tabulated { t, .. } = &self.shape {
+            // Rate is piecewise linear, acceleration piecewise constant: the ends and
+            // every knot inside (with the acceleration on both sides) bound them.
+            let k = self.profile_scale();
+            let (a, b) = (t0.min(t1), t0.max(t1));
+            let mut times = vec![a, b];
+            times.extend(t.iter().map(|&x| x / k).filter(|&x| x > a && x < b));
+            times.sort_by(f64::total_cmp);
+            let mut rate = [f64::INFINITY, f64::NEG_INFINITY];
+            let mut accel = [f64::INFINITY, f64::NEG_INFINITY];
+            for &x in &times {
+                let r = self.rate(x);
+                rate = [rate[0].min(r), rate[1].max(r)];
+            }
+            // s̈ is constant between knots: sample each piece inside, never across a knot.
+            let mids: Vec<f64> = if b > a {
+                times.windows(2).filter(|w| w[1] > w[0]).map(|w| 0.5 * (w[0] + w[1])).collect()
+            } else {
+                vec![a]
+            };
+            for x in mids {
+                let acc = self.accel(x);
+                accel = [accel[0].min(acc), accel[1].max(acc)];
+            }
+            return (rate, accel);
+        }
         let (u0, u1) = (self.u(t0), self.u(t1));
         let mut us = vec![u0, u1];
         if self.shape == LawShape::Smooth {
@@ -142,6 +234,10 @@ impl TimeLaw {
 
     /// Largest ds/dt and largest |d²s/dt²| over t ∈ [t0, t1] (exact).
     pub fn bounds(&self, t0: f64, t1: f64) -> (f64, f64) {
+        if let LawShape::Tabulated { .. } = self.shape {
+            let (r, a) = self.ranges(t0, t1);
+            return (r[0].abs().max(r[1].abs()), a[0].abs().max(a[1].abs()));
+        }
         let (u0, u1) = (self.u(t0), self.u(t1));
         let mut us = vec![u0, u1];
         match self.shape {
@@ -150,7 +246,7 @@ impl TimeLaw {
                 let c = 0.5 / 3f64.sqrt();
                 us.extend([0.5, 0.5 - c, 0.5 + c].into_iter().filter(|&u| u > u0 && u < u1));
             }
-            LawShape::Linear | LawShape::Power { .. } => {}
+            LawShape::Linear | LawShape::Power { .. } | LawShape::Tabulated { .. } => {}
         }
         let rate = us.iter().map(|&u| self.rate_u(u)).fold(0.0, f64::max);
         let accel = us.iter().map(|&u| self.accel_u(u).abs()).fold(0.0, f64::max);

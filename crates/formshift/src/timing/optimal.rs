@@ -1,0 +1,568 @@
+//! The fastest rest-to-rest time law under speed and acceleration limits shared by
+//! every agent (reachability analysis over a grid in s, TOPP-RA style).
+//!
+//! All agents follow one parameter s. With x = ṡ² and u = s̈, agent k's speed is
+//! |x_k'(s)| √x and its acceleration x_k''(s) x + x_k'(s) u: at each grid point s_i the
+//! limits are |x_k'|² x ≤ v² and |c_k x + d_k u| ≤ a (c = x'', d = x'), solved exactly
+//! per stage (for fixed x the second is an interval of u per agent, no polygon needed).
+//! The backward pass computes the largest x_i from which rest at s = 1 is reachable;
+//! the forward pass accelerates as hard as that allows. Between grid points the
+//! constraints are checked by the verifier over continuous time, and the law is slowed
+//! uniformly (speed by 1/k, acceleration by 1/k²) until it passes: the result is
+//! admissible, and its duration is reported beside the grid optimum.
+
+use super::{LawShape, TimeLaw};
+use crate::path::{GroupPath, Point};
+use rayon::prelude::*;
+
+/// Per-agent limits (Euclidean norms); `f64::INFINITY` for none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Largest speed of any agent.
+    pub max_speed: f64,
+    /// Largest acceleration of any agent.
+    pub max_accel: f64,
+}
+
+/// Why no time law.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OptimalError {
+    /// Neither limit is finite and positive.
+    #[error("give at least one finite, positive limit (max_speed or max_accel)")]
+    NoLimits,
+    /// The path cannot be run at all under the limits.
+    #[error("the path cannot be run under these limits: at s = {s:.6} no positive speed is admissible")]
+    Stuck {
+        /// Where.
+        s: f64,
+    },
+}
+
+/// The grid solution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridLaw {
+    /// The law (tabulated).
+    pub law: TimeLaw,
+    /// Grid points s_i = i / N: N + 1 of them.
+    pub grid: usize,
+}
+
+/// Per-stage data. Each acceleration term |c x + d u| ≤ a is kept as |d|², c·d,
+/// |c × d|² (= |c|²|d|² − (c·d)²) and |c|². A stage (interval [s_i, s_{i+1}] with u
+/// constant) holds the terms at s_i and, with x_{i+1} = x + 2hu, those at s_{i+1}:
+/// |c' x + (d' + 2h c') u| ≤ a, and the speed limit there as a bound on u.
+struct Stage {
+    dd: Vec<f64>,
+    cd: Vec<f64>,
+    cross: Vec<f64>,
+    cc: Vec<f64>,
+    /// 1/|d|², NaN where d = 0 (`f64::max`/`min` ignore NaN: such a term bounds no u).
+    inv_dd: Vec<f64>,
+    x_max: f64,
+    /// Speed at s_{i+1}: |d'|² (x + 2hu) ≤ v², as u ≤ (x_cap − x) / (2h).
+    next_x_cap: f64,
+    h: f64,
+}
+
+impl Stage {
+    fn new<const D: usize, P: GroupPath<D>>(path: &P, s: f64, next: Option<f64>, limits: &Limits) -> Stage {
+        let n = path.agent_count();
+        let (mut dd, mut cd, mut cross, mut cc) = (
+            Vec::with_capacity(2 * n),
+            Vec::with_capacity(2 * n),
+            Vec::with_capacity(2 * n),
+            Vec::with_capacity(2 * n),
+        );
+        let dot = |a: &Point<D>, b: &Point<D>| (0..D).map(|i| a[i] * b[i]).sum::<f64>();
+        let mut speed2: f64 = 0.0;
+        let mut push = |c: &Point<D>, d: &Point<D>| {
+            let (a, b, e) = (dot(d, d), dot(c, d), dot(c, c));
+            dd.push(a);
+            cd.push(b);
+            cross.push((e * a - b * b).max(0.0));
+            cc.push(e);
+            a
+        };
+        // Derivatives may jump at breakpoints: the stage's own terms are taken just
+        // inside the interval at its left end, the next point's just inside at its right.
+        let h = next.map_or(0.0, |e| e - s);
+        let inside = 1e-9 * h;
+        for k in 0..n {
+            let d = path.velocity(k, s + inside);
+            let c = path.acceleration(k, s + inside);
+            speed2 = speed2.max(push(&c, &d));
+        }
+        let point_terms = n;
+        let mut next_speed2: f64 = 0.0;
+        if let Some(e) = next {
+            for k in 0..n {
+                let d = path.velocity(k, e - inside);
+                let c = path.acceleration(k, e - inside);
+                next_speed2 = next_speed2.max(dot(&d, &d));
+                let shifted: Point<D> = std::array::from_fn(|i| d[i] + 2.0 * h * c[i]);
+                push(&c, &shifted);
+            }
+        }
+        let v = limits.max_speed;
+        let next_x_cap = if v.is_finite() && next_speed2 > 0.0 {
+            v * v / next_speed2
+        } else {
+            f64::INFINITY
+        };
+        let v = limits.max_speed;
+        let mut x_max = if v.is_finite() && speed2 > 0.0 {
+            v * v / speed2
+        } else {
+            f64::INFINITY
+        };
+        // With u free, |c x + d u| ≤ a needs |c × d| x ≤ a |d| (and |c| x ≤ a where d = 0).
+        let a = limits.max_accel;
+        if a.is_finite() {
+            for k in 0..point_terms {
+                let bound = if dd[k] > 0.0 {
+                    if cross[k] > 0.0 {
+                        a * dd[k].sqrt() / cross[k].sqrt()
+                    } else {
+                        f64::INFINITY
+                    }
+                } else if cc[k] > 0.0 {
+                    a / cc[k].sqrt()
+                } else {
+                    f64::INFINITY
+                };
+                x_max = x_max.min(bound);
+            }
+        }
+        let inv_dd = dd.iter().map(|&v| if v > 0.0 { 1.0 / v } else { f64::NAN }).collect();
+        Stage {
+            inv_dd,
+            dd,
+            cd,
+            cross,
+            cc,
+            x_max,
+            next_x_cap,
+            h,
+        }
+    }
+
+    /// The interval of u admissible at x (empty when lo > hi).
+    fn u_range(&self, x: f64, a: f64) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        if self.next_x_cap.is_finite() && self.h > 0.0 {
+            hi = (self.next_x_cap - x) / (2.0 * self.h);
+        }
+        if !a.is_finite() {
+            return (lo, hi);
+        }
+        let a2 = a * a;
+        let x2 = x * x;
+        // One pass without early exits (it vectorises): a negative discriminant or an
+        // excess where d = 0 marks the interval empty.
+        let mut empty = false;
+        for k in 0..self.dd.len() {
+            let dd = self.dd[k];
+            let disc = dd * a2 - x2 * self.cross[k];
+            empty |= disc < 0.0 || (dd == 0.0 && self.cc[k] * x2 > a2);
+            let root = disc.max(0.0).sqrt();
+            let inv = self.inv_dd[k];
+            let centre = -self.cd[k] * x;
+            lo = lo.max((centre - root) * inv);
+            hi = hi.min((centre + root) * inv);
+        }
+        if empty {
+            (1.0, -1.0)
+        } else {
+            (lo, hi)
+        }
+    }
+}
+
+/// The time-optimal law of `path` on a grid of `grid` intervals in s, for the limits
+/// at the grid points (before the continuous-time check; see [`admissible_law`]).
+pub fn grid_optimal_law<const D: usize, P: GroupPath<D> + Sync>(path: &P, limits: &Limits, grid: usize) -> Result<GridLaw, OptimalError> {
+    let (v, a) = (limits.max_speed, limits.max_accel);
+    let valid = |x: f64| x.is_finite() && x > 0.0;
+    if !valid(v) && !valid(a) {
+        return Err(OptimalError::NoLimits);
+    }
+    let limits = Limits {
+        max_speed: if valid(v) { v } else { f64::INFINITY },
+        max_accel: if valid(a) { a } else { f64::INFINITY },
+    };
+    // Uniform points plus the path's own breakpoints (where its derivatives jump).
+    let mut points: Vec<f64> = (0..=grid.max(2)).map(|i| i as f64 / grid.max(2) as f64).collect();
+    points.extend(path.breakpoints().into_iter().filter(|&b| b > 0.0 && b < 1.0));
+    points.sort_by(f64::total_cmp);
+    points.dedup_by(|a, b| (*a - *b).abs() <= 1e-12);
+    let points = refine(path, points, grid.max(2));
+    let n_grid = points.len() - 1;
+    let stages: Vec<Stage> = (0..=n_grid)
+        .into_par_iter()
+        .map(|i| Stage::new(path, points[i], points.get(i + 1).copied(), &limits))
+        .collect();
+    let a = limits.max_accel;
+    // With no acceleration limit, x is bounded by the speed limit alone; keep it finite.
+    let cap = 1e300;
+    // Backward: b[i] = largest x_i from which x_N = 0 is reachable.
+    let mut b = vec![0.0; n_grid + 1];
+    for i in (0..n_grid).rev() {
+        let st = &stages[i];
+        let next = b[i + 1];
+        let h = st.h;
+        let feasible = |x: f64| -> bool {
+            let (lo, hi) = st.u_range(x, a);
+            lo <= hi && lo <= (next - x) / (2.0 * h) && hi >= -x / (2.0 * h)
+        };
+        let top = st.x_max.min(cap);
+        b[i] = if feasible(top) {
+            top
+        } else {
+            // The controllable sets vary smoothly along the grid: bracket around the
+            // next stage's value first, then bisect (geometric steps while the bracket
+            // spans orders of magnitude). Stopping at 1e-10 relative errs on the safe
+            // side: the lower end is feasible.
+            let guess = next.min(top);
+            let (mut lo, mut hi) = if guess > 0.0 && feasible(0.97 * guess) {
+                if feasible(1.03 * guess) {
+                    (1.03 * guess, top)
+                } else {
+                    (0.97 * guess, 1.03 * guess)
+                }
+            } else {
+                (0.0f64, if guess > 0.0 { 0.97 * guess } else { top })
+            };
+            for _ in 0..200 {
+                if hi - lo <= 1e-10 * hi {
+                    break;
+                }
+                let m = if lo > 0.0 && hi / lo > 4.0 {
+                    (lo * hi).sqrt()
+                } else if lo == 0.0 && hi > 1e-300 && hi > 1e6 {
+                    hi * 1e-6
+                } else {
+                    0.5 * (lo + hi)
+                };
+                if m <= lo || m >= hi {
+                    break;
+                }
+                if feasible(m) {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            lo
+        };
+    }
+    // Forward: as fast as the controllable sets allow.
+    let mut x = vec![0.0; n_grid + 1];
+    for i in 0..n_grid {
+        let h = stages[i].h;
+        let (lo, hi) = stages[i].u_range(x[i], a);
+        let reach = (b[i + 1] - x[i]) / (2.0 * h);
+        let u = hi.min(reach).max(lo.min(reach));
+        x[i + 1] = (x[i] + 2.0 * h * u).clamp(0.0, b[i + 1]);
+    }
+    x[n_grid] = 0.0;
+    let mut t = vec![0.0; n_grid + 1];
+    for i in 0..n_grid {
+        let speed = x[i].sqrt() + x[i + 1].sqrt();
+        if !(speed > 0.0) {
+            return Err(OptimalError::Stuck { s: points[i] });
+        }
+        t[i + 1] = t[i] + 2.0 * stages[i].h / speed;
+    }
+    let duration = t[n_grid];
+    Ok(GridLaw {
+        law: TimeLaw::new(
+            LawShape::Tabulated {
+                s: points,
+                t,
+                rate: x.iter().map(|v| v.sqrt()).collect(),
+            },
+            duration,
+        ),
+        grid: n_grid,
+    })
+}
+
+/// Splits grid intervals over which some agent's x' or x'' changes by more than a
+/// small share of its largest value on the path (where the path turns sharply, the
+/// limits between grid points would otherwise be far from those at them).
+fn refine<const D: usize, P: GroupPath<D> + Sync>(path: &P, points: Vec<f64>, grid: usize) -> Vec<f64> {
+    const SHARE: f64 = 0.02;
+    const MAX_DEPTH: usize = 10;
+    let n = path.agent_count();
+    let jets = |s: f64| -> Vec<(Point<D>, Point<D>)> { (0..n).map(|k| (path.velocity(k, s), path.acceleration(k, s))).collect() };
+    let norm = |p: &Point<D>| p.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let scales = points
+        .par_iter()
+        .map(|&s| {
+            jets(s)
+                .iter()
+                .fold((0.0f64, 0.0f64), |acc, (d, c)| (acc.0.max(norm(d)), acc.1.max(norm(c))))
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+    let (d_scale, c_scale) = (scales.0.max(1e-300), scales.1.max(1e-300));
+    let change = |a: f64, b: f64| -> f64 {
+        let w = 1e-9 * (b - a);
+        let mut worst: f64 = 0.0;
+        for k in 0..n {
+            let (d0, c0) = (path.velocity(k, a + w), path.acceleration(k, a + w));
+            let (d1, c1) = (path.velocity(k, b - w), path.acceleration(k, b - w));
+            let dd: Point<D> = std::array::from_fn(|i| d1[i] - d0[i]);
+            let dc: Point<D> = std::array::from_fn(|i| c1[i] - c0[i]);
+            worst = worst.max((norm(&dd) / d_scale).max(norm(&dc) / c_scale));
+            if worst > SHARE {
+                break;
+            }
+        }
+        worst
+    };
+    let budget = 20 * grid;
+    let mut out: Vec<f64> = points
+        .windows(2)
+        .collect::<Vec<_>>()
+        .par_iter()
+        .flat_map_iter(|w| {
+            let mut pieces = vec![(w[0], w[1], 0usize)];
+            let mut kept = Vec::new();
+            while let Some((a, b, depth)) = pieces.pop() {
+                if depth < MAX_DEPTH && change(a, b) > SHARE {
+                    let m = 0.5 * (a + b);
+                    pieces.push((m, b, depth + 1));
+                    pieces.push((a, m, depth + 1));
+                } else {
+                    kept.push(a);
+                }
+            }
+            kept
+        })
+        .collect();
+    out.push(1.0);
+    out.sort_by(f64::total_cmp);
+    out.dedup();
+    if out.len() > budget {
+        // Keep the grid affordable: thin evenly (the ends stay).
+        let stride = out.len().div_ceil(budget);
+        let last = *out.last().expect("non-empty");
+        out = out.into_iter().step_by(stride).collect();
+        if out.last() != Some(&last) {
+            out.push(last);
+        }
+    }
+    out
+}
+
+/// An admissible law and how it compares with the grid optimum.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptimalLaw {
+    /// The law: the grid optimum slowed by `slowdown`.
+    pub law: TimeLaw,
+    /// Duration of the grid optimum (the limits enforced at the grid points only): a
+    /// lower bound up to the grid's resolution.
+    pub grid_duration: f64,
+    /// Time factor k ≥ 1 applied so that the limits hold over continuous time
+    /// (speeds scale by 1/k, accelerations by 1/k²).
+    pub slowdown: f64,
+    /// Grid intervals.
+    pub grid: usize,
+}
+
+impl OptimalLaw {
+    /// Relative gap to the grid optimum: duration / grid duration − 1.
+    pub fn gap(&self) -> f64 {
+        self.law.duration / self.grid_duration - 1.0
+    }
+}
+
+/// The grid optimum made admissible over continuous time: `measure(law)` must return
+/// certified upper bounds on the maximum speed and acceleration of the path run by
+/// `law` (the verifier's); the law is slowed uniformly until both are within the limits.
+pub fn admissible_law<const D: usize, P: GroupPath<D> + Sync>(
+    path: &P,
+    limits: &Limits,
+    grid: usize,
+    measure: impl Fn(&TimeLaw) -> (f64, f64),
+) -> Result<OptimalLaw, OptimalError> {
+    let g = grid_optimal_law(path, limits, grid)?;
+    let (speed, accel) = measure(&g.law);
+    let ratio = |m: f64, limit: f64| if limit.is_finite() && limit > 0.0 { m / limit } else { 0.0 };
+    // A margin above rounding so the slowed law's certified figures land inside.
+    let k = 1.0f64
+        .max(ratio(speed, limits.max_speed))
+        .max(ratio(accel, limits.max_accel).sqrt())
+        * (1.0 + 1e-9);
+    Ok(OptimalLaw {
+        law: slowed(&g.law, k),
+        grid_duration: g.law.duration,
+        slowdown: k,
+        grid: g.grid,
+    })
+}
+
+/// What the time-optimal law did, for plan files and summaries.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TimingReport {
+    /// Speed limit (`None`: none).
+    pub max_speed: Option<f64>,
+    /// Acceleration limit (`None`: none).
+    pub max_accel: Option<f64>,
+    /// Grid intervals in s.
+    pub grid: usize,
+    /// The grid optimum's duration (limits at the grid points only).
+    pub grid_duration: f64,
+    /// Uniform slow-down applied for continuous-time admissibility.
+    pub slowdown: f64,
+    /// The fastest admissible duration found.
+    pub minimum_duration: f64,
+    /// The duration asked for, if any (the law is slowed to meet it).
+    pub requested_duration: Option<f64>,
+    /// The law's duration.
+    pub duration: f64,
+}
+
+/// Default grid intervals of the time-optimal law.
+pub const DEFAULT_GRID: usize = 1000;
+
+/// The time-optimal law for `path` under `limits`, slowed to `requested` if given
+/// (an error if `requested` is shorter than the minimum): the law and its report.
+pub fn plan_law<const D: usize, P: GroupPath<D> + Sync>(
+    path: &P,
+    limits: &Limits,
+    requested: Option<f64>,
+    grid: usize,
+    measure: impl Fn(&TimeLaw) -> (f64, f64),
+) -> Result<(TimeLaw, TimingReport), LawError> {
+    let opt = admissible_law(path, limits, grid, measure)?;
+    let minimum = opt.law.duration;
+    let law = match requested {
+        Some(d) if d < minimum => return Err(LawError::TooShort { requested: d, minimum }),
+        Some(d) => slowed(&opt.law, d / minimum),
+        None => opt.law.clone(),
+    };
+    let finite = |x: f64| (x.is_finite() && x > 0.0).then_some(x);
+    let report = TimingReport {
+        max_speed: finite(limits.max_speed),
+        max_accel: finite(limits.max_accel),
+        grid: opt.grid,
+        grid_duration: opt.grid_duration,
+        slowdown: opt.slowdown,
+        minimum_duration: minimum,
+        requested_duration: requested,
+        duration: law.duration,
+    };
+    Ok((law, report))
+}
+
+/// Why no law within the limits.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LawError {
+    /// See [`OptimalError`].
+    #[error(transparent)]
+    Optimal(#[from] OptimalError),
+    /// The requested duration is below the minimum.
+    #[error("duration {requested} s is infeasible under the limits: the fastest admissible law takes {minimum:.6} s")]
+    TooShort {
+        /// Asked for.
+        requested: f64,
+        /// The minimum feasible duration.
+        minimum: f64,
+    },
+}
+
+/// The same law run k times slower.
+pub fn slowed(law: &TimeLaw, k: f64) -> TimeLaw {
+    TimeLaw::new(law.shape.clone(), law.duration * k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::HermitePath;
+
+    /// One agent on a straight line of length `len`, parametrised unevenly in s.
+    fn line(len: f64) -> HermitePath<2> {
+        HermitePath {
+            knots: vec![0.0, 0.3, 1.0],
+            agents: 1,
+            positions: vec![[0.0, 0.0], [0.2 * len, 0.0], [len, 0.0]],
+            derivatives: vec![[0.5 * len, 0.0], [1.2 * len, 0.0], [0.9 * len, 0.0]],
+        }
+    }
+
+    fn bang_bang(len: f64, v: f64, a: f64) -> f64 {
+        if len >= v * v / a {
+            len / v + v / a
+        } else {
+            2.0 * (len / a).sqrt()
+        }
+    }
+
+    #[test]
+    fn a_straight_line_matches_the_bang_bang_optimum() {
+        for (len, v, a) in [(10.0, 2.0, 1.0), (1.0, 5.0, 0.5), (3.0, 1.0, 100.0)] {
+            let g = grid_optimal_law(
+                &line(len),
+                &Limits {
+                    max_speed: v,
+                    max_accel: a,
+                },
+                1000,
+            )
+            .expect("feasible");
+            let want = bang_bang(len, v, a);
+            assert!(
+                (g.law.duration - want).abs() <= 0.01 * want,
+                "L = {len}: {} vs closed form {want}",
+                g.law.duration
+            );
+            // The tabulated law is consistent: s(t_of_s(s)) = s, rest at both ends.
+            for s in [0.1, 0.5, 0.93] {
+                assert!((g.law.s(g.law.t_of_s(s)) - s).abs() < 1e-12, "inverse at {s}");
+            }
+            assert!(g.law.rate(0.0) == 0.0 && g.law.rate(g.law.duration) == 0.0, "rest to rest");
+        }
+    }
+
+    #[test]
+    fn tabulated_law_derivatives_match_finite_differences() {
+        let g = grid_optimal_law(
+            &line(4.0),
+            &Limits {
+                max_speed: 1.5,
+                max_accel: 0.7,
+            },
+            200,
+        )
+        .expect("feasible");
+        let law = slowed(&g.law, 1.3);
+        let h = 1e-6;
+        for k in 1..50 {
+            let t = law.duration * k as f64 / 50.0 + 0.0123;
+            let rate = (law.s(t + h) - law.s(t - h)) / (2.0 * h);
+            assert!((rate - law.rate(t)).abs() < 1e-5, "rate at {t}: {rate} vs {}", law.rate(t));
+            let (r, acc) = law.ranges(t - 0.05, t + 0.05);
+            assert!(
+                law.rate(t) >= r[0] && law.rate(t) <= r[1] && law.accel(t) >= acc[0] && law.accel(t) <= acc[1],
+                "ranges hold at {t}"
+            );
+        }
+    }
+
+    #[test]
+    fn no_limit_is_an_error() {
+        let r = grid_optimal_law(
+            &line(1.0),
+            &Limits {
+                max_speed: f64::INFINITY,
+                max_accel: 0.0,
+            },
+            10,
+        );
+        assert_eq!(r, Err(OptimalError::NoLimits), "needs a limit");
+    }
+}
