@@ -111,7 +111,7 @@ pub struct ContinuumPlanFile {
 }
 
 impl ContinuumPlanFile {
-    /// The map in `D` dimensions (`None` if the file's dimension differs or the map is malformed).
+    /// The map in `D` dimensions; an error if the file's dimension differs or the map is malformed.
     pub fn affine_map<const D: usize>(&self) -> Result<AffineMap<D>, PlanError> {
         if self.dimension != D {
             return Err(PlanError::Inconsistent {
