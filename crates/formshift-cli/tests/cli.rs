@@ -271,6 +271,14 @@ fn continuum_refusals_exit_1_with_the_reason_and_no_output() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("mirror image") && err.contains("homotopy"), "{err}");
     assert!(!out_file.exists(), "no output");
+    // Discs that the plan would make touch: exit 1 with the largest admissible radius.
+    let text = std::fs::read_to_string(example("continuum-square-to-rectangle.toml")).unwrap();
+    let fat = dir.join("fat.toml");
+    std::fs::write(&fat, text.replace("[agents]", "[agents]\nradius = 0.45")).unwrap();
+    let (code, _, err) = run(bin().arg("plan").arg(&fat).args(["--out", out_file.to_str().unwrap()]));
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("would touch") && err.contains("0.423840"), "{err}");
+    assert!(!out_file.exists(), "no output");
     let bent = dir.join("bent.toml");
     std::fs::write(
         &bent,
