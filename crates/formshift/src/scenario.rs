@@ -145,6 +145,9 @@ impl<const D: usize> ContinuumSetup<D> {
     /// verifier's goal check): the transform or box applied to the start, or the
     /// given positions.
     pub fn goal_positions(&self) -> Option<Vec<[f64; D]>> {
+        if let GoalSpec::Positions(p) = &self.goal {
+            return Some(p.clone());
+        }
         let (q, b, _) = crate::continuum::goal_map(&self.start, &self.goal, f64::INFINITY).ok()?;
         Some(
             self.start
@@ -155,10 +158,6 @@ impl<const D: usize> ContinuumSetup<D> {
                 })
                 .collect(),
         )
-        .map(|fitted: Vec<[f64; D]>| match &self.goal {
-            GoalSpec::Positions(p) => p.clone(),
-            _ => fitted,
-        })
     }
 }
 

@@ -112,7 +112,7 @@ fn affine_separation<const D: usize>(map: &AffineMap<D>, start: &[Point<D>], law
         }
     }
     let upper = best.0;
-    let scale = 2.0 * max_reach * map.q_bounds()[0];
+    let scale = 2.0 * max_reach * q_bounds[0];
     let tol = accuracy * scale.max(upper);
     // Intervals short enough that every agent moves less than U/2 in each.
     let pieces = ((lipschitz * max_reach / upper.max(1e-300)).ceil() as usize).clamp(16, 1 << 14);
