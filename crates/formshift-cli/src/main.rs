@@ -218,6 +218,7 @@ fn run_plan(
     let started = std::time::Instant::now();
     let options = HomotopyOptions {
         gamma: scenario.homotopy.gamma,
+        frame: scenario.homotopy.frame,
         candidates: scenario.homotopy.candidates,
         ..Default::default()
     };
@@ -582,6 +583,7 @@ fn to_plan(scenario: &Scenario, planned: &HomotopyPlan, summary: Report) -> Plan
             normalisation: planned.shared.normalisation,
             mu_knots: planned.shared.mu_knots.clone(),
             speed_factors: planned.shared.speed_factors.clone(),
+            translation: planned.shared.translation,
             chosen: planned.chosen.clone(),
             straight: planned.straight.clone(),
             candidates: planned.candidates.clone(),
@@ -653,6 +655,13 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
         }
         homotopy::GammaChoice::Straight => println!("  straight line in polynomial space (the text's γ = 1)"),
         homotopy::GammaChoice::Fixed(_) => println!("  γ as given"),
+    }
+    if let Some(t) = planned.shared.translation {
+        let world: f64 = (0..planned.path.agents).map(|j| planned.path.arc_length(j)).sum();
+        println!(
+            "  frame: centroid; the group translates from ({:.4}, {:.4}) to ({:.4}, {:.4}) while it deforms; lengths below are of the deformation (with the translation: {world:.4})",
+            t.from[0], t.from[1], t.to[0], t.to[1]
+        );
     }
     println!(
         "  chosen path:   separation {:.6}, total length {:.4}, {} knots",

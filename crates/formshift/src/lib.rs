@@ -34,5 +34,6 @@ pub mod path;
 pub mod plan;
 pub mod scenario;
 pub mod timing;
+pub mod track;
 pub mod trajectory;
 pub mod verify;

@@ -1,7 +1,7 @@
 //! The plan file: what a planner hands to agents, the verifier and exporters (JSON, versioned).
 
 use crate::continuum::{AffineMap, Certificates, MapSpec, QuadraticReport};
-use crate::homotopy::{Candidate, CrossingReport, Normalisation, SharedPlan};
+use crate::homotopy::{Candidate, CrossingReport, GroupTranslation, Normalisation, SharedPlan};
 use crate::path::HermitePath;
 use crate::timing::TimeLaw;
 use crate::verify::Report;
@@ -24,6 +24,9 @@ pub struct HomotopySection {
     pub mu_knots: Vec<f64>,
     /// dμ/dσ at each tracking knot.
     pub speed_factors: Vec<f64>,
+    /// The group's translation in the centroid frame (absent: roots are world positions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub translation: Option<GroupTranslation>,
     /// The chosen candidate.
     pub chosen: Candidate,
     /// The straight path (γ = 1), if tried.
@@ -260,6 +263,7 @@ impl Plan {
             sigma_knots: self.path.knots.clone(),
             start: self.start.clone(),
             goal: self.goal.clone(),
+            translation: h.translation,
         })
     }
 }

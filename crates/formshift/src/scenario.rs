@@ -13,11 +13,12 @@
 //! goal  = [[-11.25, -19.49], [-3.75, -6.5], [3.75, 6.5], [11.25, 19.49]]
 //! [homotopy]
 //! gamma = "auto"        # "auto" | "straight" | [re, im]
+//! frame = "centroid"    # optional: "centroid" (deform about the moving centroid) | "fixed"
 //! ```
 //! Every error names the file, the key and (where there is one) the agent index.
 
 use crate::continuum::{GoalSpec, MapChoice};
-use crate::homotopy::GammaChoice;
+use crate::homotopy::{Frame, GammaChoice};
 use crate::timing::{LawShape, TimeLaw};
 use crate::verify::closest_pair;
 use num_complex::Complex64 as C64;
@@ -61,6 +62,8 @@ pub const METHODS: &[&str] = &["homotopy", "continuum"];
 pub struct HomotopySettings {
     /// How γ is chosen.
     pub gamma: GammaChoice,
+    /// Frame of the polynomial (`homotopy.frame`).
+    pub frame: Frame,
     /// Number of angles tried by `gamma = "auto"`.
     pub candidates: usize,
 }
@@ -234,6 +237,7 @@ struct RawAgents {
 #[serde(deny_unknown_fields)]
 struct RawHomotopy {
     gamma: Option<RawGamma>,
+    frame: Option<String>,
     candidates: Option<usize>,
 }
 
@@ -429,8 +433,20 @@ impl AnyScenario {
         distinct("agents.goal", &goal, diameter, radius, &err)?;
         let homotopy = raw.homotopy.unwrap_or(RawHomotopy {
             gamma: None,
+            frame: None,
             candidates: None,
         });
+        let frame = match homotopy.frame.as_deref() {
+            None | Some("centroid") => Frame::Centroid,
+            Some("fixed") => Frame::Fixed,
+            Some(other) => {
+                return Err(err(
+                    "homotopy.frame",
+                    None,
+                    format!("unknown value \"{other}\"; use \"centroid\" or \"fixed\""),
+                ))
+            }
+        };
         let gamma = match homotopy.gamma {
             None => GammaChoice::Auto,
             Some(RawGamma::Name(n)) => match n.as_str() {
@@ -470,7 +486,7 @@ impl AnyScenario {
             radius,
             start,
             goal,
-            homotopy: HomotopySettings { gamma, candidates },
+            homotopy: HomotopySettings { gamma, frame, candidates },
             limits,
         }))
     }
@@ -882,6 +898,7 @@ gamma = "straight"
         expect_error(&GOOD.replace("method = \"homotopy\"", "method = \"teleport\""), "method", None);
         expect_error(&GOOD.replace("gamma = \"straight\"", "gamma = \"bent\""), "homotopy.gamma", None);
         expect_error(&GOOD.replace("gamma = \"straight\"", "gamma = [0.0, 0.0]"), "homotopy.gamma", None);
+        expect_error(&GOOD.replace("gamma = \"straight\"", "frame = \"local\""), "homotopy.frame", None);
         let e = expect_error(&GOOD.replace("duration = 10.0", "duration = 10.0\nspeed = 3"), "speed", None);
         assert!(e.message.contains("unknown field"), "{e}");
         let e = parse(&GOOD.replace("[agents]", "[agents]\nradius = 7.6")).expect_err("discs overlap in the goal");

@@ -29,6 +29,49 @@ pub struct SharedPlan {
     pub start: Vec<[f64; 2]>,
     /// Goal points.
     pub goal: Vec<[f64; 2]>,
+    /// The group's translation when the roots live in the centroid frame
+    /// ([`super::Frame::Centroid`]); `None` when they are world positions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub translation: Option<GroupTranslation>,
+}
+
+/// The shared translation of the centroid frame: agent positions are the roots
+/// (positions relative to the centroid) plus `from + σ (to - from)`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GroupTranslation {
+    /// Centroid of the start formation.
+    pub from: [f64; 2],
+    /// Centroid of the goal formation.
+    pub to: [f64; 2],
+}
+
+impl GroupTranslation {
+    /// The translation's constant rate d/dσ.
+    pub fn rate(&self) -> [f64; 2] {
+        [self.to[0] - self.from[0], self.to[1] - self.from[1]]
+    }
+
+    /// The centroid at σ.
+    pub fn at(&self, sigma: f64) -> [f64; 2] {
+        let r = self.rate();
+        [self.from[0] + sigma * r[0], self.from[1] + sigma * r[1]]
+    }
+
+    /// Moves a path in the centroid frame to world coordinates. Hermite cubics
+    /// reproduce the linear translation exactly, so knots and derivatives suffice.
+    pub fn apply(&self, path: &mut crate::path::HermitePath<2>) {
+        let n = path.agents;
+        let rate = self.rate();
+        for (i, &sigma) in path.knots.iter().enumerate() {
+            let c = self.at(sigma);
+            for j in i * n..(i + 1) * n {
+                let (p, d) = (&mut path.positions[j], &mut path.derivatives[j]);
+                *p = [p[0] + c[0], p[1] + c[1]];
+                *d = [d[0] + rate[0], d[1] + rate[1]];
+            }
+        }
+    }
 }
 
 /// One agent's path: positions and d/ds at the shared knots (real coordinates).
@@ -102,14 +145,41 @@ pub fn agent_path(plan: &SharedPlan, index: usize) -> Result<AgentPath, AgentErr
             "needs as many goals as starts ({n}), one speed factor per μ knot ({k}) and two more σ knots"
         )));
     }
+    let Some(translation) = plan.translation else {
+        return agent_path_in_frame(plan, &plan.start, &plan.goal, index);
+    };
+    // The agent knows its own start; the plan gives both centroids.
+    let local = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
+    let mut path = agent_path_in_frame(
+        plan,
+        &local(&plan.start, translation.from),
+        &local(&plan.goal, translation.to),
+        index,
+    )?;
+    let rate = translation.rate();
+    for ((p, d), &sigma) in path.positions.iter_mut().zip(&mut path.derivatives).zip(&path.knots) {
+        let c = translation.at(sigma);
+        *p = [p[0] + c[0], p[1] + c[1]];
+        *d = [d[0] + rate[0], d[1] + rate[1]];
+    }
+    // The ends exactly as given (the sum above can round in the last bit).
+    let last = path.positions.len() - 1;
+    path.positions[0] = plan.start[index];
+    path.positions[last] = plan.goal[path.goal];
+    Ok(path)
+}
+
+/// [`agent_path`] with the roots at the given points (no translation).
+fn agent_path_in_frame(plan: &SharedPlan, start: &[[f64; 2]], goal: &[[f64; 2]], index: usize) -> Result<AgentPath, AgentError> {
+    let k = plan.mu_knots.len();
     let norm = plan.normalisation;
     let gamma = C64::new(plan.gamma[0], plan.gamma[1]);
-    let a_all: Vec<C64> = plan.start.iter().map(|&p| norm.to_complex(p)).collect();
-    let b_all: Vec<C64> = plan.goal.iter().map(|&p| norm.to_complex(p)).collect();
+    let a_all: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
+    let b_all: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
     let reduced = Reduced::new(&a_all, &b_all);
     if let Some(&(_, goal)) = reduced.fixed.iter().find(|&&(agent, _)| agent == index) {
         // Start equals a goal point: the agent never moves.
-        let p = plan.start[index];
+        let p = start[index];
         return Ok(AgentPath {
             knots: plan.sigma_knots.clone(),
             positions: vec![p; k + 2],
@@ -177,7 +247,7 @@ pub fn agent_path(plan: &SharedPlan, index: usize) -> Result<AgentPath, AgentErr
         ts.push(tangent);
     }
     // The goal point reached: the nearest one at the end of the window.
-    let (goal, _) = b
+    let (reached, _) = b
         .iter()
         .enumerate()
         .map(|(g, &p)| (g, (p - zs[k - 1]).norm()))
@@ -186,19 +256,19 @@ pub fn agent_path(plan: &SharedPlan, index: usize) -> Result<AgentPath, AgentErr
         let v = norm.to_vector(ts[i]);
         [v[0] * plan.speed_factors[i], v[1] * plan.speed_factors[i]]
     };
-    let mut positions = vec![plan.start[index]];
+    let mut positions = vec![start[index]];
     let mut derivatives = vec![vector(0)];
     for (i, &z) in zs.iter().enumerate() {
         positions.push(norm.to_point(z));
         derivatives.push(vector(i));
     }
-    positions.push(plan.goal[reduced.moving_goals[goal]]);
+    positions.push(goal[reduced.moving_goals[reached]]);
     derivatives.push(vector(k - 1));
     Ok(AgentPath {
         knots: plan.sigma_knots.clone(),
         positions,
         derivatives,
-        goal: reduced.moving_goals[goal],
+        goal: reduced.moving_goals[reached],
         newton_iterations: iterations,
     })
 }

@@ -23,7 +23,7 @@ mod discriminant;
 mod kernel;
 mod tracker;
 
-pub use agent::{agent_path, AgentError, AgentPath, SharedPlan};
+pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan};
 pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
 pub use tracker::{s_of_mu, TrackFailure, TrackOptions, TrackStats};
 
@@ -52,11 +52,29 @@ pub enum GammaChoice {
     Fixed(C64),
 }
 
+/// The frame in which the polynomial deforms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Frame {
+    /// The text's split into deformation and translation (Sec. III.A): the roots are
+    /// positions relative to the group's centroid, which moves on the straight line
+    /// from the start centroid to the goal centroid at the same rate σ. A shared
+    /// translation moves no agent closer to another, so the certificates carry over.
+    #[default]
+    Centroid,
+    /// One polynomial in world coordinates: its roots carry the translation too. For
+    /// formations far apart the roots sweep wide arcs between them (the text's Fig. 15
+    /// goal, 141 units away, gives three times the length of the centroid frame).
+    Fixed,
+}
+
 /// Options of the homotopy planner.
 #[derive(Clone, Debug)]
 pub struct HomotopyOptions {
     /// How γ is chosen.
     pub gamma: GammaChoice,
+    /// The frame of the polynomial.
+    pub frame: Frame,
     /// Root tracker settings.
     pub track: TrackOptions,
     /// Number of equally spaced angles tried by `Auto` (φ = 2πk/count, φ = π skipped).
@@ -76,6 +94,7 @@ impl Default for HomotopyOptions {
     fn default() -> Self {
         HomotopyOptions {
             gamma: GammaChoice::Auto,
+            frame: Frame::Centroid,
             track: TrackOptions::default(),
             candidates: 12,
             length_slack: 0.25,
@@ -145,12 +164,31 @@ pub struct Candidate {
     /// at the knots while tracking (0 if it failed).
     #[serde(default)]
     pub knot_separation: f64,
-    /// Sum of all agents' path lengths (∞ if it failed).
+    /// Sum of all agents' path lengths in the polynomial's frame (∞ if it failed;
+    /// `null` in JSON, which has no infinity).
+    #[serde(with = "infinite_as_null")]
     pub length: f64,
     /// Number of knots of the path.
     pub knots: usize,
     /// Why it failed, if it did.
     pub failure: Option<String>,
+}
+
+/// Serde helper: JSON has no infinity, so +∞ is written as `null` and read back.
+mod infinite_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(x: &f64, serializer: S) -> Result<S::Ok, S::Error> {
+        if x.is_finite() {
+            serializer.serialize_f64(*x)
+        } else {
+            serializer.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 /// A crossing of the path with the discriminant variety, in real coordinates.
@@ -461,7 +499,38 @@ fn mirror_symmetric(points: &[C64]) -> bool {
 /// `start[k]` and `goal` are points in the plane; the goal set is reached as a set
 /// (the path decides which agent takes which goal point). Inputs must be finite and
 /// distinct within each formation (see [`crate::scenario`] for validation).
+///
+/// In the [`Frame::Centroid`] frame (the default) crossing and failure locations in
+/// errors are relative to the group's centroid.
 pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) -> Result<HomotopyPlan, HomotopyError> {
+    let translation = match options.frame {
+        Frame::Fixed => None,
+        Frame::Centroid => Some(GroupTranslation {
+            from: centroid(start),
+            to: centroid(goal),
+        }),
+    };
+    let Some(translation) = translation.filter(|t| t.from != [0.0; 2] || t.to != [0.0; 2]) else {
+        return plan_in_frame(start, goal, options);
+    };
+    let local = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
+    let mut planned = plan_in_frame(&local(start, translation.from), &local(goal, translation.to), options)?;
+    translation.apply(&mut planned.path);
+    planned.shared.start = start.to_vec();
+    planned.shared.goal = goal.to_vec();
+    planned.shared.translation = Some(translation);
+    Ok(planned)
+}
+
+/// Mean of a non-empty point set (the origin for an empty one).
+fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+    let n = points.len().max(1) as f64;
+    let sum = points.iter().fold([0.0; 2], |acc, p| [acc[0] + p[0], acc[1] + p[1]]);
+    [sum[0] / n, sum[1] / n]
+}
+
+/// [`plan`] with the polynomial's roots at the given points (no translation split).
+fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) -> Result<HomotopyPlan, HomotopyError> {
     let norm = Normalisation::of(start.iter().chain(goal).copied());
     let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
     let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
@@ -610,6 +679,7 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
             sigma_knots: path.knots.clone(),
             start: start.to_vec(),
             goal: goal.to_vec(),
+            translation: None,
         },
         path,
         goal_of,
