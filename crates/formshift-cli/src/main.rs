@@ -4,6 +4,7 @@
 //! check failed), 2 bad input. No output file is written unless the run succeeds.
 
 mod render;
+mod track;
 
 use clap::{Parser, Subcommand};
 use formshift::continuum::{self, AffineFormation, ContinuumOptions, ContinuumPlan};
@@ -66,6 +67,41 @@ enum Command {
         /// Number of samples for --csv.
         #[arg(long, default_value_t = 201)]
         samples: usize,
+    },
+    /// Simulate unicycle robots following a plan with Kanayama's tracking law.
+    Track {
+        /// Plan file written by `formshift plan --out` (2-D).
+        plan: PathBuf,
+        /// Scenario holding the start formation (continuum plans).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Controller gains "K_x,K_y,K_θ" (default: scaled to the plan, see docs/tracking.md).
+        #[arg(long, allow_hyphen_values = true)]
+        gains: Option<String>,
+        /// Every robot's initial pose minus its reference pose, "dx,dy,dθ" (world frame, radians).
+        #[arg(long, allow_hyphen_values = true)]
+        initial_error: Option<String>,
+        /// Largest forward speed |v| of a robot.
+        #[arg(long, allow_hyphen_values = true)]
+        max_speed: Option<f64>,
+        /// Largest turn rate |ω| of a robot, rad/s.
+        #[arg(long, allow_hyphen_values = true)]
+        max_turn_rate: Option<f64>,
+        /// Number of RK4 steps over [0, T] (default: from the closed loop's fastest rate; rounded up to a multiple of samples − 1).
+        #[arg(long)]
+        steps: Option<usize>,
+        /// Write the tracked trajectories (t,agent,x,y) here.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Number of samples over [0, T] for --csv, both ends included.
+        #[arg(long, default_value_t = 201)]
+        samples: usize,
+        /// Draw reference and tracked paths (SVG) here.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// Verify a plan file or a trajectory CSV from any tool.
     Verify {
@@ -165,6 +201,31 @@ fn main() -> ExitCode {
             csv,
             samples,
         } => run_agent(&plan, index, start.as_deref(), scenario.as_deref(), csv, samples),
+        Command::Track {
+            plan,
+            scenario,
+            gains,
+            initial_error,
+            max_speed,
+            max_turn_rate,
+            steps,
+            csv,
+            samples,
+            svg,
+            json,
+        } => track::run_track(track::TrackArgs {
+            plan,
+            scenario,
+            gains,
+            initial_error,
+            max_speed,
+            max_turn_rate,
+            steps,
+            csv,
+            samples,
+            svg,
+            json,
+        }),
         Command::Verify {
             input,
             radius,

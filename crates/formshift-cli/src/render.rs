@@ -1,7 +1,9 @@
-//! SVG picture of a plan: every agent's trajectory, start and goal marked.
+//! SVG pictures: a plan (every agent's trajectory, start and goal marked) and a
+//! tracking run (planned and actual paths).
 
 use formshift::path::GroupPath;
 use formshift::timing::TimeLaw;
+use formshift::track::Tracking;
 use std::fmt::Write;
 
 const WIDTH: f64 = 800.0;
@@ -168,4 +170,124 @@ impl<const D: usize, P: GroupPath<D>> GroupPath<2> for TopView<'_, D, P> {
         let p = self.0.acceleration(agent, s);
         [p[0], p[1]]
     }
+}
+
+/// Renders tracked unicycles: each robot's planned path (dashed) and its actual path
+/// (solid), its initial pose as a triangle pointing along its heading, goal points (■).
+pub fn track_svg(title: &str, path: &impl GroupPath<2>, law: &TimeLaw, tracked: &Tracking, goal: &[[f64; 2]]) -> String {
+    let n = tracked.agents;
+    let stride = n.div_ceil(MAX_DRAWN).max(1);
+    let reference: Vec<Vec<[f64; 2]>> = (0..n)
+        .step_by(stride)
+        .map(|j| {
+            (0..=CURVE_SAMPLES)
+                .map(|i| path.position(j, law.s(law.duration * i as f64 / CURVE_SAMPLES as f64)))
+                .collect()
+        })
+        .collect();
+    let steps = tracked.times.len();
+    let every = steps.div_ceil(4 * CURVE_SAMPLES).max(1);
+    let actual: Vec<Vec<[f64; 2]>> = (0..n)
+        .step_by(stride)
+        .map(|j| {
+            (0..steps)
+                .step_by(every)
+                .chain(std::iter::once(steps - 1))
+                .map(|i| {
+                    let p = tracked.poses[i * n + j];
+                    [p.x, p.y]
+                })
+                .collect()
+        })
+        .collect();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in reference.iter().chain(&actual).flatten().chain(goal) {
+        for c in 0..2 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-12);
+    let scale = (WIDTH - 2.0 * MARGIN) / span;
+    let height = (hi[1] - lo[1]) * scale + 2.0 * MARGIN + 30.0;
+    let width = ((hi[0] - lo[0]) * scale + 2.0 * MARGIN).max(420.0);
+    let x = |p: [f64; 2]| MARGIN + (p[0] - lo[0]) * scale;
+    let y = |p: [f64; 2]| height - MARGIN - (p[1] - lo[1]) * scale;
+    let mark = (5.0f64).min(0.25 * WIDTH / (n as f64).sqrt()).max(1.5);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{MARGIN}" y="22" font-size="16">{} — {n} robots{}</text>"#,
+        escape(title),
+        if stride > 1 {
+            format!(" (every {stride}th drawn)")
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444">dashed: plan   solid: robot   ▲ initial pose and heading   ■ goal   scale: {:.3} units per 100 px</text>"##,
+        height - 10.0,
+        100.0 / scale
+    );
+    let polyline = |curve: &[[f64; 2]]| {
+        let mut d = String::new();
+        for (i, p) in curve.iter().enumerate() {
+            let _ = write!(d, "{}{:.2},{:.2}", if i == 0 { "M" } else { " L" }, x(*p), y(*p));
+        }
+        d
+    };
+    for (k, curve) in reference.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            r#"<path d="{}" fill="none" stroke="{}" stroke-width="1.2" stroke-dasharray="5,4" stroke-opacity="0.55"/>"#,
+            polyline(curve),
+            colour(k)
+        );
+    }
+    for (k, curve) in actual.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            r#"<path d="{}" fill="none" stroke="{}" stroke-width="1.6" stroke-opacity="0.9"/>"#,
+            polyline(curve),
+            colour(k)
+        );
+    }
+    for (k, j) in (0..n).step_by(stride).enumerate() {
+        let p = tracked.poses[j];
+        // SVG's y points down: a heading θ is drawn at −θ.
+        let (sin, cos) = p.theta.sin_cos();
+        let tip = [x([p.x, p.y]) + 2.0 * mark * cos, y([p.x, p.y]) - 2.0 * mark * sin];
+        let left = [x([p.x, p.y]) - mark * sin, y([p.x, p.y]) - mark * cos];
+        let right = [x([p.x, p.y]) + mark * sin, y([p.x, p.y]) + mark * cos];
+        let _ = writeln!(
+            s,
+            r#"<polygon points="{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}" fill="{}"/>"#,
+            tip[0],
+            tip[1],
+            left[0],
+            left[1],
+            right[0],
+            right[1],
+            colour(k)
+        );
+    }
+    for (k, g) in goal.iter().enumerate().step_by(stride) {
+        let _ = writeln!(
+            s,
+            r##"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="none" stroke="#333" stroke-width="1" data-goal="{k}"/>"##,
+            x(*g) - mark,
+            y(*g) - mark,
+            2.0 * mark,
+            2.0 * mark
+        );
+    }
+    s.push_str("</svg>\n");
+    s
 }

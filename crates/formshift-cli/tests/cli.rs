@@ -364,3 +364,156 @@ fn limits_give_the_time_optimal_law_or_the_minimum_duration() {
         assert!(err.contains(key), "{key}: {err}");
     }
 }
+
+#[test]
+fn track_recovers_initial_errors_and_writes_csv_and_svg() {
+    let dir = scratch("track");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("unicycles-square-to-circle.toml"))
+        .args(["--out", plan.to_str().unwrap()]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("frame: centroid"), "the translation is split off: {out}");
+    let (csv, svg) = (dir.join("tracked.csv"), dir.join("tracked.svg"));
+    let (code, out, err) = run(bin().arg("track").arg(&plan).args([
+        "--initial-error",
+        "1,-1,0.5",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--samples",
+        "51",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(code, 0, "{out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let t = &v["tracking"];
+    let quarters: Vec<f64> = t["max_error_by_quarter"]
+        .as_array()
+        .expect("quarters")
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!((quarters[0] - 2f64.sqrt()).abs() < 1e-9, "starts 1.414 off: {quarters:?}");
+    assert!(
+        quarters[3] < 1e-3 && quarters[3] < quarters[2] && quarters[2] < quarters[1],
+        "decays: {quarters:?}"
+    );
+    assert!(t["final_position_error"]["value"].as_f64().unwrap() < 1e-3, "{t}");
+    let tracked = t["verification"]["separation"]["min"].as_f64().unwrap();
+    let planned = v["plan_separation"].as_f64().unwrap();
+    assert!(tracked > 0.9 * planned, "no collision: {tracked} vs the plan's {planned}");
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    assert!(text.starts_with("t,agent,x,y\n"), "header");
+    assert_eq!(text.lines().count(), 1 + 51 * 8, "51 samples of 8 robots");
+    assert!(
+        text.lines().nth(1).unwrap().starts_with("0,0,-9,-11"),
+        "starts off by (1, -1): {}",
+        text.lines().nth(1).unwrap()
+    );
+    let picture = std::fs::read_to_string(&svg).expect("svg written");
+    assert!(
+        picture.contains("stroke-dasharray") && picture.contains("<polygon"),
+        "plan dashed, robots drawn"
+    );
+    // The tracked CSV is held to the verifier's standard like any other tool's.
+    let (code, out, err) = run(bin().arg("verify").arg(&csv).args([
+        "--scenario",
+        example("unicycles-square-to-circle.toml").to_str().unwrap(),
+        "--goal-tolerance",
+        "1e-3",
+    ]));
+    assert_eq!(code, 0, "tracked csv verifies: {out}{err}");
+}
+
+#[test]
+fn track_continuum_plans_need_their_scenario_and_collisions_exit_1() {
+    let dir = scratch("track-continuum");
+    let scenario = example("unicycles-square-to-rectangle.toml");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).args(["--out", plan.to_str().unwrap()]));
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, _, err) = run(bin().arg("track").arg(&plan));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--scenario"), "{err}");
+    let (code, out, err) = run(bin()
+        .arg("track")
+        .arg(&plan)
+        .arg("--scenario")
+        .arg(&scenario)
+        .args(["--initial-error", "0.3,0.3,-0.4"]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("final pose error"), "{out}");
+    // Discs that barely fit the plan, and robots that hardly correct a heading error:
+    // they collide, exit 1 with the figures and write nothing.
+    let text = std::fs::read_to_string(&scenario).unwrap();
+    let tight = dir.join("tight.toml");
+    std::fs::write(&tight, text.replace("start = ", "radius = 0.84\nstart = ")).unwrap();
+    let tight_plan = dir.join("tight.json");
+    let (code, out, err) = run(bin().arg("plan").arg(&tight).args(["--out", tight_plan.to_str().unwrap()]));
+    assert_eq!(code, 0, "{out}{err}");
+    let csv = dir.join("tracked.csv");
+    let (code, _, err) = run(bin().arg("track").arg(&tight_plan).arg("--scenario").arg(&tight).args([
+        "--gains",
+        "0.001,0.0001,0.001",
+        "--initial-error",
+        "0,0,0.5",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]));
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("come within") && err.contains("radius 0.84"), "{err}");
+    assert!(!csv.exists(), "no output");
+}
+
+#[test]
+fn track_bad_input_exits_2_and_writes_nothing() {
+    let dir = scratch("track-bad");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("square-to-line.toml"))
+        .args(["--out", plan.to_str().unwrap()]));
+    assert_eq!(code, 0, "{out}{err}");
+    let csv = dir.join("tracked.csv");
+    for (args, needle) in [
+        (vec!["--gains", "1,0,1"], "--gains: K_y must be positive"),
+        (vec!["--gains", "-1,1,1"], "--gains: K_x must be positive"),
+        (vec!["--gains", "1,2"], "--gains: expected three finite numbers"),
+        (vec!["--initial-error", "1,nan,0"], "--initial-error"),
+        (vec!["--max-speed", "0"], "--max-speed"),
+        (vec!["--max-turn-rate", "-2"], "--max-turn-rate"),
+        (vec!["--samples", "1"], "--samples"),
+        (vec!["--steps", "0"], "--steps"),
+    ] {
+        let (code, _, err) = run(bin().arg("track").arg(&plan).args(&args).args(["--csv", csv.to_str().unwrap()]));
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?} names {needle}: {err}");
+        assert!(!csv.exists(), "{args:?}: no output");
+    }
+    let missing = dir.join("missing.json");
+    let (code, _, err) = run(bin().arg("track").arg(&missing));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("missing.json: cannot read"), "{err}");
+    let not_a_plan = dir.join("scenario.json");
+    std::fs::write(&not_a_plan, "{\"format\": \"something else\"}").unwrap();
+    let (code, _, err) = run(bin().arg("track").arg(&not_a_plan));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("scenario.json"), "{err}");
+    // A 3-D plan: unicycles drive in the plane.
+    let plan3 = dir.join("plan3.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("continuum-block-3d.toml"))
+        .args(["--out", plan3.to_str().unwrap()]));
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, _, err) = run(bin()
+        .arg("track")
+        .arg(&plan3)
+        .arg("--scenario")
+        .arg(example("continuum-block-3d.toml")));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("dimension") && err.contains("3-D"), "{err}");
+}

@@ -47,6 +47,29 @@ pub fn write_csv_with_ids<W: Write, const D: usize>(
     Ok(())
 }
 
+/// Writes every `stride`-th sample time of sampled trajectories (the first and, when
+/// `stride` divides the sample count minus one, the last included), in the same format.
+pub fn write_sampled_csv<W: Write, const D: usize>(out: &mut W, sampled: &Sampled<D>, stride: usize) -> std::io::Result<()> {
+    let names = ["x", "y", "z"];
+    let mut w = csv::Writer::from_writer(out);
+    let mut header = vec!["t".to_string(), "agent".to_string()];
+    header.extend(names.iter().take(D).map(|s| s.to_string()));
+    w.write_record(&header)?;
+    let n = sampled.agents;
+    let mut row: Vec<String> = Vec::with_capacity(D + 2);
+    for i in (0..sampled.times.len()).step_by(stride.max(1)) {
+        for j in 0..n {
+            row.clear();
+            row.push(sampled.times[i].to_string());
+            row.push(j.to_string());
+            row.extend(sampled.positions[i * n + j].iter().map(|x| x.to_string()));
+            w.write_record(&row)?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}
+
 /// A CSV problem, with the line it is on.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("line {line}: {message}")]

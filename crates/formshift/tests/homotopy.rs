@@ -1,6 +1,6 @@
 //! End-to-end tests of the homotopy planner against the text's examples and oracles.
 
-use formshift::homotopy::{agent_path, plan, GammaChoice, HomotopyError, HomotopyOptions};
+use formshift::homotopy::{agent_path, plan, Frame, GammaChoice, HomotopyError, HomotopyOptions};
 use formshift::scenario::{Format, Scenario};
 use formshift::timing::{LawShape, TimeLaw};
 use formshift::verify::{verify, Trajectories, VerifyOptions};
@@ -32,6 +32,7 @@ fn certify(path: &formshift::path::HermitePath<2>, goal: &[[f64; 2]], duration: 
 fn options(s: &Scenario) -> HomotopyOptions {
     HomotopyOptions {
         gamma: s.homotopy.gamma,
+        frame: s.homotopy.frame,
         candidates: s.homotopy.candidates,
         ..Default::default()
     }
@@ -287,12 +288,10 @@ fn a_single_agent_goes_to_its_goal() {
                 let p = planned.path.positions[i];
                 assert!((0.8 * p[0] - 0.6 * p[1]).abs() < 1e-9, "on the line at knot {i}: {p:?}");
             }
-            let excess = planned.chosen.length - 5.0;
-            assert!(
-                (0.0..1e-3).contains(&excess),
-                "straight line of length 5: {}",
-                planned.chosen.length
-            );
+            // In the centroid frame a lone agent's deformation is nil: its whole
+            // path is the translation.
+            let length = planned.path.arc_length(0);
+            assert!((length - 5.0).abs() < 1e-12, "straight line of length 5: {length}");
         }
         let mine = agent_path(&planned.shared, 0).expect("agent side");
         assert_eq!(mine.positions.last().copied(), Some([3.0, 4.0]), "ends on the goal");
@@ -303,7 +302,12 @@ fn a_single_agent_goes_to_its_goal() {
 fn a_start_point_on_a_goal_point_stays_put() {
     let start = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]];
     let goal = [[0.0, 0.0], [-4.0, 1.0], [2.0, -3.0]];
-    let planned = plan(&start, &goal, &HomotopyOptions::default()).expect("plans");
+    // In the fixed frame; the centroid frame carries every agent with the centroid.
+    let fixed = HomotopyOptions {
+        frame: Frame::Fixed,
+        ..Default::default()
+    };
+    let planned = plan(&start, &goal, &fixed).expect("plans");
     let report = certify(&planned.path, &goal, 5.0);
     assert!(report.passed(), "{report:?}");
     let n = start.len();

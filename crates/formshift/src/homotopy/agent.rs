@@ -140,7 +140,9 @@ pub fn agent_path(plan: &SharedPlan, index: usize) -> Result<AgentPath, AgentErr
         return Err(AgentError::NoSuchAgent { index, count: n });
     }
     let k = plan.mu_knots.len();
-    if plan.goal.len() != n || k < 1 || plan.speed_factors.len() != k || plan.sigma_knots.len() != k + 2 {
+    // Two σ knots only when nobody moves (checked for moving agents below).
+    let sigma_ok = plan.sigma_knots.len() == k + 2 || plan.sigma_knots.len() == 2;
+    if plan.goal.len() != n || k < 1 || plan.speed_factors.len() != k || !sigma_ok {
         return Err(AgentError::Malformed(format!(
             "needs as many goals as starts ({n}), one speed factor per μ knot ({k}) and two more σ knots"
         )));
@@ -180,13 +182,20 @@ fn agent_path_in_frame(plan: &SharedPlan, start: &[[f64; 2]], goal: &[[f64; 2]],
     if let Some(&(_, goal)) = reduced.fixed.iter().find(|&&(agent, _)| agent == index) {
         // Start equals a goal point: the agent never moves.
         let p = start[index];
+        let count = plan.sigma_knots.len();
         return Ok(AgentPath {
             knots: plan.sigma_knots.clone(),
-            positions: vec![p; k + 2],
-            derivatives: vec![[0.0, 0.0]; k + 2],
+            positions: vec![p; count],
+            derivatives: vec![[0.0, 0.0]; count],
             goal,
             newton_iterations: 0,
         });
+    }
+    if plan.sigma_knots.len() != k + 2 {
+        return Err(AgentError::Malformed(format!(
+            "a moving agent needs two σ knots more than the {k} μ knots, got {}",
+            plan.sigma_knots.len()
+        )));
     }
     let a = reduced.moving_start();
     let b = reduced.moving_goal();

@@ -516,6 +516,12 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
     let local = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
     let mut planned = plan_in_frame(&local(start, translation.from), &local(goal, translation.to), options)?;
     translation.apply(&mut planned.path);
+    // The ends exactly as given (adding the centroids back can round the last bit).
+    let (n, last) = (start.len(), planned.path.knots.len() - 1);
+    planned.path.positions[..n].copy_from_slice(start);
+    for (j, &g) in planned.goal_of.iter().enumerate() {
+        planned.path.positions[last * n + j] = goal[g];
+    }
     planned.shared.start = start.to_vec();
     planned.shared.goal = goal.to_vec();
     planned.shared.translation = Some(translation);

@@ -1,0 +1,290 @@
+//! `formshift track`: unicycles follow a plan with Kanayama's law.
+
+use crate::{bad_input, continuum_start, infeasible, load_plan, render, write_all, Failure};
+use formshift::continuum::AffineFormation;
+use formshift::path::GroupPath;
+use formshift::plan::AnyPlan;
+use formshift::timing::TimeLaw;
+use formshift::track::{self, Gains, Pose, TrackOptions, TrackReport, Tracking, UnicycleLimits};
+use formshift::trajectory::write_sampled_csv;
+use std::path::PathBuf;
+
+/// What `formshift track` was asked.
+pub struct TrackArgs {
+    /// Plan file.
+    pub plan: PathBuf,
+    /// Scenario with the start formation (continuum plans).
+    pub scenario: Option<PathBuf>,
+    /// "kx,ky,kth".
+    pub gains: Option<String>,
+    /// "dx,dy,dth".
+    pub initial_error: Option<String>,
+    /// Largest |v|.
+    pub max_speed: Option<f64>,
+    /// Largest |ω|.
+    pub max_turn_rate: Option<f64>,
+    /// RK4 steps.
+    pub steps: Option<usize>,
+    /// Tracked CSV output.
+    pub csv: Option<PathBuf>,
+    /// Samples in the CSV.
+    pub samples: usize,
+    /// Picture output.
+    pub svg: Option<PathBuf>,
+    /// Print JSON.
+    pub json: bool,
+}
+
+/// Three comma-separated finite numbers, or a message naming the option.
+fn triple(option: &str, text: &str, what: &str) -> Result<[f64; 3], Failure> {
+    let values: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
+    match values {
+        Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => Ok([v[0], v[1], v[2]]),
+        _ => Err(bad_input(format!(
+            "{option}: expected three finite numbers {what} separated by commas, got \"{text}\""
+        ))),
+    }
+}
+
+/// The printed and JSON report: the library's, with the plan's figures beside it.
+struct Summary<'a> {
+    name: &'a str,
+    agents: usize,
+    duration: f64,
+    initial_error: Pose,
+    limits: UnicycleLimits,
+    plan_separation: Option<f64>,
+    radius: f64,
+    tracking: &'a TrackReport,
+}
+
+/// Runs `formshift track`.
+pub fn run_track(args: TrackArgs) -> Result<(), Failure> {
+    let plan_name = args.plan.display().to_string();
+    if args.samples < 2 {
+        return Err(bad_input(format!("--samples must be at least 2, got {}", args.samples)));
+    }
+    let gains = args
+        .gains
+        .as_deref()
+        .map(|g| triple("--gains", g, "K_x,K_y,K_θ"))
+        .transpose()?
+        .map(|[kx, ky, ktheta]| Gains { kx, ky, ktheta });
+    if let Some(g) = gains {
+        for (name, v) in [("K_x", g.kx), ("K_y", g.ky), ("K_θ", g.ktheta)] {
+            if v <= 0.0 {
+                return Err(bad_input(format!("--gains: {name} must be positive, got {v}")));
+            }
+        }
+    }
+    let initial_error = args
+        .initial_error
+        .as_deref()
+        .map(|e| triple("--initial-error", e, "dx,dy,dθ"))
+        .transpose()?
+        .map_or(Pose::default(), |[x, y, theta]| Pose { x, y, theta });
+    for (option, value) in [("--max-speed", args.max_speed), ("--max-turn-rate", args.max_turn_rate)] {
+        if let Some(v) = value.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            return Err(bad_input(format!("{option} must be a positive number, got {v}")));
+        }
+    }
+    if args.steps == Some(0) {
+        return Err(bad_input("--steps must be at least 1"));
+    }
+    let limits = UnicycleLimits {
+        max_speed: args.max_speed,
+        max_turn_rate: args.max_turn_rate,
+    };
+    let setup = Setup {
+        plan_name: &plan_name,
+        gains,
+        initial_error,
+        limits,
+        args: &args,
+    };
+    match load_plan(&args.plan)? {
+        AnyPlan::Homotopy(plan) => {
+            if args.scenario.is_some() {
+                return Err(bad_input(format!(
+                    "{plan_name}: a homotopy plan holds every start position: --scenario is not needed"
+                )));
+            }
+            let separation = plan.summary.separation.as_ref().map(|s| s.min);
+            setup.run(&plan.name, &plan.path, &plan.time_law, plan.goal.clone(), plan.radius, separation)
+        }
+        AnyPlan::Continuum(plan) => {
+            if plan.dimension != 2 {
+                return Err(bad_input(format!(
+                    "{plan_name}: dimension: unicycles drive in the plane, and this plan is {}-D",
+                    plan.dimension
+                )));
+            }
+            let Some(scenario) = &args.scenario else {
+                return Err(bad_input(format!(
+                    "{plan_name}: a continuum plan holds no agent positions (it is the map alone): give --scenario with the start formation"
+                )));
+            };
+            let start = continuum_start::<2>(scenario)?;
+            if start.len() != plan.agents {
+                return Err(bad_input(format!(
+                    "{}: agents.start: has {} agents but the plan {plan_name} was made for {}",
+                    scenario.display(),
+                    start.len(),
+                    plan.agents
+                )));
+            }
+            let map = plan.affine_map::<2>().map_err(|e| bad_input(format!("{plan_name}: {e}")))?;
+            let formation = AffineFormation { map: &map, start: &start };
+            let goal: Vec<[f64; 2]> = (0..start.len()).map(|j| formation.position(j, 1.0)).collect();
+            let separation = plan.certificates.min_distance.as_ref().map(|d| d.value);
+            setup.run(&plan.name, &formation, &plan.time_law, goal, plan.radius, separation)
+        }
+    }
+}
+
+struct Setup<'a> {
+    plan_name: &'a str,
+    gains: Option<Gains>,
+    initial_error: Pose,
+    limits: UnicycleLimits,
+    args: &'a TrackArgs,
+}
+
+impl Setup<'_> {
+    fn run(
+        &self,
+        name: &str,
+        path: &impl GroupPath<2>,
+        law: &TimeLaw,
+        goal: Vec<[f64; 2]>,
+        radius: f64,
+        plan_separation: Option<f64>,
+    ) -> Result<(), Failure> {
+        let gains = self.gains.unwrap_or_else(|| Gains::for_plan(path, law));
+        // Steps land on every CSV sample time.
+        let intervals = self.args.samples - 1;
+        let steps = self.args.steps.unwrap_or_else(|| track::auto_steps(path, law, &gains));
+        let steps = steps.div_ceil(intervals) * intervals;
+        let options = TrackOptions {
+            gains: Some(gains),
+            initial_error: self.initial_error,
+            limits: self.limits,
+            steps: Some(steps),
+        };
+        let tracked = track::track(path, law, &options).map_err(|e| bad_input(format!("{}: {e}", self.plan_name)))?;
+        let report = tracked.report(radius, None, None);
+        let summary = Summary {
+            name,
+            agents: tracked.agents,
+            duration: law.duration,
+            initial_error: self.initial_error,
+            limits: self.limits,
+            plan_separation,
+            radius,
+            tracking: &report,
+        };
+        if self.args.json {
+            let value = serde_json::json!({
+                "name": summary.name,
+                "agents": summary.agents,
+                "duration": summary.duration,
+                "initial_error": summary.initial_error,
+                "limits": summary.limits,
+                "plan_separation": summary.plan_separation,
+                "radius": summary.radius,
+                "tracking": summary.tracking,
+            });
+            println!("{}", serde_json::to_string_pretty(&value).expect("serialisable"));
+        } else {
+            print_summary(&summary);
+        }
+        if let Some(sep) = &report.verification.separation {
+            let worst = sep.min - 2.0 * report.chord_allowance;
+            if worst.partial_cmp(&(2.0 * radius)) != Some(std::cmp::Ordering::Greater) {
+                return Err(infeasible(format!(
+                    "{}: the tracked robots {} and {} come within {:.6} of each other at t = {:.4} s (discs of radius {radius} need {:.6}); the plan keeps {}: raise the gains, lower the initial error or relax the limits",
+                    self.plan_name,
+                    sep.agents.0,
+                    sep.agents.1,
+                    sep.min,
+                    sep.at_t,
+                    2.0 * radius,
+                    plan_separation.map_or("no pairs".to_string(), |s| format!("{s:.6}"))
+                )));
+            }
+        }
+        let mut outputs = Vec::new();
+        if let Some(csv) = &self.args.csv {
+            outputs.push((csv.clone(), csv_of(&tracked, steps / intervals)));
+        }
+        if let Some(svg) = &self.args.svg {
+            let title = format!("{name}: tracked by unicycles");
+            outputs.push((svg.clone(), render::track_svg(&title, path, law, &tracked, &goal).into_bytes()));
+        }
+        write_all(outputs)
+    }
+}
+
+fn print_summary(s: &Summary) {
+    let r = s.tracking;
+    println!(
+        "formshift track: {} ({} unicycles, Kanayama's law, RK4 with {} steps of {:.4e} s)",
+        s.name, s.agents, r.steps, r.step
+    );
+    println!(
+        "  gains K_x = {:.6}, K_y = {:.6}, K_θ = {:.6} (sideways recovery length 1/√K_y = {:.4}, damping K_θ/(2√K_y) = {:.3})",
+        r.gains.kx,
+        r.gains.ky,
+        r.gains.ktheta,
+        1.0 / r.gains.ky.sqrt(),
+        r.gains.ktheta / (2.0 * r.gains.ky.sqrt())
+    );
+    let e = s.initial_error;
+    println!("  initial pose error ({}, {}, {} rad), every robot", e.x, e.y, e.theta);
+    println!(
+        "  position error: max {:.6} (robot {} at t = {:.4} s), RMS {:.6}",
+        r.max_error.value, r.max_error.agent, r.max_error.at_t, r.rms_error
+    );
+    let q = r.max_error_by_quarter;
+    println!(
+        "    largest in each quarter of [0, T]: {:.3e}, {:.3e}, {:.3e}, {:.3e}",
+        q[0], q[1], q[2], q[3]
+    );
+    println!(
+        "  final pose error: position {:.3e} (robot {}), heading {:.3e} rad (robot {})",
+        r.final_position_error.value, r.final_position_error.agent, r.final_heading_error.value, r.final_heading_error.agent
+    );
+    match &r.verification.separation {
+        Some(sep) => println!(
+            "  separation of the tracked robots: {:.6} at t = {:.4} s, robots {} and {} (between steps within ±{:.1e}); the plan's: {}",
+            sep.min,
+            sep.at_t,
+            sep.agents.0,
+            sep.agents.1,
+            r.chord_allowance,
+            s.plan_separation.map_or("none".to_string(), |p| format!("{p:.6}"))
+        ),
+        None => println!("  separation: one robot"),
+    }
+    println!(
+        "  robots' max speed {:.6} (robot {} at t = {:.4} s)",
+        r.verification.speed.attained, r.verification.speed.agent, r.verification.speed.at_t
+    );
+    if s.limits.max_speed.is_some() || s.limits.max_turn_rate.is_some() {
+        let fmt = |x: Option<f64>| x.map_or("none".to_string(), |v| format!("{v}"));
+        println!(
+            "  limits |v| ≤ {}, |ω| ≤ {}: saturated at {:.2}% of robot-steps",
+            fmt(s.limits.max_speed),
+            fmt(s.limits.max_turn_rate),
+            100.0 * r.saturated_fraction
+        );
+    }
+    println!("  at rest (start and end) the reference heading is the path's tangent; see docs/tracking.md");
+}
+
+/// The tracked positions at every `stride`-th step, as `t,agent,x,y`.
+fn csv_of(tracked: &Tracking, stride: usize) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    write_sampled_csv(&mut bytes, &tracked.sampled(), stride).expect("writing to memory cannot fail");
+    bytes
+}
