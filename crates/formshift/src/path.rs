@@ -22,6 +22,12 @@ pub trait GroupPath<const D: usize> {
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
     }
+    /// d/ds and d²/ds² of every agent at `s`, into `out` (cleared first): one pair per
+    /// agent. Paths that can share work across agents (one knot lookup) override it.
+    fn derivatives_into(&self, s: f64, out: &mut Vec<(Point<D>, Point<D>)>) {
+        out.clear();
+        out.extend((0..self.agent_count()).map(|k| (self.velocity(k, s), self.acceleration(k, s))));
+    }
 }
 
 /// Piecewise cubic Hermite curves for all agents with shared knots in s.
@@ -154,6 +160,33 @@ impl<const D: usize> GroupPath<D> for HermitePath<D> {
         bezier_point(&self.control_points(seg, agent), u)
     }
 
+    fn derivatives_into(&self, s: f64, out: &mut Vec<(Point<D>, Point<D>)>) {
+        // One knot lookup for all agents, then the Hermite basis derivatives.
+        let (seg, u, h) = self.local(s);
+        let n = self.agents;
+        let (u2, inv_h, inv_h2) = (u * u, 1.0 / h, 1.0 / (h * h));
+        // d/ds: (6u² − 6u)(p0 − p1)/h + (3u² − 4u + 1) d0 + (3u² − 2u) d1.
+        let (w_p, w_d0, w_d1) = ((6.0 * u2 - 6.0 * u) * inv_h, 3.0 * u2 - 4.0 * u + 1.0, 3.0 * u2 - 2.0 * u);
+        // d²/ds²: (12u − 6)(p0 − p1)/h² + ((6u − 4) d0 + (6u − 2) d1)/h.
+        let (a_p, a_d0, a_d1) = ((12.0 * u - 6.0) * inv_h2, (6.0 * u - 4.0) * inv_h, (6.0 * u - 2.0) * inv_h);
+        let (p0, p1) = (
+            &self.positions[seg * n..(seg + 1) * n],
+            &self.positions[(seg + 1) * n..(seg + 2) * n],
+        );
+        let (d0, d1) = (
+            &self.derivatives[seg * n..(seg + 1) * n],
+            &self.derivatives[(seg + 1) * n..(seg + 2) * n],
+        );
+        out.clear();
+        out.extend((0..n).map(|k| {
+            let dp: Point<D> = std::array::from_fn(|c| p0[k][c] - p1[k][c]);
+            (
+                std::array::from_fn(|c| w_p * dp[c] + w_d0 * d0[k][c] + w_d1 * d1[k][c]),
+                std::array::from_fn(|c| a_p * dp[c] + a_d0 * d0[k][c] + a_d1 * d1[k][c]),
+            )
+        }));
+    }
+
     fn velocity(&self, agent: usize, s: f64) -> Point<D> {
         let (seg, u, h) = self.local(s);
         let d = bezier_derivative(&self.control_points(seg, agent), u);
@@ -242,6 +275,49 @@ mod tests {
                 .map(|c| (p.velocity(0, s + h)[c] - p.velocity(0, s - h)[c]) / (2.0 * h))
                 .collect();
             assert!((a[0] - fd2[0]).abs() < 1e-5 && (a[1] - fd2[1]).abs() < 1e-5, "acceleration at {s}");
+        }
+    }
+
+    #[test]
+    fn batched_derivatives_equal_the_per_agent_ones() {
+        // Three agents on two pieces: the Hermite basis form against the Bézier form.
+        let p = HermitePath::<2> {
+            knots: vec![0.0, 0.3, 1.0],
+            agents: 3,
+            positions: vec![
+                [0.0, 0.0],
+                [1.0, 2.0],
+                [-1.0, 0.5],
+                [2.0, 1.0],
+                [0.0, 3.0],
+                [1.0, -1.0],
+                [4.0, 0.0],
+                [2.0, 2.0],
+                [0.0, 0.0],
+            ],
+            derivatives: vec![
+                [1.0, 0.0],
+                [0.5, -2.0],
+                [3.0, 1.0],
+                [0.0, 2.0],
+                [-1.0, 1.0],
+                [2.0, 2.0],
+                [1.0, 1.0],
+                [0.0, -3.0],
+                [-2.0, 0.5],
+            ],
+        };
+        let mut out = Vec::new();
+        for &s in &[0.0, 0.1, 0.3, 0.31, 0.7, 1.0] {
+            p.derivatives_into(s, &mut out);
+            assert_eq!(out.len(), 3, "one pair per agent");
+            for (k, (d, c)) in out.iter().enumerate() {
+                let (dv, cv) = (p.velocity(k, s), p.acceleration(k, s));
+                for i in 0..2 {
+                    assert!((d[i] - dv[i]).abs() < 1e-12 * (1.0 + dv[i].abs()), "velocity of {k} at {s}");
+                    assert!((c[i] - cv[i]).abs() < 1e-10 * (1.0 + cv[i].abs()), "acceleration of {k} at {s}");
+                }
+            }
         }
     }
 

@@ -88,20 +88,18 @@ impl Stage {
         // inside the interval at its left end, the next point's just inside at its right.
         let h = next.map_or(0.0, |e| e - s);
         let inside = 1e-9 * h;
-        for k in 0..n {
-            let d = path.velocity(k, s + inside);
-            let c = path.acceleration(k, s + inside);
-            speed2 = speed2.max(push(&c, &d));
+        let mut jets = Vec::with_capacity(n);
+        path.derivatives_into(s + inside, &mut jets);
+        for (d, c) in &jets {
+            speed2 = speed2.max(push(c, d));
         }
-        let point_terms = n;
         let mut next_speed2: f64 = 0.0;
         if let Some(e) = next {
-            for k in 0..n {
-                let d = path.velocity(k, e - inside);
-                let c = path.acceleration(k, e - inside);
-                next_speed2 = next_speed2.max(dot(&d, &d));
+            path.derivatives_into(e - inside, &mut jets);
+            for (d, c) in &jets {
+                next_speed2 = next_speed2.max(dot(d, d));
                 let shifted: Point<D> = std::array::from_fn(|i| d[i] + 2.0 * h * c[i]);
-                push(&c, &shifted);
+                push(c, &shifted);
             }
         }
         let v = limits.max_speed;
@@ -119,7 +117,9 @@ impl Stage {
         // With u free, |c x + d u| ≤ a needs |c × d| x ≤ a |d| (and |c| x ≤ a where d = 0).
         let a = limits.max_accel;
         if a.is_finite() {
-            for k in 0..point_terms {
+            // Past these x some term admits no u at all (the next point's terms too:
+            // then the margin below is defined on all of [0, x_max]).
+            for k in 0..dd.len() {
                 let bound = if dd[k] > 0.0 {
                     if cross[k] > 0.0 {
                         a * dd[k].sqrt() / cross[k].sqrt()
@@ -145,6 +145,120 @@ impl Stage {
             next_x_cap,
             h,
         }
+    }
+
+    /// The feasibility margin at x with `next` the controllable bound at s_{i+1}:
+    /// g(x) = min(u_hi, (next − x)/2h) − max(u_lo, −x/2h) and g'(x), where
+    /// [u_lo, u_hi] is [`Self::u_range`]. x is controllable iff g(x) ≥ 0. Each upper
+    /// bound on u is concave in x (√(A − Bx²) is) and each lower bound convex, so g is
+    /// concave: a chord between two points lies below it, a tangent above. `None` where
+    /// some term admits no u (beyond x_max).
+    fn margin(&self, x: f64, a: f64, next: f64) -> Option<(f64, f64)> {
+        // The same arithmetic as `u_range` and the backward test, so that both agree
+        // on which side of the boundary a point lies.
+        let two_h = 2.0 * self.h;
+        let (mut hi, mut dhi) = ((next - x) / two_h, -1.0 / two_h);
+        if self.next_x_cap.is_finite() {
+            let cap = (self.next_x_cap - x) / two_h;
+            if cap < hi {
+                hi = cap;
+            }
+        }
+        let (mut lo, mut dlo) = (-x / two_h, -1.0 / two_h);
+        if a.is_finite() {
+            let (a2, x2) = (a * a, x * x);
+            for k in 0..self.dd.len() {
+                let dd = self.dd[k];
+                if dd == 0.0 {
+                    if self.cc[k] * x2 > a2 {
+                        return None;
+                    }
+                    continue;
+                }
+                let cross = self.cross[k];
+                let disc = dd * a2 - x2 * cross;
+                if disc < 0.0 {
+                    return None;
+                }
+                let root = disc.sqrt();
+                let inv = self.inv_dd[k];
+                let centre = -self.cd[k] * x;
+                // d root / dx = −x cross / root (−∞ at the ellipse's end).
+                let slope = if root > 0.0 {
+                    x * cross / root
+                } else if x * cross > 0.0 {
+                    f64::INFINITY
+                } else {
+                    0.0
+                };
+                let up = (centre + root) * inv;
+                if up < hi {
+                    hi = up;
+                    dhi = (-self.cd[k] - slope) * inv;
+                }
+                let down = (centre - root) * inv;
+                if down > lo {
+                    lo = down;
+                    dlo = (-self.cd[k] + slope) * inv;
+                }
+            }
+        }
+        Some((hi - lo, dhi - dlo))
+    }
+
+    /// The largest controllable x ≤ top given `next`, to 1e-10 relative, on the safe
+    /// side. Newton's method from the infeasible end (a tangent of the concave margin
+    /// lies above it, so its root is still infeasible) and the chord from the feasible
+    /// end (below it, so its root is feasible) close in from both sides.
+    fn largest_controllable(&self, top: f64, a: f64, next: f64) -> f64 {
+        let feasible = |m: Option<(f64, f64)>| m.is_some_and(|(g, _)| g >= 0.0);
+        let at_top = self.margin(top, a, next);
+        if feasible(at_top) {
+            return top;
+        }
+        let (mut lo, mut g_lo) = (0.0f64, self.margin(0.0, a, next).map_or(0.0, |m| m.0.max(0.0)));
+        let (mut hi, mut at_hi) = (top, at_top);
+        // Start near the next stage's bound: the sets vary smoothly along the grid.
+        let guess = next.min(top);
+        for probe in [0.97 * guess, 1.03 * guess] {
+            if probe > lo && probe < hi {
+                let m = self.margin(probe, a, next);
+                if feasible(m) {
+                    (lo, g_lo) = (probe, m.map_or(0.0, |m| m.0));
+                } else {
+                    (hi, at_hi) = (probe, m);
+                    break;
+                }
+            }
+        }
+        for _ in 0..100 {
+            if hi - lo <= 1e-10 * hi {
+                break;
+            }
+            let newton = match at_hi {
+                Some((g, dg)) if dg < 0.0 && dg.is_finite() => hi - g / dg,
+                _ => 0.5 * (lo + hi),
+            };
+            let c = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            let m = self.margin(c, a, next);
+            if feasible(m) {
+                (lo, g_lo) = (c, m.map_or(0.0, |m| m.0));
+            } else {
+                (hi, at_hi) = (c, m);
+            }
+            if let Some((g_hi, _)) = at_hi {
+                let chord = lo + (hi - lo) * g_lo / (g_lo - g_hi);
+                if chord > lo && chord < hi && hi - lo > 1e-10 * hi {
+                    let m = self.margin(chord, a, next);
+                    if feasible(m) {
+                        (lo, g_lo) = (chord, m.map_or(0.0, |m| m.0));
+                    } else {
+                        (hi, at_hi) = (chord, m);
+                    }
+                }
+            }
+        }
+        lo
     }
 
     /// The interval of u admissible at x (empty when lo > hi).
@@ -209,52 +323,7 @@ pub fn grid_optimal_law<const D: usize, P: GroupPath<D> + Sync>(path: &P, limits
     let mut b = vec![0.0; n_grid + 1];
     for i in (0..n_grid).rev() {
         let st = &stages[i];
-        let next = b[i + 1];
-        let h = st.h;
-        let feasible = |x: f64| -> bool {
-            let (lo, hi) = st.u_range(x, a);
-            lo <= hi && lo <= (next - x) / (2.0 * h) && hi >= -x / (2.0 * h)
-        };
-        let top = st.x_max.min(cap);
-        b[i] = if feasible(top) {
-            top
-        } else {
-            // The controllable sets vary smoothly along the grid: bracket around the
-            // next stage's value first, then bisect (geometric steps while the bracket
-            // spans orders of magnitude). Stopping at 1e-10 relative errs on the safe
-            // side: the lower end is feasible.
-            let guess = next.min(top);
-            let (mut lo, mut hi) = if guess > 0.0 && feasible(0.97 * guess) {
-                if feasible(1.03 * guess) {
-                    (1.03 * guess, top)
-                } else {
-                    (0.97 * guess, 1.03 * guess)
-                }
-            } else {
-                (0.0f64, if guess > 0.0 { 0.97 * guess } else { top })
-            };
-            for _ in 0..200 {
-                if hi - lo <= 1e-10 * hi {
-                    break;
-                }
-                let m = if lo > 0.0 && hi / lo > 4.0 {
-                    (lo * hi).sqrt()
-                } else if lo == 0.0 && hi > 1e-300 && hi > 1e6 {
-                    hi * 1e-6
-                } else {
-                    0.5 * (lo + hi)
-                };
-                if m <= lo || m >= hi {
-                    break;
-                }
-                if feasible(m) {
-                    lo = m;
-                } else {
-                    hi = m;
-                }
-            }
-            lo
-        };
+        b[i] = st.largest_controllable(st.x_max.min(cap), a, b[i + 1]);
     }
     // Forward: as fast as the controllable sets allow.
     let mut x = vec![0.0; n_grid + 1];
@@ -295,7 +364,11 @@ fn refine<const D: usize, P: GroupPath<D> + Sync>(path: &P, points: Vec<f64>, gr
     const SHARE: f64 = 0.02;
     const MAX_DEPTH: usize = 10;
     let n = path.agent_count();
-    let jets = |s: f64| -> Vec<(Point<D>, Point<D>)> { (0..n).map(|k| (path.velocity(k, s), path.acceleration(k, s))).collect() };
+    let jets = |s: f64| -> Vec<(Point<D>, Point<D>)> {
+        let mut out = Vec::with_capacity(n);
+        path.derivatives_into(s, &mut out);
+        out
+    };
     let norm = |p: &Point<D>| p.iter().map(|x| x * x).sum::<f64>().sqrt();
     let scales = points
         .par_iter()
@@ -308,16 +381,12 @@ fn refine<const D: usize, P: GroupPath<D> + Sync>(path: &P, points: Vec<f64>, gr
     let (d_scale, c_scale) = (scales.0.max(1e-300), scales.1.max(1e-300));
     let change = |a: f64, b: f64| -> f64 {
         let w = 1e-9 * (b - a);
+        let (left, right) = (jets(a + w), jets(b - w));
         let mut worst: f64 = 0.0;
-        for k in 0..n {
-            let (d0, c0) = (path.velocity(k, a + w), path.acceleration(k, a + w));
-            let (d1, c1) = (path.velocity(k, b - w), path.acceleration(k, b - w));
+        for ((d0, c0), (d1, c1)) in left.iter().zip(&right) {
             let dd: Point<D> = std::array::from_fn(|i| d1[i] - d0[i]);
             let dc: Point<D> = std::array::from_fn(|i| c1[i] - c0[i]);
             worst = worst.max((norm(&dd) / d_scale).max(norm(&dc) / c_scale));
-            if worst > SHARE {
-                break;
-            }
         }
         worst
     };
@@ -499,6 +568,68 @@ mod tests {
             len / v + v / a
         } else {
             2.0 * (len / a).sqrt()
+        }
+    }
+
+    /// Random agents on random cubic pieces (a deterministic generator).
+    fn random_path(n: usize, seed: u64) -> HermitePath<2> {
+        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407) | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let knots = 5;
+        HermitePath {
+            knots: (0..knots).map(|i| i as f64 / (knots - 1) as f64).collect(),
+            agents: n,
+            positions: (0..n * knots).map(|_| [10.0 * next(), 10.0 * next()]).collect(),
+            derivatives: (0..n * knots).map(|_| [20.0 * next(), 20.0 * next()]).collect(),
+        }
+    }
+
+    #[test]
+    fn newton_and_chord_find_what_bisection_finds() {
+        // Oracle: plain bisection on the feasibility test (u_range), 200 halvings.
+        for seed in 0..6u64 {
+            let path = random_path(25, seed);
+            let limits = Limits {
+                max_speed: 3.0,
+                max_accel: 0.5 + seed as f64,
+            };
+            for i in 0..40 {
+                let (s0, s1) = (i as f64 / 40.0, (i + 1) as f64 / 40.0);
+                let st = Stage::new(&path, s0, Some(s1), &limits);
+                let a = limits.max_accel;
+                for next in [0.0, 0.3 * st.x_max, st.x_max] {
+                    let top = st.x_max;
+                    let feasible = |x: f64| {
+                        let (lo, hi) = st.u_range(x, a);
+                        lo <= hi && lo <= (next - x) / (2.0 * st.h) && hi >= -x / (2.0 * st.h)
+                    };
+                    let oracle = if feasible(top) {
+                        top
+                    } else {
+                        let (mut lo, mut hi) = (0.0, top);
+                        for _ in 0..200 {
+                            let m = 0.5 * (lo + hi);
+                            if feasible(m) {
+                                lo = m;
+                            } else {
+                                hi = m;
+                            }
+                        }
+                        lo
+                    };
+                    let found = st.largest_controllable(top, a, next);
+                    assert!(
+                        (found - oracle).abs() <= 1e-9 * oracle.max(1e-300),
+                        "seed {seed} stage {i} next {next}: {found} vs bisection {oracle}"
+                    );
+                    assert!(feasible(found), "seed {seed} stage {i}: the result is controllable");
+                }
+            }
         }
     }
 
