@@ -25,6 +25,84 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The drawing area: world bounds mapped onto the picture (y flipped, since SVG's y
+/// axis points down, so the picture has the usual orientation).
+struct Canvas {
+    lo: [f64; 2],
+    hi: [f64; 2],
+    scale: f64,
+    width: f64,
+    height: f64,
+}
+
+impl Canvas {
+    /// Bounds of the points, each grown by `pad`.
+    fn around<'a>(points: impl Iterator<Item = &'a [f64; 2]>, pad: f64) -> Canvas {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in points {
+            for c in 0..2 {
+                lo[c] = lo[c].min(p[c] - pad);
+                hi[c] = hi[c].max(p[c] + pad);
+            }
+        }
+        let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-12);
+        let scale = (WIDTH - 2.0 * MARGIN) / span;
+        Canvas {
+            lo,
+            hi,
+            scale,
+            width: ((hi[0] - lo[0]) * scale + 2.0 * MARGIN).max(420.0),
+            height: (hi[1] - lo[1]) * scale + 2.0 * MARGIN + 30.0,
+        }
+    }
+
+    fn x(&self, p: [f64; 2]) -> f64 {
+        MARGIN + (p[0] - self.lo[0]) * self.scale
+    }
+
+    fn y(&self, p: [f64; 2]) -> f64 {
+        self.height - MARGIN - (p[1] - self.lo[1]) * self.scale
+    }
+
+    /// Opens the SVG: background, title (with how many of `n` were drawn) and a legend
+    /// line ending in the scale.
+    fn open(&self, title: &str, n: usize, noun: &str, stride: usize, legend: &str) -> String {
+        let (width, height) = (self.width, self.height);
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
+        );
+        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+        let drawn = if stride > 1 {
+            format!(" (every {stride}th drawn)")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            r#"<text x="{MARGIN}" y="22" font-size="16">{} — {n} {noun}{drawn}</text>"#,
+            escape(title)
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444">{legend}   scale: {:.3} units per 100 px</text>"##,
+            height - 10.0,
+            100.0 / self.scale
+        );
+        s
+    }
+
+    /// An SVG path through the points.
+    fn polyline(&self, curve: &[[f64; 2]]) -> String {
+        let mut d = String::new();
+        for (i, p) in curve.iter().enumerate() {
+            let _ = write!(d, "{}{:.2},{:.2}", if i == 0 { "M" } else { " L" }, self.x(*p), self.y(*p));
+        }
+        d
+    }
+}
+
 /// Renders trajectories (sampled along the path) with start (○) and goal (■) marks.
 /// With a time law, small dots mark every agent's position at equal time steps, so the
 /// picture shows where agents move fast (sparse dots) and slow (dense).
@@ -41,45 +119,13 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
                 .collect()
         })
         .collect();
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in samples.iter().flatten().chain(goal) {
-        for c in 0..2 {
-            lo[c] = lo[c].min(p[c] - radius);
-            hi[c] = hi[c].max(p[c] + radius);
-        }
-    }
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-12);
-    let scale = (WIDTH - 2.0 * MARGIN) / span;
-    let height = (hi[1] - lo[1]) * scale + 2.0 * MARGIN + 30.0;
-    let width = (hi[0] - lo[0]) * scale + 2.0 * MARGIN;
-    let width = width.max(420.0);
-    let x = |p: [f64; 2]| MARGIN + (p[0] - lo[0]) * scale;
-    // SVG's y axis points down: flip so the picture is in the usual orientation.
-    let y = |p: [f64; 2]| height - MARGIN - (p[1] - lo[1]) * scale;
+    let canvas = Canvas::around(samples.iter().flatten().chain(goal), radius);
+    let (lo, hi, scale) = (canvas.lo, canvas.hi, canvas.scale);
+    let x = |p: [f64; 2]| canvas.x(p);
+    let y = |p: [f64; 2]| canvas.y(p);
     let mark = (4.0f64).min(0.25 * WIDTH / (n as f64).sqrt()).max(1.2);
     let stroke = if n > 200 { 0.6 } else { 1.4 };
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{MARGIN}" y="22" font-size="16">{} — {n} agents{}</text>"#,
-        escape(title),
-        if stride > 1 {
-            format!(" (every {stride}th drawn)")
-        } else {
-            String::new()
-        }
-    );
-    let _ = writeln!(
-        s,
-        r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444">○ start   ■ goal   scale: {:.3} units per 100 px</text>"##,
-        height - 10.0,
-        100.0 / scale
-    );
+    let mut s = canvas.open(title, n, "agents", stride, "○ start   ■ goal");
     let _ = writeln!(
         s,
         r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#ccc"/>"##,
@@ -89,13 +135,10 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
         (hi[1] - lo[1]) * scale
     );
     for (j, curve) in samples.iter().enumerate() {
-        let mut d = String::new();
-        for (i, p) in curve.iter().enumerate() {
-            let _ = write!(d, "{}{:.2},{:.2}", if i == 0 { "M" } else { " L" }, x(*p), y(*p));
-        }
         let _ = writeln!(
             s,
-            r#"<path d="{d}" fill="none" stroke="{}" stroke-width="{stroke}" stroke-opacity="0.85"/>"#,
+            r#"<path d="{}" fill="none" stroke="{}" stroke-width="{stroke}" stroke-opacity="0.85"/>"#,
+            canvas.polyline(curve),
             colour(j)
         );
     }
@@ -200,54 +243,22 @@ pub fn track_svg(title: &str, path: &impl GroupPath<2>, law: &TimeLaw, tracked: 
                 .collect()
         })
         .collect();
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in reference.iter().chain(&actual).flatten().chain(goal) {
-        for c in 0..2 {
-            lo[c] = lo[c].min(p[c]);
-            hi[c] = hi[c].max(p[c]);
-        }
-    }
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-12);
-    let scale = (WIDTH - 2.0 * MARGIN) / span;
-    let height = (hi[1] - lo[1]) * scale + 2.0 * MARGIN + 30.0;
-    let width = ((hi[0] - lo[0]) * scale + 2.0 * MARGIN).max(420.0);
-    let x = |p: [f64; 2]| MARGIN + (p[0] - lo[0]) * scale;
-    let y = |p: [f64; 2]| height - MARGIN - (p[1] - lo[1]) * scale;
+    let canvas = Canvas::around(reference.iter().chain(&actual).flatten().chain(goal), 0.0);
+    let x = |p: [f64; 2]| canvas.x(p);
+    let y = |p: [f64; 2]| canvas.y(p);
     let mark = (5.0f64).min(0.25 * WIDTH / (n as f64).sqrt()).max(1.5);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
+    let mut s = canvas.open(
+        title,
+        n,
+        "robots",
+        stride,
+        "dashed: plan   solid: robot   ▲ initial pose and heading   ■ goal",
     );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{MARGIN}" y="22" font-size="16">{} — {n} robots{}</text>"#,
-        escape(title),
-        if stride > 1 {
-            format!(" (every {stride}th drawn)")
-        } else {
-            String::new()
-        }
-    );
-    let _ = writeln!(
-        s,
-        r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444">dashed: plan   solid: robot   ▲ initial pose and heading   ■ goal   scale: {:.3} units per 100 px</text>"##,
-        height - 10.0,
-        100.0 / scale
-    );
-    let polyline = |curve: &[[f64; 2]]| {
-        let mut d = String::new();
-        for (i, p) in curve.iter().enumerate() {
-            let _ = write!(d, "{}{:.2},{:.2}", if i == 0 { "M" } else { " L" }, x(*p), y(*p));
-        }
-        d
-    };
     for (k, curve) in reference.iter().enumerate() {
         let _ = writeln!(
             s,
             r#"<path d="{}" fill="none" stroke="{}" stroke-width="1.2" stroke-dasharray="5,4" stroke-opacity="0.55"/>"#,
-            polyline(curve),
+            canvas.polyline(curve),
             colour(k)
         );
     }
@@ -255,7 +266,7 @@ pub fn track_svg(title: &str, path: &impl GroupPath<2>, law: &TimeLaw, tracked: 
         let _ = writeln!(
             s,
             r#"<path d="{}" fill="none" stroke="{}" stroke-width="1.6" stroke-opacity="0.9"/>"#,
-            polyline(curve),
+            canvas.polyline(curve),
             colour(k)
         );
     }
