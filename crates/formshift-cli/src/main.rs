@@ -1032,6 +1032,41 @@ fn verify_continuum<const D: usize>(
     ))
 }
 
+/// Verifies sampled trajectories in D dimensions against the scenario's goal, if any;
+/// `other_dimension_goal` says the scenario was of the other dimension.
+fn verify_sampled<const D: usize>(
+    input: &Path,
+    sampled: formshift::verify::Sampled<D>,
+    goal: Option<Vec<Point<D>>>,
+    other_dimension_goal: bool,
+    radius: Option<f64>,
+    goal_tolerance: Option<f64>,
+) -> Result<Report, Failure> {
+    if other_dimension_goal {
+        return Err(bad_input(format!(
+            "{}: {D}-D trajectories cannot be checked against a {}-D scenario's goal",
+            input.display(),
+            5 - D
+        )));
+    }
+    if let Some(g) = &goal {
+        if sampled.agents != g.len() {
+            return Err(bad_input(format!(
+                "{}: has {} agents but the scenario's goal has {}",
+                input.display(),
+                sampled.agents,
+                g.len()
+            )));
+        }
+    }
+    let options = VerifyOptions {
+        radius: radius.unwrap_or(0.0),
+        goal,
+        goal_tolerance,
+    };
+    Ok(verify(&Trajectories::Sampled(sampled), &options))
+}
+
 fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_tolerance: Option<f64>, json: bool) -> Result<(), Failure> {
     if let Some(r) = radius {
         if !(r.is_finite() && r >= 0.0) {
@@ -1055,15 +1090,6 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
     };
     let text = read(input)?;
     let is_plan = text.trim_start().starts_with('{');
-    let check_count = |agents: usize, goal: usize| -> Result<(), Failure> {
-        if agents != goal {
-            return Err(bad_input(format!(
-                "{}: has {agents} agents but the scenario's goal has {goal}",
-                input.display()
-            )));
-        }
-        Ok(())
-    };
     let report = if is_plan {
         match load_plan(input)? {
             AnyPlan::Homotopy(plan) => {
@@ -1106,40 +1132,8 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
     } else {
         let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
         match sampled {
-            AnySampled::Planar(s) => {
-                if goal3.is_some() {
-                    return Err(bad_input(format!(
-                        "{}: 2-D trajectories cannot be checked against a 3-D scenario's goal",
-                        input.display()
-                    )));
-                }
-                if let Some(g) = &goal2 {
-                    check_count(s.agents, g.len())?;
-                }
-                let options = VerifyOptions {
-                    radius: radius.unwrap_or(0.0),
-                    goal: goal2,
-                    goal_tolerance,
-                };
-                verify(&Trajectories::Sampled(s), &options)
-            }
-            AnySampled::Spatial(s) => {
-                if goal2.is_some() {
-                    return Err(bad_input(format!(
-                        "{}: 3-D trajectories cannot be checked against a 2-D scenario's goal",
-                        input.display()
-                    )));
-                }
-                if let Some(g) = &goal3 {
-                    check_count(s.agents, g.len())?;
-                }
-                let options = VerifyOptions {
-                    radius: radius.unwrap_or(0.0),
-                    goal: goal3,
-                    goal_tolerance,
-                };
-                verify(&Trajectories::Sampled(s), &options)
-            }
+            AnySampled::Planar(s) => verify_sampled(input, s, goal2, goal3.is_some(), radius, goal_tolerance)?,
+            AnySampled::Spatial(s) => verify_sampled(input, s, goal3, goal2.is_some(), radius, goal_tolerance)?,
         }
     };
     if json {
