@@ -372,21 +372,25 @@ pub(crate) struct Homotopy {
     pub gamma: C64,
     /// μ = ln λ.
     pub mu: f64,
+    /// ln |γ + λ| (the same for every root: computed once, not per evaluation).
+    ln_leading: f64,
 }
 
 impl Homotopy {
     /// The homotopy at μ = ln λ.
     pub fn at_mu(gamma: C64, mu: f64) -> Self {
-        Homotopy { gamma, mu }
+        let ln_leading = if mu > 30.0 {
+            mu + (1.0 + gamma * (-mu).exp()).norm().ln()
+        } else {
+            (gamma + mu.exp()).norm().ln()
+        };
+        Homotopy { gamma, mu, ln_leading }
     }
 
     /// The homotopy at the text's parameter s ∈ (0, 1).
     #[cfg(test)]
     pub fn at_s(gamma: C64, s: f64) -> Self {
-        Homotopy {
-            gamma,
-            mu: (s / (1.0 - s)).ln(),
-        }
+        Homotopy::at_mu(gamma, (s / (1.0 - s)).ln())
     }
 
     /// `λ q` with λ = e^μ, scaled.
@@ -399,25 +403,17 @@ impl Homotopy {
         }
     }
 
-    /// `ln |γ + λ|`, the leading coefficient's size, for any μ.
-    pub fn ln_leading(&self) -> f64 {
-        if self.mu > 30.0 {
-            self.mu + (1.0 + self.gamma * (-self.mu).exp()).norm().ln()
-        } else {
-            (self.gamma + self.mu.exp()).norm().ln()
-        }
-    }
-
     /// Newton correction `H/H'`, tangent `dz/dμ` and `ln |H/P_a|` from the sums at z.
     pub fn combine(&self, sa: C64, sb: C64, q: ScaledComplex) -> (C64, C64, f64) {
         let r = self.lambda_times(q);
         let g = self.gamma;
+        let ln_r = r.ln_abs();
         // Switch roles by the size of r = λ P_b/P_a so that nothing overflows.
-        if r.ln_abs() > 0.0 {
+        if ln_r > 0.0 {
             let rinv = r.recip().value();
             let num = g * rinv + 1.0;
             let den = g * rinv * sa + sb;
-            (num / den, -den.inv(), r.ln_abs() + 0.5 * num.norm_sqr().ln())
+            (num / den, -den.inv(), ln_r + 0.5 * num.norm_sqr().ln())
         } else {
             let rv = r.value();
             let num = g + rv;
@@ -469,7 +465,7 @@ impl Homotopy {
     fn finish(&self, sa: C64, sb: C64, sz: C64, q: ScaledComplex, u: ScaledComplex, da: C64, near2: f64) -> RootEval {
         let (newton, tangent, ln_h_over_pa) = self.combine(sa, sb, q);
         let aberth = newton / (1.0 - newton * sz);
-        let ln_weierstrass = u.ln_abs() + da.norm().ln() + ln_h_over_pa - self.ln_leading();
+        let ln_weierstrass = u.ln_abs() + 0.5 * da.norm_sqr().ln() + ln_h_over_pa - self.ln_leading;
         RootEval {
             aberth,
             tangent,

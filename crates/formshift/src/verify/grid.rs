@@ -181,10 +181,26 @@ fn for_cells_of<const D: usize>(origin: Point<D>, cell: f64, dims: [usize; D], b
     }
 }
 
+/// Up to this many points [`closest_pair`] compares every pair.
+const BRUTE_FORCE_MAX: usize = 96;
+
 /// The closest pair of points: (i, j, distance), i < j. `None` for fewer than two points.
 pub fn closest_pair<const D: usize>(points: &[Point<D>]) -> Option<(usize, usize, f64)> {
     if points.len() < 2 {
         return None;
+    }
+    // Few points: every pair is cheaper than building a grid.
+    if points.len() <= BRUTE_FORCE_MAX {
+        let mut best = (0, 1, f64::INFINITY);
+        for i in 0..points.len() {
+            for j in i + 1..points.len() {
+                let d2: f64 = (0..D).map(|c| (points[i][c] - points[j][c]).powi(2)).sum();
+                if d2 < best.2 {
+                    best = (i, j, d2);
+                }
+            }
+        }
+        return Some((best.0, best.1, best.2.sqrt()));
     }
     let all = Aabb::of_points(points);
     let volume: f64 = (0..D).map(|c| (all.hi[c] - all.lo[c]).max(1e-300)).product();
