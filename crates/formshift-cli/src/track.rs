@@ -7,6 +7,7 @@ use formshift::plan::AnyPlan;
 use formshift::timing::TimeLaw;
 use formshift::track::{self, Gains, Pose, TrackOptions, TrackReport, Tracking, UnicycleLimits};
 use formshift::trajectory::write_sampled_csv;
+use formshift::verify::VerifyOptions;
 use std::path::PathBuf;
 
 /// What `formshift track` was asked.
@@ -57,6 +58,9 @@ struct Summary<'a> {
     radius: f64,
     tracking: &'a TrackReport,
 }
+
+/// Recorded poses per robot at least (for the picture's curves).
+const PICTURE_POINTS: usize = 800;
 
 /// Runs `formshift track`.
 pub fn run_track(args: TrackArgs) -> Result<(), Failure> {
@@ -161,18 +165,30 @@ impl Setup<'_> {
         plan_separation: Option<f64>,
     ) -> Result<(), Failure> {
         let gains = self.gains.unwrap_or_else(|| Gains::for_plan(path, law));
-        // Steps land on every CSV sample time.
+        // Steps land on every CSV sample time, and `per_sample` recorded poses lie
+        // between two samples, so the picture has at least PICTURE_POINTS per path.
         let intervals = self.args.samples - 1;
-        let steps = self.args.steps.unwrap_or_else(|| track::auto_steps(path, law, &gains));
-        let steps = steps.div_ceil(intervals) * intervals;
+        let per_sample = PICTURE_POINTS.div_ceil(intervals);
+        let recorded = intervals * per_sample;
+        let steps = self
+            .args
+            .steps
+            .unwrap_or_else(|| track::auto_steps(path, law, &gains, &self.limits));
+        let steps = steps.div_ceil(recorded) * recorded;
         let options = TrackOptions {
             gains: Some(gains),
             initial_error: self.initial_error,
             limits: self.limits,
             steps: Some(steps),
+            record_every: steps / recorded,
+            check: VerifyOptions {
+                radius,
+                goal: None,
+                goal_tolerance: None,
+            },
         };
         let tracked = track::track(path, law, &options).map_err(|e| bad_input(format!("{}: {e}", self.plan_name)))?;
-        let report = tracked.report(radius, None, None);
+        let report = &tracked.report;
         let summary = Summary {
             name,
             agents: tracked.agents,
@@ -181,7 +197,7 @@ impl Setup<'_> {
             limits: self.limits,
             plan_separation,
             radius,
-            tracking: &report,
+            tracking: report,
         };
         if self.args.json {
             let value = serde_json::json!({
@@ -215,7 +231,7 @@ impl Setup<'_> {
         }
         let mut outputs = Vec::new();
         if let Some(csv) = &self.args.csv {
-            outputs.push((csv.clone(), csv_of(&tracked, steps / intervals)));
+            outputs.push((csv.clone(), csv_of(&tracked, per_sample)));
         }
         if let Some(svg) = &self.args.svg {
             let title = format!("{name}: tracked by unicycles");

@@ -25,8 +25,10 @@
 //!
 //! The closed loop is integrated with the classical Runge–Kutta method at a fixed step
 //! (steps are split where the path's curvature may jump, so that no step straddles a
-//! jump of ω_r), the control being recomputed at every stage. Optional limits saturate
-//! |v| and |ω|.
+//! jump of ω_r), the control being recomputed at every stage. Without a turn-rate limit
+//! the heading is integrated as θ_e = θ_r − θ, whose rate −v_r (K_y y_e + K_θ sin θ_e)
+//! holds no ω_r: near a cusp of a path, where the reference turns on the spot and ω_r
+//! spikes, the robot turns with it exactly. Optional limits saturate |v| and |ω|.
 
 use crate::path::GroupPath;
 use crate::timing::TimeLaw;
@@ -99,6 +101,12 @@ pub struct TrackOptions {
     pub limits: UnicycleLimits,
     /// Number of RK4 steps over [0, T]; `None` picks [`auto_steps`].
     pub steps: Option<usize>,
+    /// Keep the poses of every this many steps (and the last) in [`Tracking::poses`];
+    /// 0 or 1 keeps every step. The report covers every step either way.
+    pub record_every: usize,
+    /// What the tracked robots are checked against: their radius and the goal set
+    /// (with its tolerance).
+    pub check: VerifyOptions<2>,
 }
 
 /// Why a tracking run cannot start.
@@ -237,8 +245,10 @@ fn path_scales(path: &impl GroupPath<2>) -> (f64, f64) {
 
 /// A step count that keeps RK4 well inside its stability region: at least 2000
 /// steps, and a step no longer than a quarter of the fastest closed-loop time
-/// constant, estimated as K_x + v_max (√K_y + K_θ) + max |ω_r| over a sampled reference.
-pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains) -> usize {
+/// constant, estimated as K_x + v_max (√K_y + K_θ) over a sampled reference, plus the
+/// turn-rate limit when there is one. (The reference's own turn rate does not count:
+/// without a limit the heading is integrated relative to the reference, see [`track`].)
+pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains, limits: &UnicycleLimits) -> usize {
     const SAMPLES: usize = 2000;
     let (_, diameter) = path_scales(path);
     let tiny = 1e-12 * diameter.max(1e-300);
@@ -246,10 +256,10 @@ pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains) -> usi
     for j in 0..path.agent_count() {
         for i in 0..=SAMPLES {
             let r = reference(path, law, j, law.duration * i as f64 / SAMPLES as f64, 0.0, tiny);
-            let rate = gains.kx + r.speed * (gains.ky.sqrt() + gains.ktheta) + r.turn_rate.abs();
-            fastest = fastest.max(rate);
+            fastest = fastest.max(gains.kx + r.speed * (gains.ky.sqrt() + gains.ktheta));
         }
     }
+    fastest += limits.max_turn_rate.unwrap_or(0.0);
     let needed = (4.0 * law.duration * fastest).ceil();
     if needed.is_finite() {
         (needed as usize).clamp(SAMPLES, 10_000_000)
@@ -258,24 +268,174 @@ pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains) -> usi
     }
 }
 
-/// The tracked robots: poses at every integration step, beside their references.
+/// The tracked robots: their poses at the recorded steps, and the report on every step.
 #[derive(Clone, Debug)]
 pub struct Tracking {
-    /// Step times 0, h, 2h, ..., T.
+    /// Recorded times: every [`TrackOptions::record_every`]-th step, and T.
     pub times: Vec<f64>,
     /// Number of robots.
     pub agents: usize,
-    /// `poses[i * agents + j]`: robot j at step i.
+    /// `poses[i * agents + j]`: robot j at recorded time i.
     pub poses: Vec<Pose>,
-    /// `references[i * agents + j]`: its reference pose then.
-    pub references: Vec<Pose>,
-    /// The gains used.
-    pub gains: Gains,
-    /// Number of (robot, step) pairs at which a limit saturated the control.
-    pub saturated: usize,
+    /// Errors, separation and the verifier's figures over every step.
+    pub report: TrackReport,
 }
 
-/// Simulates every robot tracking its planned trajectory.
+impl Tracking {
+    /// The recorded positions as samples in time (for CSV files).
+    pub fn sampled(&self) -> Sampled<2> {
+        Sampled {
+            times: self.times.clone(),
+            agents: self.agents,
+            positions: self.poses.iter().map(|p| [p.x, p.y]).collect(),
+        }
+    }
+}
+
+/// A largest error: its value, which robot, when.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ErrorAt {
+    /// The error.
+    pub value: f64,
+    /// Robot index.
+    pub agent: usize,
+    /// Time.
+    pub at_t: f64,
+}
+
+impl ErrorAt {
+    fn none(at_t: f64) -> ErrorAt {
+        ErrorAt {
+            value: 0.0,
+            agent: 0,
+            at_t,
+        }
+    }
+
+    fn raise(&mut self, value: f64, agent: usize, at_t: f64) {
+        if value > self.value {
+            *self = ErrorAt { value, agent, at_t };
+        }
+    }
+}
+
+/// How well the robots tracked their plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackReport {
+    /// Gains used.
+    pub gains: Gains,
+    /// Number of RK4 steps.
+    pub steps: usize,
+    /// Step length in seconds.
+    pub step: f64,
+    /// Largest position error |p_r − p| over robots and steps.
+    pub max_error: ErrorAt,
+    /// Root mean square of the position error over robots and steps.
+    pub rms_error: f64,
+    /// Largest position error in each quarter of [0, T] (shows the decay).
+    pub max_error_by_quarter: [f64; 4],
+    /// Largest position error at t = T.
+    pub final_position_error: ErrorAt,
+    /// Largest |θ_r − θ| at t = T, wrapped into [0, π].
+    pub final_heading_error: ErrorAt,
+    /// The verifier's report on the tracked positions at every step (straight lines
+    /// between steps): separation of the tracked robots, speeds, goal set.
+    pub verification: Report,
+    /// How far an integration step's arc can leave its chord (a_max h² / 8, with
+    /// a_max the largest acceleration seen between steps): the tracked robots'
+    /// separation over continuous time is the chords' separation within twice this.
+    pub chord_allowance: f64,
+    /// Fraction of (robot, step) pairs at which a limit saturated the control.
+    pub saturated_fraction: f64,
+}
+
+/// Positions held for the verifier: at most this many (robot, step) entries at once.
+const VERIFY_BLOCK_ENTRIES: usize = 1 << 20;
+
+/// The verifier's reports on consecutive blocks of steps, merged into one. Blocks
+/// overlap by two samples, so every chord and every interior sample (where the
+/// acceleration is differenced) lies inside some block.
+struct BlockVerifier {
+    agents: usize,
+    capacity: usize,
+    times: Vec<f64>,
+    positions: Vec<[f64; 2]>,
+    merged: Option<Report>,
+}
+
+impl BlockVerifier {
+    fn new(agents: usize) -> Self {
+        Self::with_capacity(agents, (VERIFY_BLOCK_ENTRIES / agents.max(1)).max(4))
+    }
+
+    /// Blocks of `capacity` sample times (at least 3).
+    fn with_capacity(agents: usize, capacity: usize) -> Self {
+        BlockVerifier {
+            agents,
+            capacity: capacity.max(3),
+            times: Vec::new(),
+            positions: Vec::new(),
+            merged: None,
+        }
+    }
+
+    fn push(&mut self, t: f64, poses: &[Pose], check: &VerifyOptions<2>) {
+        self.times.push(t);
+        self.positions.extend(poses.iter().map(|p| [p.x, p.y]));
+        if self.times.len() >= self.capacity {
+            self.flush(check, false);
+        }
+    }
+
+    fn flush(&mut self, check: &VerifyOptions<2>, last: bool) {
+        if self.times.len() < 2 {
+            return;
+        }
+        let options = VerifyOptions {
+            radius: check.radius,
+            goal: if last { check.goal.clone() } else { None },
+            goal_tolerance: check.goal_tolerance,
+        };
+        let block = Sampled {
+            times: self.times.clone(),
+            agents: self.agents,
+            positions: self.positions.clone(),
+        };
+        let report = verify(&Trajectories::Sampled(block), &options);
+        self.merged = Some(match self.merged.take() {
+            None => report,
+            Some(mut m) => {
+                if let Some(s) = report.separation {
+                    if m.separation.as_ref().is_none_or(|ms| s.min < ms.min) {
+                        m.separation = Some(s);
+                    }
+                }
+                if report.speed.bound > m.speed.bound {
+                    m.speed = report.speed;
+                }
+                if report.acceleration.bound > m.acceleration.bound {
+                    m.acceleration = report.acceleration;
+                }
+                m.end_separation = report.end_separation;
+                m.goal = report.goal;
+                m
+            }
+        });
+        // Keep the last two samples: the next block starts from them.
+        let keep = self.times.len().saturating_sub(2);
+        self.times.drain(..keep);
+        self.positions.drain(..keep * self.agents);
+    }
+
+    fn finish(mut self, check: &VerifyOptions<2>, duration: f64) -> Report {
+        self.flush(check, true);
+        let mut report = self.merged.expect("at least one step");
+        report.duration = duration;
+        report
+    }
+}
+
+/// Simulates every robot tracking its planned trajectory, and reports on it.
 pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) -> Result<Tracking, TrackError> {
     let n = path.agent_count();
     if n == 0 {
@@ -301,12 +461,16 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
             return Err(TrackError::NotFinite { name, value });
         }
     }
-    let steps = options.steps.unwrap_or_else(|| auto_steps(path, law, &gains)).max(1);
+    let steps = options
+        .steps
+        .unwrap_or_else(|| auto_steps(path, law, &gains, &options.limits))
+        .max(1);
+    let record_every = options.record_every.max(1);
     let (_, diameter) = path_scales(path);
     let tiny = 1e-12 * diameter.max(1e-300);
     let duration = law.duration;
     let h = duration / steps as f64;
-    let times: Vec<f64> = (0..=steps).map(|i| if i == steps { duration } else { i as f64 * h }).collect();
+    let time_of = |i: usize| if i == steps { duration } else { i as f64 * h };
 
     // Held headings start from the first defined tangent ahead on the path.
     let mut held: Vec<f64> = (0..n)
@@ -317,8 +481,8 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
                 .map_or(0.0, |d| d[1].atan2(d[0]))
         })
         .collect();
-    let mut poses = Vec::with_capacity((steps + 1) * n);
-    let mut references = Vec::with_capacity((steps + 1) * n);
+    let mut poses: Vec<Pose> = Vec::with_capacity(n);
+    let mut references: Vec<Pose> = Vec::with_capacity(n);
     for (j, held_j) in held.iter_mut().enumerate() {
         let r = reference(path, law, j, 0.0, *held_j, tiny);
         *held_j = r.pose.theta;
@@ -329,6 +493,40 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
             theta: r.pose.theta + e0.theta,
         });
     }
+    // Without a turn-rate limit the heading is integrated as θ_e = θ_r − θ: near a
+    // cusp of the path (x' ≈ 0) the reference turns on the spot, ω_r spikes (10⁵ rad/s
+    // on the 100-agent grid → circle plan) and θ itself would need steps far shorter
+    // than the spike; θ_e's rate has no ω_r in it, and the robot turns with the
+    // reference exactly. With a limit, ω is bounded and θ is integrated directly.
+    let heading_free = options.limits.max_turn_rate.is_none();
+    let mut third: Vec<f64> = poses
+        .iter()
+        .zip(&references)
+        .map(|(p, r)| if heading_free { r.theta - p.theta } else { p.theta })
+        .collect();
+    // Statistics over every step, gathered as the integration goes.
+    let mut max_error = ErrorAt::none(0.0);
+    let mut quarters = [0.0f64; 4];
+    let mut sum_sq = 0.0;
+    let mut errors = |i: usize, poses: &[Pose], references: &[Pose]| {
+        let t = time_of(i);
+        let quarter = ((4.0 * t / duration) as usize).min(3);
+        for (j, (p, r)) in poses.iter().zip(references).enumerate() {
+            let e = (r.x - p.x).hypot(r.y - p.y);
+            sum_sq += e * e;
+            quarters[quarter] = quarters[quarter].max(e);
+            max_error.raise(e, j, t);
+        }
+    };
+    errors(0, &poses, &references);
+    let mut verifier = BlockVerifier::new(n);
+    verifier.push(0.0, &poses, &options.check);
+    let mut recorded_times = vec![0.0];
+    let mut recorded = poses.clone();
+    // Largest acceleration between steps, from consecutive chords' velocities.
+    let mut chord_velocity: Vec<Option<[f64; 2]>> = vec![None; n];
+    let mut accel: f64 = 0.0;
+
     // The reference's turn rate jumps where the path's second derivative does (the
     // knots of a piecewise cubic): RK4 steps end there, or they would lose their order.
     let mut break_times: Vec<f64> = path
@@ -339,10 +537,10 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
         .collect();
     break_times.sort_by(f64::total_cmp);
     break_times.dedup();
-    let mut saturated = 0;
+    let mut saturated = 0usize;
     let mut stage_times: Vec<f64> = Vec::new();
     for i in 0..steps {
-        let (t0, t1) = (times[i], times[i + 1]);
+        let (t0, t1) = (time_of(i), time_of(i + 1));
         stage_times.clear();
         stage_times.push(t0);
         let from = break_times.partition_point(|&b| b <= t0);
@@ -353,21 +551,28 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
                 .filter(|&&b| b - t0 > 1e-9 * h && t1 - b > 1e-9 * h),
         );
         stage_times.push(t1);
-        for j in 0..n {
-            let mut q = poses[i * n + j];
+        for (j, pose) in poses.iter_mut().enumerate() {
+            // State (x, y, third): third is θ_e = θ_r − θ when the turn rate is free,
+            // else θ itself.
+            let mut q = [pose.x, pose.y, third[j]];
             let hold = held[j];
             let mut any_saturated = false;
-            let mut field = |t: f64, p: &Pose| -> [f64; 3] {
+            let mut field = |t: f64, st: &[f64; 3]| -> [f64; 3] {
                 let r = reference(path, law, j, t, hold, tiny);
-                let (v, w, sat) = control(&gains, &r, p, &options.limits);
+                let theta = if heading_free { r.pose.theta - st[2] } else { st[2] };
+                let p = Pose { x: st[0], y: st[1], theta };
+                let (v, w, sat) = control(&gains, &r, &p, &options.limits);
                 any_saturated |= sat;
-                [v * p.theta.cos(), v * p.theta.sin(), w]
+                let turn = if heading_free {
+                    // θ̇_e = ω_r − ω = −v_r (K_y y_e + K_θ sin θ_e): ω_r cancels.
+                    let e = error_pose(&r.pose, &p);
+                    -r.speed * (gains.ky * e.y + gains.ktheta * e.theta.sin())
+                } else {
+                    w
+                };
+                [v * theta.cos(), v * theta.sin(), turn]
             };
-            let shift = |p: &Pose, k: [f64; 3], f: f64| Pose {
-                x: p.x + f * k[0],
-                y: p.y + f * k[1],
-                theta: p.theta + f * k[2],
-            };
+            let shift = |st: &[f64; 3], k: [f64; 3], f: f64| -> [f64; 3] { std::array::from_fn(|c| st[c] + f * k[c]) };
             for w in stage_times.windows(2) {
                 let (a, b) = (w[0], w[1]);
                 let dt = b - a;
@@ -379,184 +584,60 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
                 let k2 = field(a + 0.5 * dt, &shift(&q, k1, 0.5 * dt));
                 let k3 = field(a + 0.5 * dt, &shift(&q, k2, 0.5 * dt));
                 let k4 = field(b - inside, &shift(&q, k3, dt));
-                q = Pose {
-                    x: q.x + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-                    y: q.y + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-                    theta: q.theta + dt / 6.0 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
-                };
+                q = std::array::from_fn(|c| q[c] + dt / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]));
             }
             saturated += usize::from(any_saturated);
-            poses.push(q);
+            let v = [(q[0] - pose.x) / (t1 - t0), (q[1] - pose.y) / (t1 - t0)];
+            if let Some(u) = chord_velocity[j] {
+                accel = accel.max((v[0] - u[0]).hypot(v[1] - u[1]) / (t1 - t0));
+            }
+            chord_velocity[j] = Some(v);
+            (pose.x, pose.y, third[j]) = (q[0], q[1], q[2]);
         }
         for (j, held_j) in held.iter_mut().enumerate() {
             let r = reference(path, law, j, t1, *held_j, tiny);
             if r.heading_defined {
                 *held_j = r.pose.theta;
             }
-            references.push(r.pose);
-        }
-    }
-    Ok(Tracking {
-        times,
-        agents: n,
-        poses,
-        references,
-        gains,
-        saturated,
-    })
-}
-
-/// A largest error: its value, which robot, when.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ErrorAt {
-    /// The error.
-    pub value: f64,
-    /// Robot index.
-    pub agent: usize,
-    /// Time.
-    pub at_t: f64,
-}
-
-/// How well the robots tracked their plan.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrackReport {
-    /// Gains used.
-    pub gains: Gains,
-    /// Number of RK4 steps and their length.
-    pub steps: usize,
-    /// Step length in seconds.
-    pub step: f64,
-    /// Largest position error |p_r − p| over robots and steps.
-    pub max_error: ErrorAt,
-    /// Root mean square of the position error over robots and steps.
-    pub rms_error: f64,
-    /// Largest position error in each quarter of [0, T] (shows the decay).
-    pub max_error_by_quarter: [f64; 4],
-    /// Largest position error at t = T.
-    pub final_position_error: ErrorAt,
-    /// Largest |θ_r − θ| at t = T, wrapped into [0, π].
-    pub final_heading_error: ErrorAt,
-    /// Verifier's report on the tracked positions (straight lines between steps):
-    /// separation of the tracked robots, speeds, goal reached within tolerance.
-    pub verification: Report,
-    /// How far an integration step's arc can leave its chord (a_max h² / 8, with
-    /// a_max the largest acceleration seen between steps): the tracked robots'
-    /// separation over continuous time is the chords' separation within twice this.
-    pub chord_allowance: f64,
-    /// Fraction of (robot, step) pairs at which a limit saturated the control.
-    pub saturated_fraction: f64,
-}
-
-impl Tracking {
-    /// The tracked positions as samples in time (for the verifier and CSV files).
-    pub fn sampled(&self) -> Sampled<2> {
-        Sampled {
-            times: self.times.clone(),
-            agents: self.agents,
-            positions: self.poses.iter().map(|p| [p.x, p.y]).collect(),
-        }
-    }
-
-    /// Errors, separation and the verifier's report; `goal` and `goal_tolerance` are
-    /// what the final positions are checked against.
-    pub fn report(&self, radius: f64, goal: Option<Vec<[f64; 2]>>, goal_tolerance: Option<f64>) -> TrackReport {
-        let n = self.agents;
-        let steps = self.times.len() - 1;
-        let duration = self.times[steps];
-        let distance = |i: usize, j: usize| {
-            let (r, p) = (&self.references[i * n + j], &self.poses[i * n + j]);
-            (r.x - p.x).hypot(r.y - p.y)
-        };
-        let mut max_error = ErrorAt {
-            value: 0.0,
-            agent: 0,
-            at_t: 0.0,
-        };
-        let mut sum_sq = 0.0;
-        let mut quarters = [0.0f64; 4];
-        for i in 0..=steps {
-            let quarter = ((4.0 * self.times[i] / duration) as usize).min(3);
-            for j in 0..n {
-                let e = distance(i, j);
-                sum_sq += e * e;
-                quarters[quarter] = quarters[quarter].max(e);
-                if e > max_error.value {
-                    max_error = ErrorAt {
-                        value: e,
-                        agent: j,
-                        at_t: self.times[i],
-                    };
-                }
-            }
-        }
-        let largest_at_end = |f: &dyn Fn(usize) -> f64| {
-            (0..n).fold(
-                ErrorAt {
-                    value: 0.0,
-                    agent: 0,
-                    at_t: duration,
-                },
-                |best, j| {
-                    let e = f(j);
-                    if e > best.value {
-                        ErrorAt {
-                            value: e,
-                            agent: j,
-                            at_t: duration,
-                        }
-                    } else {
-                        best
-                    }
-                },
-            )
-        };
-        let final_position_error = largest_at_end(&|j| distance(steps, j));
-        let final_heading_error = largest_at_end(&|j| {
-            let (r, p) = (&self.references[steps * n + j], &self.poses[steps * n + j]);
-            wrap_angle(r.theta - p.theta).abs()
-        });
-        // Largest acceleration between steps, from the velocity vectors at the steps.
-        let mut accel: f64 = 0.0;
-        let velocity = |i: usize, j: usize| {
-            let h = if i < steps {
-                self.times[i + 1] - self.times[i]
+            references[j] = r.pose;
+            poses[j].theta = if heading_free {
+                wrap_angle(r.pose.theta - third[j])
             } else {
-                self.times[i] - self.times[i - 1]
+                third[j]
             };
-            let (a, b) = if i < steps { (i, i + 1) } else { (i - 1, i) };
-            let (p, q) = (&self.poses[a * n + j], &self.poses[b * n + j]);
-            [(q.x - p.x) / h, (q.y - p.y) / h]
-        };
-        for i in 1..steps {
-            let h = self.times[i] - self.times[i - 1];
-            for j in 0..n {
-                let (u, w) = (velocity(i - 1, j), velocity(i, j));
-                accel = accel.max((w[0] - u[0]).hypot(w[1] - u[1]) / h);
-            }
         }
-        let step = duration / steps as f64;
-        let verification = verify(
-            &Trajectories::Sampled(self.sampled()),
-            &VerifyOptions {
-                radius,
-                goal,
-                goal_tolerance,
-            },
-        );
-        TrackReport {
-            gains: self.gains,
-            steps,
-            step,
-            max_error,
-            rms_error: (sum_sq / ((steps + 1) * n) as f64).sqrt(),
-            max_error_by_quarter: quarters,
-            final_position_error,
-            final_heading_error,
-            verification,
-            chord_allowance: accel * step * step / 8.0,
-            saturated_fraction: self.saturated as f64 / (steps * n) as f64,
+        errors(i + 1, &poses, &references);
+        verifier.push(t1, &poses, &options.check);
+        if (i + 1) % record_every == 0 || i + 1 == steps {
+            recorded_times.push(t1);
+            recorded.extend_from_slice(&poses);
         }
     }
+    let mut final_position_error = ErrorAt::none(duration);
+    let mut final_heading_error = ErrorAt::none(duration);
+    for (j, (p, r)) in poses.iter().zip(&references).enumerate() {
+        final_position_error.raise((r.x - p.x).hypot(r.y - p.y), j, duration);
+        final_heading_error.raise(wrap_angle(r.theta - p.theta).abs(), j, duration);
+    }
+    let report = TrackReport {
+        gains,
+        steps,
+        step: h,
+        max_error,
+        rms_error: (sum_sq / ((steps + 1) * n) as f64).sqrt(),
+        max_error_by_quarter: quarters,
+        final_position_error,
+        final_heading_error,
+        verification: verifier.finish(&options.check, duration),
+        chord_allowance: accel * h * h / 8.0,
+        saturated_fraction: saturated as f64 / (steps * n) as f64,
+    };
+    Ok(Tracking {
+        times: recorded_times,
+        agents: n,
+        poses: recorded,
+        report,
+    })
 }
 
 #[cfg(test)]
@@ -665,7 +746,7 @@ mod tests {
         // to RK4's accuracy.
         let law = TimeLaw::new(LawShape::Smooth, 4.0);
         let tracked = track(&line(), &law, &TrackOptions::default()).expect("tracks");
-        let report = tracked.report(0.0, None, None);
+        let report = &tracked.report;
         assert!(report.max_error.value < 1e-9, "stays on a straight reference: {report:?}");
     }
 
@@ -716,9 +797,95 @@ mod tests {
             .map(|(p, t)| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]) / (t[1] - t[0]))
             .fold(0.0, f64::max);
         assert!(fastest <= 2.0 + 1e-9, "speed within the limit: {fastest}");
-        assert!(tracked.saturated > 0, "the limit was active");
+        assert!(tracked.report.saturated_fraction > 0.0, "the limit was active");
         // The reference peaks at 1.875 × 10/4 = 4.69 > 2: the robot falls behind.
-        assert!(tracked.report(0.0, None, None).max_error.value > 1.0, "falls behind");
+        assert!(tracked.report.max_error.value > 1.0, "falls behind");
+    }
+
+    /// One agent out along the x-axis and back: a cusp at s = ½ where x' = 0 and the
+    /// heading reverses.
+    struct OutAndBack;
+
+    impl GroupPath<2> for OutAndBack {
+        fn agent_count(&self) -> usize {
+            1
+        }
+        fn position(&self, _: usize, s: f64) -> [f64; 2] {
+            [1.0 - (2.0 * s - 1.0).powi(2), 0.0]
+        }
+        fn velocity(&self, _: usize, s: f64) -> [f64; 2] {
+            [-4.0 * (2.0 * s - 1.0), 0.0]
+        }
+        fn acceleration(&self, _: usize, _: f64) -> [f64; 2] {
+            [-8.0, 0.0]
+        }
+    }
+
+    #[test]
+    fn a_robot_turns_with_its_reference_at_a_cusp() {
+        // The reference heading jumps by π at the cusp (ω_r is an impulse there). The
+        // heading is integrated relative to the reference, so the robot turns with it
+        // and stays on its path; integrating θ itself would leave it facing backwards.
+        let law = TimeLaw::new(LawShape::Smooth, 4.0);
+        let tracked = track(&OutAndBack, &law, &TrackOptions::default()).expect("tracks");
+        let r = &tracked.report;
+        assert!(r.max_error.value < 1e-9, "on its path through the cusp: {:?}", r.max_error);
+        assert!(
+            r.final_heading_error.value < 1e-9,
+            "faces back along −x at the end: {:?}",
+            r.final_heading_error
+        );
+        let last = tracked.poses.last().expect("poses");
+        assert!(wrap_angle(last.theta - PI).abs() < 1e-9, "heading π at the end: {last:?}");
+    }
+
+    #[test]
+    fn blocks_of_steps_verify_like_the_whole() {
+        // Three robots on wiggly sampled paths, one closest approach in the middle.
+        let (n, count) = (3, 101);
+        let times: Vec<f64> = (0..count).map(|i| i as f64 * 0.1).collect();
+        let positions: Vec<[f64; 2]> = times
+            .iter()
+            .flat_map(|&t| [[t, (3.0 * t).sin()], [10.0 - t, 0.3 + (2.0 * t).cos()], [5.0, 4.0 - 0.5 * t]])
+            .collect();
+        let check = VerifyOptions {
+            radius: 0.0,
+            goal: Some(positions[(count - 1) * n..].to_vec()),
+            goal_tolerance: None,
+        };
+        let whole = verify(
+            &Trajectories::Sampled(Sampled {
+                times: times.clone(),
+                agents: n,
+                positions: positions.clone(),
+            }),
+            &check,
+        );
+        for capacity in [3, 4, 7, 50, 1000] {
+            let mut blocks = BlockVerifier::with_capacity(n, capacity);
+            for (i, &t) in times.iter().enumerate() {
+                let poses: Vec<Pose> = positions[i * n..(i + 1) * n]
+                    .iter()
+                    .map(|p| Pose {
+                        x: p[0],
+                        y: p[1],
+                        theta: 0.0,
+                    })
+                    .collect();
+                blocks.push(t, &poses, &check);
+            }
+            let mut merged = blocks.finish(&check, whole.duration);
+            // The certified lower bound is a branch and bound's bracket end: blocks
+            // split the work differently, so it agrees to the verifier's accuracy.
+            let (m, w) = (merged.separation.clone().expect("pairs"), whole.separation.clone().expect("pairs"));
+            assert_eq!(m.attained, w.attained, "blocks of {capacity}: same closest approach");
+            assert!(
+                m.min <= m.attained && (m.min - w.min).abs() <= 1e-7 * w.min,
+                "blocks of {capacity}: {m:?} vs {w:?}"
+            );
+            merged.separation = whole.separation.clone();
+            assert_eq!(merged, whole, "blocks of {capacity} samples");
+        }
     }
 
     #[test]

@@ -6,6 +6,7 @@ use formshift::path::GroupPath;
 use formshift::scenario::{AnyScenario, ContinuumProblem, Format};
 use formshift::timing::TimeLaw;
 use formshift::track::{track, Pose, TrackOptions, TrackReport};
+use formshift::verify::VerifyOptions;
 use proptest::prelude::*;
 
 fn load(name: &str) -> AnyScenario {
@@ -32,11 +33,15 @@ fn fig15() -> (formshift::path::HermitePath<2>, TimeLaw, Vec<[f64; 2]>, f64) {
 fn run(path: &impl GroupPath<2>, law: &TimeLaw, error: Pose, goal: &[[f64; 2]]) -> TrackReport {
     let options = TrackOptions {
         initial_error: error,
+        // Generous goal tolerance: the question is how close, answered by the report.
+        check: VerifyOptions {
+            radius: 0.0,
+            goal: Some(goal.to_vec()),
+            goal_tolerance: Some(1.0),
+        },
         ..Default::default()
     };
-    let tracked = track(path, law, &options).expect("tracks");
-    // Generous goal tolerance: the question is how close, answered by the report.
-    tracked.report(0.0, Some(goal.to_vec()), Some(1.0))
+    track(path, law, &options).expect("tracks").report
 }
 
 /// The tracking error decays: each quarter of [0, T] ends with a smaller largest
