@@ -5,7 +5,7 @@ use formshift::continuum::AffineFormation;
 use formshift::path::GroupPath;
 use formshift::plan::AnyPlan;
 use formshift::timing::TimeLaw;
-use formshift::track::{self, Gains, Pose, TrackOptions, TrackReport, Tracking, UnicycleLimits};
+use formshift::track::{self, Gains, Pose, TrackError, TrackOptions, TrackReport, Tracking, UnicycleLimits};
 use formshift::trajectory::write_sampled_csv;
 use formshift::verify::VerifyOptions;
 use std::path::PathBuf;
@@ -170,10 +170,12 @@ impl Setup<'_> {
         let intervals = self.args.samples - 1;
         let per_sample = PICTURE_POINTS.div_ceil(intervals);
         let recorded = intervals * per_sample;
-        let steps = self
-            .args
-            .steps
-            .unwrap_or_else(|| track::auto_steps(path, law, &gains, &self.limits));
+        let steps = match self.args.steps {
+            Some(steps) => steps,
+            None => {
+                track::auto_steps(path, law, &gains, &self.limits).map_err(|e| bad_input(format!("{}: --gains: {e}", self.plan_name)))?
+            }
+        };
         let steps = steps.div_ceil(recorded) * recorded;
         let options = TrackOptions {
             gains: Some(gains),
@@ -187,7 +189,10 @@ impl Setup<'_> {
                 goal_tolerance: None,
             },
         };
-        let tracked = track::track(path, law, &options).map_err(|e| bad_input(format!("{}: {e}", self.plan_name)))?;
+        let tracked = track::track(path, law, &options).map_err(|e| match e {
+            TrackError::Diverged { .. } => infeasible(format!("{}: {e}", self.plan_name)),
+            _ => bad_input(format!("{}: {e}", self.plan_name)),
+        })?;
         let report = &tracked.report;
         let summary = Summary {
             name,

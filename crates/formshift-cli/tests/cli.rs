@@ -487,12 +487,22 @@ fn track_bad_input_exits_2_and_writes_nothing() {
         (vec!["--max-turn-rate", "-2"], "--max-turn-rate"),
         (vec!["--samples", "1"], "--samples"),
         (vec!["--steps", "0"], "--steps"),
+        (vec!["--gains", "1e300,1e300,1e300"], "too fast for a fixed step"),
     ] {
         let (code, _, err) = run(bin().arg("track").arg(&plan).args(&args).args(["--csv", csv.to_str().unwrap()]));
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?} names {needle}: {err}");
         assert!(!csv.exists(), "{args:?}: no output");
     }
+    // Stiff gains with too few steps: the simulation diverges, exit 1, no output.
+    let (code, _, err) =
+        run(bin()
+            .arg("track")
+            .arg(&plan)
+            .args(["--gains", "1e3,1e3,1e3", "--steps", "100", "--csv", csv.to_str().unwrap()]));
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("diverged") && err.contains("--steps"), "{err}");
+    assert!(!csv.exists(), "no output");
     let missing = dir.join("missing.json");
     let (code, _, err) = run(bin().arg("track").arg(&missing));
     assert_eq!(code, 2, "{err}");

@@ -129,6 +129,21 @@ pub enum TrackError {
         /// Its value.
         value: f64,
     },
+    /// The gains make the closed loop so fast that a fixed step cannot follow it.
+    #[error("the gains make the closed loop too fast for a fixed step: RK4 would need {needed:.3e} steps (at most {MAX_STEPS}); lower the gains")]
+    TooStiff {
+        /// Steps the automatic choice would need.
+        needed: f64,
+    },
+    /// A robot's state left the finite numbers (the step is too long for the gains,
+    /// or the initial error is enormous).
+    #[error("the simulation diverged: robot {agent} left the finite numbers at t = {at_t:.6} s; give more --steps or lower the gains")]
+    Diverged {
+        /// The robot.
+        agent: usize,
+        /// When.
+        at_t: f64,
+    },
     /// There is nothing to track.
     #[error("the plan has no agents")]
     NoAgents,
@@ -248,7 +263,7 @@ fn path_scales(path: &impl GroupPath<2>) -> (f64, f64) {
 /// constant, estimated as K_x + v_max (√K_y + K_θ) over a sampled reference, plus the
 /// turn-rate limit when there is one. (The reference's own turn rate does not count:
 /// without a limit the heading is integrated relative to the reference, see [`track`].)
-pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains, limits: &UnicycleLimits) -> usize {
+pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains, limits: &UnicycleLimits) -> Result<usize, TrackError> {
     const SAMPLES: usize = 2000;
     let (_, diameter) = path_scales(path);
     let tiny = 1e-12 * diameter.max(1e-300);
@@ -261,12 +276,14 @@ pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains, limits
     }
     fastest += limits.max_turn_rate.unwrap_or(0.0);
     let needed = (4.0 * law.duration * fastest).ceil();
-    if needed.is_finite() {
-        (needed as usize).clamp(SAMPLES, 10_000_000)
-    } else {
-        SAMPLES
+    if !(needed <= MAX_STEPS as f64) {
+        return Err(TrackError::TooStiff { needed });
     }
+    Ok((needed as usize).max(SAMPLES))
 }
+
+/// Most RK4 steps [`auto_steps`] picks.
+pub const MAX_STEPS: usize = 10_000_000;
 
 /// The tracked robots: their poses at the recorded steps, and the report on every step.
 #[derive(Clone, Debug)]
@@ -461,10 +478,10 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
             return Err(TrackError::NotFinite { name, value });
         }
     }
-    let steps = options
-        .steps
-        .unwrap_or_else(|| auto_steps(path, law, &gains, &options.limits))
-        .max(1);
+    let steps = match options.steps {
+        Some(steps) => steps.max(1),
+        None => auto_steps(path, law, &gains, &options.limits)?,
+    };
     let record_every = options.record_every.max(1);
     let (_, diameter) = path_scales(path);
     let tiny = 1e-12 * diameter.max(1e-300);
@@ -592,6 +609,9 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
                 accel = accel.max((v[0] - u[0]).hypot(v[1] - u[1]) / (t1 - t0));
             }
             chord_velocity[j] = Some(v);
+            if !q.iter().all(|x| x.is_finite()) {
+                return Err(TrackError::Diverged { agent: j, at_t: t1 });
+            }
             (pose.x, pose.y, third[j]) = (q[0], q[1], q[2]);
         }
         for (j, held_j) in held.iter_mut().enumerate() {
