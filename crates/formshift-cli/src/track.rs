@@ -191,6 +191,7 @@ impl Setup<'_> {
         };
         let tracked = track::track(path, law, &options).map_err(|e| match e {
             TrackError::Diverged { .. } => infeasible(format!("{}: {e}", self.plan_name)),
+            TrackError::InitialErrorTooLarge { .. } => bad_input(format!("{}: --initial-error: {e}", self.plan_name)),
             _ => bad_input(format!("{}: {e}", self.plan_name)),
         })?;
         let report = &tracked.report;

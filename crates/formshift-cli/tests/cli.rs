@@ -488,6 +488,7 @@ fn track_bad_input_exits_2_and_writes_nothing() {
         (vec!["--samples", "1"], "--samples"),
         (vec!["--steps", "0"], "--steps"),
         (vec!["--gains", "1e300,1e300,1e300"], "too fast for a fixed step"),
+        (vec!["--initial-error", "1e300,0,0"], "--initial-error: the initial position error"),
     ] {
         let (code, _, err) = run(bin().arg("track").arg(&plan).args(&args).args(["--csv", csv.to_str().unwrap()]));
         assert_eq!(code, 2, "{args:?}: {err}");

@@ -144,6 +144,14 @@ pub enum TrackError {
         /// When.
         at_t: f64,
     },
+    /// The initial offset is far beyond the formation (positions would lose every digit).
+    #[error("the initial position error {offset:e} is more than {limit:e} (10⁶ times the formation's size)")]
+    InitialErrorTooLarge {
+        /// |(dx, dy)|.
+        offset: f64,
+        /// The largest accepted.
+        limit: f64,
+    },
     /// There is nothing to track.
     #[error("the plan has no agents")]
     NoAgents,
@@ -281,6 +289,9 @@ pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains, limits
     }
     Ok((needed as usize).max(SAMPLES))
 }
+
+/// Largest initial offset |(dx, dy)|, as a multiple of the formation's size (at least 1).
+pub const MAX_INITIAL_OFFSET: f64 = 1e6;
 
 /// Most RK4 steps [`auto_steps`] picks.
 pub const MAX_STEPS: usize = 10_000_000;
@@ -478,12 +489,19 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
             return Err(TrackError::NotFinite { name, value });
         }
     }
+    let (_, diameter) = path_scales(path);
+    let offset = e0.x.hypot(e0.y);
+    if offset > MAX_INITIAL_OFFSET * diameter.max(1.0) {
+        return Err(TrackError::InitialErrorTooLarge {
+            offset,
+            limit: MAX_INITIAL_OFFSET * diameter.max(1.0),
+        });
+    }
     let steps = match options.steps {
         Some(steps) => steps.max(1),
         None => auto_steps(path, law, &gains, &options.limits)?,
     };
     let record_every = options.record_every.max(1);
-    let (_, diameter) = path_scales(path);
     let tiny = 1e-12 * diameter.max(1e-300);
     let duration = law.duration;
     let h = duration / steps as f64;
