@@ -65,9 +65,36 @@ struct Stage {
     h: f64,
 }
 
+/// Every agent's (x', x'') at one s.
+type Jets<const D: usize> = Vec<(Point<D>, Point<D>)>;
+
 impl Stage {
+    /// The stage on [s, next] (or the last point), evaluating the path just inside the
+    /// interval at both ends (derivatives may jump at breakpoints).
+    #[cfg(test)]
     fn new<const D: usize, P: GroupPath<D>>(path: &P, s: f64, next: Option<f64>, limits: &Limits) -> Stage {
         let n = path.agent_count();
+        let h = next.map_or(0.0, |e| e - s);
+        let inside = 1e-9 * h;
+        let mut own = Vec::with_capacity(n);
+        path.derivatives_into(s + inside, &mut own);
+        let next = next.map(|e| {
+            let mut jets = Vec::with_capacity(n);
+            path.derivatives_into(e - inside, &mut jets);
+            (e, jets)
+        });
+        Stage::from_jets(&own, next.as_ref().map(|(e, j)| (*e, j.as_slice())), s, limits)
+    }
+
+    /// The stage from the jets at its left end and, unless it is the last point, at
+    /// its right end `e`.
+    fn from_jets<const D: usize>(
+        own: &[(Point<D>, Point<D>)],
+        next: Option<(f64, &[(Point<D>, Point<D>)])>,
+        s: f64,
+        limits: &Limits,
+    ) -> Stage {
+        let n = own.len();
         let (mut dd, mut cd, mut cross, mut cc) = (
             Vec::with_capacity(2 * n),
             Vec::with_capacity(2 * n),
@@ -84,19 +111,13 @@ impl Stage {
             cc.push(e);
             a
         };
-        // Derivatives may jump at breakpoints: the stage's own terms are taken just
-        // inside the interval at its left end, the next point's just inside at its right.
-        let h = next.map_or(0.0, |e| e - s);
-        let inside = 1e-9 * h;
-        let mut jets = Vec::with_capacity(n);
-        path.derivatives_into(s + inside, &mut jets);
-        for (d, c) in &jets {
+        let h = next.map_or(0.0, |(e, _)| e - s);
+        for (d, c) in own {
             speed2 = speed2.max(push(c, d));
         }
         let mut next_speed2: f64 = 0.0;
-        if let Some(e) = next {
-            path.derivatives_into(e - inside, &mut jets);
-            for (d, c) in &jets {
+        if let Some((_, jets)) = next {
+            for (d, c) in jets {
                 next_speed2 = next_speed2.max(dot(d, d));
                 let shifted: Point<D> = std::array::from_fn(|i| d[i] + 2.0 * h * c[i]);
                 push(c, &shifted);
@@ -312,10 +333,7 @@ pub fn grid_optimal_law<const D: usize, P: GroupPath<D> + Sync>(path: &P, limits
     points.dedup_by(|a, b| (*a - *b).abs() <= 1e-12);
     let points = refine(path, points, grid.max(2));
     let n_grid = points.len() - 1;
-    let stages: Vec<Stage> = (0..=n_grid)
-        .into_par_iter()
-        .map(|i| Stage::new(path, points[i], points.get(i + 1).copied(), &limits))
-        .collect();
+    let stages = build_stages(path, &points, &limits);
     let a = limits.max_accel;
     // With no acceleration limit, x is bounded by the speed limit alone; keep it finite.
     let cap = 1e300;
@@ -355,6 +373,57 @@ pub fn grid_optimal_law<const D: usize, P: GroupPath<D> + Sync>(path: &P, limits
         ),
         grid: n_grid,
     })
+}
+
+/// The stages of the grid, in parallel chunks. Derivatives may jump at the path's
+/// breakpoints: there each stage reads the path just inside its own interval (one
+/// evaluation per side); elsewhere a point's jets serve both stages that share it.
+fn build_stages<const D: usize, P: GroupPath<D> + Sync>(path: &P, points: &[f64], limits: &Limits) -> Vec<Stage> {
+    let n = path.agent_count();
+    let mut breaks = path.breakpoints();
+    breaks.sort_by(f64::total_cmp);
+    let is_break = |p: f64| {
+        let i = breaks.partition_point(|&b| b < p - 1e-9);
+        breaks.get(i).is_some_and(|&b| (b - p).abs() <= 1e-9)
+    };
+    let count = points.len();
+    let chunk = count.div_ceil(4 * rayon::current_num_threads().max(1)).max(1);
+    let starts: Vec<usize> = (0..count).step_by(chunk).collect();
+    let chunks: Vec<Vec<Stage>> = starts
+        .par_iter()
+        .map(|&first| {
+            let last = (first + chunk).min(count);
+            let jets_at = |s: f64| -> Jets<D> {
+                let mut out = Vec::with_capacity(n);
+                path.derivatives_into(s, &mut out);
+                out
+            };
+            let mut stages = Vec::with_capacity(last - first);
+            let mut carried: Option<Jets<D>> = None;
+            for i in first..last {
+                let s = points[i];
+                let next = points.get(i + 1).copied();
+                let inside = 1e-9 * next.map_or(0.0, |e| e - s);
+                let own = match carried.take() {
+                    Some(jets) => jets,
+                    None => jets_at(if is_break(s) { s + inside } else { s }),
+                };
+                let stage = match next {
+                    Some(e) if is_break(e) => Stage::from_jets(&own, Some((e, &jets_at(e - inside))), s, limits),
+                    Some(e) => {
+                        let shared = jets_at(e);
+                        let stage = Stage::from_jets(&own, Some((e, &shared)), s, limits);
+                        carried = Some(shared);
+                        stage
+                    }
+                    None => Stage::from_jets(&own, None, s, limits),
+                };
+                stages.push(stage);
+            }
+            stages
+        })
+        .collect();
+    chunks.into_iter().flatten().collect()
 }
 
 /// Splits grid intervals over which some agent's x' or x'' changes by more than a
