@@ -228,7 +228,11 @@ pub fn error_pose(reference: &Pose, robot: &Pose) -> Pose {
 
 /// Kanayama's law, saturated by the limits: (v, ω, whether a limit was active).
 pub fn control(gains: &Gains, reference: &Reference, robot: &Pose, limits: &UnicycleLimits) -> (f64, f64, bool) {
-    let e = error_pose(&reference.pose, robot);
+    control_from_error(gains, reference, &error_pose(&reference.pose, robot), limits)
+}
+
+/// [`control`] from the error pose `e` already at hand.
+fn control_from_error(gains: &Gains, reference: &Reference, e: &Pose, limits: &UnicycleLimits) -> (f64, f64, bool) {
     let v = reference.speed * e.theta.cos() + gains.kx * e.x;
     let w = reference.turn_rate + reference.speed * (gains.ky * e.y + gains.ktheta * e.theta.sin());
     let clamp = |x: f64, limit: Option<f64>| match limit {
@@ -424,12 +428,16 @@ impl BlockVerifier {
             goal: if last { check.goal.clone() } else { None },
             goal_tolerance: check.goal_tolerance,
         };
-        let block = Sampled {
-            times: self.times.clone(),
+        let traj = Trajectories::Sampled(Sampled {
+            times: std::mem::take(&mut self.times),
             agents: self.agents,
-            positions: self.positions.clone(),
+            positions: std::mem::take(&mut self.positions),
+        });
+        let report = verify(&traj, &options);
+        let Trajectories::Sampled(block) = traj else {
+            unreachable!("built above")
         };
-        let report = verify(&Trajectories::Sampled(block), &options);
+        (self.times, self.positions) = (block.times, block.positions);
         self.merged = Some(match self.merged.take() {
             None => report,
             Some(mut m) => {
@@ -595,12 +603,11 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
             let mut field = |t: f64, st: &[f64; 3]| -> [f64; 3] {
                 let r = reference(path, law, j, t, hold, tiny);
                 let theta = if heading_free { r.pose.theta - st[2] } else { st[2] };
-                let p = Pose { x: st[0], y: st[1], theta };
-                let (v, w, sat) = control(&gains, &r, &p, &options.limits);
+                let e = error_pose(&r.pose, &Pose { x: st[0], y: st[1], theta });
+                let (v, w, sat) = control_from_error(&gains, &r, &e, &options.limits);
                 any_saturated |= sat;
                 let turn = if heading_free {
                     // θ̇_e = ω_r − ω = −v_r (K_y y_e + K_θ sin θ_e): ω_r cancels.
-                    let e = error_pose(&r.pose, &p);
                     -r.speed * (gains.ky * e.y + gains.ktheta * e.theta.sin())
                 } else {
                     w

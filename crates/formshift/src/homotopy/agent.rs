@@ -58,19 +58,30 @@ impl GroupTranslation {
         [self.from[0] + sigma * r[0], self.from[1] + sigma * r[1]]
     }
 
-    /// Moves a path in the centroid frame to world coordinates. Hermite cubics
-    /// reproduce the linear translation exactly, so knots and derivatives suffice.
-    pub fn apply(&self, path: &mut crate::path::HermitePath<2>) {
-        let n = path.agents;
+    /// Start and goal points relative to their centroids: the roots' ends.
+    pub fn relative(&self, start: &[[f64; 2]], goal: &[[f64; 2]]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let minus = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
+        (minus(start, self.from), minus(goal, self.to))
+    }
+
+    /// Adds the translation to positions and d/dσ given at `knots`, `agents` entries
+    /// per knot. Hermite cubics reproduce the linear translation exactly, so knots and
+    /// derivatives suffice.
+    pub fn add_to(&self, knots: &[f64], agents: usize, positions: &mut [[f64; 2]], derivatives: &mut [[f64; 2]]) {
         let rate = self.rate();
-        for (i, &sigma) in path.knots.iter().enumerate() {
+        for (i, &sigma) in knots.iter().enumerate() {
             let c = self.at(sigma);
-            for j in i * n..(i + 1) * n {
-                let (p, d) = (&mut path.positions[j], &mut path.derivatives[j]);
+            for j in i * agents..(i + 1) * agents {
+                let (p, d) = (&mut positions[j], &mut derivatives[j]);
                 *p = [p[0] + c[0], p[1] + c[1]];
                 *d = [d[0] + rate[0], d[1] + rate[1]];
             }
         }
+    }
+
+    /// Moves a path in the centroid frame to world coordinates.
+    pub fn apply(&self, path: &mut crate::path::HermitePath<2>) {
+        self.add_to(&path.knots, path.agents, &mut path.positions, &mut path.derivatives);
     }
 }
 
@@ -151,19 +162,9 @@ pub fn agent_path(plan: &SharedPlan, index: usize) -> Result<AgentPath, AgentErr
         return agent_path_in_frame(plan, &plan.start, &plan.goal, index);
     };
     // The agent knows its own start; the plan gives both centroids.
-    let local = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
-    let mut path = agent_path_in_frame(
-        plan,
-        &local(&plan.start, translation.from),
-        &local(&plan.goal, translation.to),
-        index,
-    )?;
-    let rate = translation.rate();
-    for ((p, d), &sigma) in path.positions.iter_mut().zip(&mut path.derivatives).zip(&path.knots) {
-        let c = translation.at(sigma);
-        *p = [p[0] + c[0], p[1] + c[1]];
-        *d = [d[0] + rate[0], d[1] + rate[1]];
-    }
+    let (start, goal) = translation.relative(&plan.start, &plan.goal);
+    let mut path = agent_path_in_frame(plan, &start, &goal, index)?;
+    translation.add_to(&path.knots, 1, &mut path.positions, &mut path.derivatives);
     // The ends exactly as given (the sum above can round in the last bit).
     let last = path.positions.len() - 1;
     path.positions[0] = plan.start[index];

@@ -513,8 +513,8 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
     let Some(translation) = translation.filter(|t| t.from != [0.0; 2] || t.to != [0.0; 2]) else {
         return plan_in_frame(start, goal, options);
     };
-    let local = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
-    let mut planned = plan_in_frame(&local(start, translation.from), &local(goal, translation.to), options)?;
+    let (local_start, local_goal) = translation.relative(start, goal);
+    let mut planned = plan_in_frame(&local_start, &local_goal, options)?;
     translation.apply(&mut planned.path);
     // The ends exactly as given (adding the centroids back can round the last bit).
     let (n, last) = (start.len(), planned.path.knots.len() - 1);
