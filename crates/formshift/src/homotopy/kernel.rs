@@ -4,20 +4,29 @@
 //! `H(s, z) = (1 - s) γ P_a(z) + s P_b(z)` we never expand coefficients. One pass
 //! over k accumulates, in structure-of-arrays lanes that the compiler vectorises:
 //! `S_a = Σ 1/(z - a_k)`, `S_b = Σ 1/(z - b_k)`, the Aberth sum `Σ_{k≠j} 1/(z - z_k)`,
-//! the ratio `q = P_b/P_a = Π (z - b_k)/(z - a_k)` and the Weierstrass ratio
-//! `u = Π_{k≠j} (z - a_k)/(z - z_k)`, both with binary exponent scaling so they
-//! cannot overflow for any n, and the nearest other root. The three reciprocals
-//! of a pair share one division.
+//! the products `Π (z - a_k)`, `Π (z - b_k)` and `Π_{k≠j} (z - z_k)` (with binary
+//! exponent scaling so they cannot overflow for any n), which give the ratio
+//! `q = P_b/P_a` and the Weierstrass ratio `u = Π (z - a_k)/(z - z_k)` at the end,
+//! and the nearest other root. The three reciprocals of a pair share one division;
+//! a pair costs about forty vector operations.
 
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 
-/// Number of independent accumulator lanes (two SSE2 or one AVX2 register of f64).
+/// Number of independent accumulator lanes (two SSE2 or one AVX2 register of f64;
+/// eight lanes in AVX-512 registers measured 1.8x slower).
 const LANES: usize = 4;
 /// Chunks of `LANES` between two renormalisations of the running products: at most
-/// sixteen factors per lane, each bounded by the normalised formation's aspect ratio
-/// (diameter over the 1e-9 duplicate tolerance), so no product can overflow.
+/// sixteen factors per lane, each a distance between 1e-9 (the duplicate tolerance,
+/// about 2⁻³⁰) and a few diameters of the normalised formation (radius 1), so no
+/// product can overflow or underflow.
 const RENORM_CHUNKS: usize = 16;
+/// Binary exponent of the far point's offset [`FAR`]: masked and padding lanes sit
+/// at `z + 2^FAR_EXP`, where they change no nearest distance of the normalised
+/// formation (radius 1).
+const FAR_EXP: i64 = 20;
+/// `2^FAR_EXP`.
+const FAR: f64 = (1u64 << FAR_EXP) as f64;
 /// Below this many moving roots a sweep is not worth splitting across threads.
 const PARALLEL_MIN_ROOTS: usize = 200;
 
@@ -38,14 +47,6 @@ impl Endpoints {
             b_re: b.iter().map(|z| z.re).collect(),
             b_im: b.iter().map(|z| z.im).collect(),
         }
-    }
-
-    pub fn a(&self, k: usize) -> C64 {
-        C64::new(self.a_re[k], self.a_im[k])
-    }
-
-    pub fn b(&self, k: usize) -> C64 {
-        C64::new(self.b_re[k], self.b_im[k])
     }
 }
 
@@ -137,6 +138,17 @@ pub(crate) fn robust_inv(z: C64) -> C64 {
     w.conj() / (w.norm_sqr() * m)
 }
 
+/// `a b + c`, fused where the target has FMA (one rounding, one instruction), and
+/// plain elsewhere: without the hardware, `mul_add` is a slow library call.
+#[inline(always)]
+fn fma(a: f64, b: f64, c: f64) -> f64 {
+    if cfg!(target_feature = "fma") {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
 /// `2^e` saturating to 0 or ∞ outside the f64 range.
 pub(crate) fn pow2(e: i64) -> f64 {
     if e > 1023 {
@@ -164,6 +176,25 @@ fn renormalize(re: &mut f64, im: &mut f64, exp: &mut i64) {
         *re *= scale;
         *im *= scale;
         *exp += e;
+    }
+}
+
+/// [`renormalize`] without branches, for the accumulator lanes (it vectorises, so
+/// the accumulators stay in registers across it): zero, subnormal and non-finite
+/// values are left as they are, and the exponent moved is clamped to ±1022 so that
+/// the scale factor is a normal number.
+#[inline(always)]
+fn renormalize_lanes(re: &mut [f64; LANES], im: &mut [f64; LANES], exp: &mut [i64; LANES]) {
+    for l in 0..LANES {
+        let (x, y) = (re[l].abs(), im[l].abs());
+        let m = if x > y { x } else { y };
+        let biased = ((m.to_bits() >> 52) & 0x7ff) as i64;
+        let ordinary = ((biased != 0) & (biased != 0x7ff)) as i64;
+        let e = (biased - 1023).clamp(-1022, 1022) * ordinary;
+        let scale = f64::from_bits(((1023 - e) as u64) << 52);
+        re[l] *= scale;
+        im[l] *= scale;
+        exp[l] += e;
     }
 }
 
@@ -210,15 +241,18 @@ struct Lanes {
     sb_im: [f64; LANES],
     sz_re: [f64; LANES],
     sz_im: [f64; LANES],
-    q_re: [f64; LANES],
-    q_im: [f64; LANES],
-    q_exp: [i64; LANES],
-    u_re: [f64; LANES],
-    u_im: [f64; LANES],
-    u_exp: [i64; LANES],
+    /// Running products Π (z - a_k), Π (z - b_k) and Π (z - z_k), scaled: the ratios
+    /// q and u are formed once at the end, so a pair costs no complex division.
+    pa_re: [f64; LANES],
+    pa_im: [f64; LANES],
+    pa_exp: [i64; LANES],
+    pb_re: [f64; LANES],
+    pb_im: [f64; LANES],
+    pb_exp: [i64; LANES],
+    pz_re: [f64; LANES],
+    pz_im: [f64; LANES],
+    pz_exp: [i64; LANES],
     near2: [f64; LANES],
-    /// Chunks added since the last renormalisation (carried across calls).
-    since_renorm: usize,
 }
 
 impl Lanes {
@@ -230,27 +264,29 @@ impl Lanes {
             sb_im: [0.0; LANES],
             sz_re: [0.0; LANES],
             sz_im: [0.0; LANES],
-            q_re: [1.0; LANES],
-            q_im: [0.0; LANES],
-            q_exp: [0; LANES],
-            u_re: [1.0; LANES],
-            u_im: [0.0; LANES],
-            u_exp: [0; LANES],
+            pa_re: [1.0; LANES],
+            pa_im: [0.0; LANES],
+            pa_exp: [0; LANES],
+            pb_re: [1.0; LANES],
+            pb_im: [0.0; LANES],
+            pb_exp: [0; LANES],
+            pz_re: [1.0; LANES],
+            pz_im: [0.0; LANES],
+            pz_exp: [0; LANES],
             near2: [f64::INFINITY; LANES],
-            since_renorm: 0,
         }
     }
 
+    #[inline(always)]
     fn renormalize(&mut self) {
-        for l in 0..LANES {
-            renormalize(&mut self.q_re[l], &mut self.q_im[l], &mut self.q_exp[l]);
-            renormalize(&mut self.u_re[l], &mut self.u_im[l], &mut self.u_exp[l]);
-        }
+        renormalize_lanes(&mut self.pa_re, &mut self.pa_im, &mut self.pa_exp);
+        renormalize_lanes(&mut self.pb_re, &mut self.pb_im, &mut self.pb_exp);
+        renormalize_lanes(&mut self.pz_re, &mut self.pz_im, &mut self.pz_exp);
     }
 
     /// Adds the terms of pairs k with (a_k, b_k, z_k) for the first `count` lanes.
     #[inline(always)]
-    fn add_full(&mut self, zr: f64, zi: f64, k: Chunk, count: usize) {
+    fn add_full(&mut self, zr: f64, zi: f64, k: &Chunk, count: usize) {
         for l in 0..count {
             let dar = zr - k.ar[l];
             let dai = zi - k.ai[l];
@@ -260,80 +296,115 @@ impl Lanes {
             let dzi = zi - k.wi[l];
             // An iterate exactly on (or within 1e-100 of) a point makes this NaN; the
             // tracker then evaluates a hair away.
-            let na = dar * dar + dai * dai;
-            let nb = dbr * dbr + dbi * dbi;
-            let nz = dzr * dzr + dzi * dzi;
+            let na = fma(dar, dar, dai * dai);
+            let nb = fma(dbr, dbr, dbi * dbi);
+            let nz = fma(dzr, dzr, dzi * dzi);
             let nab = na * nb;
             let inv = 1.0 / (nab * nz);
-            let ia = nb * nz * inv;
-            let ib = na * nz * inv;
+            let nz_inv = nz * inv;
+            let ia = nb * nz_inv;
+            let ib = na * nz_inv;
             let iz = nab * inv;
-            // Reciprocals 1/d = conj(d)/|d|².
-            let rar = dar * ia;
-            let rai = -dai * ia;
-            let rbr = dbr * ib;
-            let rbi = -dbi * ib;
-            let rzr = dzr * iz;
-            let rzi = -dzi * iz;
-            self.sa_re[l] += rar;
-            self.sa_im[l] += rai;
-            self.sb_re[l] += rbr;
-            self.sb_im[l] += rbi;
-            self.sz_re[l] += rzr;
-            self.sz_im[l] += rzi;
-            // q *= (z - b_k)/(z - a_k)
-            let fr = dbr * rar - dbi * rai;
-            let fi = dbr * rai + dbi * rar;
-            let qr = self.q_re[l];
-            let qi = self.q_im[l];
-            self.q_re[l] = qr * fr - qi * fi;
-            self.q_im[l] = qr * fi + qi * fr;
-            // u *= (z - a_k)/(z - z_k)
-            let gr = dar * rzr - dai * rzi;
-            let gi = dar * rzi + dai * rzr;
-            let ur = self.u_re[l];
-            let ui = self.u_im[l];
-            self.u_re[l] = ur * gr - ui * gi;
-            self.u_im[l] = ur * gi + ui * gr;
-            self.near2[l] = self.near2[l].min(nz);
+            // Reciprocals 1/d = conj(d)/|d|², summed.
+            self.sa_re[l] = fma(dar, ia, self.sa_re[l]);
+            self.sa_im[l] = fma(-dai, ia, self.sa_im[l]);
+            self.sb_re[l] = fma(dbr, ib, self.sb_re[l]);
+            self.sb_im[l] = fma(-dbi, ib, self.sb_im[l]);
+            self.sz_re[l] = fma(dzr, iz, self.sz_re[l]);
+            self.sz_im[l] = fma(-dzi, iz, self.sz_im[l]);
+            let (pr, pi) = (self.pa_re[l], self.pa_im[l]);
+            self.pa_re[l] = fma(pr, dar, -pi * dai);
+            self.pa_im[l] = fma(pr, dai, pi * dar);
+            let (pr, pi) = (self.pb_re[l], self.pb_im[l]);
+            self.pb_re[l] = fma(pr, dbr, -pi * dbi);
+            self.pb_im[l] = fma(pr, dbi, pi * dbr);
+            let (pr, pi) = (self.pz_re[l], self.pz_im[l]);
+            self.pz_re[l] = fma(pr, dzr, -pi * dzi);
+            self.pz_im[l] = fma(pr, dzi, pi * dzr);
+            // A NaN distance (an iterate on a point) leaves the minimum alone.
+            self.near2[l] = if nz < self.near2[l] { nz } else { self.near2[l] };
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn accumulate_full(&mut self, zr: f64, zi: f64, ar: &[f64], ai: &[f64], br: &[f64], bi: &[f64], wr: &[f64], wi: &[f64]) {
-        let n = ar.len();
-        let whole = n / LANES * LANES;
-        let mut k = 0;
-        while k < whole {
+    /// Adds one chunk, renormalising the products every [`RENORM_CHUNKS`] chunks.
+    #[inline(always)]
+    fn add_chunk(&mut self, zr: f64, zi: f64, c: &Chunk, since_renorm: &mut usize) {
+        self.add_full(zr, zi, c, LANES);
+        *since_renorm += 1;
+        if *since_renorm == RENORM_CHUNKS {
+            self.renormalize();
+            *since_renorm = 0;
+        }
+    }
+
+    /// Adds every pair k < `moving` for root `j` at z, in whole chunks. Inlined into
+    /// [`Homotopy::eval`], whose accumulators are a local, so that they live in
+    /// registers: through a `&mut` that escapes, each chunk stored and reloaded all
+    /// of them, and the product chains waited on memory.
+    ///
+    /// One pass with no tail loop: root j's own lane takes the far point
+    /// `F = z + 2^20` in place of z_j, and the last chunk is padded with a = b = w = F.
+    /// The factors `z - F` cancel in the ratios Pb/Pa and Pa/Pz (j's lane adds one
+    /// to Pz alone: [`FAR_EXP`] takes it out again) and the terms `1/(z - F)`, which
+    /// are -2⁻²⁰ to 1e-22, are subtracted from the sums by the caller.
+    /// Returns the number of padding lanes.
+    #[inline(always)]
+    fn accumulate_moving(&mut self, zr: f64, zi: f64, ends: &Endpoints, roots: &Roots, moving: usize, j: usize) -> usize {
+        let (ar, ai, br, bi) = (
+            &ends.a_re[..moving],
+            &ends.a_im[..moving],
+            &ends.b_re[..moving],
+            &ends.b_im[..moving],
+        );
+        let (wr, wi) = (&roots.re[..moving], &roots.im[..moving]);
+        let (far_r, far_i) = (zr + FAR, zi);
+        let whole = moving / LANES;
+        let own_chunk = j / LANES;
+        let acc = self;
+        let mut since_renorm = 0;
+        let load = |chunk: usize| {
+            let k = chunk * LANES;
             let lanes = |x: &[f64]| -> [f64; LANES] { x[k..k + LANES].try_into().expect("a whole chunk") };
-            let c = Chunk {
+            Chunk {
                 ar: lanes(ar),
                 ai: lanes(ai),
                 br: lanes(br),
                 bi: lanes(bi),
                 wr: lanes(wr),
                 wi: lanes(wi),
-            };
-            self.add_full(zr, zi, c, LANES);
-            k += LANES;
-            self.since_renorm += 1;
-            if self.since_renorm == RENORM_CHUNKS {
-                self.renormalize();
-                self.since_renorm = 0;
             }
+        };
+        // The chunk holding j is patched on its own, so that the loops load straight
+        // into registers.
+        for chunk in 0..own_chunk.min(whole) {
+            acc.add_chunk(zr, zi, &load(chunk), &mut since_renorm);
         }
-        if whole < n {
-            let mut c = Chunk::default();
-            for (l, i) in (whole..n).enumerate() {
-                (c.ar[l], c.ai[l], c.br[l], c.bi[l], c.wr[l], c.wi[l]) = (ar[i], ai[i], br[i], bi[i], wr[i], wi[i]);
-            }
-            self.add_full(zr, zi, c, n - whole);
-            self.since_renorm += 1;
-            if self.since_renorm == RENORM_CHUNKS {
-                self.renormalize();
-                self.since_renorm = 0;
-            }
+        if own_chunk < whole {
+            let mut c = load(own_chunk);
+            (c.wr[j % LANES], c.wi[j % LANES]) = (far_r, far_i);
+            acc.add_chunk(zr, zi, &c, &mut since_renorm);
         }
+        for chunk in own_chunk + 1..whole {
+            acc.add_chunk(zr, zi, &load(chunk), &mut since_renorm);
+        }
+        let k = whole * LANES;
+        if k == moving {
+            return 0;
+        }
+        let mut c = Chunk {
+            ar: [far_r; LANES],
+            ai: [far_i; LANES],
+            br: [far_r; LANES],
+            bi: [far_i; LANES],
+            wr: [far_r; LANES],
+            wi: [far_i; LANES],
+        };
+        for (l, i) in (k..moving).enumerate() {
+            (c.ar[l], c.ai[l], c.br[l], c.bi[l]) = (ar[i], ai[i], br[i], bi[i]);
+            (c.wr[l], c.wi[l]) = if i == j { (far_r, far_i) } else { (wr[i], wi[i]) };
+        }
+        acc.add_chunk(zr, zi, &c, &mut since_renorm);
+        k + LANES - moving
     }
 
     /// Nearest-distance update against agents that never move.
@@ -348,18 +419,23 @@ impl Lanes {
 }
 
 fn sum_lanes(x: &[f64; LANES]) -> f64 {
-    (x[0] + x[1]) + (x[2] + x[3])
+    x.iter().sum()
 }
 
-fn product_lanes(re: &[f64; LANES], im: &[f64; LANES], exp: &[i64; LANES]) -> ScaledComplex {
-    let mut acc = ScaledComplex::ONE;
+/// The product of the lanes. Each lane is renormalised first (|mantissa| < 2√2), so
+/// the mantissas multiply without overflow and only the result is renormalised.
+fn product_lanes(mut re: [f64; LANES], mut im: [f64; LANES], mut exp: [i64; LANES]) -> ScaledComplex {
+    renormalize_lanes(&mut re, &mut im, &mut exp);
+    let mut mantissa = C64::new(1.0, 0.0);
     for l in 0..LANES {
-        acc = acc.mul(ScaledComplex {
-            mantissa: C64::new(re[l], im[l]),
-            exp: exp[l],
-        });
+        mantissa *= C64::new(re[l], im[l]);
     }
-    acc
+    let mut out = ScaledComplex {
+        mantissa,
+        exp: exp.iter().sum(),
+    };
+    renormalize(&mut out.mantissa.re, &mut out.mantissa.im, &mut out.exp);
+    out
 }
 
 /// The homotopy `γ P_a + λ P_b` at one parameter value μ = ln λ.
@@ -427,45 +503,31 @@ impl Homotopy {
     pub fn eval(&self, ends: &Endpoints, roots: &Roots, moving: usize, j: usize, z: C64) -> RootEval {
         let (zr, zi) = (z.re, z.im);
         let mut lanes = Lanes::new();
-        lanes.accumulate_full(
-            zr,
-            zi,
-            &ends.a_re[..j],
-            &ends.a_im[..j],
-            &ends.b_re[..j],
-            &ends.b_im[..j],
-            &roots.re[..j],
-            &roots.im[..j],
-        );
-        lanes.accumulate_full(
-            zr,
-            zi,
-            &ends.a_re[j + 1..moving],
-            &ends.a_im[j + 1..moving],
-            &ends.b_re[j + 1..moving],
-            &ends.b_im[j + 1..moving],
-            &roots.re[j + 1..moving],
-            &roots.im[j + 1..moving],
-        );
+        let padding = lanes.accumulate_moving(zr, zi, ends, roots, moving, j);
         lanes.accumulate_fixed(zr, zi, &roots.re[moving..], &roots.im[moving..]);
-
-        let da = z - ends.a(j);
-        let db = z - ends.b(j);
-        let sa = C64::new(sum_lanes(&lanes.sa_re), sum_lanes(&lanes.sa_im)) + robust_inv(da);
-        let sb = C64::new(sum_lanes(&lanes.sb_re), sum_lanes(&lanes.sb_im)) + robust_inv(db);
-        let sz = C64::new(sum_lanes(&lanes.sz_re), sum_lanes(&lanes.sz_im));
-        let q = product_lanes(&lanes.q_re, &lanes.q_im, &lanes.q_exp).mul_c(db * robust_inv(da));
-        let u = product_lanes(&lanes.u_re, &lanes.u_im, &lanes.u_exp);
+        // The far point's terms, 1/(z - F) = -2⁻²⁰ (to 1e-22), out of the sums.
+        let far_term = C64::new(1.0 / FAR, 0.0);
+        let sa = C64::new(sum_lanes(&lanes.sa_re), sum_lanes(&lanes.sa_im)) + far_term * padding as f64;
+        let sb = C64::new(sum_lanes(&lanes.sb_re), sum_lanes(&lanes.sb_im)) + far_term * padding as f64;
+        let sz = C64::new(sum_lanes(&lanes.sz_re), sum_lanes(&lanes.sz_im)) + far_term * (padding + 1) as f64;
+        let pa = product_lanes(lanes.pa_re, lanes.pa_im, lanes.pa_exp);
+        let pb = product_lanes(lanes.pb_re, lanes.pb_im, lanes.pb_exp);
+        // Root j's own lane multiplied Pz by z - F = -2^20.
+        let mut pz = product_lanes(lanes.pz_re, lanes.pz_im, lanes.pz_exp);
+        pz.mantissa = -pz.mantissa;
+        pz.exp -= FAR_EXP;
+        let q = pb.mul(pa.recip());
+        let u = pa.mul(pz.recip());
         let near2 = lanes.near2.iter().copied().fold(f64::INFINITY, f64::min);
-        self.finish(sa, sb, sz, q, u, da, near2)
+        // Only the far point: no other root (a lone agent).
+        let near2 = if near2 >= 0.25 * FAR * FAR { f64::INFINITY } else { near2 };
+        self.finish(sa, sb, sz, q, u, near2)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    #[allow(clippy::too_many_arguments)]
-    fn finish(&self, sa: C64, sb: C64, sz: C64, q: ScaledComplex, u: ScaledComplex, da: C64, near2: f64) -> RootEval {
+    fn finish(&self, sa: C64, sb: C64, sz: C64, q: ScaledComplex, u: ScaledComplex, near2: f64) -> RootEval {
         let (newton, tangent, ln_h_over_pa) = self.combine(sa, sb, q);
         let aberth = newton / (1.0 - newton * sz);
-        let ln_weierstrass = u.ln_abs() + 0.5 * da.norm_sqr().ln() + ln_h_over_pa - self.ln_leading;
+        let ln_weierstrass = u.ln_abs() + ln_h_over_pa - self.ln_leading;
         RootEval {
             aberth,
             tangent,
@@ -546,7 +608,14 @@ mod tests {
 
     #[test]
     fn product_form_matches_direct_evaluation() {
-        let n = 13;
+        // Sizes with and without a padded last chunk, and with root j's own lane in
+        // a whole chunk or in the padded one.
+        for n in [1, 2, 4, 13, 16, 67] {
+            product_form_matches_direct_evaluation_for(n);
+        }
+    }
+
+    fn product_form_matches_direct_evaluation_for(n: usize) {
         let a = sample_points(n, 1);
         let b = sample_points(n, 2);
         let z_points = sample_points(n, 3);
@@ -562,7 +631,10 @@ mod tests {
             let newton = hv / hd;
             // dz/dμ = λ dz/dλ = -λ P_b / (γ P_a' + λ P_b'), λ = s/(1-s).
             let tangent = -(poly_eval(&b, z) * lambda) / (h.gamma * poly_deriv(&a, z) + lambda * poly_deriv(&b, z));
-            assert!((e.tangent - tangent).norm() <= 1e-11 * tangent.norm(), "tangent mismatch at {j}");
+            assert!(
+                (e.tangent - tangent).norm() <= 1e-11 * tangent.norm(),
+                "tangent mismatch at {j} of {n}"
+            );
             let mut others = C64::new(1.0, 0.0);
             let mut sz = C64::new(0.0, 0.0);
             let mut near2 = f64::INFINITY;
@@ -574,10 +646,17 @@ mod tests {
                 }
             }
             let w = hv / ((h.gamma + lambda) * others);
-            assert!((e.ln_weierstrass - w.norm().ln()).abs() < 1e-10, "weierstrass mismatch at {j}");
+            assert!(
+                (e.ln_weierstrass - w.norm().ln()).abs() < 1e-10,
+                "weierstrass mismatch at {j} of {n}"
+            );
             let aberth = newton / (1.0 - newton * sz);
-            assert!((e.aberth - aberth).norm() <= 1e-10 * aberth.norm(), "aberth mismatch at {j}");
-            assert!((e.nearest2 - near2).abs() <= 1e-14, "nearest mismatch at {j}");
+            assert!((e.aberth - aberth).norm() <= 1e-10 * aberth.norm(), "aberth mismatch at {j} of {n}");
+            assert!(
+                e.nearest2 == near2 || (e.nearest2 - near2).abs() <= 1e-14,
+                "nearest mismatch at {j} of {n}: {} vs {near2}",
+                e.nearest2
+            );
         }
     }
 

@@ -157,32 +157,39 @@ impl TimeLaw {
                 (t[i] + tau) / self.profile_scale()
             }
             LawShape::Smooth => {
-                // Newton on the monotone quintic, safeguarded by bisection.
+                // Newton on the monotone quintic, safeguarded by bisection. The law is
+                // odd about (½, ½), s(1 - v) = 1 - s(v): solve on the nearer half,
+                // where s(v) ≈ 10v³ is accurate to its last bits and gives the start.
                 let unit = TimeLaw {
                     shape: LawShape::Smooth,
                     duration: 1.0,
                 };
-                let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                let mut u = 0.5;
+                let (target, upper) = if s <= 0.5 { (s, false) } else { (1.0 - s, true) };
+                let (mut lo, mut hi) = (0.0f64, 0.5f64);
+                let mut v = (0.1 * target).cbrt().clamp(lo, hi);
+                let mut best = (f64::INFINITY, v);
                 for _ in 0..100 {
-                    let f = unit.s(u) - s;
+                    let f = unit.s(v) - target;
+                    if f.abs() < best.0 {
+                        best = (f.abs(), v);
+                    }
                     if f == 0.0 {
                         break;
                     }
                     if f < 0.0 {
-                        lo = u;
+                        lo = v;
                     } else {
-                        hi = u;
+                        hi = v;
                     }
-                    let d = unit.rate_u(u);
-                    let next = u - f / d;
+                    let d = unit.rate_u(v);
+                    let next = v - f / d;
                     let step = if d > 0.0 && next > lo && next < hi { next } else { 0.5 * (lo + hi) };
-                    if (step - u).abs() <= 1e-16 || hi - lo <= 1e-16 {
-                        u = step;
+                    if (step - v).abs() <= 2.0 * f64::EPSILON * v || hi - lo <= 2.0 * f64::EPSILON * v {
                         break;
                     }
-                    u = step;
+                    v = step;
                 }
+                let u = if upper { 1.0 - best.1 } else { best.1 };
                 u * self.duration
             }
         }
@@ -294,6 +301,34 @@ mod tests {
                 let fd2 = (law.rate(t + h) - law.rate(t - h)) / (2.0 * h);
                 assert!((law.accel(t) - fd2).abs() < 1e-6, "{law:?} accel at {t}");
             }
+        }
+    }
+
+    #[test]
+    fn smooth_inverse_is_accurate_everywhere() {
+        // Dense in s, both halves and both ends: the time found reproduces s to the
+        // round-off of evaluating the quintic, and is monotone in s.
+        let law = TimeLaw {
+            shape: LawShape::Smooth,
+            duration: 3.0,
+        };
+        let mut last_t = 0.0;
+        for k in 1..20_000 {
+            let s = k as f64 / 20_000.0;
+            let t = law.t_of_s(s);
+            assert!((law.s(t) - s).abs() < 2e-15, "s({t}) = {} vs {s}", law.s(t));
+            assert!(t >= last_t, "monotone at s = {s}");
+            last_t = t;
+        }
+        // Near rest s is flat in t: relative accuracy at the start (s(t) ≈ 10(t/T)³ is
+        // evaluated exactly there); at the end the quintic itself rounds to ~1e-15.
+        for s in [1e-300, 1e-30, 1e-12] {
+            let t = law.t_of_s(s);
+            assert!(((law.s(t) - s) / s).abs() < 1e-12, "start tail at {s}: {}", law.s(t));
+        }
+        for s in [1.0 - 1e-12, 1.0 - 1e-16] {
+            let t = law.t_of_s(s);
+            assert!((law.s(t) - s).abs() < 2e-15, "end tail at {s}: {}", law.s(t));
         }
     }
 

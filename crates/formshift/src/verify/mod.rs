@@ -353,25 +353,31 @@ struct MotionPiece<const D: usize> {
     acceleration: [Point<D>; 2],
     s0: f64,
     s1: f64,
+    /// Times at s0 and s1 (the law's inverse is a Newton solve: computed once).
+    t0: f64,
+    t1: f64,
 }
 
 impl<const D: usize> MotionPiece<D> {
-    fn of_segment(cp: &[Point<D>; 4], s0: f64, s1: f64) -> Self {
+    fn of_segment(cp: &[Point<D>; 4], s0: f64, s1: f64, t0: f64, t1: f64) -> Self {
         let h = s1 - s0;
         MotionPiece {
             velocity: std::array::from_fn(|k| std::array::from_fn(|c| 3.0 * (cp[k + 1][c] - cp[k][c]) / h)),
             acceleration: std::array::from_fn(|k| std::array::from_fn(|c| 6.0 * (cp[k + 2][c] - 2.0 * cp[k + 1][c] + cp[k][c]) / (h * h))),
             s0,
             s1,
+            t0,
+            t1,
         }
     }
 
-    fn split(&self) -> (Self, Self) {
-        self.split_at(0.5)
+    /// Splits in the middle of s, reached at time `tm` (from [`MotionPiece::evaluate`]).
+    fn split(&self, tm: f64) -> (Self, Self) {
+        self.split_at(0.5, tm)
     }
 
-    /// Splits at the fraction `r` of the piece (de Casteljau).
-    fn split_at(&self, r: f64) -> (Self, Self) {
+    /// Splits at the fraction `r` of the piece (de Casteljau), reached at time `tm`.
+    fn split_at(&self, r: f64, tm: f64) -> (Self, Self) {
         let mid = |p: Point<D>, q: Point<D>| -> Point<D> { std::array::from_fn(|c| p[c] + r * (q[c] - p[c])) };
         let v = &self.velocity;
         let (v01, v12) = (mid(v[0], v[1]), mid(v[1], v[2]));
@@ -384,12 +390,16 @@ impl<const D: usize> MotionPiece<D> {
                 acceleration: [self.acceleration[0], am],
                 s0: self.s0,
                 s1: sm,
+                t0: self.t0,
+                t1: tm,
             },
             MotionPiece {
                 velocity: [vm, v12, v[2]],
                 acceleration: [am, self.acceleration[1]],
                 s0: sm,
                 s1: self.s1,
+                t0: tm,
+                t1: self.t1,
             },
         )
     }
@@ -400,7 +410,7 @@ impl<const D: usize> MotionPiece<D> {
     /// arithmetic, so the bound tends to the value as the piece shrinks.
     fn evaluate(&self, law: &TimeLaw) -> ([f64; 2], [f64; 2], f64) {
         let v_max = self.velocity.iter().map(norm).fold(0.0, f64::max);
-        let (rate_range, accel_range) = law.ranges(law.t_of_s(self.s0), law.t_of_s(self.s1));
+        let (rate_range, accel_range) = law.ranges(self.t0, self.t1);
         let rate = rate_range[1];
         let rate2 = [rate_range[0] * rate_range[0], rate_range[1] * rate_range[1]];
         let product = |x: [f64; 2], y: [f64; 2]| -> [f64; 2] {
@@ -444,15 +454,16 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         crate::timing::LawShape::Tabulated { s, .. } => s.clone(),
         _ => Vec::new(),
     };
+    let knot_times: Vec<f64> = path.knots.iter().map(|&s| law.t_of_s(s)).collect();
     let segment_pieces = |seg: usize, j: usize| -> Vec<MotionPiece<D>> {
         let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
         let mut pieces = Vec::new();
-        let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1);
+        let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1, knot_times[seg], knot_times[seg + 1]);
         let lo = law_knots.partition_point(|&k| k <= s0);
         for &k in law_knots[lo..].iter().take_while(|&&k| k < s1) {
             let r = (k - rest.s0) / (rest.s1 - rest.s0);
             if r > 1e-12 && r < 1.0 - 1e-12 {
-                let (left, right) = rest.split_at(r);
+                let (left, right) = rest.split_at(r, law.t_of_s(k));
                 pieces.push(left);
                 rest = right;
             }
@@ -511,7 +522,7 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
                         }
                     }
                     if split_needed {
-                        let (l, r) = piece.split();
+                        let (l, r) = piece.split(tm);
                         stack.push((l, depth + 1));
                         stack.push((r, depth + 1));
                     }
