@@ -446,10 +446,11 @@ fn product_lanes(mut re: [f64; LANES], mut im: [f64; LANES], mut exp: [i64; LANE
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Homotopy {
     pub gamma: C64,
-    /// μ = ln λ.
-    pub mu: f64,
     /// ln |γ + λ| (the same for every root: computed once, not per evaluation).
     ln_leading: f64,
+    /// λ = `lambda_mantissa · 2^lambda_exp`, split once (not per evaluation).
+    lambda_mantissa: f64,
+    lambda_exp: i64,
 }
 
 impl Homotopy {
@@ -460,7 +461,14 @@ impl Homotopy {
         } else {
             (gamma + mu.exp()).norm().ln()
         };
-        Homotopy { gamma, mu, ln_leading }
+        let bits = mu / std::f64::consts::LN_2;
+        let whole = bits.floor();
+        Homotopy {
+            gamma,
+            ln_leading,
+            lambda_mantissa: (bits - whole).exp2(),
+            lambda_exp: whole as i64,
+        }
     }
 
     /// The homotopy at the text's parameter s ∈ (0, 1).
@@ -471,30 +479,29 @@ impl Homotopy {
 
     /// `λ q` with λ = e^μ, scaled.
     pub fn lambda_times(&self, q: ScaledComplex) -> ScaledComplex {
-        let bits = self.mu / std::f64::consts::LN_2;
-        let whole = bits.floor();
         ScaledComplex {
-            mantissa: q.mantissa * (bits - whole).exp2(),
-            exp: q.exp + whole as i64,
+            mantissa: q.mantissa * self.lambda_mantissa,
+            exp: q.exp + self.lambda_exp,
         }
     }
 
-    /// Newton correction `H/H'`, tangent `dz/dμ` and `ln |H/P_a|` from the sums at z.
-    pub fn combine(&self, sa: C64, sb: C64, q: ScaledComplex) -> (C64, C64, f64) {
-        let r = self.lambda_times(q);
+    /// Newton correction `H/H'`, tangent `dz/dμ` and `H/P_a` (scaled) from the sums at z.
+    pub fn combine(&self, sa: C64, sb: C64, q: ScaledComplex) -> (C64, C64, ScaledComplex) {
+        let mut r = self.lambda_times(q);
+        renormalize(&mut r.mantissa.re, &mut r.mantissa.im, &mut r.exp);
         let g = self.gamma;
-        let ln_r = r.ln_abs();
-        // Switch roles by the size of r = λ P_b/P_a so that nothing overflows.
-        if ln_r > 0.0 {
+        // Switch roles by the size of r = λ P_b/P_a so that nothing overflows. With
+        // the mantissa's larger part in [1, 2), exp ≥ 0 means |r| ≥ 1 (no logarithm).
+        if r.exp >= 0 {
             let rinv = r.recip().value();
             let num = g * rinv + 1.0;
             let den = g * rinv * sa + sb;
-            (num / den, -den.inv(), ln_r + 0.5 * num.norm_sqr().ln())
+            (num / den, -den.inv(), r.mul_c(num))
         } else {
             let rv = r.value();
             let num = g + rv;
             let den = g * sa + rv * sb;
-            (num / den, -rv / den, 0.5 * num.norm_sqr().ln())
+            (num / den, -rv / den, ScaledComplex { mantissa: num, exp: 0 })
         }
     }
 
@@ -525,9 +532,10 @@ impl Homotopy {
     }
 
     fn finish(&self, sa: C64, sb: C64, sz: C64, q: ScaledComplex, u: ScaledComplex, near2: f64) -> RootEval {
-        let (newton, tangent, ln_h_over_pa) = self.combine(sa, sb, q);
+        let (newton, tangent, h_over_pa) = self.combine(sa, sb, q);
         let aberth = newton / (1.0 - newton * sz);
-        let ln_weierstrass = u.ln_abs() + ln_h_over_pa - self.ln_leading;
+        // |W| = |u| |H/P_a| / |γ + λ|: one logarithm of the scaled product.
+        let ln_weierstrass = u.mul(h_over_pa).ln_abs() - self.ln_leading;
         RootEval {
             aberth,
             tangent,
@@ -625,7 +633,7 @@ mod tests {
         for j in 0..n {
             let z = z_points[j];
             let e = h.eval(&ends, &roots, n, j, z);
-            let lambda = h.mu.exp();
+            let lambda = 0.37 / (1.0 - 0.37);
             let hv = h.gamma * poly_eval(&a, z) + lambda * poly_eval(&b, z);
             let hd = h.gamma * poly_deriv(&a, z) + lambda * poly_deriv(&b, z);
             let newton = hv / hd;
