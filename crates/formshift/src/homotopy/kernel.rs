@@ -186,16 +186,22 @@ fn renormalize(re: &mut f64, im: &mut f64, exp: &mut i64) {
 #[inline(always)]
 fn renormalize_lanes(re: &mut [f64; LANES], im: &mut [f64; LANES], exp: &mut [i64; LANES]) {
     for l in 0..LANES {
-        let (x, y) = (re[l].abs(), im[l].abs());
-        let m = if x > y { x } else { y };
-        let biased = ((m.to_bits() >> 52) & 0x7ff) as i64;
-        let ordinary = ((biased != 0) & (biased != 0x7ff)) as i64;
-        let e = (biased - 1023).clamp(-1022, 1022) * ordinary;
-        let scale = f64::from_bits(((1023 - e) as u64) << 52);
-        re[l] *= scale;
-        im[l] *= scale;
-        exp[l] += e;
+        renormalize_branchless(&mut re[l], &mut im[l], &mut exp[l]);
     }
+}
+
+/// One lane of [`renormalize_lanes`].
+#[inline(always)]
+fn renormalize_branchless(re: &mut f64, im: &mut f64, exp: &mut i64) {
+    let (x, y) = (re.abs(), im.abs());
+    let m = if x > y { x } else { y };
+    let biased = ((m.to_bits() >> 52) & 0x7ff) as i64;
+    let ordinary = ((biased != 0) & (biased != 0x7ff)) as i64;
+    let e = (biased - 1023).clamp(-1022, 1022) * ordinary;
+    let scale = f64::from_bits(((1023 - e) as u64) << 52);
+    *re *= scale;
+    *im *= scale;
+    *exp += e;
 }
 
 /// Everything one sweep learns about one moving root.
@@ -231,6 +237,23 @@ struct Chunk {
     bi: [f64; LANES],
     wr: [f64; LANES],
     wi: [f64; LANES],
+}
+
+impl Chunk {
+    /// The pairs k .. k + LANES of the slices.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn load(k: usize, ar: &[f64], ai: &[f64], br: &[f64], bi: &[f64], wr: &[f64], wi: &[f64]) -> Chunk {
+        let lanes = |x: &[f64]| -> [f64; LANES] { x[k..k + LANES].try_into().expect("a whole chunk") };
+        Chunk {
+            ar: lanes(ar),
+            ai: lanes(ai),
+            br: lanes(br),
+            bi: lanes(bi),
+            wr: lanes(wr),
+            wi: lanes(wi),
+        }
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -362,18 +385,7 @@ impl Lanes {
         let own_chunk = j / LANES;
         let acc = self;
         let mut since_renorm = 0;
-        let load = |chunk: usize| {
-            let k = chunk * LANES;
-            let lanes = |x: &[f64]| -> [f64; LANES] { x[k..k + LANES].try_into().expect("a whole chunk") };
-            Chunk {
-                ar: lanes(ar),
-                ai: lanes(ai),
-                br: lanes(br),
-                bi: lanes(bi),
-                wr: lanes(wr),
-                wi: lanes(wi),
-            }
-        };
+        let load = |chunk: usize| Chunk::load(chunk * LANES, ar, ai, br, bi, wr, wi);
         // The chunk holding j is patched on its own, so that the loops load straight
         // into registers.
         for chunk in 0..own_chunk.min(whole) {
@@ -424,6 +436,7 @@ fn sum_lanes(x: &[f64; LANES]) -> f64 {
 
 /// The product of the lanes. Each lane is renormalised first (|mantissa| < 2√2), so
 /// the mantissas multiply without overflow and only the result is renormalised.
+#[inline(always)]
 fn product_lanes(mut re: [f64; LANES], mut im: [f64; LANES], mut exp: [i64; LANES]) -> ScaledComplex {
     renormalize_lanes(&mut re, &mut im, &mut exp);
     let mut mantissa = C64::new(1.0, 0.0);
@@ -434,7 +447,7 @@ fn product_lanes(mut re: [f64; LANES], mut im: [f64; LANES], mut exp: [i64; LANE
         mantissa,
         exp: exp.iter().sum(),
     };
-    renormalize(&mut out.mantissa.re, &mut out.mantissa.im, &mut out.exp);
+    renormalize_branchless(&mut out.mantissa.re, &mut out.mantissa.im, &mut out.exp);
     out
 }
 
