@@ -173,7 +173,8 @@ impl TimeLaw {
                     if f.abs() < best.0 {
                         best = (f.abs(), v);
                     }
-                    if f == 0.0 {
+                    // Within a few ulps of the target: the quintic's own rounding.
+                    if f.abs() <= 4.0 * f64::EPSILON * target {
                         break;
                     }
                     if f < 0.0 {
