@@ -8,13 +8,14 @@
 //! exponent scaling so they cannot overflow for any n), which give the ratio
 //! `q = P_b/P_a` and the Weierstrass ratio `u = Π (z - a_k)/(z - z_k)` at the end,
 //! and the nearest other root. The three reciprocals of a pair share one division;
-//! a pair costs about forty vector operations.
+//! a chunk of four pairs costs about forty vector instructions.
 
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 
-/// Number of independent accumulator lanes (two SSE2 or one AVX2 register of f64;
-/// eight lanes in AVX-512 registers measured 1.8x slower).
+/// Number of independent accumulator lanes (two SSE2 or one AVX2 register of f64).
+/// Eight lanes in AVX-512 registers were slower (6.3 against 3.5 ms a sweep at
+/// n = 1000 before the products were fused) and no faster after.
 const LANES: usize = 4;
 /// Chunks of `LANES` between two renormalisations of the running products: at most
 /// sixteen factors per lane, each a distance between 1e-9 (the duplicate tolerance,
@@ -229,7 +230,7 @@ impl RootEval {
 
 /// One chunk of `LANES` consecutive pairs (a_k, b_k, z_k), by value so the
 /// compiler keeps it in registers.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy)]
 struct Chunk {
     ar: [f64; LANES],
     ai: [f64; LANES],
@@ -307,10 +308,10 @@ impl Lanes {
         renormalize_lanes(&mut self.pz_re, &mut self.pz_im, &mut self.pz_exp);
     }
 
-    /// Adds the terms of pairs k with (a_k, b_k, z_k) for the first `count` lanes.
+    /// Adds the terms of the chunk's pairs (a_k, b_k, z_k).
     #[inline(always)]
-    fn add_full(&mut self, zr: f64, zi: f64, k: &Chunk, count: usize) {
-        for l in 0..count {
+    fn add_full(&mut self, zr: f64, zi: f64, k: &Chunk) {
+        for l in 0..LANES {
             let dar = zr - k.ar[l];
             let dai = zi - k.ai[l];
             let dbr = zr - k.br[l];
@@ -352,7 +353,7 @@ impl Lanes {
     /// Adds one chunk, renormalising the products every [`RENORM_CHUNKS`] chunks.
     #[inline(always)]
     fn add_chunk(&mut self, zr: f64, zi: f64, c: &Chunk, since_renorm: &mut usize) {
-        self.add_full(zr, zi, c, LANES);
+        self.add_full(zr, zi, c);
         *since_renorm += 1;
         if *since_renorm == RENORM_CHUNKS {
             self.renormalize();
