@@ -138,26 +138,15 @@ proptest! {
     }
 }
 
-/// Points from a seed (xorshift), spread over a square of side `scale`.
-fn random_points(seed: u64, n: usize, scale: f64) -> Vec<[f64; 2]> {
-    let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407) | 1;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n).map(|_| [scale * next(), scale * next()]).collect()
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 10, ..ProptestConfig::default() })]
     /// Robots started on their references stay on them through any random plan (its
     /// cusps and curvature jumps included), and keep the plan's separation.
     #[test]
-    fn robots_started_on_random_plans_stay_on_them(seed in any::<u64>(), n in 2usize..12) {
-        let start = random_points(seed, n, 10.0);
-        let goal = random_points(seed ^ 0x9e37_79b9_7f4a_7c15, n, 10.0);
+    fn robots_started_on_random_plans_stay_on_them((start, goal) in (2usize..12).prop_flat_map(|n| {
+        let points = prop::collection::vec(prop::array::uniform2(0.0f64..10.0), n);
+        (points.clone(), points)
+    })) {
         let distinct = |p: &[[f64; 2]]| formshift::verify::closest_pair(p).is_none_or(|c| c.2 > 0.05);
         prop_assume!(distinct(&start) && distinct(&goal));
         let Ok(planned) = homotopy::plan(&start, &goal, &HomotopyOptions { candidates: 4, ..Default::default() }) else {

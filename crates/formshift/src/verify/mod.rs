@@ -454,16 +454,18 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         crate::timing::LawShape::Tabulated { s, .. } => s.clone(),
         _ => Vec::new(),
     };
+    // Times of the path's and the law's knots, once for all agents.
     let knot_times: Vec<f64> = path.knots.iter().map(|&s| law.t_of_s(s)).collect();
+    let law_knot_times: Vec<f64> = law_knots.iter().map(|&s| law.t_of_s(s)).collect();
     let segment_pieces = |seg: usize, j: usize| -> Vec<MotionPiece<D>> {
         let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
         let mut pieces = Vec::new();
         let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1, knot_times[seg], knot_times[seg + 1]);
         let lo = law_knots.partition_point(|&k| k <= s0);
-        for &k in law_knots[lo..].iter().take_while(|&&k| k < s1) {
+        for (&k, &tk) in law_knots[lo..].iter().zip(&law_knot_times[lo..]).take_while(|&(&k, _)| k < s1) {
             let r = (k - rest.s0) / (rest.s1 - rest.s0);
             if r > 1e-12 && r < 1.0 - 1e-12 {
-                let (left, right) = rest.split_at(r, law.t_of_s(k));
+                let (left, right) = rest.split_at(r, tk);
                 pieces.push(left);
                 rest = right;
             }
