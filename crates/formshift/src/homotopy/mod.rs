@@ -32,7 +32,7 @@ use crate::verify::{closest_pair, path_separation};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use tracker::Reduced;
+use tracker::{Prepared, Reduced};
 
 /// `Auto` runs the exact check (of every candidate) only up to this many agents;
 /// beyond, each candidate's tracking certificates and the verifier stand alone.
@@ -412,6 +412,7 @@ struct Problem<'a> {
     start: &'a [[f64; 2]],
     goal: &'a [[f64; 2]],
     reduced: Reduced,
+    prepared: Prepared,
     norm: Normalisation,
 }
 
@@ -432,7 +433,7 @@ impl Trial {
 
 fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) -> Trial {
     let (reduced, norm) = (&problem.reduced, &problem.norm);
-    match tracker::track(reduced, gamma, options) {
+    match tracker::track(reduced, &problem.prepared, gamma, options) {
         Ok(tracked) => {
             let (path, mu_knots, factors) = to_path(problem.start, problem.goal, &tracked, norm);
             // The path's own ends (start and goal formations) and the tracked knots.
@@ -540,10 +541,12 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     let norm = Normalisation::of(start.iter().chain(goal).copied());
     let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
     let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
+    let reduced = Reduced::new(&a, &b);
     let problem = Problem {
         start,
         goal,
-        reduced: Reduced::new(&a, &b),
+        prepared: Prepared::new(&reduced),
+        reduced,
         norm,
     };
     // The exact check stands only if every zero of the Wronskian converged.
@@ -653,7 +656,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     };
 
     let mut trials = trials;
-    let best = choose(&mut trials, options.length_slack);
+    let best = choose(&mut trials, options.length_slack, crate::verify::separation_accuracy(start, goal));
     if let Some(i) = straight_index {
         trials[i].certify();
     }
@@ -703,9 +706,11 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
 /// Candidates are certified in decreasing order of their knot separation (an upper
 /// bound on the certified one) and the search stops once no remaining upper bound
 /// exceeds the best certified separation, so most candidates are never certified.
-/// Ties go to the candidate certified first. A candidate that fails certification
-/// is dropped, and the selection restarts if it was the shortest.
-fn choose(trials: &mut [Trial], slack: f64) -> Option<usize> {
+/// Separations within `tie` of each other are ties (the verifier's accuracy: when every
+/// path's closest approach is the same pair of the start formation, their certified
+/// separations differ only by its error), and ties go to the candidate certified first. A candidate that fails certification is dropped, and the
+/// selection restarts if it was the shortest.
+fn choose(trials: &mut [Trial], slack: f64, tie: f64) -> Option<usize> {
     'select: loop {
         let ok: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].candidate.failure.is_none()).collect();
         let shortest = ok.iter().map(|&i| trials[i].candidate.length).fold(f64::INFINITY, f64::min);
@@ -716,7 +721,7 @@ fn choose(trials: &mut [Trial], slack: f64) -> Option<usize> {
         eligible.sort_by(|&i, &j| trials[j].candidate.knot_separation.total_cmp(&trials[i].candidate.knot_separation));
         let mut best: Option<(usize, f64)> = None;
         for i in eligible {
-            if best.is_some_and(|(_, s)| trials[i].candidate.knot_separation <= s) {
+            if best.is_some_and(|(_, s)| trials[i].candidate.knot_separation <= s + tie) {
                 break;
             }
             trials[i].certify();
@@ -728,7 +733,7 @@ fn choose(trials: &mut [Trial], slack: f64) -> Option<usize> {
                 continue;
             }
             let separation = candidate.separation.unwrap_or(0.0);
-            if best.is_none_or(|(_, s)| separation > s) {
+            if best.is_none_or(|(_, s)| separation > s + tie) {
                 best = Some((i, separation));
             }
         }

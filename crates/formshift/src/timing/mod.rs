@@ -225,14 +225,17 @@ impl TimeLaw {
             return (rate, accel);
         }
         let (u0, u1) = (self.u(t0), self.u(t1));
-        let mut us = vec![u0, u1];
-        if self.shape == LawShape::Smooth {
-            let c = 0.5 / 3f64.sqrt();
-            us.extend([0.5, 0.5 - c, 0.5 + c].into_iter().filter(|&u| u > u0 && u < u1));
-        }
+        // The ends, and for the smooth law its extrema of ṡ and s̈ inside (no
+        // allocation: the verifier asks once per piece and agent).
+        let c = 0.5 / 3f64.sqrt();
+        let inner = [0.5, 0.5 - c, 0.5 + c];
+        let smooth = self.shape == LawShape::Smooth;
+        let us = [u0, u1]
+            .into_iter()
+            .chain(inner.into_iter().filter(|&u| smooth && u > u0 && u < u1));
         let mut rate = [f64::INFINITY, f64::NEG_INFINITY];
         let mut accel = [f64::INFINITY, f64::NEG_INFINITY];
-        for &u in &us {
+        for u in us {
             let (r, a) = (self.rate_u(u), self.accel_u(u));
             rate = [rate[0].min(r), rate[1].max(r)];
             accel = [accel[0].min(a), accel[1].max(a)];

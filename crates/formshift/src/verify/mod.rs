@@ -655,6 +655,13 @@ pub fn path_separation<const D: usize>(path: &HermitePath<D>) -> Option<Separati
     separation(&PlannedSegments { path, law: &law }, DEFAULT_RELATIVE_ACCURACY).map(|s| s.0)
 }
 
+/// How far below the true minimum [`path_separation`] may report, for a path that
+/// starts at `start` and ends at `goal`: two certified separations closer than this
+/// are indistinguishable.
+pub fn separation_accuracy<const D: usize>(start: &[Point<D>], goal: &[Point<D>]) -> f64 {
+    DEFAULT_RELATIVE_ACCURACY * diameter(start).max(diameter(goal)).max(1e-300)
+}
+
 /// Verifies trajectories. Never panics on finite input.
 pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>) -> Report {
     let accuracy = DEFAULT_RELATIVE_ACCURACY;
