@@ -710,7 +710,7 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
                 .count();
             let failed = planned.candidates.iter().filter(|c| c.failure.is_some()).count();
             println!(
-                "    {certified} certified, {failed} failed, {} skipped (their separation at the knots was already no better)",
+                "    {certified} certified, {failed} failed, {} skipped (their separation at the knots was already no better, to the verifier's accuracy)",
                 planned.candidates.len() - certified - failed
             );
         }

@@ -371,7 +371,7 @@ impl<const D: usize> MotionPiece<D> {
         }
     }
 
-    /// Splits in the middle of s, reached at time `tm` (from [`MotionPiece::evaluate`]).
+    /// Splits in the middle of s, reached at time `tm`.
     fn split(&self, tm: f64) -> (Self, Self) {
         self.split_at(0.5, tm)
     }
@@ -404,11 +404,12 @@ impl<const D: usize> MotionPiece<D> {
         )
     }
 
-    /// ([speed bound, accel bound], [speed, accel] at the middle, t of the middle).
+    /// ([speed bound, accel bound], [speed, accel] at the middle), where the middle of
+    /// s is reached at time `tm`.
     ///
     /// The acceleration `x'' ṡ² + x' s̈` is bounded componentwise by interval
     /// arithmetic, so the bound tends to the value as the piece shrinks.
-    fn evaluate(&self, law: &TimeLaw) -> ([f64; 2], [f64; 2], f64) {
+    fn evaluate(&self, law: &TimeLaw, tm: f64) -> ([f64; 2], [f64; 2]) {
         let v_max = self.velocity.iter().map(norm).fold(0.0, f64::max);
         let (rate_range, accel_range) = law.ranges(self.t0, self.t1);
         let rate = rate_range[1];
@@ -436,12 +437,16 @@ impl<const D: usize> MotionPiece<D> {
             let m = lo.abs().max(hi.abs());
             corner2 += m * m;
         }
-        let tm = law.t_of_s(0.5 * (self.s0 + self.s1));
         let (rm, am) = (law.rate(tm), law.accel(tm));
         let v = &self.velocity;
         let vm: Point<D> = std::array::from_fn(|c| 0.25 * (v[0][c] + 2.0 * v[1][c] + v[2][c]));
         let acc: Point<D> = std::array::from_fn(|c| 0.5 * (self.acceleration[0][c] + self.acceleration[1][c]) * rm * rm + vm[c] * am);
-        ([v_max * rate, corner2.sqrt()], [norm(&vm) * rm, norm(&acc)], tm)
+        ([v_max * rate, corner2.sqrt()], [norm(&vm) * rm, norm(&acc)])
+    }
+
+    /// Time at the middle of the piece's s.
+    fn middle_time(&self, law: &TimeLaw) -> f64 {
+        law.t_of_s(0.5 * (self.s0 + self.s1))
     }
 }
 
@@ -457,7 +462,9 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
     // Times of the path's and the law's knots, once for all agents.
     let knot_times: Vec<f64> = path.knots.iter().map(|&s| law.t_of_s(s)).collect();
     let law_knot_times: Vec<f64> = law_knots.iter().map(|&s| law.t_of_s(s)).collect();
-    let segment_pieces = |seg: usize, j: usize| -> Vec<MotionPiece<D>> {
+    let middle_times: Vec<f64> = path.knots.windows(2).map(|k| law.t_of_s(0.5 * (k[0] + k[1]))).collect();
+    // A segment's pieces, each with the time at its middle.
+    let segment_pieces = |seg: usize, j: usize| -> Vec<(MotionPiece<D>, f64)> {
         let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
         let mut pieces = Vec::new();
         let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1, knot_times[seg], knot_times[seg + 1]);
@@ -471,7 +478,10 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
             }
         }
         pieces.push(rest);
-        pieces
+        if pieces.len() == 1 {
+            return vec![(rest, middle_times[seg])];
+        }
+        pieces.into_iter().map(|p| (p, p.middle_time(law))).collect()
     };
     type Best = [(f64, usize, f64); 2];
     let better = |mut x: Best, y: Best| -> Best {
@@ -488,8 +498,8 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         .map(|j| {
             let mut best = [(0.0f64, j, 0.0f64); 2];
             for seg in 0..seg_count {
-                for piece in segment_pieces(seg, j) {
-                    let (_, val, tm) = piece.evaluate(law);
+                for (piece, tm) in segment_pieces(seg, j) {
+                    let (_, val) = piece.evaluate(law, tm);
                     for q in 0..2 {
                         if val[q] > best[q].0 {
                             best[q] = (val[q], j, tm);
@@ -507,9 +517,9 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
             let mut local = best;
             let mut bound = [0.0f64; 2];
             for seg in 0..seg_count {
-                let mut stack: Vec<(MotionPiece<D>, u32)> = segment_pieces(seg, j).into_iter().map(|p| (p, 0u32)).collect();
-                while let Some((piece, depth)) = stack.pop() {
-                    let (ub, val, tm) = piece.evaluate(law);
+                let mut stack: Vec<(MotionPiece<D>, f64, u32)> = segment_pieces(seg, j).into_iter().map(|(p, tm)| (p, tm, 0u32)).collect();
+                while let Some((piece, tm, depth)) = stack.pop() {
+                    let (ub, val) = piece.evaluate(law, tm);
                     let mut split_needed = false;
                     for q in 0..2 {
                         if val[q] > local[q].0 {
@@ -525,8 +535,8 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
                     }
                     if split_needed {
                         let (l, r) = piece.split(tm);
-                        stack.push((l, depth + 1));
-                        stack.push((r, depth + 1));
+                        stack.push((l, l.middle_time(law), depth + 1));
+                        stack.push((r, r.middle_time(law), depth + 1));
                     }
                 }
             }
