@@ -86,7 +86,8 @@ pub struct HomotopyOptions {
     /// Run the exact discriminant check for groups up to this size.
     pub exact_check_max_agents: usize,
     /// Below this many agents `Auto` keeps every candidate's path; from here on it
-    /// keeps only their figures and tracks the winner again (bounded memory).
+    /// keeps the paths of only the two likeliest winners, and tracks again any other
+    /// candidate it must certify or that wins (bounded memory).
     pub keep_paths_below: usize,
 }
 
@@ -636,17 +637,21 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
             let trials: Vec<Trial> = if start.len() < options.keep_paths_below {
                 angles.par_iter().map(run).collect()
             } else {
-                // As many at a time as there are threads, keeping only the figures: the
-                // winner is tracked again at the end (the same path: tracking is
-                // deterministic), so memory holds one batch of paths, not all of them.
+                // As many at a time as there are threads, keeping the paths of only the
+                // few candidates that are likeliest to win: a candidate whose path was
+                // dropped is tracked again if it must be certified or wins (the same
+                // path: tracking is deterministic). Memory holds a batch and those few.
                 let mut trials: Vec<Trial> = Vec::with_capacity(angles.len());
                 for batch in angles.chunks(rayon::current_num_threads().max(1)) {
                     let done: Vec<Trial> = batch.par_iter().map(run).collect();
+                    // The straight path is certified for the summary anyway.
                     trials.extend(done.into_iter().map(|mut t| {
-                        t.certify();
-                        t.result = None;
+                        if t.candidate.angle == 0.0 {
+                            t.certify();
+                        }
                         t
                     }));
+                    keep_likeliest_paths(&mut trials, options.length_slack);
                 }
                 trials
             };
@@ -656,7 +661,13 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     };
 
     let mut trials = trials;
-    let best = choose(&mut trials, options.length_slack, crate::verify::separation_accuracy(start, goal));
+    let retrack = |c: &Candidate| try_gamma(&problem, C64::new(c.gamma[0], c.gamma[1]), c.angle, &options.track).result;
+    let best = choose(
+        &mut trials,
+        options.length_slack,
+        crate::verify::separation_accuracy(start, goal),
+        &retrack,
+    );
     if let Some(i) = straight_index {
         trials[i].certify();
     }
@@ -675,9 +686,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
         stats,
     } = match winner.result {
         Some(r) => r,
-        None => try_gamma(&problem, C64::new(chosen.gamma[0], chosen.gamma[1]), chosen.angle, &options.track)
-            .result
-            .expect("a candidate that tracked once tracks again"),
+        None => retrack(&chosen).expect("a candidate that tracked once tracks again"),
     };
     Ok(HomotopyPlan {
         shared: SharedPlan {
@@ -700,6 +709,31 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     })
 }
 
+/// How many candidates keep their paths while `auto` tracks in bounded memory.
+const KEPT_PATHS: usize = 2;
+
+/// Drops the paths of all but the [`KEPT_PATHS`] candidates with the largest
+/// separation at the knots among those within `1 + slack` of the shortest so far. The
+/// shortest can only fall as more candidates are tracked, so a candidate outside that
+/// window now is never eligible again.
+fn keep_likeliest_paths(trials: &mut [Trial], slack: f64) {
+    let shortest = trials
+        .iter()
+        .filter(|t| t.candidate.failure.is_none())
+        .map(|t| t.candidate.length)
+        .fold(f64::INFINITY, f64::min);
+    let mut likeliest: Vec<usize> = (0..trials.len())
+        .filter(|&i| trials[i].result.is_some() && trials[i].candidate.length <= (1.0 + slack) * shortest)
+        .collect();
+    likeliest.sort_by(|&i, &j| trials[j].candidate.knot_separation.total_cmp(&trials[i].candidate.knot_separation));
+    likeliest.truncate(KEPT_PATHS);
+    for (i, t) in trials.iter_mut().enumerate() {
+        if !likeliest.contains(&i) {
+            t.result = None;
+        }
+    }
+}
+
 /// The candidate with the largest certified separation among those whose length is
 /// within `1 + slack` of the shortest; `None` if every candidate failed.
 ///
@@ -710,7 +744,11 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
 /// path's closest approach is the same pair of the start formation, their certified
 /// separations differ only by its error), and ties go to the candidate certified first. A candidate that fails certification is dropped, and the
 /// selection restarts if it was the shortest.
-fn choose(trials: &mut [Trial], slack: f64, tie: f64) -> Option<usize> {
+///
+/// A candidate without its path (dropped to bound memory) is tracked again by
+/// `retrack` before it is certified; a certified candidate that cannot win any more
+/// drops its path again.
+fn choose(trials: &mut [Trial], slack: f64, tie: f64, retrack: &dyn Fn(&Candidate) -> Option<TrialPath>) -> Option<usize> {
     'select: loop {
         let ok: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].candidate.failure.is_none()).collect();
         let shortest = ok.iter().map(|&i| trials[i].candidate.length).fold(f64::INFINITY, f64::min);
@@ -724,6 +762,9 @@ fn choose(trials: &mut [Trial], slack: f64, tie: f64) -> Option<usize> {
             if best.is_some_and(|(_, s)| trials[i].candidate.knot_separation <= s + tie) {
                 break;
             }
+            if trials[i].result.is_none() && trials[i].candidate.separation.is_none() {
+                trials[i].result = retrack(&trials[i].candidate);
+            }
             trials[i].certify();
             let candidate = &trials[i].candidate;
             if candidate.failure.is_some() {
@@ -734,7 +775,12 @@ fn choose(trials: &mut [Trial], slack: f64, tie: f64) -> Option<usize> {
             }
             let separation = candidate.separation.unwrap_or(0.0);
             if best.is_none_or(|(_, s)| separation > s + tie) {
+                if let Some((previous, _)) = best {
+                    trials[previous].result = None;
+                }
                 best = Some((i, separation));
+            } else {
+                trials[i].result = None;
             }
         }
         return best.map(|(i, _)| i);
@@ -787,6 +833,59 @@ mod tests {
         let again = plan(&start, &goal, &lean).expect("plans");
         assert_eq!(kept.chosen, again.chosen, "same winner");
         assert_eq!(kept.path, again.path, "same path, bit for bit");
+    }
+
+    /// With every path dropped, `choose` tracks again exactly the candidates it must
+    /// certify and picks the same one as with every path kept.
+    #[test]
+    fn choose_re_tracks_dropped_paths_it_needs() {
+        let start = [[0.0, 0.0], [3.0, 0.5], [1.0, 2.0], [-1.0, 2.5], [2.0, -2.0], [4.0, 1.0]];
+        let goal = [[5.0, 5.0], [7.0, 5.5], [6.0, 7.5], [4.0, 6.0], [8.0, 7.0], [5.5, 3.0]];
+        let norm = Normalisation::of(start.iter().chain(&goal).copied());
+        let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
+        let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
+        let reduced = Reduced::new(&a, &b);
+        let problem = Problem {
+            start: &start,
+            goal: &goal,
+            prepared: Prepared::new(&reduced),
+            reduced,
+            norm,
+        };
+        let options = TrackOptions::default();
+        let angles: Vec<f64> = (0..8).map(|k| -2.5 + 0.7 * k as f64).collect();
+        let track_all = || -> Vec<Trial> {
+            angles
+                .iter()
+                .map(|&phi| try_gamma(&problem, C64::from_polar(1.0, phi), phi, &options))
+                .collect()
+        };
+        let retracks = std::cell::Cell::new(0);
+        let retrack = |c: &Candidate| {
+            retracks.set(retracks.get() + 1);
+            try_gamma(&problem, C64::new(c.gamma[0], c.gamma[1]), c.angle, &options).result
+        };
+        let never = |_: &Candidate| -> Option<TrialPath> { panic!("every path is kept") };
+        let tie = crate::verify::separation_accuracy(&start, &goal);
+        let mut kept = track_all();
+        let kept_best = choose(&mut kept, 0.25, tie, &never).expect("a candidate wins");
+        let mut lean = track_all();
+        for t in &mut lean {
+            t.result = None;
+        }
+        let lean_best = choose(&mut lean, 0.25, tie, &retrack).expect("a candidate wins");
+        assert_eq!(kept_best, lean_best, "same winner");
+        let certified = lean.iter().filter(|t| t.candidate.separation.is_some()).count();
+        assert_eq!(retracks.get(), certified, "one re-tracking per certified candidate");
+        assert!(
+            certified >= 1 && certified < angles.len(),
+            "some certified, some skipped: {certified}"
+        );
+        let kept_path = kept[kept_best].result.as_ref().expect("the winner keeps its path");
+        let lean_path = lean[lean_best].result.as_ref().expect("the winner's path was tracked again");
+        assert_eq!(kept_path.path, lean_path.path, "the same path, bit for bit");
+        let losers_with_paths = (0..lean.len()).filter(|&i| i != lean_best && lean[i].result.is_some()).count();
+        assert_eq!(losers_with_paths, 0, "certified losers drop their paths again");
     }
 
     #[test]

@@ -708,17 +708,10 @@ fn fixed_nearest(roots: &Roots, m: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The two closest roots and their distance (for failure reports only).
 fn closest_pair(roots: &Roots) -> (usize, usize, f64) {
-    let mut best = (0, 0, f64::INFINITY);
-    for i in 0..roots.len() {
-        for k in i + 1..roots.len() {
-            let d = (roots.get(i) - roots.get(k)).norm();
-            if d < best.2 {
-                best = (i, k, d);
-            }
-        }
-    }
-    best
+    let points: Vec<[f64; 2]> = (0..roots.len()).map(|j| roots.get(j)).map(|z| [z.re, z.im]).collect();
+    crate::verify::closest_pair(&points).unwrap_or((0, 0, f64::INFINITY))
 }
 
 #[cfg(test)]
