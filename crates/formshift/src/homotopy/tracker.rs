@@ -321,7 +321,7 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
             c.mantissa.arg() - gamma.arg() + std::f64::consts::PI,
         )
     };
-    let frozen_at_start = |j: usize, mu: f64| offset(j, mu).norm() <= FREEZE_FRACTION * gap_start[j];
+    let frozen_at_start = |j: usize, mu: f64| (residues[j].ln_abs() + mu).exp() / gamma.norm() <= FREEZE_FRACTION * gap_start[j];
     // An iterate exactly on a start or goal point cannot be evaluated (a zero
     // factor): evaluate a hair away instead, folding the nudge into the correction.
     let eval_nudged = |hom: &Homotopy, roots: &Roots, j: usize, e: &mut RootEval| {
@@ -603,8 +603,8 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         // Freeze the roots that have come to rest next to a goal point.
         for &j in &step_active {
             let z = roots.get(j);
-            if tangents[j].norm() <= FREEZE_FRACTION * near_now[j] {
-                let near_goal = b.iter().zip(gap_goal).any(|(&g, &gap)| (g - z).norm() <= 1e-3 * gap);
+            if abs(tangents[j]) <= FREEZE_FRACTION * near_now[j] {
+                let near_goal = b.iter().zip(gap_goal).any(|(&g, &gap)| abs(g - z) <= 1e-3 * gap);
                 if near_goal {
                     step_state[j] = RootState::Arrived;
                     tangents[j] = C64::new(0.0, 0.0);
@@ -628,7 +628,7 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     for j in 0..m {
         let z = roots.get(j);
         let (best, dist) = (0..m)
-            .map(|k| (k, (b[k] - z).norm()))
+            .map(|k| (k, abs(b[k] - z)))
             .fold((usize::MAX, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
         let limit = 0.25 * near_now[j].min(gap_goal[best.min(m - 1)]);
         if best == usize::MAX || taken[best] || !(dist <= limit) {
@@ -675,6 +675,12 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     })
 }
 
+/// |z| by a plain square root: hypot's care for overflow costs several times as much
+/// and is not needed in normalised coordinates (formation radius 1).
+fn abs(z: C64) -> f64 {
+    z.norm_sqr().sqrt()
+}
+
 /// Nearest-other distance of each point (O(n²): used once at the start). A lone
 /// point gets 1, the normalised formation radius: nothing is near it.
 fn nearest_distances(points: &[C64]) -> Vec<f64> {
@@ -684,7 +690,7 @@ fn nearest_distances(points: &[C64]) -> Vec<f64> {
                 .iter()
                 .enumerate()
                 .filter(|&(k, _)| k != j)
-                .map(|(_, p)| (p - points[j]).norm())
+                .map(|(_, p)| abs(p - points[j]))
                 .fold(f64::INFINITY, f64::min);
             if d.is_finite() {
                 d
@@ -702,7 +708,7 @@ fn fixed_nearest(roots: &Roots, m: usize) -> Vec<f64> {
             let z = roots.get(j);
             (0..roots.len())
                 .filter(|&k| k != j)
-                .map(|k| (roots.get(k) - z).norm())
+                .map(|k| abs(roots.get(k) - z))
                 .fold(f64::INFINITY, f64::min)
         })
         .collect()
