@@ -713,6 +713,9 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
                 "    {certified} certified, {failed} failed, {} skipped (their separation at the knots was already no better, to the verifier's accuracy)",
                 planned.candidates.len() - certified - failed
             );
+            if planned.retracked > 0 {
+                println!("    {} tracked twice (their paths were dropped to bound memory)", planned.retracked);
+            }
         }
         homotopy::GammaChoice::Straight => println!("  straight line in polynomial space (the text's γ = 1)"),
         homotopy::GammaChoice::Fixed(_) => println!("  γ as given"),

@@ -142,12 +142,12 @@ pub enum AnyPlan {
 impl AnyPlan {
     /// Parses and checks a plan file of either method.
     pub fn from_json(text: &str) -> Result<AnyPlan, PlanError> {
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
-        if value.get("method").and_then(|m| m.as_str()) != Some("continuum") {
+        let header = Header::of(text)?;
+        if header.method.as_ref().and_then(|m| m.as_str()) != Some("continuum") {
             return Plan::from_json(text).map(AnyPlan::Homotopy);
         }
-        check_header(&value)?;
-        let plan: ContinuumPlanFile = serde_json::from_value(value).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        header.check()?;
+        let plan: ContinuumPlanFile = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
         if plan.dimension != 2 && plan.dimension != 3 {
             return Err(PlanError::Inconsistent {
                 key: "dimension".into(),
@@ -168,16 +168,32 @@ impl AnyPlan {
     }
 }
 
-fn check_header(value: &serde_json::Value) -> Result<(), PlanError> {
-    if value.get("format").and_then(|f| f.as_str()) != Some(PLAN_FORMAT) {
-        return Err(PlanError::Malformed(format!("field \"format\" must be \"{PLAN_FORMAT}\"")));
+/// The fields that say what a plan file is. Read first, on their own, so that the
+/// rest is parsed once, straight into its structure (a plan of 1000 agents is tens of
+/// megabytes of JSON: a `serde_json::Value` of it costs more than verifying it).
+#[derive(Deserialize)]
+struct Header {
+    format: Option<serde_json::Value>,
+    version: Option<serde_json::Value>,
+    method: Option<serde_json::Value>,
+}
+
+impl Header {
+    fn of(text: &str) -> Result<Header, PlanError> {
+        serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))
     }
-    if let Some(v) = value.get("version").and_then(|v| v.as_u64()) {
-        if v != PLAN_VERSION as u64 {
-            return Err(PlanError::Version { found: v as u32 });
+
+    fn check(&self) -> Result<(), PlanError> {
+        if self.format.as_ref().and_then(|f| f.as_str()) != Some(PLAN_FORMAT) {
+            return Err(PlanError::Malformed(format!("field \"format\" must be \"{PLAN_FORMAT}\"")));
         }
+        if let Some(v) = self.version.as_ref().and_then(|v| v.as_u64()) {
+            if v != PLAN_VERSION as u64 {
+                return Err(PlanError::Version { found: v as u32 });
+            }
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// Why a plan file cannot be used.
@@ -206,9 +222,8 @@ pub enum PlanError {
 impl Plan {
     /// Parses and checks a plan file.
     pub fn from_json(text: &str) -> Result<Plan, PlanError> {
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
-        check_header(&value)?;
-        let plan: Plan = serde_json::from_value(value).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        Header::of(text)?.check()?;
+        let plan: Plan = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
         plan.check()?;
         Ok(plan)
     }

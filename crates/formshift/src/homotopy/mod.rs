@@ -224,6 +224,9 @@ pub struct HomotopyPlan {
     pub straight_crossings: Option<Vec<CrossingReport>>,
     /// Tracker counters of the chosen path.
     pub stats: TrackStats,
+    /// Candidates tracked a second time because their paths had been dropped to bound
+    /// memory (see [`HomotopyOptions::keep_paths_below`]).
+    pub retracked: usize,
 }
 
 /// Why no plan came out.
@@ -661,7 +664,11 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     };
 
     let mut trials = trials;
-    let retrack = |c: &Candidate| try_gamma(&problem, C64::new(c.gamma[0], c.gamma[1]), c.angle, &options.track).result;
+    let retracked = std::cell::Cell::new(0);
+    let retrack = |c: &Candidate| {
+        retracked.set(retracked.get() + 1);
+        try_gamma(&problem, C64::new(c.gamma[0], c.gamma[1]), c.angle, &options.track).result
+    };
     let best = choose(
         &mut trials,
         options.length_slack,
@@ -706,6 +713,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
         candidates,
         straight_crossings,
         stats,
+        retracked: retracked.get(),
     })
 }
 
