@@ -745,11 +745,26 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
     if let Some(cross) = &planned.straight_crossings {
         let on: Vec<_> = cross.iter().filter(|c| c.on_path).collect();
         if cross.len() <= 12 {
-            let list: Vec<String> = cross.iter().map(|c| fmt_s(c.s, c.mu)).collect();
+            // A symmetric pair of formations gives the same s* at two points (two
+            // double roots at once): shown once, with its count, in first-seen order.
+            let mut list: Vec<(String, usize)> = Vec::new();
+            for text in cross.iter().map(|c| fmt_s(c.s, c.mu)) {
+                match list.iter_mut().find(|(t, _)| *t == text) {
+                    Some(entry) => entry.1 += 1,
+                    None => list.push((text, 1)),
+                }
+            }
+            let shown: Vec<String> = list
+                .iter()
+                .map(|(t, k)| if *k > 1 { format!("{t} (×{k})") } else { t.clone() })
+                .collect();
             println!(
                 "  straight-path crossing parameters s* (Sec. III.B.2, by Wronskian roots): {}",
-                list.join(", ")
+                shown.join(", ")
             );
+            if list.iter().any(|(_, k)| *k > 1) {
+                println!("    (×k: k points where two roots would meet at the same s, as in symmetric formations)");
+            }
         } else {
             println!("  straight-path crossing parameters: {} computed (by Wronskian roots)", cross.len());
         }
