@@ -179,6 +179,7 @@ pub(crate) struct Prepared {
     b: Vec<C64>,
     /// Fixed roots (start equals a goal point).
     fixed: Vec<C64>,
+    /// `a` and `b` as the kernel reads them.
     ends: Endpoints,
     /// Nearest-neighbour distance of each start point among all start points
     /// (moving, then fixed).
@@ -192,6 +193,7 @@ pub(crate) struct Prepared {
 }
 
 impl Prepared {
+    /// Computes everything [`track`] needs of `reduced` that does not depend on γ.
     pub fn new(reduced: &Reduced) -> Self {
         let a = reduced.moving_start();
         let b = reduced.moving_goal();
