@@ -420,6 +420,23 @@ struct Problem<'a> {
     norm: Normalisation,
 }
 
+impl<'a> Problem<'a> {
+    /// The normalised problem and everything about it that does not depend on γ.
+    fn new(start: &'a [[f64; 2]], goal: &'a [[f64; 2]]) -> Self {
+        let norm = Normalisation::of(start.iter().chain(goal).copied());
+        let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
+        let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
+        let reduced = Reduced::new(&a, &b);
+        Problem {
+            start,
+            goal,
+            prepared: Prepared::new(&reduced),
+            reduced,
+            norm,
+        }
+    }
+}
+
 impl Trial {
     /// Certifies the separation along the path (once); a zero separation fails it.
     fn certify(&mut self) {
@@ -542,17 +559,8 @@ fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
 
 /// [`plan`] with the polynomial's roots at the given points (no translation split).
 fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) -> Result<HomotopyPlan, HomotopyError> {
-    let norm = Normalisation::of(start.iter().chain(goal).copied());
-    let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
-    let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
-    let reduced = Reduced::new(&a, &b);
-    let problem = Problem {
-        start,
-        goal,
-        prepared: Prepared::new(&reduced),
-        reduced,
-        norm,
-    };
+    let problem = Problem::new(start, goal);
+    let (norm, a, b) = (problem.norm, &problem.reduced.start, &problem.reduced.goal);
     // The exact check stands only if every zero of the Wronskian converged.
     let exact_limit = match options.gamma {
         GammaChoice::Auto => options.exact_check_max_agents.min(EXACT_CHECK_AUTO_MAX_AGENTS),
@@ -613,7 +621,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
             angles.sort_by(|x, y| x.abs().total_cmp(&y.abs()).then(y.total_cmp(x)));
             // Mirror-symmetric formations: γ̄ gives the mirror image of γ's path (same
             // separation and length), so only φ ≥ 0 needs tracking.
-            let mirrored = mirror_symmetric(&a) && mirror_symmetric(&b);
+            let mirrored = mirror_symmetric(a) && mirror_symmetric(b);
             if mirrored {
                 angles.retain(|&phi| phi >= 0.0);
             }
@@ -750,8 +758,9 @@ fn keep_likeliest_paths(trials: &mut [Trial], slack: f64) {
 /// exceeds the best certified separation, so most candidates are never certified.
 /// Separations within `tie` of each other are ties (the verifier's accuracy: when every
 /// path's closest approach is the same pair of the start formation, their certified
-/// separations differ only by its error), and ties go to the candidate certified first. A candidate that fails certification is dropped, and the
-/// selection restarts if it was the shortest.
+/// separations differ only by its error), and ties go to the candidate certified
+/// first. A candidate that fails certification is dropped, and the selection restarts
+/// if it was the shortest.
 ///
 /// A candidate without its path (dropped to bound memory) is tracked again by
 /// `retrack` before it is certified; a certified candidate that cannot win any more
@@ -849,17 +858,7 @@ mod tests {
     fn choose_re_tracks_dropped_paths_it_needs() {
         let start = [[0.0, 0.0], [3.0, 0.5], [1.0, 2.0], [-1.0, 2.5], [2.0, -2.0], [4.0, 1.0]];
         let goal = [[5.0, 5.0], [7.0, 5.5], [6.0, 7.5], [4.0, 6.0], [8.0, 7.0], [5.5, 3.0]];
-        let norm = Normalisation::of(start.iter().chain(&goal).copied());
-        let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
-        let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
-        let reduced = Reduced::new(&a, &b);
-        let problem = Problem {
-            start: &start,
-            goal: &goal,
-            prepared: Prepared::new(&reduced),
-            reduced,
-            norm,
-        };
+        let problem = Problem::new(&start, &goal);
         let options = TrackOptions::default();
         let angles: Vec<f64> = (0..8).map(|k| -2.5 + 0.7 * k as f64).collect();
         let track_all = || -> Vec<Trial> {
