@@ -329,6 +329,52 @@ fn formation(seed: u64, n: usize, scale: f64, offset: (f64, f64)) -> Vec<[f64; 2
         .collect()
 }
 
+/// 100 random agents going to a grid: every candidate's closest approach is the
+/// start's closest pair, at the start, so their certificates differ only by the
+/// verifier's error. That is a tie: `auto` certifies one candidate, not six, and no
+/// eligible candidate beats the choice by more than the verifier's accuracy.
+#[test]
+fn candidates_tied_by_the_start_are_certified_once() {
+    let start = formation(7, 100, 5.0, (4.5, 4.5));
+    let goal: Vec<[f64; 2]> = (0..100).map(|k| [(k % 10) as f64, (k / 10) as f64]).collect();
+    let auto = plan(&start, &goal, &HomotopyOptions::default()).expect("auto plans");
+    let certified = auto.candidates.iter().filter(|c| c.separation.is_some()).count();
+    // The straight path is certified for the summary; the choice needs one more at most.
+    assert!(certified <= 2, "{certified} of {} candidates certified", auto.candidates.len());
+    let chosen = auto.chosen.separation.expect("the winner is certified");
+    let start_pair = (0..100)
+        .flat_map(|i| (i + 1..100).map(move |j| (i, j)))
+        .map(|(i, j)| (start[i][0] - start[j][0]).hypot(start[i][1] - start[j][1]))
+        .fold(f64::INFINITY, f64::min);
+    let tie = formation_accuracy(&start, &goal);
+    assert!(
+        chosen <= start_pair && chosen >= start_pair - tie,
+        "limited by the start's pair {start_pair}: {chosen}"
+    );
+    let shortest = auto.candidates.iter().map(|c| c.length).fold(f64::INFINITY, f64::min);
+    for c in auto.candidates.iter().filter(|c| c.length <= 1.25 * shortest) {
+        let fixed = HomotopyOptions {
+            gamma: GammaChoice::Fixed(C64::new(c.gamma[0], c.gamma[1])),
+            ..Default::default()
+        };
+        let s = plan(&start, &goal, &fixed)
+            .expect("an eligible candidate plans")
+            .chosen
+            .separation
+            .expect("certified");
+        assert!(
+            s <= chosen + tie,
+            "candidate {} beats the choice by more than a tie: {s} > {chosen}",
+            c.angle
+        );
+    }
+}
+
+/// The verifier's accuracy for paths between these formations.
+fn formation_accuracy(start: &[[f64; 2]], goal: &[[f64; 2]]) -> f64 {
+    formshift::verify::separation_accuracy(start, goal)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
     /// Random formations: a certified plan ending on the goal set, or an explicit
