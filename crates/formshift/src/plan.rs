@@ -143,10 +143,10 @@ impl AnyPlan {
     /// Parses and checks a plan file of either method.
     pub fn from_json(text: &str) -> Result<AnyPlan, PlanError> {
         let header = Header::of(text)?;
-        if header.method.as_ref().and_then(|m| m.as_str()) != Some("continuum") {
-            return Plan::from_json(text).map(AnyPlan::Homotopy);
-        }
         header.check()?;
+        if header.method.as_ref().and_then(|m| m.as_str()) != Some("continuum") {
+            return Plan::from_checked_header(text).map(AnyPlan::Homotopy);
+        }
         let plan: ContinuumPlanFile = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
         if plan.dimension != 2 && plan.dimension != 3 {
             return Err(PlanError::Inconsistent {
@@ -223,6 +223,11 @@ impl Plan {
     /// Parses and checks a plan file.
     pub fn from_json(text: &str) -> Result<Plan, PlanError> {
         Header::of(text)?.check()?;
+        Plan::from_checked_header(text)
+    }
+
+    /// [`Plan::from_json`] once the header has been checked.
+    fn from_checked_header(text: &str) -> Result<Plan, PlanError> {
         let plan: Plan = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
         plan.check()?;
         Ok(plan)

@@ -316,14 +316,10 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     };
 
     // First-order start: z_j = a_j - c_j λ / γ.
-    let offset = |j: usize, mu: f64| -> C64 {
-        let c = residues[j];
-        C64::from_polar(
-            (c.ln_abs() + mu).exp() / gamma.norm(),
-            c.mantissa.arg() - gamma.arg() + std::f64::consts::PI,
-        )
-    };
-    let frozen_at_start = |j: usize, mu: f64| (residues[j].ln_abs() + mu).exp() / gamma.norm() <= FREEZE_FRACTION * gap_start[j];
+    let offset_size = |j: usize, mu: f64| (residues[j].ln_abs() + mu).exp() / gamma.norm();
+    let offset =
+        |j: usize, mu: f64| -> C64 { C64::from_polar(offset_size(j, mu), residues[j].mantissa.arg() - gamma.arg() + std::f64::consts::PI) };
+    let frozen_at_start = |j: usize, mu: f64| offset_size(j, mu) <= FREEZE_FRACTION * gap_start[j];
     // An iterate exactly on a start or goal point cannot be evaluated (a zero
     // factor): evaluate a hair away instead, folding the nudge into the correction.
     let eval_nudged = |hom: &Homotopy, roots: &Roots, j: usize, e: &mut RootEval| {
@@ -475,7 +471,7 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
                     0.0
                 };
                 let gap = (near_now[j] - closing).max(0.5 * near_now[j]);
-                (trial.get(j) - roots.get(j)).norm_sqr().sqrt() / (options.move_fraction * 0.5 * gap)
+                abs(trial.get(j) - roots.get(j)) / (options.move_fraction * 0.5 * gap)
             })
             .fold(0.0, f64::max);
         if predicted_move_ratio > 1.0 {
@@ -621,7 +617,6 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         };
         let move_growth = if move_ratio > 0.0 { 0.8 / move_ratio } else { 2.0 };
         let growth = predictor_growth.min(move_growth).clamp(0.5, 2.0);
-
         h = (h * growth).min(options.max_step);
     }
     // Which goal point each root ends on.

@@ -261,6 +261,12 @@ fn min_norm<const D: usize>(cp: [Point<D>; 4], stop_above: f64, tol: f64) -> (f6
     (lower.min(upper), upper, at)
 }
 
+/// The length the separation search's accuracy is relative to: the larger diameter
+/// of the first and the last formation.
+fn separation_scale<const D: usize>(first: &[Point<D>], last: &[Point<D>]) -> f64 {
+    diameter(first).max(diameter(last)).max(1e-300)
+}
+
 fn diameter<const D: usize>(points: &[Point<D>]) -> f64 {
     let b = Aabb::of_points(points);
     norm(&std::array::from_fn::<f64, D, _>(|c| b.hi[c] - b.lo[c]))
@@ -284,8 +290,7 @@ fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(S
         .enumerate()
         .min_by(|a, b| a.1 .2.total_cmp(&b.1 .2))
         .expect("at least one knot");
-    let scale = diameter(&knot_points(0)).max(diameter(&knot_points(knots - 1))).max(1e-300);
-    let tol = accuracy * scale;
+    let tol = accuracy * separation_scale(&knot_points(0), &knot_points(knots - 1));
     let u0 = d0;
     let best_knot = Separation {
         min: d0,
@@ -478,10 +483,11 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
             }
         }
         pieces.push(rest);
-        if pieces.len() == 1 {
-            return vec![(rest, middle_times[seg])];
-        }
-        pieces.into_iter().map(|p| (p, p.middle_time(law))).collect()
+        let whole = pieces.len() == 1;
+        pieces
+            .into_iter()
+            .map(|p| (p, if whole { middle_times[seg] } else { p.middle_time(law) }))
+            .collect()
     };
     type Best = [(f64, usize, f64); 2];
     let better = |mut x: Best, y: Best| -> Best {
@@ -669,7 +675,7 @@ pub fn path_separation<const D: usize>(path: &HermitePath<D>) -> Option<Separati
 /// starts at `start` and ends at `goal`: two certified separations closer than this
 /// are indistinguishable.
 pub fn separation_accuracy<const D: usize>(start: &[Point<D>], goal: &[Point<D>]) -> f64 {
-    DEFAULT_RELATIVE_ACCURACY * diameter(start).max(diameter(goal)).max(1e-300)
+    DEFAULT_RELATIVE_ACCURACY * separation_scale(start, goal)
 }
 
 /// Verifies trajectories. Never panics on finite input.
