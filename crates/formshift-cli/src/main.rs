@@ -645,6 +645,7 @@ fn to_plan(scenario: &Scenario, planned: &HomotopyPlan, summary: Report) -> Plan
             mu_knots: planned.shared.mu_knots.clone(),
             speed_factors: planned.shared.speed_factors.clone(),
             translation: planned.shared.translation,
+            tracking: planned.shared.tracking,
             chosen: planned.chosen.clone(),
             straight: planned.straight.clone(),
             candidates: planned.candidates.clone(),

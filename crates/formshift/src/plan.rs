@@ -1,7 +1,7 @@
 //! The plan file: what a planner hands to agents, the verifier and exporters (JSON, versioned).
 
 use crate::continuum::{AffineMap, Certificates, MapSpec, QuadraticReport};
-use crate::homotopy::{Candidate, CrossingReport, GroupTranslation, Normalisation, SharedPlan};
+use crate::homotopy::{Candidate, CrossingReport, GroupTranslation, Normalisation, SharedPlan, Tracking};
 use crate::path::HermitePath;
 use crate::timing::TimeLaw;
 use crate::verify::Report;
@@ -27,6 +27,10 @@ pub struct HomotopySection {
     /// The group's translation in the centroid frame (absent: roots are world positions).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub translation: Option<GroupTranslation>,
+    /// How the roots were tracked: `"per-root"` or `"joint"` (absent: joint, as files
+    /// written before per-root tracking).
+    #[serde(default)]
+    pub tracking: Tracking,
     /// The chosen candidate.
     pub chosen: Candidate,
     /// The straight path (γ = 1), if tried.
@@ -284,6 +288,7 @@ impl Plan {
             start: self.start.clone(),
             goal: self.goal.clone(),
             translation: h.translation,
+            tracking: h.tracking,
         })
     }
 }

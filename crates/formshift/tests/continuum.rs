@@ -96,8 +96,11 @@ fn check_certificates<const D: usize>(planned: &ContinuumPlan<D>, start: &[Point
         sep.min
     );
     prop_assert!(exact >= bound * (1.0 - 1e-9), "exact {exact} below the σ_min bound {bound}");
+    // The verifier locates the minimum to its accuracy, absolute (1e-9 of the scale):
+    // for a close pair in a large formation that is more than 1e-6 of the distance
+    // (a 6-agent case of scale 4 came within 7.5e-10 of a 4.5e-4 minimum).
     prop_assert!(
-        (sep.attained - exact).abs() <= 1e-6 * exact,
+        (sep.attained - exact).abs() <= (1e-6 * exact).max(accuracy),
         "verifier attained {} vs exact {exact}",
         sep.attained
     );

@@ -446,10 +446,13 @@ fn auto_chooses_what_certifying_every_candidate_would() {
             .filter(|e| e.0 <= 1.25 * shortest)
             .map(|e| e.1)
             .fold(0.0, f64::max);
-        assert_eq!(
-            auto.chosen.separation,
-            Some(best),
-            "seed {seed}: auto picks the best certified separation"
+        // Separations within the verifier's accuracy are ties, and a tie goes to the
+        // candidate certified first (seed 11: two candidates 9e-9 apart, at scale 10).
+        let chosen = auto.chosen.separation.expect("the winner is certified");
+        let tie = formation_accuracy(&start, &goal);
+        assert!(
+            chosen <= best && chosen >= best - tie,
+            "seed {seed}: auto picks the best certified separation {best} (to {tie:.1e}), not {chosen}"
         );
     }
     assert!(skipped > 0, "the cases exercise skipping");

@@ -6,8 +6,9 @@
 //! corrects with Newton's method on the product form of H, O(n) per iteration.
 
 use super::kernel::ScaledComplex;
-use super::kernel::{robust_inv, Homotopy};
-use super::tracker::{hermite, start_residue, Reduced};
+use super::kernel::{robust_inv, Endpoints, Homotopy};
+use super::per_root::{nearest_of, track_root, RootProblem, RootStart};
+use super::tracker::{end_residue, hermite, start_residue, Reduced, TrackOptions};
 use super::Normalisation;
 use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};
@@ -33,6 +34,22 @@ pub struct SharedPlan {
     /// ([`super::Frame::Centroid`]); `None` when they are world positions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub translation: Option<GroupTranslation>,
+    /// How the planner tracked the roots, and so how an agent recomputes its own.
+    #[serde(default)]
+    pub tracking: Tracking,
+}
+
+/// How the roots were tracked (see [`SharedPlan::tracking`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tracking {
+    /// All roots together at shared knots: an agent converges its root by Newton's
+    /// method at every μ knot.
+    #[default]
+    Joint,
+    /// Each root on its own, at its own knots: an agent reruns the same tracking of its
+    /// own root (the same steps, bit for bit) and samples it at the μ knots.
+    PerRoot,
 }
 
 /// The shared translation of the centroid frame: agent positions are the roots
@@ -201,10 +218,93 @@ fn agent_path_in_frame(plan: &SharedPlan, start: &[[f64; 2]], goal: &[[f64; 2]],
     let a = reduced.moving_start();
     let b = reduced.moving_goal();
     let me = reduced.moving_agents.iter().position(|&j| j == index).expect("a moving agent");
+    let (zs, ts, iterations) = match plan.tracking {
+        Tracking::Joint => newton_at_knots(plan, gamma, &a, &b, me)?,
+        Tracking::PerRoot => own_root_at_knots(plan, gamma, &reduced, &a, &b, me)?,
+    };
+    // The goal point reached: the nearest one at the end of the window.
+    let (reached, _) = nearest_of(&b, zs[k - 1]);
+    let vector = |i: usize| {
+        let v = norm.to_vector(ts[i]);
+        [v[0] * plan.speed_factors[i], v[1] * plan.speed_factors[i]]
+    };
+    let mut positions = vec![start[index]];
+    let mut derivatives = vec![vector(0)];
+    for (i, &z) in zs.iter().enumerate() {
+        positions.push(norm.to_point(z));
+        derivatives.push(vector(i));
+    }
+    positions.push(goal[reduced.moving_goals[reached]]);
+    derivatives.push(vector(k - 1));
+    Ok(AgentPath {
+        knots: plan.sigma_knots.clone(),
+        positions,
+        derivatives,
+        goal: reduced.moving_goals[reached],
+        newton_iterations: iterations,
+    })
+}
+
+/// Agent `me`'s own root tracked exactly as the planner tracked it (per-root plans),
+/// sampled at the plan's μ knots: O(n) per step, with its own steps.
+fn own_root_at_knots(
+    plan: &SharedPlan,
+    gamma: C64,
+    reduced: &Reduced,
+    a: &[C64],
+    b: &[C64],
+    me: usize,
+) -> Result<(Vec<C64>, Vec<C64>, usize), AgentError> {
+    let fixed = reduced.fixed_points();
+    let ends = Endpoints::new(a, b);
+    let k = plan.mu_knots.len();
+    let problem = RootProblem {
+        a,
+        b,
+        fixed: &fixed,
+        ends: &ends,
+        gamma,
+        window: (plan.mu_knots[0], plan.mu_knots[k - 1]),
+    };
+    // The same nearest-neighbour distances as the planner's (the minimum of the same
+    // distances), for the agent's own start and for goal points it comes to.
+    let nearest_other = |points: &[C64], own: usize| -> f64 {
+        let p = points[own];
+        let d = points
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != own)
+            .map(|(_, &q)| q)
+            .chain(fixed.iter().copied())
+            .map(|q| (q - p).norm_sqr().sqrt())
+            .fold(f64::INFINITY, f64::min);
+        if d.is_finite() {
+            d
+        } else {
+            1.0
+        }
+    };
+    let start = RootStart {
+        index: me,
+        residue: start_residue(a, b, me),
+        gap: nearest_other(a, me),
+    };
+    let goal_gap = |g: usize| nearest_other(b, g);
+    let goal_residue = |g: usize| end_residue(a, b, g);
+    let path = track_root(&problem, &start, &goal_gap, &goal_residue, &TrackOptions::default())
+        .map_err(|f| AgentError::NoConvergence { s: super::s_of_mu(f.mu) })?;
+    let (zs, ts) = path.sample(&plan.mu_knots);
+    Ok((zs, ts, path.passes))
+}
+
+/// Agent `me`'s root by Newton's method at every μ knot of a joint plan, predicting
+/// along its own Hermite extrapolation.
+fn newton_at_knots(plan: &SharedPlan, gamma: C64, a: &[C64], b: &[C64], me: usize) -> Result<(Vec<C64>, Vec<C64>, usize), AgentError> {
+    let k = plan.mu_knots.len();
     let mut zs: Vec<C64> = Vec::with_capacity(k);
     let mut ts: Vec<C64> = Vec::with_capacity(k);
     let mut iterations = 0;
-    let c = start_residue(&a, &b, me);
+    let c = start_residue(a, b, me);
     // First order near the start: z = a - c λ / γ (exactly a while that does not register).
     let first_order = |mu: f64| a[me] - C64::from_polar((c.ln_abs() + mu).exp() / gamma.norm(), c.mantissa.arg() - gamma.arg());
     for i in 0..k {
@@ -232,12 +332,12 @@ fn agent_path_in_frame(plan: &SharedPlan, start: &[[f64; 2]], goal: &[[f64; 2]],
             if converged {
                 break;
             }
-            let (mut dz, mut t) = newton_and_tangent(&a, &b, hom, z);
+            let (mut dz, mut t) = newton_and_tangent(a, b, hom, z);
             iterations += 1;
             if !dz.re.is_finite() || !dz.im.is_finite() {
                 // Exactly on a start or goal point: evaluate a hair away.
                 let nudge = C64::from_polar(1e-13 * (1.0 + z.norm()), 0.7);
-                let (d2, t2) = newton_and_tangent(&a, &b, hom, z + nudge);
+                let (d2, t2) = newton_and_tangent(a, b, hom, z + nudge);
                 dz = d2 - nudge;
                 t = t2;
                 if !dz.re.is_finite() || !dz.im.is_finite() {
@@ -256,29 +356,5 @@ fn agent_path_in_frame(plan: &SharedPlan, start: &[[f64; 2]], goal: &[[f64; 2]],
         zs.push(z);
         ts.push(tangent);
     }
-    // The goal point reached: the nearest one at the end of the window.
-    let (reached, _) = b
-        .iter()
-        .enumerate()
-        .map(|(g, &p)| (g, (p - zs[k - 1]).norm()))
-        .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
-    let vector = |i: usize| {
-        let v = norm.to_vector(ts[i]);
-        [v[0] * plan.speed_factors[i], v[1] * plan.speed_factors[i]]
-    };
-    let mut positions = vec![start[index]];
-    let mut derivatives = vec![vector(0)];
-    for (i, &z) in zs.iter().enumerate() {
-        positions.push(norm.to_point(z));
-        derivatives.push(vector(i));
-    }
-    positions.push(goal[reduced.moving_goals[reached]]);
-    derivatives.push(vector(k - 1));
-    Ok(AgentPath {
-        knots: plan.sigma_knots.clone(),
-        positions,
-        derivatives,
-        goal: reduced.moving_goals[reached],
-        newton_iterations: iterations,
-    })
+    Ok((zs, ts, iterations))
 }

@@ -573,6 +573,203 @@ impl Homotopy {
     }
 }
 
+/// What one root's O(n) pass over the start and goal points gives at z (the per-root
+/// tracker's evaluation; see [`root_pass`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RootPass {
+    /// Σ 1/(z - a_k) and Σ 1/(z - b_k).
+    pub sa: C64,
+    pub sb: C64,
+    /// Σ 1/(z - a_k)² - Σ 1/(z - b_k)².
+    pub g2: C64,
+    /// P_b(z)/P_a(z), scaled.
+    pub ratio: ScaledComplex,
+    /// The nearest point: 2k for a_k, 2k + 1 for b_k.
+    pub nearest: usize,
+    /// Squared distances of the nearest and second-nearest points.
+    pub nearest_q: f64,
+    pub second_q: f64,
+    /// Σ 1/|z - p|² and Σ 1/|z - p|³ over every point p but the nearest (kept apart:
+    /// next to a point its terms dwarf the rest).
+    pub s2_rest: f64,
+    pub s3_rest: f64,
+}
+
+/// Accumulator lanes of [`root_pass`].
+#[derive(Clone, Copy)]
+struct PassLanes {
+    sa_re: [f64; LANES],
+    sa_im: [f64; LANES],
+    sb_re: [f64; LANES],
+    sb_im: [f64; LANES],
+    g2_re: [f64; LANES],
+    g2_im: [f64; LANES],
+    pa_re: [f64; LANES],
+    pa_im: [f64; LANES],
+    pa_exp: [i64; LANES],
+    pb_re: [f64; LANES],
+    pb_im: [f64; LANES],
+    pb_exp: [i64; LANES],
+    /// Σ 1/|z - p|² and Σ 1/|z - p|³ over every point but the hinted one.
+    s2: [f64; LANES],
+    s3: [f64; LANES],
+    /// The nearest point other than the hinted one: squared distance and code (as
+    /// f64, exact below 2^53, so that the selects stay in vector registers).
+    best_q: [f64; LANES],
+    best_code: [f64; LANES],
+}
+
+impl PassLanes {
+    /// Adds the chunk of pairs (a_k, b_k) for k = k0 .. k0 + LANES; the point coded
+    /// `hint` (2k for a_k, 2k + 1 for b_k) is left out of s2, s3 and the nearest.
+    #[inline(always)]
+    fn add_chunk(&mut self, zr: f64, zi: f64, c: &Chunk, k0: usize, hint: f64) {
+        for l in 0..LANES {
+            let (dar, dai, dbr, dbi) = (zr - c.ar[l], zi - c.ai[l], zr - c.br[l], zi - c.bi[l]);
+            let na = fma(dar, dar, dai * dai);
+            let nb = fma(dbr, dbr, dbi * dbi);
+            let inv = 1.0 / (na * nb);
+            let ra = nb * inv;
+            let rb = na * inv;
+            self.sa_re[l] = fma(dar, ra, self.sa_re[l]);
+            self.sa_im[l] = fma(-dai, ra, self.sa_im[l]);
+            self.sb_re[l] = fma(dbr, rb, self.sb_re[l]);
+            self.sb_im[l] = fma(-dbi, rb, self.sb_im[l]);
+            // 1/d² = conj(d)²/|d|⁴.
+            let (ra2, rb2) = (ra * ra, rb * rb);
+            self.g2_re[l] += (dar * dar - dai * dai) * ra2 - (dbr * dbr - dbi * dbi) * rb2;
+            self.g2_im[l] += 2.0 * (dbr * dbi * rb2 - dar * dai * ra2);
+            let (pr, pi) = (self.pa_re[l], self.pa_im[l]);
+            self.pa_re[l] = fma(pr, dar, -pi * dai);
+            self.pa_im[l] = fma(pr, dai, pi * dar);
+            let (pr, pi) = (self.pb_re[l], self.pb_im[l]);
+            self.pb_re[l] = fma(pr, dbr, -pi * dbi);
+            self.pb_im[l] = fma(pr, dbi, pi * dbr);
+            let code_a = (2 * (k0 + l)) as f64;
+            let code_b = code_a + 1.0;
+            let (ra, rb) = (if code_a == hint { 0.0 } else { ra }, if code_b == hint { 0.0 } else { rb });
+            let (na, nb) = (
+                if code_a == hint { f64::INFINITY } else { na },
+                if code_b == hint { f64::INFINITY } else { nb },
+            );
+            self.s2[l] += ra + rb;
+            self.s3[l] += ra * ra.sqrt() + rb * rb.sqrt();
+            let (q, code) = if nb < na { (nb, code_b) } else { (na, code_a) };
+            self.best_code[l] = if q < self.best_q[l] { code } else { self.best_code[l] };
+            self.best_q[l] = if q < self.best_q[l] { q } else { self.best_q[l] };
+        }
+    }
+}
+
+/// One root's pass at z over the start and goal points (O(n), no other root needed):
+/// the sums and products of [`RootPass`]. `hint` is the code of the point expected
+/// nearest (the last pass's): its terms are kept apart from the sums, and if another
+/// point is nearer the pass runs again with that one. Accumulates in lanes the
+/// compiler vectorises, like [`Homotopy::eval`]; an exact hit on a point gives
+/// non-finite sums.
+pub(crate) fn root_pass(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
+    let first = root_pass_with(ends, z, hint);
+    if first.nearest == hint {
+        first
+    } else {
+        let again = root_pass_with(ends, z, first.nearest);
+        if again.nearest == first.nearest {
+            again
+        } else {
+            first
+        }
+    }
+}
+
+fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
+    let m = ends.a_re.len();
+    let (zr, zi) = (z.re, z.im);
+    let mut acc = PassLanes {
+        sa_re: [0.0; LANES],
+        sa_im: [0.0; LANES],
+        sb_re: [0.0; LANES],
+        sb_im: [0.0; LANES],
+        g2_re: [0.0; LANES],
+        g2_im: [0.0; LANES],
+        pa_re: [1.0; LANES],
+        pa_im: [0.0; LANES],
+        pa_exp: [0; LANES],
+        pb_re: [1.0; LANES],
+        pb_im: [0.0; LANES],
+        pb_exp: [0; LANES],
+        s2: [0.0; LANES],
+        s3: [0.0; LANES],
+        best_q: [f64::INFINITY; LANES],
+        best_code: [0.0; LANES],
+    };
+    let hint_code = hint as f64;
+    let (ar, ai, br, bi) = (&ends.a_re[..m], &ends.a_im[..m], &ends.b_re[..m], &ends.b_im[..m]);
+    let whole = m / LANES;
+    let mut since_renorm = 0;
+    for chunk in 0..whole {
+        let k0 = chunk * LANES;
+        acc.add_chunk(zr, zi, &Chunk::load(k0, ar, ai, br, bi, ar, ai), k0, hint_code);
+        since_renorm += 1;
+        if since_renorm == RENORM_CHUNKS {
+            renormalize_lanes(&mut acc.pa_re, &mut acc.pa_im, &mut acc.pa_exp);
+            renormalize_lanes(&mut acc.pb_re, &mut acc.pb_im, &mut acc.pb_exp);
+            since_renorm = 0;
+        }
+    }
+    // The tail, padded with the far point z + 2^20 for both a and b: its factors cancel
+    // in P_b/P_a and its terms in φ' and φ''; its s2, s3 terms are taken out below.
+    let tail = m - whole * LANES;
+    if tail > 0 {
+        let far = [zr + FAR; LANES];
+        let mut c = Chunk {
+            ar: far,
+            ai: [zi; LANES],
+            br: far,
+            bi: [zi; LANES],
+            wr: far,
+            wi: [zi; LANES],
+        };
+        for l in 0..tail {
+            let k = whole * LANES + l;
+            (c.ar[l], c.ai[l], c.br[l], c.bi[l]) = (ar[k], ai[k], br[k], bi[k]);
+        }
+        acc.add_chunk(zr, zi, &c, whole * LANES, hint_code);
+    }
+    let padding = if tail > 0 { LANES - tail } else { 0 } as f64;
+    let s2 = sum_lanes(&acc.s2) - 2.0 * padding / (FAR * FAR);
+    let s3 = sum_lanes(&acc.s3) - 2.0 * padding / (FAR * FAR * FAR);
+    let winner = (0..LANES).fold(0, |w, l| if acc.best_q[l] < acc.best_q[w] { l } else { w });
+    let (other_q, other) = (acc.best_q[winner], acc.best_code[winner] as usize);
+    // The hinted point's own distance.
+    let k = (hint / 2).min(m.saturating_sub(1));
+    let hint_q = if m == 0 {
+        f64::INFINITY
+    } else if hint % 2 == 0 {
+        (z - C64::new(ar[k], ai[k])).norm_sqr()
+    } else {
+        (z - C64::new(br[k], bi[k])).norm_sqr()
+    };
+    let (nearest, nearest_q, second_q) = if hint_q <= other_q {
+        (hint, hint_q, other_q)
+    } else {
+        // Not the nearest: the caller's pass runs again with `other` as the hint.
+        (other, other_q, hint_q)
+    };
+    let pa = product_lanes(acc.pa_re, acc.pa_im, acc.pa_exp);
+    let pb = product_lanes(acc.pb_re, acc.pb_im, acc.pb_exp);
+    RootPass {
+        sa: C64::new(sum_lanes(&acc.sa_re), sum_lanes(&acc.sa_im)),
+        sb: C64::new(sum_lanes(&acc.sb_re), sum_lanes(&acc.sb_im)),
+        g2: C64::new(sum_lanes(&acc.g2_re), sum_lanes(&acc.g2_im)),
+        ratio: pb.mul(pa.recip()),
+        nearest,
+        nearest_q,
+        second_q,
+        s2_rest: s2,
+        s3_rest: s3,
+    }
+}
+
 /// `Π_k (x - p_k) / Π_{k≠skip} (x - r_k)` for the tangents at the exact ends of the path.
 pub(crate) fn ratio_product(x: C64, numer: &[C64], denom: &[C64], skip: usize) -> ScaledComplex {
     let mut acc = ScaledComplex::ONE;

@@ -21,9 +21,10 @@
 mod agent;
 mod discriminant;
 mod kernel;
+mod per_root;
 mod tracker;
 
-pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan};
+pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan, Tracking};
 pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
 pub use tracker::{s_of_mu, TrackFailure, TrackOptions, TrackStats};
 
@@ -454,7 +455,7 @@ impl Trial {
 
 fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) -> Trial {
     let (reduced, norm) = (&problem.reduced, &problem.norm);
-    match tracker::track(reduced, &problem.prepared, gamma, options) {
+    match track(reduced, &problem.prepared, gamma, options) {
         Ok(tracked) => {
             let (path, mu_knots, factors) = to_path(problem.start, problem.goal, &tracked, norm);
             // The path's own ends (start and goal formations) and the tracked knots.
@@ -506,6 +507,17 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
             }
         }
     }
+}
+
+/// Tracks per root if asked, falling back to tracking all roots together if any root
+/// fails (the joint tracker's failure report names the two agents that meet).
+fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &TrackOptions) -> Result<tracker::Tracked, TrackFailure> {
+    if options.per_root {
+        if let Ok(tracked) = per_root::track(reduced, prepared, gamma, options) {
+            return Ok(tracked);
+        }
+    }
+    tracker::track(reduced, prepared, gamma, options)
 }
 
 /// Whether a normalised point set equals its complex conjugate (mirror image in
@@ -713,6 +725,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
             start: start.to_vec(),
             goal: goal.to_vec(),
             translation: None,
+            tracking: if stats.per_root { Tracking::PerRoot } else { Tracking::Joint },
         },
         path,
         goal_of,

@@ -33,6 +33,9 @@ pub struct TrackOptions {
     pub max_corrector_sweeps: usize,
     /// Give up after this many steps (accepted and rejected).
     pub max_steps: usize,
+    /// Track each root on its own, at its own steps, with its own isolation certificate
+    /// (falling back to tracking all roots together if any root fails).
+    pub per_root: bool,
 }
 
 impl Default for TrackOptions {
@@ -52,6 +55,7 @@ impl Default for TrackOptions {
             corrector_tolerance: 1e-6,
             max_corrector_sweeps: 8,
             max_steps: 200_000,
+            per_root: true,
         }
     }
 }
@@ -107,6 +111,11 @@ pub struct TrackStats {
     pub sweeps: usize,
     /// Root evaluations in all sweeps (a full sweep is n of them, each O(n)).
     pub root_evaluations: usize,
+    /// Whether each root was tracked on its own, at its own steps ([`TrackOptions::per_root`]);
+    /// then `accepted` and the rejections count root steps, `sweeps` is the passes over
+    /// all start and goal points divided by the number of moving roots, and
+    /// `worst_disc_ratio` is the largest move over its limit (0.8 of the isolating radius).
+    pub per_root: bool,
     /// Smallest ratio of a Smith disc radius to half the nearest-neighbour distance
     /// margin seen at an accepted knot (`< 1` always; small is comfortable).
     pub worst_disc_ratio: f64,
@@ -174,22 +183,22 @@ impl Reduced {
 /// candidate γ (each piece is O(n²)).
 pub(crate) struct Prepared {
     /// Moving roots' start points, in kernel order.
-    a: Vec<C64>,
+    pub(crate) a: Vec<C64>,
     /// Moving roots' goal points.
-    b: Vec<C64>,
+    pub(crate) b: Vec<C64>,
     /// Fixed roots (start equals a goal point).
-    fixed: Vec<C64>,
+    pub(crate) fixed: Vec<C64>,
     /// `a` and `b` as the kernel reads them.
-    ends: Endpoints,
+    pub(crate) ends: Endpoints,
     /// Nearest-neighbour distance of each start point among all start points
     /// (moving, then fixed).
-    gap_start: Vec<f64>,
+    pub(crate) gap_start: Vec<f64>,
     /// The same within the goal points.
-    gap_goal: Vec<f64>,
+    pub(crate) gap_goal: Vec<f64>,
     /// [`start_residue`] of each moving root.
-    start_residues: Vec<ScaledComplex>,
+    pub(crate) start_residues: Vec<ScaledComplex>,
     /// [`end_residue`] of each goal point of a moving root.
-    end_residues: Vec<ScaledComplex>,
+    pub(crate) end_residues: Vec<ScaledComplex>,
 }
 
 impl Prepared {
@@ -251,7 +260,7 @@ pub fn s_of_mu(mu: f64) -> f64 {
 
 /// Window [μ₀, μ₁] outside which every root is within `fraction` of its nearest-neighbour
 /// distance of its start (below μ₀) or goal (above μ₁) point, by the first-order expansions.
-fn mu_window(gamma: C64, prepared: &Prepared, fraction: f64) -> (f64, f64) {
+pub(crate) fn mu_window(gamma: C64, prepared: &Prepared, fraction: f64) -> (f64, f64) {
     let mut mu0 = f64::INFINITY;
     let mut mu1 = f64::NEG_INFINITY;
     let ln_gamma = gamma.norm().ln();
@@ -271,14 +280,14 @@ fn mu_window(gamma: C64, prepared: &Prepared, fraction: f64) -> (f64, f64) {
 
 /// Fraction of the nearest-neighbour distance a root may be from its endpoint at the
 /// ends of the tracked window (the first-order expansion error is its square).
-const END_FRACTION: f64 = 1e-6;
+pub(crate) const END_FRACTION: f64 = 1e-6;
 
 /// A root is frozen (not evaluated) while it is within this fraction of its
 /// nearest-neighbour distance of its start point by the first-order expansion, or
 /// once it moves slower than this (per unit of μ) next to a goal point. Roots in a
 /// large group move one wave at a time, so most are frozen at any step: a step
 /// costs O(active · n), not O(n²).
-const FREEZE_FRACTION: f64 = 1e-10;
+pub(crate) const FREEZE_FRACTION: f64 = 1e-10;
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum RootState {
@@ -639,10 +648,32 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         goal_of_root[j] = best;
     }
 
-    // Reorder from kernel order to agent order.
+    Ok(in_agent_order(
+        reduced,
+        knots,
+        &kernel_positions,
+        &kernel_tangents,
+        &goal_of_root,
+        knot_separation,
+        stats,
+    ))
+}
+
+/// Assembles [`Tracked`] from knots and per-knot roots in kernel order (moving roots,
+/// then fixed ones; tangents of the moving roots only).
+pub(crate) fn in_agent_order(
+    reduced: &Reduced,
+    knots: Vec<f64>,
+    kernel_positions: &[Vec<C64>],
+    kernel_tangents: &[Vec<C64>],
+    goal_of_root: &[usize],
+    knot_separation: f64,
+    stats: TrackStats,
+) -> Tracked {
+    let n = reduced.start.len();
     let mut positions = Vec::with_capacity(knots.len());
     let mut tangents_out = Vec::with_capacity(knots.len());
-    for (kp, kt) in kernel_positions.iter().zip(&kernel_tangents) {
+    for (kp, kt) in kernel_positions.iter().zip(kernel_tangents) {
         let mut p = vec![C64::new(0.0, 0.0); n];
         let mut t = vec![C64::new(0.0, 0.0); n];
         for (idx, &agent) in reduced.moving_agents.iter().enumerate() {
@@ -650,7 +681,7 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
             t[agent] = kt[idx];
         }
         for (f, &(agent, _)) in reduced.fixed.iter().enumerate() {
-            p[agent] = kp[m + f];
+            p[agent] = kp[reduced.moving_agents.len() + f];
         }
         positions.push(p);
         tangents_out.push(t);
@@ -662,14 +693,14 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     for &(agent, goal) in &reduced.fixed {
         goal_of[agent] = goal;
     }
-    Ok(Tracked {
+    Tracked {
         knots,
         positions,
         tangents: tangents_out,
         goal_of,
         knot_separation,
         stats,
-    })
+    }
 }
 
 /// |z| by a plain square root: hypot's care for overflow costs several times as much

@@ -1,0 +1,958 @@
+//! Tracking each root on its own, at its own steps, with an isolation certificate
+//! per root.
+//!
+//! Root j of `γ P_a + λ P_b` (λ = e^μ) is a zero of `φ(z) = Log(κ P_b(z)/P_a(z))`
+//! modulo 2πi, with κ = -λ/γ. Newton's method on φ costs one O(n) pass over the start
+//! and goal points and needs no other root, so each root takes the steps its own path
+//! needs: in a large group most roots move in a short stretch of μ, and a few
+//! close approaches no longer set the step of everyone (for 1000 agents going from a
+//! grid to a circle, 8 times fewer root steps than tracking all roots together; 45
+//! times for random points going to a grid).
+//!
+//! Each knot carries an isolating radius ρ: the disc of radius ρ about the root holds
+//! exactly one root of the homotopy (Rouché's theorem, from Taylor bounds that the
+//! same pass gives) and no agent that never moves. A step is accepted as in the joint
+//! tracker with ρ in place of half the nearest-neighbour distance: the predictor error
+//! is at most a fifth of ρ, and the root moves at most 0.8 ρ, so it stays inside the
+//! isolating discs at both ends of the step.
+//!
+//! A root's steps depend on nothing but its own start, γ and the two formations:
+//! agent k recomputes exactly the same path on board ([`super::agent_path`]).
+
+use super::kernel::{root_pass, Endpoints, ScaledComplex};
+use super::tracker::{
+    hermite, in_agent_order, mu_window, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked, END_FRACTION,
+};
+use num_complex::Complex64 as C64;
+use rayon::prelude::*;
+use std::f64::consts::{PI, TAU};
+
+/// Inequalities of the certificate must hold with this factor to spare (the sums
+/// behind them are computed in floating point).
+const SAFETY: f64 = 0.99;
+
+/// Which start or goal point is nearest to an evaluation point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Point {
+    /// Start point `a[k]`.
+    Start(usize),
+    /// Goal point `b[k]`.
+    Goal(usize),
+}
+
+/// What one O(n) pass over the start and goal points gives at z.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Local {
+    /// φ(z) = Log(κ P_b/P_a), principal branch: zero at a root.
+    pub residual: C64,
+    /// φ'(z) = Σ 1/(z - b) - Σ 1/(z - a).
+    pub g1: C64,
+    /// φ''(z) = Σ 1/(z - a)² - Σ 1/(z - b)².
+    pub g2: C64,
+    /// The nearest start or goal point.
+    pub nearest: Point,
+    /// Its term 1/(z - p) (as it enters Σ 1/(z - ·), without φ's sign).
+    pub nearest_inv: C64,
+    /// Its distance.
+    pub d1: f64,
+    /// Distance of the second-nearest start or goal point.
+    pub d2: f64,
+    /// Σ 1/|z - p|² over all start and goal points but the nearest.
+    pub s2_rest: f64,
+    /// Σ 1/|z - p|³ over all start and goal points but the nearest.
+    pub s3_rest: f64,
+}
+
+impl Local {
+    /// The nearest point's code for [`root_pass`]: 2k for a_k, 2k + 1 for b_k.
+    pub fn code(&self) -> usize {
+        match self.nearest {
+            Point::Start(k) => 2 * k,
+            Point::Goal(k) => 2 * k + 1,
+        }
+    }
+
+    /// Newton's correction at z: for φ itself away from the start and goal points, and
+    /// next to one of them (κ P_b/P_a = e^φ then grows like 1/(z - a) or falls like
+    /// z - b) for the function that is linear there, `e^{-φ} - 1` or `1 - e^{-φ}`...
+    /// so that an iterate many times too far from, or too close to, the point is
+    /// corrected in one step instead of overshooting.
+    pub fn newton(&self) -> C64 {
+        let dominated = self.d1 < 0.5 * self.d2;
+        let phi = C64::new(self.residual.re.clamp(-700.0, 700.0), self.residual.im);
+        match self.nearest {
+            // e^{-φ} ∝ z - a: Newton on e^{-φ} - 1 is (e^φ - 1)/φ'.
+            Point::Start(_) if dominated => (phi.exp() - 1.0) / self.g1,
+            // e^φ ∝ z - b: Newton on e^φ - 1 is (1 - e^{-φ})/φ'.
+            Point::Goal(_) if dominated => (1.0 - (-phi).exp()) / self.g1,
+            _ => self.residual / self.g1,
+        }
+    }
+}
+
+/// The O(n) pass at z for `κ = exp(ln_kappa + i arg_kappa)`; `None` if z is exactly
+/// on a start or goal point. `hint` is the code of the point expected nearest
+/// ([`Local::code`] of the last pass).
+pub(crate) fn local(ends: &Endpoints, ln_kappa: f64, arg_kappa: f64, z: C64, hint: usize) -> Option<Local> {
+    let pass = root_pass(ends, z, hint);
+    let arg = pass.ratio.mantissa.arg() + arg_kappa;
+    let residual = C64::new(pass.ratio.ln_abs() + ln_kappa, arg - TAU * (arg / TAU).round());
+    let g1 = pass.sb - pass.sa;
+    let k = pass.nearest / 2;
+    let (nearest, p) = if pass.nearest % 2 == 0 {
+        (Point::Start(k), C64::new(ends.a_re[k], ends.a_im[k]))
+    } else {
+        (Point::Goal(k), C64::new(ends.b_re[k], ends.b_im[k]))
+    };
+    let finite = |c: C64| c.re.is_finite() && c.im.is_finite();
+    if !(finite(residual) && finite(g1) && finite(pass.g2) && pass.nearest_q > 0.0 && pass.s3_rest.is_finite()) {
+        return None;
+    }
+    Some(Local {
+        residual,
+        g1,
+        g2: pass.g2,
+        nearest,
+        nearest_inv: (z - p).inv(),
+        d1: pass.nearest_q.sqrt(),
+        d2: pass.second_q.sqrt(),
+        s2_rest: pass.s2_rest,
+        s3_rest: pass.s3_rest,
+    })
+}
+
+/// The largest radius found (at most `cap`) of a disc about the evaluation point that
+/// holds exactly one root of the homotopy; 0 if none is found.
+///
+/// Two certificates, both by Rouché's theorem:
+/// - a disc free of start and goal points, where φ is analytic: with
+///   `ε = |φ(z)| + ρ²|φ''(z)|/2 + ρ³ M₃/6` (M₃ bounds |φ'''| on the disc by
+///   `2 Σ 1/(|z - p| - ρ)³`), `ε < ρ|φ'(z)|` gives φ exactly one zero in the disc, and
+///   `ρ|φ'(z)| + ε < 2π` keeps φ off every other multiple of 2πi;
+/// - a disc holding only the nearest point p, where the homotopy is, up to a factor
+///   without zeros there, `(ζ - p) - c E(ζ)` with E free of zeros and poles; it has
+///   exactly one zero if `|c E(ζ)| < |ζ - p|` on the circle, bounded through
+///   `|E(ζ)/E(z)| ≤ exp(ρ|(ln E)'(z)| + ρ² M₂/2)`.
+pub(crate) fn isolating_radius(l: &Local, cap: f64) -> f64 {
+    radius_off_points(l, cap).max(radius_around_nearest(l, cap))
+}
+
+/// The largest `ρ` in `(0, hi]` with `ok(ρ)` found by halving then bisection; 0 if none.
+fn largest_where(ok: impl Fn(f64) -> bool, hi: f64, lowest: f64) -> f64 {
+    if !(hi > 0.0) {
+        return 0.0;
+    }
+    if ok(hi) {
+        return hi;
+    }
+    let mut lo = hi;
+    loop {
+        lo *= 0.5;
+        if lo < lowest {
+            return 0.0;
+        }
+        if ok(lo) {
+            break;
+        }
+    }
+    let mut up = 2.0 * lo;
+    for _ in 0..12 {
+        let mid = (lo * up).sqrt();
+        if ok(mid) {
+            lo = mid;
+        } else {
+            up = mid;
+        }
+    }
+    lo
+}
+
+fn radius_off_points(l: &Local, cap: f64) -> f64 {
+    let g1 = l.g1.norm();
+    let g2 = l.g2.norm();
+    let r = l.residual.norm();
+    let d1 = l.d1;
+    let s3 = l.s3_rest + 1.0 / (d1 * d1 * d1);
+    let ok = |rho: f64| {
+        let m3 = 2.0 * s3 / (1.0 - rho / d1).powi(3);
+        let eps = r + 0.5 * rho * rho * g2 + rho * rho * rho * m3 / 6.0;
+        eps < SAFETY * rho * g1 && rho * g1 + eps < SAFETY * TAU
+    };
+    let hi = cap.min(SAFETY * d1).min(PI / g1);
+    largest_where(ok, hi, 1e-6 * hi)
+}
+
+fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
+    let (d1, d2) = (l.d1, l.d2);
+    if !(d1 < 0.5 * d2) {
+        return 0.0;
+    }
+    // ln E without the nearest point's factor; c E(z) = (z - p) ω^{±1}, |ω| = e^{Re φ}.
+    let (e1, c) = match l.nearest {
+        Point::Start(_) => (l.g1 + l.nearest_inv, d1 * l.residual.re.exp()),
+        Point::Goal(_) => (l.nearest_inv - l.g1, d1 * (-l.residual.re).exp()),
+    };
+    let e1 = e1.norm();
+    let ok = |rho: f64| {
+        let m2 = l.s2_rest / (1.0 - rho / d2).powi(2);
+        let bound = c * (rho * e1 + 0.5 * rho * rho * m2).exp();
+        rho > d1 && bound < SAFETY * (rho - d1)
+    };
+    largest_where(ok, cap.min(SAFETY * d2), 2.0 * d1)
+}
+
+/// One root's path at its own knots, in normalised coordinates.
+#[derive(Clone, Debug)]
+pub(crate) struct RootPath {
+    /// The root's start point.
+    start: C64,
+    /// `ln |c|` and `arg c` of the first-order start offset `z - a = c e^μ`.
+    offset_ln: f64,
+    offset_arg: f64,
+    /// Knots in μ, increasing; before the first the root is at its first-order start.
+    pub knots: Vec<f64>,
+    /// The root at each knot.
+    pub z: Vec<C64>,
+    /// dz/dμ at each knot.
+    pub t: Vec<C64>,
+    /// Certified isolating radius at each knot.
+    pub radius: Vec<f64>,
+    /// The end expansion after the last knot, once the root is next to its goal point.
+    pub end: Option<EndExpansion>,
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Steps refused before any pass (the predicted move was too large).
+    pub rejected_move: usize,
+    /// Steps refused because the predictor was too far off.
+    pub rejected_predictor: usize,
+    /// Steps refused because Newton's method did not converge.
+    pub rejected_corrector: usize,
+    /// Steps refused by the certificate (no isolating disc, or the move left it).
+    pub rejected_isolation: usize,
+    /// O(n) passes.
+    pub passes: usize,
+}
+
+impl RootPath {
+    /// Position and dz/dμ at μ.
+    pub fn at(&self, mu: f64) -> (C64, C64) {
+        let last = self.knots.len() - 1;
+        if mu < self.knots[0] {
+            let offset = C64::from_polar((self.offset_ln + mu).exp(), self.offset_arg);
+            return (self.start + offset, offset);
+        }
+        if mu >= self.knots[last] {
+            return match self.end {
+                Some(end) if mu > self.knots[last] => end.at(mu),
+                _ => (self.z[last], self.t[last]),
+            };
+        }
+        // knots[i] <= mu < knots[i + 1].
+        let i = self.knots.partition_point(|&k| k <= mu) - 1;
+        if mu == self.knots[i] {
+            return (self.z[i], self.t[i]);
+        }
+        let (s0, s1) = (self.knots[i], self.knots[i + 1]);
+        let z = hermite(s0, self.z[i], self.t[i], s1, self.z[i + 1], self.t[i + 1], mu);
+        let t = hermite_derivative(s0, self.z[i], self.t[i], s1, self.z[i + 1], self.t[i + 1], mu);
+        (z, t)
+    }
+
+    fn push(&mut self, mu: f64, knot: &Knot) {
+        self.knots.push(mu);
+        self.z.push(knot.z);
+        self.t.push(knot.t);
+        self.radius.push(knot.radius);
+    }
+
+    /// Positions and dz/dμ at increasing μ values.
+    pub fn sample(&self, mus: &[f64]) -> (Vec<C64>, Vec<C64>) {
+        let mut cursor = Cursor::default();
+        mus.iter().map(|&mu| cursor.at(self, mu)).unzip()
+    }
+}
+
+/// d/dμ of [`hermite`].
+pub(crate) fn hermite_derivative(s0: f64, z0: C64, t0: C64, s1: f64, z1: C64, t1: C64, s: f64) -> C64 {
+    let h = s1 - s0;
+    let u = (s - s0) / h;
+    let u2 = u * u;
+    let d00 = 6.0 * u2 - 6.0 * u;
+    let d10 = 3.0 * u2 - 4.0 * u + 1.0;
+    let d11 = 3.0 * u2 - 2.0 * u;
+    (z0 - z1) * (d00 / h) + t0 * d10 + t1 * d11
+}
+
+/// Why one root could not be tracked.
+#[derive(Clone, Debug)]
+pub(crate) struct RootFailure {
+    /// μ at the last accepted knot.
+    pub mu: f64,
+    /// The root there.
+    pub z: C64,
+    /// What went wrong.
+    pub reason: String,
+}
+
+/// What tracking one root needs: the homotopy's data, shared by all roots.
+pub(crate) struct RootProblem<'a> {
+    /// Moving roots' start points.
+    pub a: &'a [C64],
+    /// Moving roots' goal points.
+    pub b: &'a [C64],
+    /// Agents that never move (start equals a goal point).
+    pub fixed: &'a [C64],
+    /// `a` and `b` as the pass reads them.
+    pub ends: &'a Endpoints,
+    /// γ.
+    pub gamma: C64,
+    /// The tracked window in μ.
+    pub window: (f64, f64),
+}
+
+/// What tracking root j needs of its own.
+pub(crate) struct RootStart {
+    /// Index in `a`.
+    pub index: usize,
+    /// Residue of `P_b/P_a` at a_j (the first-order start `z = a_j - c_j λ/γ`).
+    pub residue: ScaledComplex,
+    /// Nearest-neighbour distance of a_j among the start and fixed points.
+    pub gap: f64,
+}
+
+/// The root is tracked from where its first-order start offset reaches this fraction
+/// of its start point's nearest-neighbour distance (before, the first-order path is
+/// exact to this fraction of the offset), until its first-order end offset falls
+/// below the same fraction of its goal point's (after, the end expansion takes over).
+const ENDS_FRACTION: f64 = 1e-5;
+
+/// Largest step in μ while a start or goal point dominates the root's neighbourhood:
+/// the root then moves as e^{±μ} about the point, and a cubic over a step of 1 follows
+/// an exponential to 0.7% of the distance to the point (h⁴ e^h / 384).
+const DOMINATED_MAX_STEP: f64 = 1.0;
+
+/// Tracks root `start.index` over the window. `goal_gap(k)` is the nearest-neighbour
+/// distance of goal point k among the goal and fixed points, and `goal_residue(k)`
+/// its [`super::tracker::end_residue`] (both asked for only on arrival).
+pub(crate) fn track_root(
+    problem: &RootProblem,
+    start: &RootStart,
+    goal_gap: &dyn Fn(usize) -> f64,
+    goal_residue: &dyn Fn(usize) -> ScaledComplex,
+    options: &TrackOptions,
+) -> Result<RootPath, RootFailure> {
+    let gamma = problem.gamma;
+    let (mu_start, mu_end) = problem.window;
+    let ln_gamma = gamma.norm().ln();
+    let arg_kappa = PI - gamma.arg();
+    let a_j = problem.a[start.index];
+    let offset_ln = start.residue.ln_abs() - ln_gamma;
+    let offset_arg = start.residue.mantissa.arg() - gamma.arg() + PI;
+    let mut path = RootPath {
+        start: a_j,
+        offset_ln,
+        offset_arg,
+        knots: Vec::new(),
+        z: Vec::new(),
+        t: Vec::new(),
+        radius: Vec::new(),
+        end: None,
+        accepted: 0,
+        rejected_move: 0,
+        rejected_predictor: 0,
+        rejected_corrector: 0,
+        rejected_isolation: 0,
+        passes: 0,
+    };
+    // The nearest start or goal point at the last pass: the next pass's hint.
+    let hint = std::cell::Cell::new(2 * start.index);
+    let eval = |mu: f64, z: C64, passes: &mut usize| -> Option<(Local, C64)> {
+        *passes += 1;
+        let found = match local(problem.ends, mu - ln_gamma, arg_kappa, z, hint.get()) {
+            Some(l) => Some((l, C64::new(0.0, 0.0))),
+            None => {
+                // Exactly on a start or goal point: evaluate a hair away.
+                let nudge = C64::from_polar(1e-13 * (1.0 + z.norm()), 0.7);
+                local(problem.ends, mu - ln_gamma, arg_kappa, z + nudge, hint.get()).map(|l| (l, nudge))
+            }
+        };
+        if let Some((l, _)) = &found {
+            hint.set(l.code());
+        }
+        found
+    };
+    let fixed_cap = |z: C64| problem.fixed.iter().map(|&f| SAFETY * (f - z).norm()).fold(f64::INFINITY, f64::min);
+    let point = |p: Point| match p {
+        Point::Start(k) => problem.a[k],
+        Point::Goal(k) => problem.b[k],
+    };
+    // Newton's method at μ from z; the last pass's data certify the result.
+    let correct = |mu: f64, mut z: C64, passes: &mut usize, first_limit: f64| -> Result<Knot, Refusal> {
+        for iteration in 0..options.max_corrector_sweeps {
+            let (l, nudge) = eval(mu, z, passes).ok_or(Refusal::Corrector)?;
+            let delta = l.newton() - nudge;
+            let size = delta.norm();
+            if !size.is_finite() {
+                return Err(Refusal::Corrector);
+            }
+            if iteration == 0 && size > first_limit {
+                return Err(Refusal::Predictor(size / first_limit));
+            }
+            // Relative to the nearest start or goal point's distance (next to it the
+            // root's own scale is that distance), down to what z can resolve.
+            if size <= (options.corrector_tolerance * l.d1.min(1.0)).max(1e-15 * (1.0 + z.norm())) {
+                return Ok(Knot {
+                    z: z - delta,
+                    t: -l.g1.inv(),
+                    radius: isolating_radius(&l, fixed_cap(z)) - size,
+                    first_correction: size,
+                    anchor: (l.d1 < 0.5 * l.d2).then_some(l.nearest),
+                    d1: l.d1,
+                });
+            }
+            z -= delta;
+        }
+        Err(Refusal::Corrector)
+    };
+
+    // The first knot: where the first-order offset starts to matter, or the window's start.
+    let wake = (ENDS_FRACTION * start.gap).ln() - offset_ln;
+    let mu0 = wake.clamp(mu_start, mu_end);
+    let z0 = a_j + C64::from_polar((offset_ln + mu0).exp(), offset_arg);
+    let first = correct(mu0, z0, &mut path.passes, f64::INFINITY).map_err(|_| RootFailure {
+        mu: mu0,
+        z: z0,
+        reason: "the root next to its start point did not converge".into(),
+    })?;
+    if !(first.radius > 0.0) {
+        return Err(RootFailure {
+            mu: mu0,
+            z: first.z,
+            reason: "no isolating disc next to the start point".into(),
+        });
+    }
+    path.push(mu0, &first);
+    let mut anchors = [None, first.anchor];
+
+    let mut mu = mu0;
+    let mut h = options.max_step.min(0.25);
+    let mut steps = 0;
+    while mu < mu_end {
+        let last = path.knots.len() - 1;
+        let (z, t, radius) = (path.z[last], path.t[last], path.radius[last]);
+        let fail = |reason: String| RootFailure { mu, z, reason };
+        if steps >= options.max_steps {
+            return Err(fail(format!("no progress after {} steps", options.max_steps)));
+        }
+        if h < options.min_step {
+            return Err(fail(format!(
+                "step size fell below {:e}: the root's isolating disc shrank to {radius:.3e} (another agent is next to it)",
+                options.min_step
+            )));
+        }
+        steps += 1;
+        if anchors[1].is_some() {
+            h = h.min(DOMINATED_MAX_STEP);
+        }
+        let mu_new = if mu + h >= mu_end - 1e-9 { mu_end } else { mu + h };
+        let predicted = if last == 0 {
+            z + t * (mu_new - mu)
+        } else if let [Some(p0), Some(p1)] = anchors {
+            // Both knots next to the same point: cubic in ln(z - p), exact for the
+            // exponential motion there.
+            if p0 == p1 {
+                let p = point(p1);
+                let (w0, w1) = ((path.z[last - 1] - p).ln(), (z - p).ln());
+                // The same branch at both knots.
+                let w0 = w0 + C64::new(0.0, TAU * ((w1.im - w0.im) / TAU).round());
+                let dw0 = path.t[last - 1] / (path.z[last - 1] - p);
+                let dw1 = t / (z - p);
+                p + hermite(path.knots[last - 1], w0, dw0, mu, w1, dw1, mu_new).exp()
+            } else {
+                hermite(path.knots[last - 1], path.z[last - 1], path.t[last - 1], mu, z, t, mu_new)
+            }
+        } else {
+            hermite(path.knots[last - 1], path.z[last - 1], path.t[last - 1], mu, z, t, mu_new)
+        };
+        let move_limit = options.move_fraction * radius;
+        let predicted_move = (predicted - z).norm() / move_limit;
+        if !(predicted_move <= 1.0) {
+            path.rejected_move += 1;
+            h *= (0.8 / predicted_move).clamp(0.1, 0.8);
+            continue;
+        }
+        let first_limit = (options.predictor_fraction * radius).min(options.path_tolerance);
+        let knot = match correct(mu_new, predicted, &mut path.passes, first_limit) {
+            Ok(done) => done,
+            Err(Refusal::Predictor(ratio)) => {
+                path.rejected_predictor += 1;
+                h *= (0.8 / ratio.powf(0.25)).clamp(0.1, 0.5);
+                continue;
+            }
+            Err(Refusal::Corrector) => {
+                path.rejected_corrector += 1;
+                h *= 0.5;
+                continue;
+            }
+        };
+        let moved = (knot.z - z).norm();
+        let move_ratio = moved / (options.move_fraction * radius.min(knot.radius));
+        if !(knot.radius > 0.0) || !(move_ratio <= 1.0) {
+            path.rejected_isolation += 1;
+            h *= if move_ratio.is_finite() && move_ratio > 1.0 {
+                (0.8 / move_ratio).clamp(0.1, 0.8)
+            } else {
+                0.5
+            };
+            continue;
+        }
+        path.accepted += 1;
+        path.push(mu_new, &knot);
+        anchors = [anchors[1], knot.anchor];
+        mu = mu_new;
+        // Next to a goal point, where the end expansion is exact enough: the rest of
+        // the path is that expansion.
+        if let Some(Point::Goal(k)) = knot.anchor {
+            if knot.d1 <= ENDS_FRACTION * goal_gap(k) {
+                let r = goal_residue(k);
+                path.end = Some(EndExpansion {
+                    goal: problem.b[k],
+                    ln: ln_gamma + r.ln_abs(),
+                    arg: gamma.arg() + r.mantissa.arg() + PI,
+                });
+                break;
+            }
+        }
+        // Predictor errors grow as h⁴ (cubic extrapolation), moves as h.
+        let predictor_ratio = knot.first_correction / first_limit;
+        let predictor_growth = if predictor_ratio > 0.0 {
+            (0.7 / predictor_ratio).powf(0.25)
+        } else {
+            2.0
+        };
+        let move_growth = if move_ratio > 0.0 { 0.8 / move_ratio } else { 2.0 };
+        h = (h * predictor_growth.min(move_growth).clamp(0.5, 2.0)).min(options.max_step);
+    }
+    Ok(path)
+}
+
+/// An accepted knot and what the step control needs of it.
+struct Knot {
+    z: C64,
+    t: C64,
+    radius: f64,
+    /// The first Newton correction (the predictor's error).
+    first_correction: f64,
+    /// The start or goal point that dominates the neighbourhood (nearer than half
+    /// the second-nearest), if one does.
+    anchor: Option<Point>,
+    /// Distance to the nearest start or goal point.
+    d1: f64,
+}
+
+/// The first-order path after a root's last knot: `z = goal + exp(ln - μ + i arg)`,
+/// as `z - b_k ≈ -γ / (λ e_k)` next to goal point b_k.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EndExpansion {
+    goal: C64,
+    ln: f64,
+    arg: f64,
+}
+
+impl EndExpansion {
+    fn at(&self, mu: f64) -> (C64, C64) {
+        let offset = C64::from_polar((self.ln - mu).exp(), self.arg);
+        (self.goal + offset, -offset)
+    }
+}
+
+/// Why a step was refused by Newton's method.
+enum Refusal {
+    /// The first correction exceeded its limit by this ratio.
+    Predictor(f64),
+    /// No convergence.
+    Corrector,
+}
+
+/// The nearest of `points` to z and its distance.
+pub(crate) fn nearest_of(points: &[C64], z: C64) -> (usize, f64) {
+    points
+        .iter()
+        .enumerate()
+        .map(|(k, &p)| (k, (p - z).norm_sqr().sqrt()))
+        .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc })
+}
+
+/// Tracks every moving root on its own (in parallel) and samples all of them at shared
+/// knots: the shared knots are chosen so that no piece between two of them spans more
+/// than two of any root's own pieces (each root's cubic pieces are then reproduced
+/// closely by the shared ones, and exactly at the shared knots).
+pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &TrackOptions) -> Result<Tracked, TrackFailure> {
+    let m = prepared.a.len();
+    let window = mu_window(gamma, prepared, END_FRACTION);
+    let problem = RootProblem {
+        a: &prepared.a,
+        b: &prepared.b,
+        fixed: &prepared.fixed,
+        ends: &prepared.ends,
+        gamma,
+        window,
+    };
+    let goal_gap = |k: usize| prepared.gap_goal[k];
+    let goal_residue = |k: usize| prepared.end_residues[k];
+    let results: Vec<Result<RootPath, RootFailure>> = (0..m)
+        .into_par_iter()
+        .with_min_len(4)
+        .map(|j| {
+            let start = RootStart {
+                index: j,
+                residue: prepared.start_residues[j],
+                gap: prepared.gap_start[j],
+            };
+            track_root(&problem, &start, &goal_gap, &goal_residue, options)
+        })
+        .collect();
+    let mut paths = Vec::with_capacity(m);
+    for (j, r) in results.into_iter().enumerate() {
+        match r {
+            Ok(p) => paths.push(p),
+            Err(f) => {
+                let (other, distance) = nearest_other_point(prepared, f.z, j);
+                return Err(TrackFailure {
+                    s: s_of_mu(f.mu),
+                    z: f.z,
+                    agents: (
+                        reduced.moving_agents[j],
+                        other.map_or(reduced.moving_agents[j], |o| agent_of(reduced, o)),
+                    ),
+                    distance,
+                    reason: f.reason,
+                });
+            }
+        }
+    }
+    // Which goal point each root ends on: the nearest, free, and close.
+    let mut goal_of_root = vec![0; m];
+    let mut taken = vec![false; m];
+    for (j, p) in paths.iter().enumerate() {
+        let z = *p.z.last().expect("a path has a knot");
+        let (best, distance) = nearest_of(&prepared.b, z);
+        if taken[best] || !(distance <= 0.25 * prepared.gap_goal[best]) {
+            return Err(TrackFailure {
+                s: s_of_mu(window.1),
+                z,
+                agents: (reduced.moving_agents[j], reduced.moving_agents[j]),
+                distance,
+                reason: format!("an agent did not end next to a free goal point (distance {distance:.3e})"),
+            });
+        }
+        taken[best] = true;
+        goal_of_root[j] = best;
+    }
+    let knots = shared_knots(&paths, window);
+    // Each root's column of positions and tangents at the shared knots.
+    let columns: Vec<(Vec<C64>, Vec<C64>)> = paths.par_iter().map(|p| p.sample(&knots)).collect();
+    let kernel_positions: Vec<Vec<C64>> = (0..knots.len())
+        .map(|i| columns.iter().map(|c| c.0[i]).chain(prepared.fixed.iter().copied()).collect())
+        .collect();
+    let kernel_tangents: Vec<Vec<C64>> = (0..knots.len()).map(|i| columns.iter().map(|c| c.1[i]).collect()).collect();
+    drop(columns);
+    let knot_separation = knot_separation(&kernel_positions);
+    let mut stats = TrackStats {
+        per_root: true,
+        ..TrackStats::default()
+    };
+    for p in &paths {
+        stats.accepted += p.accepted;
+        stats.rejected_predictor += p.rejected_predictor;
+        stats.rejected_corrector += p.rejected_corrector;
+        stats.rejected_isolation += p.rejected_isolation + p.rejected_move;
+        stats.root_evaluations += p.passes;
+        for i in 1..p.knots.len() {
+            let moved = (p.z[i] - p.z[i - 1]).norm();
+            let limit = options.move_fraction * p.radius[i].min(p.radius[i - 1]);
+            stats.worst_disc_ratio = stats.worst_disc_ratio.max(moved / limit);
+        }
+    }
+    stats.rejected = stats.rejected_predictor + stats.rejected_corrector + stats.rejected_isolation;
+    stats.sweeps = stats.root_evaluations.div_ceil(m.max(1));
+    Ok(in_agent_order(
+        reduced,
+        knots,
+        &kernel_positions,
+        &kernel_tangents,
+        &goal_of_root,
+        knot_separation,
+        stats,
+    ))
+}
+
+/// The smallest distance between two roots at any of the knots (an upper bound on the
+/// separation along the path). Knots are scanned in order and each only needs the
+/// pairs closer than the best so far: a hashed grid of that cell size finds them in
+/// O(n) per knot.
+fn knot_separation(knots: &[Vec<C64>]) -> f64 {
+    let Some(first) = knots.first() else { return f64::INFINITY };
+    if first.len() < 2 {
+        return f64::INFINITY;
+    }
+    let points: Vec<[f64; 2]> = first.iter().map(|z| [z.re, z.im]).collect();
+    let mut best = crate::verify::closest_pair(&points).map_or(f64::INFINITY, |(_, _, d)| d);
+    let mut grid = HashedGrid::default();
+    for roots in &knots[1..] {
+        best = grid.closest_below(roots, best);
+    }
+    best
+}
+
+/// Buckets of a uniform grid addressed by a hash of the cell (collisions only add
+/// candidates, each checked by its true distance).
+#[derive(Default)]
+struct HashedGrid {
+    /// log2 of the number of buckets.
+    bits: u32,
+    start: Vec<u32>,
+    order: Vec<u32>,
+    cell_of: Vec<(i64, i64)>,
+}
+
+impl HashedGrid {
+    fn bucket(&self, cell: (i64, i64)) -> usize {
+        let h = (cell.0 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (cell.1 as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+        // A power-of-two table: the top bits of the product hash, no division.
+        (h >> (64 - self.bits)) as usize
+    }
+
+    /// The smallest distance between two of `points` if it is below `cutoff`, else `cutoff`.
+    fn closest_below(&mut self, points: &[C64], cutoff: f64) -> f64 {
+        let n = points.len();
+        if !(cutoff > 0.0 && cutoff.is_finite()) {
+            return cutoff;
+        }
+        self.bits = (2 * n).next_power_of_two().trailing_zeros().max(1);
+        let buckets = 1usize << self.bits;
+        self.start.clear();
+        self.start.resize(buckets + 1, 0);
+        self.cell_of.clear();
+        self.cell_of.extend(
+            points
+                .iter()
+                .map(|z| ((z.re / cutoff).floor() as i64, (z.im / cutoff).floor() as i64)),
+        );
+        for i in 0..n {
+            let b = self.bucket(self.cell_of[i]);
+            self.start[b + 1] += 1;
+        }
+        for b in 0..buckets {
+            self.start[b + 1] += self.start[b];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        let mut fill = self.start.clone();
+        for i in 0..n {
+            let b = self.bucket(self.cell_of[i]);
+            self.order[fill[b] as usize] = i as u32;
+            fill[b] += 1;
+        }
+        let mut best2 = cutoff * cutoff;
+        for i in 0..n {
+            let (cx, cy) = self.cell_of[i];
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    let b = self.bucket((cx + dx, cy + dy));
+                    for &j in &self.order[self.start[b] as usize..self.start[b + 1] as usize] {
+                        let j = j as usize;
+                        if j > i {
+                            let d2 = (points[i] - points[j]).norm_sqr();
+                            best2 = best2.min(d2);
+                        }
+                    }
+                }
+            }
+        }
+        best2.sqrt().min(cutoff)
+    }
+}
+
+/// The agent index of kernel entry `idx` (moving roots, then fixed ones).
+fn agent_of(reduced: &Reduced, idx: usize) -> usize {
+    let m = reduced.moving_agents.len();
+    if idx < m {
+        reduced.moving_agents[idx]
+    } else {
+        reduced.fixed[idx - m].0
+    }
+}
+
+/// For a failure report: the kernel entry (start point of another moving root, or a
+/// fixed agent) nearest to z, other than root j's, and its distance.
+fn nearest_other_point(prepared: &Prepared, z: C64, j: usize) -> (Option<usize>, f64) {
+    prepared
+        .a
+        .iter()
+        .chain(&prepared.fixed)
+        .enumerate()
+        .filter(|&(k, _)| k != j)
+        .map(|(k, &p)| (Some(k), (p - z).norm()))
+        .fold((None, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc })
+}
+
+/// Shared knots over `window`: every root's own knots in order, thinned so that a
+/// shared piece holds at most one own knot of each root inside it.
+fn shared_knots(paths: &[RootPath], window: (f64, f64)) -> Vec<f64> {
+    let mut own: Vec<(f64, u32)> = paths
+        .iter()
+        .enumerate()
+        .flat_map(|(j, p)| p.knots.iter().map(move |&mu| (mu, j as u32)))
+        .filter(|&(mu, _)| mu > window.0 && mu < window.1)
+        .collect();
+    own.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut inside = vec![0u8; paths.len()];
+    let mut touched: Vec<u32> = Vec::new();
+    let mut knots = vec![window.0];
+    for &(mu, j) in &own {
+        if mu <= *knots.last().expect("a first knot") {
+            continue;
+        }
+        let count = &mut inside[j as usize];
+        *count += 1;
+        if *count == 1 {
+            touched.push(j);
+        }
+        if *count >= 2 {
+            knots.push(mu);
+            for &k in &touched {
+                inside[k as usize] = 0;
+            }
+            touched.clear();
+        }
+    }
+    if *knots.last().expect("a first knot") < window.1 {
+        knots.push(window.1);
+    }
+    knots
+}
+
+/// Evaluates a root's path at increasing μ in amortised O(1).
+#[derive(Default)]
+struct Cursor {
+    piece: usize,
+}
+
+impl Cursor {
+    fn at(&mut self, p: &RootPath, mu: f64) -> (C64, C64) {
+        let last = p.knots.len() - 1;
+        if mu < p.knots[0] || mu >= p.knots[last] {
+            return p.at(mu);
+        }
+        while p.knots[self.piece + 1] <= mu {
+            self.piece += 1;
+        }
+        let i = self.piece;
+        if mu == p.knots[i] {
+            return (p.z[i], p.t[i]);
+        }
+        let (s0, s1) = (p.knots[i], p.knots[i + 1]);
+        (
+            hermite(s0, p.z[i], p.t[i], s1, p.z[i + 1], p.t[i + 1], mu),
+            hermite_derivative(s0, p.z[i], p.t[i], s1, p.z[i + 1], p.t[i + 1], mu),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Roots of γ P_a + λ P_b by Durand–Kerner on the monic polynomial's product form
+    /// (a brute-force oracle: slow, plain, independent of the tracker).
+    fn all_roots(a: &[C64], b: &[C64], gamma: C64, lambda: f64) -> Vec<C64> {
+        let n = a.len();
+        let lead = gamma + lambda;
+        let h = |z: C64| -> C64 {
+            let pa: C64 = a.iter().map(|&x| z - x).product();
+            let pb: C64 = b.iter().map(|&x| z - x).product();
+            (gamma * pa + pb * lambda) / lead
+        };
+        let mut z: Vec<C64> = (0..n).map(|k| C64::from_polar(1.3, 0.4 + TAU * k as f64 / n as f64)).collect();
+        for _ in 0..2000 {
+            let mut worst: f64 = 0.0;
+            for i in 0..n {
+                let denom: C64 = (0..n).filter(|&k| k != i).map(|k| z[i] - z[k]).product();
+                let step = h(z[i]) / denom;
+                z[i] -= step;
+                worst = worst.max(step.norm());
+            }
+            if worst < 1e-15 {
+                break;
+            }
+        }
+        z
+    }
+
+    fn points(n: usize) -> impl Strategy<Value = Vec<C64>> {
+        prop::collection::vec((-1.0..1.0f64, -1.0..1.0f64).prop_map(|(x, y)| C64::new(x, y)), n)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// Every certified disc holds exactly one root of the homotopy (all roots found
+        /// by an independent solver), at points next to a root, next to a start point
+        /// and next to a goal point.
+        #[test]
+        fn certified_discs_hold_exactly_one_root(
+            (a, b) in (2usize..9).prop_flat_map(|n| (points(n), points(n))),
+            angle in -3.0..3.0f64,
+            mu in -6.0..6.0f64,
+            pick in 0usize..9,
+            shift in (-1.0..1.0f64, -1.0..1.0f64),
+        ) {
+            let gamma = C64::from_polar(1.0, angle);
+            let lambda = mu.exp();
+            let roots = all_roots(&a, &b, gamma, lambda);
+            let ends = Endpoints::new(&a, &b);
+            let ln_kappa = mu - gamma.norm().ln();
+            let arg_kappa = PI - gamma.arg();
+            // A point near a root (as the tracker's iterates are).
+            let centre = roots[pick % roots.len()] + C64::new(shift.0, shift.1) * 1e-3;
+            let Some(l) = local(&ends, ln_kappa, arg_kappa, centre, pick % (2 * a.len())) else { return Ok(()) };
+            let radius = isolating_radius(&l, f64::INFINITY);
+            if radius > 0.0 {
+                let inside = roots.iter().filter(|&&r| (r - centre).norm() < radius).count();
+                let boundary = roots.iter().any(|&r| ((r - centre).norm() - radius).abs() < 1e-9);
+                prop_assert!(boundary || inside == 1, "radius {radius:.3e} about {centre} holds {inside} roots");
+            }
+        }
+    }
+
+    /// The certificate is not vacuous: about a converged root well away from the others
+    /// it certifies a disc of a good fraction of the distance to the nearest other root.
+    #[test]
+    fn certified_radius_is_a_fair_share_of_the_gap() {
+        let n = 12;
+        let a: Vec<C64> = (0..n).map(|k| C64::from_polar(0.8, TAU * k as f64 / n as f64)).collect();
+        let b: Vec<C64> = (0..n).map(|k| C64::new(-0.9 + 1.8 * k as f64 / (n - 1) as f64, 0.1)).collect();
+        let gamma = C64::from_polar(1.0, 0.5);
+        let ends = Endpoints::new(&a, &b);
+        let mut ratios = Vec::new();
+        for mu in [-3.0, -1.0, 0.0, 1.0, 3.0] {
+            let roots = all_roots(&a, &b, gamma, f64::exp(mu));
+            for (i, &r) in roots.iter().enumerate() {
+                let gap = roots
+                    .iter()
+                    .enumerate()
+                    .filter(|&(k, _)| k != i)
+                    .map(|(_, &q)| (q - r).norm())
+                    .fold(f64::INFINITY, f64::min);
+                let l = local(&ends, mu - gamma.norm().ln(), PI - gamma.arg(), r, 0).expect("off the points");
+                ratios.push(isolating_radius(&l, f64::INFINITY) / gap);
+            }
+        }
+        ratios.sort_by(f64::total_cmp);
+        let median = ratios[ratios.len() / 2];
+        assert!(median > 0.15, "median certified radius is only {median:.3} of the gap");
+        assert!(ratios.iter().all(|&r| r < 1.0), "a disc reaching another root was certified");
+    }
+}
