@@ -589,8 +589,8 @@ pub(crate) struct RootPass {
     /// Squared distances of the nearest and second-nearest points.
     pub nearest_q: f64,
     pub second_q: f64,
-    /// Σ 1/|z - p|² and Σ 1/|z - p|³ over every point p but the nearest (kept apart:
-    /// next to a point its terms dwarf the rest).
+    /// Σ 1/|z - p|² over every point p but the nearest (kept apart: next to a point
+    /// its terms dwarf the rest), and an upper bound on Σ 1/|z - p|³ over the same.
     pub s2_rest: f64,
     pub s3_rest: f64,
 }
@@ -610,9 +610,9 @@ struct PassLanes {
     pb_re: [f64; LANES],
     pb_im: [f64; LANES],
     pb_exp: [i64; LANES],
-    /// Σ 1/|z - p|² and Σ 1/|z - p|³ over every point but the hinted one.
+    /// Σ 1/|z - p|² and Σ 1/|z - p|⁴ over every point but the hinted one.
     s2: [f64; LANES],
-    s3: [f64; LANES],
+    s4: [f64; LANES],
     /// The nearest point other than the hinted one: squared distance and code (as
     /// f64, exact below 2^53, so that the selects stay in vector registers).
     best_q: [f64; LANES],
@@ -653,7 +653,7 @@ impl PassLanes {
                 if code_b == hint { f64::INFINITY } else { nb },
             );
             self.s2[l] += ra + rb;
-            self.s3[l] += ra * ra.sqrt() + rb * rb.sqrt();
+            self.s4[l] += ra * ra + rb * rb;
             let (q, code) = if nb < na { (nb, code_b) } else { (na, code_a) };
             self.best_code[l] = if q < self.best_q[l] { code } else { self.best_code[l] };
             self.best_q[l] = if q < self.best_q[l] { q } else { self.best_q[l] };
@@ -698,7 +698,7 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
         pb_im: [0.0; LANES],
         pb_exp: [0; LANES],
         s2: [0.0; LANES],
-        s3: [0.0; LANES],
+        s4: [0.0; LANES],
         best_q: [f64::INFINITY; LANES],
         best_code: [0.0; LANES],
     };
@@ -717,7 +717,7 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
         }
     }
     // The tail, padded with the far point z + 2^20 for both a and b: its factors cancel
-    // in P_b/P_a and its terms in φ' and φ''; its s2, s3 terms are taken out below.
+    // in P_b/P_a and its terms in φ' and φ''; its s2, s4 terms are taken out below.
     let tail = m - whole * LANES;
     if tail > 0 {
         let far = [zr + FAR; LANES];
@@ -737,7 +737,9 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
     }
     let padding = if tail > 0 { LANES - tail } else { 0 } as f64;
     let s2 = sum_lanes(&acc.s2) - 2.0 * padding / (FAR * FAR);
-    let s3 = sum_lanes(&acc.s3) - 2.0 * padding / (FAR * FAR * FAR);
+    // Σ r^{3/2} ≤ (Σ r · Σ r²)^{1/2} (Cauchy–Schwarz): no square root per point.
+    let s4 = sum_lanes(&acc.s4) - 2.0 * padding / (FAR * FAR * FAR * FAR);
+    let s3 = (s2 * s4).sqrt();
     let winner = (0..LANES).fold(0, |w, l| if acc.best_q[l] < acc.best_q[w] { l } else { w });
     let (other_q, other) = (acc.best_q[winner], acc.best_code[winner] as usize);
     // The hinted point's own distance.

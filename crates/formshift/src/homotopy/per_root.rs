@@ -72,20 +72,31 @@ impl Local {
         }
     }
 
-    /// Newton's correction at z: for φ itself away from the start and goal points, and
-    /// next to one of them (κ P_b/P_a = e^φ then grows like 1/(z - a) or falls like
-    /// z - b) for the function that is linear there, `e^{-φ} - 1` or `1 - e^{-φ}`...
-    /// so that an iterate many times too far from, or too close to, the point is
-    /// corrected in one step instead of overshooting.
-    pub fn newton(&self) -> C64 {
+    /// Halley's correction at z (cubic convergence: the pass gives φ'' anyway, and
+    /// from a predictor error of a tenth of the gap two passes reach 1e-12 where
+    /// Newton's method needs four). It is applied to φ itself away from the start and
+    /// goal points, and next to one of them (κ P_b/P_a = e^φ then grows like
+    /// 1/(z - a) or falls like z - b) to the function that is linear there, `e^{-φ} - 1`
+    /// or `e^φ - 1`, so that an iterate many times too far from, or too close to, the
+    /// point is corrected in one step instead of overshooting. Far from a root, where
+    /// Halley's denominator is not near 1, Newton's step is taken.
+    pub fn correction(&self) -> C64 {
         let dominated = self.d1 < 0.5 * self.d2;
         let phi = C64::new(self.residual.re.clamp(-700.0, 700.0), self.residual.im);
-        match self.nearest {
-            // e^{-φ} ∝ z - a: Newton on e^{-φ} - 1 is (e^φ - 1)/φ'.
-            Point::Start(_) if dominated => (phi.exp() - 1.0) / self.g1,
-            // e^φ ∝ z - b: Newton on e^φ - 1 is (1 - e^{-φ})/φ'.
-            Point::Goal(_) if dominated => (1.0 - (-phi).exp()) / self.g1,
-            _ => self.residual / self.g1,
+        let curvature = self.g2 / self.g1;
+        // Newton's step F/F' and F''/F' for the chosen F(φ).
+        let (newton, bend) = match self.nearest {
+            // F = e^{-φ} - 1: F/F' = (e^φ - 1)/φ', F''/F' = φ''/φ' - φ'.
+            Point::Start(_) if dominated => ((phi.exp() - 1.0) / self.g1, curvature - self.g1),
+            // F = e^φ - 1: F/F' = (1 - e^{-φ})/φ', F''/F' = φ''/φ' + φ'.
+            Point::Goal(_) if dominated => ((1.0 - (-phi).exp()) / self.g1, curvature + self.g1),
+            _ => (self.residual / self.g1, curvature),
+        };
+        let half = 0.5 * newton * bend;
+        if half.norm() <= 0.5 {
+            newton / (1.0 - half)
+        } else {
+            newton
         }
     }
 }
@@ -390,7 +401,7 @@ pub(crate) fn track_root(
     let correct = |mu: f64, mut z: C64, passes: &mut usize, first_limit: f64| -> Result<Knot, Refusal> {
         for iteration in 0..options.max_corrector_sweeps {
             let (l, nudge) = eval(mu, z, passes).ok_or(Refusal::Corrector)?;
-            let delta = l.newton() - nudge;
+            let delta = l.correction() - nudge;
             let size = delta.norm();
             if !size.is_finite() {
                 return Err(Refusal::Corrector);
