@@ -783,6 +783,23 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
         }
     }
     let st = &planned.stats;
+    if st.per_root {
+        let moving = st.root_evaluations.div_ceil(st.sweeps.max(1)).max(1);
+        println!(
+            "  tracking: each root on its own: {} root steps accepted ({:.1} per moving root), {} rejected ({} predictor, {} corrector, {} isolation)",
+            st.accepted,
+            st.accepted as f64 / moving as f64,
+            st.rejected,
+            st.rejected_predictor,
+            st.rejected_corrector,
+            st.rejected_isolation
+        );
+        println!(
+            "    {} passes of O(n) over the start and goal points (the work of {} full sweeps); largest move {:.2} of its limit (0.8 of the isolating radius)",
+            st.root_evaluations, st.sweeps, st.worst_disc_ratio
+        );
+        return;
+    }
     println!(
         "  tracking: {} steps accepted, {} rejected ({} predictor, {} corrector, {} isolation), {} sweeps",
         st.accepted, st.rejected, st.rejected_predictor, st.rejected_corrector, st.rejected_isolation, st.sweeps
@@ -1001,8 +1018,12 @@ fn run_agent_homotopy(plan_path: &Path, plan: &Plan, index: usize, csv: Option<P
         "  start ({:.6}, {:.6}) → goal {} at ({:.6}, {:.6})",
         plan.start[index][0], plan.start[index][1], mine.goal, plan.goal[mine.goal][0], plan.goal[mine.goal][1]
     );
+    let how = match shared.tracking {
+        homotopy::Tracking::PerRoot => "its own root tracked again step by step, as the planner did",
+        homotopy::Tracking::Joint => "its root converged at each knot",
+    };
     println!(
-        "  {} knots, {} Newton iterations of O(n) each, {:.3} ms",
+        "  {} knots, {} O(n) corrector iterations ({how}), {:.3} ms",
         mine.knots.len(),
         mine.newton_iterations,
         seconds * 1e3

@@ -245,21 +245,41 @@ fn two_agents_onto_the_other_axis_need_a_complex_gamma() {
     assert!(auto.chosen.separation.is_some_and(|s| s > 0.5), "well separated: {:?}", auto.chosen);
 }
 
+/// Every agent recomputes its own path from the shared plan: bit for bit when the
+/// roots were tracked one at a time (the agent reruns the same steps), and to 1e-9 of
+/// the scale when they were tracked together (the agent converges its root at each
+/// shared knot by its own Newton iterations).
 #[test]
 fn every_agent_computes_its_own_path_from_the_shared_plan() {
-    for name in ["square-to-line.toml", "arbitrary-to-circle.toml", "grid-to-circle-100.toml"] {
-        let s = load(name);
-        let planned = plan(&s.start, &s.goal, &options(&s)).expect("plans");
-        let n = s.start.len();
-        let scale = planned.shared.normalisation.scale;
-        for k in 0..n {
-            let mine = agent_path(&planned.shared, k).expect("agent converges");
-            assert_eq!(mine.goal, planned.goal_of[k], "{name}: agent {k} reaches the same goal");
-            assert_eq!(mine.knots, planned.path.knots, "{name}: same knots");
-            for (i, p) in mine.positions.iter().enumerate() {
-                let q = planned.path.positions[i * n + k];
-                let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
-                assert!(d <= 1e-9 * scale, "{name}: agent {k} knot {i} off by {d}");
+    use formshift::homotopy::Tracking;
+    for per_root in [true, false] {
+        for name in ["square-to-line.toml", "arbitrary-to-circle.toml", "grid-to-circle-100.toml"] {
+            let s = load(name);
+            let mut o = options(&s);
+            o.track.per_root = per_root;
+            let planned = plan(&s.start, &s.goal, &o).expect("plans");
+            let expected = if per_root { Tracking::PerRoot } else { Tracking::Joint };
+            assert_eq!(planned.shared.tracking, expected, "{name}: tracked as asked");
+            let n = s.start.len();
+            let scale = planned.shared.normalisation.scale;
+            for k in 0..n {
+                let mine = agent_path(&planned.shared, k).expect("agent converges");
+                assert_eq!(mine.goal, planned.goal_of[k], "{name}: agent {k} reaches the same goal");
+                assert_eq!(mine.knots, planned.path.knots, "{name}: same knots");
+                for (i, p) in mine.positions.iter().enumerate() {
+                    let q = planned.path.positions[i * n + k];
+                    let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+                    if per_root {
+                        assert_eq!(*p, q, "{name}: agent {k} knot {i} differs from the plan");
+                        assert_eq!(
+                            mine.derivatives[i],
+                            planned.path.derivatives[i * n + k],
+                            "{name}: agent {k} knot {i} derivative"
+                        );
+                    } else {
+                        assert!(d <= 1e-9 * scale, "{name}: agent {k} knot {i} off by {d}");
+                    }
+                }
             }
         }
     }

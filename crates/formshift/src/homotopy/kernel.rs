@@ -759,9 +759,11 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
     };
     let pa = product_lanes(acc.pa_re, acc.pa_im, acc.pa_exp);
     let pb = product_lanes(acc.pb_re, acc.pb_im, acc.pb_exp);
+    // The far point's terms 1/(z - F) = -2⁻²⁰ (to 1e-22), out of the sums.
+    let far_terms = C64::new(padding / FAR, 0.0);
     RootPass {
-        sa: C64::new(sum_lanes(&acc.sa_re), sum_lanes(&acc.sa_im)),
-        sb: C64::new(sum_lanes(&acc.sb_re), sum_lanes(&acc.sb_im)),
+        sa: C64::new(sum_lanes(&acc.sa_re), sum_lanes(&acc.sa_im)) + far_terms,
+        sb: C64::new(sum_lanes(&acc.sb_re), sum_lanes(&acc.sb_im)) + far_terms,
         g2: C64::new(sum_lanes(&acc.g2_re), sum_lanes(&acc.g2_im)),
         ratio: pb.mul(pa.recip()),
         nearest,
@@ -926,5 +928,51 @@ mod tests {
         }
         assert_eq!(pow2(1024), f64::INFINITY, "overflow saturates");
         assert_eq!(pow2(-1100), 0.0, "underflow saturates");
+    }
+
+    /// The per-root pass against plain sums over every point, for every hint (right or
+    /// wrong) and lengths that leave a tail: the sums, the ratio, the nearest point,
+    /// the sums without it, and the bound on Σ 1/d³.
+    #[test]
+    fn root_pass_matches_plain_sums() {
+        for (n, seed) in [(1, 3), (3, 5), (4, 7), (9, 11), (37, 13)] {
+            let a = sample_points(n, seed);
+            let b = sample_points(n, seed + 100);
+            let ends = Endpoints::new(&a, &b);
+            let z = C64::new(0.123, -0.457);
+            let points: Vec<C64> = (0..2 * n).map(|c| if c % 2 == 0 { a[c / 2] } else { b[c / 2] }).collect();
+            let sa: C64 = a.iter().map(|&p| (z - p).inv()).sum();
+            let sb: C64 = b.iter().map(|&p| (z - p).inv()).sum();
+            let g2: C64 = a.iter().map(|&p| (z - p).powi(-2)).sum::<C64>() - b.iter().map(|&p| (z - p).powi(-2)).sum::<C64>();
+            let ratio = poly_eval(&b, z) / poly_eval(&a, z);
+            let nearest = (0..2 * n)
+                .min_by(|&i, &j| (z - points[i]).norm().total_cmp(&(z - points[j]).norm()))
+                .expect("points");
+            let rest = || (0..2 * n).filter(|&c| c != nearest).map(|c| (z - points[c]).norm());
+            let s2: f64 = rest().map(|d| d.powi(-2)).sum();
+            let s3: f64 = rest().map(|d| d.powi(-3)).sum();
+            let second = rest().fold(f64::INFINITY, f64::min);
+            for hint in 0..2 * n {
+                let pass = root_pass(&ends, z, hint);
+                let close = |x: C64, y: C64| (x - y).norm() <= 1e-12 * (1.0 + y.norm());
+                assert!(
+                    close(pass.sa, sa) && close(pass.sb, sb) && close(pass.g2, g2),
+                    "n {n} hint {hint}: sums"
+                );
+                assert!(close(pass.ratio.value(), ratio), "n {n} hint {hint}: ratio");
+                assert_eq!(pass.nearest, nearest, "n {n} hint {hint}: nearest");
+                assert!(
+                    (pass.nearest_q.sqrt() - (z - points[nearest]).norm()).abs() <= 1e-15,
+                    "nearest distance"
+                );
+                assert!((pass.second_q.sqrt() - second).abs() <= 1e-15 || n == 1, "second distance");
+                assert!(
+                    (pass.s2_rest - s2).abs() <= 1e-12 * s2.max(1.0),
+                    "n {n} hint {hint}: s2 {} vs {s2}",
+                    pass.s2_rest
+                );
+                assert!(pass.s3_rest >= s3 * (1.0 - 1e-12), "n {n}: s3 bound {} below {s3}", pass.s3_rest);
+            }
+        }
     }
 }

@@ -826,5 +826,34 @@ mod tests {
             let deviation = deviation_from_fine(&coarse, &fine);
             prop_assert!(deviation < 0.25, "coarse path strays {deviation:.3} of the half gap from the fine root");
         }
+
+        /// Per-root tracking follows the same root paths as joint tracking with eight
+        /// times smaller moves: the same goal for every agent, and its cubic pieces at
+        /// the shared knots stay well inside each root's isolating disc at every fine knot.
+        #[test]
+        fn per_root_steps_follow_the_fine_root_paths(
+            (a, b) in (4usize..40).prop_flat_map(|n| (points(n), points(n))),
+            angle in -3.0..3.0f64,
+        ) {
+            prop_assume!(well_separated(&a) && well_separated(&b));
+            let reduced = Reduced::new(&a, &b);
+            let prepared = Prepared::new(&reduced);
+            let gamma = C64::from_polar(1.0, angle);
+            let coarse = super::super::per_root::track(&reduced, &prepared, gamma, &TrackOptions::default());
+            let fine_options = TrackOptions {
+                move_fraction: 0.1,
+                predictor_fraction: 0.05,
+                per_root: false,
+                ..TrackOptions::default()
+            };
+            let fine = track(&reduced, &prepared, gamma, &fine_options);
+            let (Ok(coarse), Ok(fine)) = (coarse, fine) else {
+                return Ok(());
+            };
+            prop_assert!(coarse.stats.per_root, "tracked per root");
+            prop_assert_eq!(&coarse.goal_of, &fine.goal_of, "same goal for every agent");
+            let deviation = deviation_from_fine(&coarse, &fine);
+            prop_assert!(deviation < 0.25, "per-root path strays {deviation:.3} of the half gap from the fine root");
+        }
     }
 }
