@@ -1,15 +1,26 @@
-//! Criterion benchmarks: the O(n²) sweep, and whole plans for small groups.
+//! Criterion benchmarks: the joint tracker's O(n²) sweep, the per-root tracker's O(n)
+//! pass, and whole plans for small groups.
 //! Run by hand: `cargo bench -p formshift-bench --bench homotopy`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use formshift::homotopy::{plan, HomotopyOptions};
-use formshift_bench::{grid_to_circle, random_to_grid, sweep_bench};
+use formshift_bench::{grid_to_circle, random_to_grid, root_pass_bench, sweep_bench};
 use std::hint::black_box;
 
 fn sweep(c: &mut Criterion) {
     let mut group = c.benchmark_group("sweep");
     for n in [100usize, 1000, 4000] {
         let mut bench = sweep_bench(n, 42);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| b.iter(|| black_box(bench.run())));
+    }
+    group.finish();
+}
+
+/// 64 per-root passes (one root's O(n) evaluation each) against n start and goal points.
+fn root_pass(c: &mut Criterion) {
+    let mut group = c.benchmark_group("root_pass_x64");
+    for n in [100usize, 1000, 4000] {
+        let bench = root_pass_bench(n, 42);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| b.iter(|| black_box(bench.run())));
     }
     group.finish();
@@ -31,5 +42,5 @@ fn plans(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, sweep, plans);
+criterion_group!(benches, sweep, root_pass, plans);
 criterion_main!(benches);

@@ -48,6 +48,17 @@ pub fn sweep_bench(n: usize, seed: u64) -> formshift::homotopy::SweepBench {
     formshift::homotopy::SweepBench::new(&a, &b, &z)
 }
 
+/// The per-root pass benchmark's data: random start and goal points in the unit
+/// square, and 64 random evaluation points.
+pub fn root_pass_bench(n: usize, seed: u64) -> formshift::homotopy::RootPassBench {
+    let (a, b, z) = (
+        random_points(n, 1.0, seed),
+        random_points(n, 1.0, seed + 1),
+        random_points(64, 1.0, seed + 2),
+    );
+    formshift::homotopy::RootPassBench::new(&a, &b, &z)
+}
+
 /// `n` random points in a 3-D cube of side `span` (fixed seed), a jittered lattice so
 /// that no two are closer than a tenth of the lattice spacing.
 pub fn random_block(n: usize, span: f64, seed: u64) -> Vec<[f64; 3]> {

@@ -256,7 +256,7 @@ fn every_agent_computes_its_own_path_from_the_shared_plan() {
         for name in ["square-to-line.toml", "arbitrary-to-circle.toml", "grid-to-circle-100.toml"] {
             let s = load(name);
             let mut o = options(&s);
-            o.track.per_root = per_root;
+            o.track.per_root_from = if per_root { 0 } else { usize::MAX };
             let planned = plan(&s.start, &s.goal, &o).expect("plans");
             let expected = if per_root { Tracking::PerRoot } else { Tracking::Joint };
             assert_eq!(planned.shared.tracking, expected, "{name}: tracked as asked");
@@ -355,9 +355,17 @@ fn formation(seed: u64, n: usize, scale: f64, offset: (f64, f64)) -> Vec<[f64; 2
 /// eligible candidate beats the choice by more than the verifier's accuracy.
 #[test]
 fn candidates_tied_by_the_start_are_certified_once() {
+    for per_root_from in [0, usize::MAX] {
+        let mut options = HomotopyOptions::default();
+        options.track.per_root_from = per_root_from;
+        candidates_tied_by_the_start_are_certified_once_with(&options);
+    }
+}
+
+fn candidates_tied_by_the_start_are_certified_once_with(options: &HomotopyOptions) {
     let start = formation(7, 100, 5.0, (4.5, 4.5));
     let goal: Vec<[f64; 2]> = (0..100).map(|k| [(k % 10) as f64, (k / 10) as f64]).collect();
-    let auto = plan(&start, &goal, &HomotopyOptions::default()).expect("auto plans");
+    let auto = plan(&start, &goal, options).expect("auto plans");
     let certified = auto.candidates.iter().filter(|c| c.separation.is_some()).count();
     // The straight path is certified for the summary; the choice needs one more at most.
     assert!(certified <= 2, "{certified} of {} candidates certified", auto.candidates.len());
@@ -375,7 +383,7 @@ fn candidates_tied_by_the_start_are_certified_once() {
     for c in auto.candidates.iter().filter(|c| c.length <= 1.25 * shortest) {
         let fixed = HomotopyOptions {
             gamma: GammaChoice::Fixed(C64::new(c.gamma[0], c.gamma[1])),
-            ..Default::default()
+            ..options.clone()
         };
         let s = plan(&start, &goal, &fixed)
             .expect("an eligible candidate plans")
@@ -406,11 +414,14 @@ proptest! {
         log_scale in -3.0f64..4.0,
         ox in -1e3f64..1e3,
         oy in -1e3f64..1e3,
+        per_root in any::<bool>(),
     ) {
         let scale = 10f64.powf(log_scale);
         let start = formation(seed, n, scale, (ox, oy));
         let goal = formation(seed.wrapping_mul(31).wrapping_add(7), n, scale * 1.3, (ox + scale, oy - scale));
-        let options = HomotopyOptions { candidates: 6, ..Default::default() };
+        let mut options = HomotopyOptions { candidates: 6, ..Default::default() };
+        // Half the cases track every root on its own (by default only groups of 128 or more).
+        options.track.per_root_from = if per_root { 0 } else { usize::MAX };
         match plan(&start, &goal, &options) {
             Ok(planned) => {
                 let law = TimeLaw::new(LawShape::Smooth, 1.0);

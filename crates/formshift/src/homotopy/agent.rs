@@ -291,7 +291,7 @@ fn own_root_at_knots(
     };
     let goal_gap = |g: usize| nearest_other(b, g);
     let goal_residue = |g: usize| end_residue(a, b, g);
-    let path = track_root(&problem, &start, &goal_gap, &goal_residue, &TrackOptions::default())
+    let path = track_root(&problem, &start, &goal_gap, &goal_residue, &TrackOptions::default(), None)
         .map_err(|f| AgentError::NoConvergence { s: super::s_of_mu(f.mu) })?;
     let (zs, ts) = path.sample(&plan.mu_knots);
     Ok((zs, ts, path.passes))

@@ -509,10 +509,11 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
     }
 }
 
-/// Tracks per root if asked, falling back to tracking all roots together if any root
-/// fails (the joint tracker's failure report names the two agents that meet).
+/// Tracks per root for large enough groups ([`TrackOptions::per_root_from`]), falling
+/// back to tracking all roots together if any root fails (the joint tracker's failure
+/// report names the two agents that meet).
 fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &TrackOptions) -> Result<tracker::Tracked, TrackFailure> {
-    if options.per_root {
+    if prepared.moving() >= options.per_root_from {
         if let Ok(tracked) = per_root::track(reduced, prepared, gamma, options) {
             return Ok(tracked);
         }
@@ -844,6 +845,37 @@ impl SweepBench {
         let all: Vec<usize> = (0..self.roots.len()).collect();
         hom.sweep(&self.ends, &self.roots, self.roots.len(), &all, &mut self.out);
         self.out.iter().map(|e| e.aberth.re).sum()
+    }
+}
+
+/// The per-root tracker's O(n) pass over fixed data, for benchmarks: one root's
+/// evaluation against all start and goal points (a step costs about two).
+pub struct RootPassBench {
+    ends: kernel::Endpoints,
+    points: Vec<C64>,
+}
+
+impl RootPassBench {
+    /// Passes at each of `points` against start points `start` and goal points `goal`
+    /// (of the same length).
+    pub fn new(start: &[[f64; 2]], goal: &[[f64; 2]], points: &[[f64; 2]]) -> Self {
+        let complex = |p: &[[f64; 2]]| -> Vec<C64> { p.iter().map(|q| C64::new(q[0], q[1])).collect() };
+        RootPassBench {
+            ends: kernel::Endpoints::new(&complex(start), &complex(goal)),
+            points: complex(points),
+        }
+    }
+
+    /// Runs one pass at every point (each against all start and goal points); returns
+    /// a checksum so the work cannot be optimised away.
+    pub fn run(&self) -> f64 {
+        self.points
+            .iter()
+            .map(|&z| {
+                let pass = kernel::root_pass(&self.ends, z, 0);
+                pass.sa.re + pass.s3_rest
+            })
+            .sum()
     }
 }
 

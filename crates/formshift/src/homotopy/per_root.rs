@@ -26,6 +26,7 @@ use super::tracker::{
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Inequalities of the certificate must hold with this factor to spare (the sums
 /// behind them are computed in floating point).
@@ -167,7 +168,7 @@ fn largest_where(ok: impl Fn(f64) -> bool, hi: f64, lowest: f64) -> f64 {
         }
     }
     let mut up = 2.0 * lo;
-    for _ in 0..12 {
+    for _ in 0..8 {
         let mid = (lo * up).sqrt();
         if ok(mid) {
             lo = mid;
@@ -344,13 +345,15 @@ const DOMINATED_MAX_STEP: f64 = 1.0;
 
 /// Tracks root `start.index` over the window. `goal_gap(k)` is the nearest-neighbour
 /// distance of goal point k among the goal and fixed points, and `goal_residue(k)`
-/// its [`super::tracker::end_residue`] (both asked for only on arrival).
+/// its [`super::tracker::end_residue`] (both asked for only on arrival). Tracking
+/// stops early once `abort` is set.
 pub(crate) fn track_root(
     problem: &RootProblem,
     start: &RootStart,
     goal_gap: &dyn Fn(usize) -> f64,
     goal_residue: &dyn Fn(usize) -> ScaledComplex,
     options: &TrackOptions,
+    abort: Option<&AtomicBool>,
 ) -> Result<RootPath, RootFailure> {
     let gamma = problem.gamma;
     let (mu_start, mu_end) = problem.window;
@@ -392,7 +395,15 @@ pub(crate) fn track_root(
         }
         found
     };
-    let fixed_cap = |z: C64| problem.fixed.iter().map(|&f| SAFETY * (f - z).norm()).fold(f64::INFINITY, f64::min);
+    let fixed_cap = |z: C64| {
+        SAFETY
+            * problem
+                .fixed
+                .iter()
+                .map(|&f| (f - z).norm_sqr())
+                .fold(f64::INFINITY, f64::min)
+                .sqrt()
+    };
     let point = |p: Point| match p {
         Point::Start(k) => problem.a[k],
         Point::Goal(k) => problem.b[k],
@@ -452,6 +463,9 @@ pub(crate) fn track_root(
         let last = path.knots.len() - 1;
         let (z, t, radius) = (path.z[last], path.t[last], path.radius[last]);
         let fail = |reason: String| RootFailure { mu, z, reason };
+        if abort.is_some_and(|a| a.load(Ordering::Relaxed)) {
+            return Err(fail("stopped: another root failed".into()));
+        }
         if steps >= options.max_steps {
             return Err(fail(format!("no progress after {} steps", options.max_steps)));
         }
@@ -611,7 +625,9 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     };
     let goal_gap = |k: usize| prepared.gap_goal[k];
     let goal_residue = |k: usize| prepared.end_residues[k];
-    let results: Vec<Result<RootPath, RootFailure>> = (0..m)
+    // One root's failure fails the whole: the others stop at their next step.
+    let abort = AtomicBool::new(false);
+    let results: Result<Vec<RootPath>, (usize, RootFailure)> = (0..m)
         .into_par_iter()
         .with_min_len(4)
         .map(|j| {
@@ -620,28 +636,25 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
                 residue: prepared.start_residues[j],
                 gap: prepared.gap_start[j],
             };
-            track_root(&problem, &start, &goal_gap, &goal_residue, options)
+            track_root(&problem, &start, &goal_gap, &goal_residue, options, Some(&abort)).map_err(|f| {
+                abort.store(true, Ordering::Relaxed);
+                (j, f)
+            })
         })
         .collect();
-    let mut paths = Vec::with_capacity(m);
-    for (j, r) in results.into_iter().enumerate() {
-        match r {
-            Ok(p) => paths.push(p),
-            Err(f) => {
-                let (other, distance) = nearest_other_point(prepared, f.z, j);
-                return Err(TrackFailure {
-                    s: s_of_mu(f.mu),
-                    z: f.z,
-                    agents: (
-                        reduced.moving_agents[j],
-                        other.map_or(reduced.moving_agents[j], |o| agent_of(reduced, o)),
-                    ),
-                    distance,
-                    reason: f.reason,
-                });
-            }
+    let paths = results.map_err(|(j, f)| {
+        let (other, distance) = nearest_other_point(prepared, f.z, j);
+        TrackFailure {
+            s: s_of_mu(f.mu),
+            z: f.z,
+            agents: (
+                reduced.moving_agents[j],
+                other.map_or(reduced.moving_agents[j], |o| agent_of(reduced, o)),
+            ),
+            distance,
+            reason: f.reason,
         }
-    }
+    })?;
     // Which goal point each root ends on: the nearest, free, and close.
     let mut goal_of_root = vec![0; m];
     let mut taken = vec![false; m];

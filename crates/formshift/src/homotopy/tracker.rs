@@ -33,9 +33,13 @@ pub struct TrackOptions {
     pub max_corrector_sweeps: usize,
     /// Give up after this many steps (accepted and rejected).
     pub max_steps: usize,
-    /// Track each root on its own, at its own steps, with its own isolation certificate
-    /// (falling back to tracking all roots together if any root fails).
-    pub per_root: bool,
+    /// Track each root on its own, at its own steps, with its own isolation certificate,
+    /// from this many moving roots up (0: always; `usize::MAX`: never); below, or if any
+    /// root fails, all roots are tracked together. Per root, a step costs one O(n) pass
+    /// and a few logarithms and exponentials whatever n: for a hundred agents the joint
+    /// sweep is cheaper (grid → circle, n = 100: 0.035 s to plan against 0.065 s), from
+    /// two hundred up per-root tracking wins (n = 1000: 3 to 4 times faster).
+    pub per_root_from: usize,
 }
 
 impl Default for TrackOptions {
@@ -55,7 +59,7 @@ impl Default for TrackOptions {
             corrector_tolerance: 1e-6,
             max_corrector_sweeps: 8,
             max_steps: 200_000,
-            per_root: true,
+            per_root_from: 128,
         }
     }
 }
@@ -111,7 +115,7 @@ pub struct TrackStats {
     pub sweeps: usize,
     /// Root evaluations in all sweeps (a full sweep is n of them, each O(n)).
     pub root_evaluations: usize,
-    /// Whether each root was tracked on its own, at its own steps ([`TrackOptions::per_root`]);
+    /// Whether each root was tracked on its own, at its own steps ([`TrackOptions::per_root_from`]);
     /// then `accepted` and the rejections count root steps, `sweeps` is the passes over
     /// all start and goal points divided by the number of moving roots, and
     /// `worst_disc_ratio` is the largest move over its limit (0.8 of the isolating radius).
@@ -202,6 +206,11 @@ pub(crate) struct Prepared {
 }
 
 impl Prepared {
+    /// Number of moving roots.
+    pub fn moving(&self) -> usize {
+        self.a.len()
+    }
+
     /// Computes everything [`track`] needs of `reduced` that does not depend on γ.
     pub fn new(reduced: &Reduced) -> Self {
         let a = reduced.moving_start();
@@ -843,7 +852,7 @@ mod tests {
             let fine_options = TrackOptions {
                 move_fraction: 0.1,
                 predictor_fraction: 0.05,
-                per_root: false,
+                per_root_from: usize::MAX,
                 ..TrackOptions::default()
             };
             let fine = track(&reduced, &prepared, gamma, &fine_options);
