@@ -3,6 +3,18 @@
 //! Exit codes: 0 planned (or verified) and certified, 1 no collision-free plan (or a
 //! check failed), 2 bad input. No output file is written unless the run succeeds.
 
+/// `println!` that ends the program quietly when stdout is closed (`formshift plan … |
+/// head`) instead of panicking, with the status a shell gives a process ended by
+/// SIGPIPE (128 + 13). Defined before the modules, so it is theirs too.
+macro_rules! println {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(141);
+        }
+    }};
+}
+
 mod render;
 mod track;
 

@@ -528,3 +528,21 @@ fn track_bad_input_exits_2_and_writes_nothing() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("dimension") && err.contains("3-D"), "{err}");
 }
+
+/// A reader that goes away (`formshift plan … | head -1`) ends the program quietly with
+/// the status of SIGPIPE, not with a panic and a backtrace.
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    let mut child = bin()
+        .arg("plan")
+        .arg(example("square-to-line.toml"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("starts");
+    drop(child.stdout.take());
+    let output = child.wait_with_output().expect("ends");
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(141), "SIGPIPE's status; stderr: {err}");
+    assert!(!err.contains("panicked"), "no panic: {err}");
+}

@@ -853,6 +853,8 @@ impl SweepBench {
 pub struct RootPassBench {
     ends: kernel::Endpoints,
     points: Vec<C64>,
+    /// The nearest start or goal point of each, as tracking knows it from the last pass.
+    hints: Vec<usize>,
 }
 
 impl RootPassBench {
@@ -860,10 +862,10 @@ impl RootPassBench {
     /// (of the same length).
     pub fn new(start: &[[f64; 2]], goal: &[[f64; 2]], points: &[[f64; 2]]) -> Self {
         let complex = |p: &[[f64; 2]]| -> Vec<C64> { p.iter().map(|q| C64::new(q[0], q[1])).collect() };
-        RootPassBench {
-            ends: kernel::Endpoints::new(&complex(start), &complex(goal)),
-            points: complex(points),
-        }
+        let ends = kernel::Endpoints::new(&complex(start), &complex(goal));
+        let points = complex(points);
+        let hints = points.iter().map(|&z| kernel::root_pass(&ends, z, 0).nearest).collect();
+        RootPassBench { ends, points, hints }
     }
 
     /// Runs one pass at every point (each against all start and goal points); returns
@@ -871,8 +873,9 @@ impl RootPassBench {
     pub fn run(&self) -> f64 {
         self.points
             .iter()
-            .map(|&z| {
-                let pass = kernel::root_pass(&self.ends, z, 0);
+            .zip(&self.hints)
+            .map(|(&z, &hint)| {
+                let pass = kernel::root_pass(&self.ends, z, hint);
                 pass.sa.re + pass.s3_rest
             })
             .sum()

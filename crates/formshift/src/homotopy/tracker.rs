@@ -1,4 +1,6 @@
-//! Predictor–corrector tracking of all roots of the homotopy together.
+//! Predictor–corrector tracking of all roots of the homotopy together (groups of fewer
+//! than [`TrackOptions::per_root_from`] moving roots, and the fallback of
+//! [`super::per_root`]).
 //!
 //! Each step predicts every root by cubic Hermite extrapolation from the last two
 //! accepted knots, corrects all roots simultaneously with Aberth–Ehrlich sweeps,
