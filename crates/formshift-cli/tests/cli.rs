@@ -546,3 +546,39 @@ fn a_closed_stdout_ends_quietly() {
     assert_eq!(output.status.code(), Some(141), "SIGPIPE's status; stderr: {err}");
     assert!(!err.contains("panicked"), "no panic: {err}");
 }
+
+/// 150 agents (tracked one root at a time): an agent that reads the plan file and
+/// reruns its own root's tracking lands exactly on the plan's knots (the file's numbers
+/// are read back exactly).
+#[test]
+fn a_per_root_agent_reproduces_the_plan_file_exactly() {
+    let dir = scratch("perroot");
+    let (scenario, plan) = (dir.join("s.toml"), dir.join("plan.json"));
+    let mut state = 99u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let start: Vec<String> = (0..150).map(|_| format!("[{}, {}]", 12.0 * next(), 12.0 * next())).collect();
+    let goal: Vec<String> = (0..150).map(|k| format!("[{}, {}]", k % 15, k / 15)).collect();
+    let text = format!(
+        "name = \"random to grid 150\"\nmethod = \"homotopy\"\nduration = 30.0\n[agents]\nstart = [{}]\ngoal = [{}]\n[homotopy]\ngamma = [0.0, 1.0]\n",
+        start.join(", "),
+        goal.join(", ")
+    );
+    std::fs::write(&scenario, text).expect("scenario written");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).args(["--out", plan.to_str().unwrap()]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("each root on its own"), "150 agents are tracked per root: {out}");
+    for index in ["0", "77", "149"] {
+        let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", index]));
+        assert_eq!(code, 0, "{out}{err}");
+        assert!(out.contains("tracked again step by step"), "{out}");
+        assert!(
+            out.contains("largest distance from the centralised plan at the knots: 0.000e0"),
+            "agent {index} lands exactly on the plan: {out}"
+        );
+    }
+}
