@@ -322,17 +322,35 @@ fn a_single_agent_goes_to_its_goal() {
 fn a_start_point_on_a_goal_point_stays_put() {
     let start = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]];
     let goal = [[0.0, 0.0], [-4.0, 1.0], [2.0, -3.0]];
-    // In the fixed frame; the centroid frame carries every agent with the centroid.
-    let fixed = HomotopyOptions {
-        frame: Frame::Fixed,
-        ..Default::default()
-    };
-    let planned = plan(&start, &goal, &fixed).expect("plans");
-    let report = certify(&planned.path, &goal, 5.0);
-    assert!(report.passed(), "{report:?}");
-    let n = start.len();
-    for i in 0..planned.path.knots.len() {
-        assert_eq!(planned.path.positions[i * n], [0.0, 0.0], "agent 0 never moves");
+    for per_root_from in [0, usize::MAX] {
+        // In the fixed frame; the centroid frame carries every agent with the centroid.
+        let mut fixed = HomotopyOptions {
+            frame: Frame::Fixed,
+            ..Default::default()
+        };
+        fixed.track.per_root_from = per_root_from;
+        let planned = plan(&start, &goal, &fixed).expect("plans");
+        let report = certify(&planned.path, &goal, 5.0);
+        assert!(report.passed(), "{report:?}");
+        let n = start.len();
+        for i in 0..planned.path.knots.len() {
+            assert_eq!(planned.path.positions[i * n], [0.0, 0.0], "agent 0 never moves");
+        }
+        for k in 0..n {
+            let mine = agent_path(&planned.shared, k).expect("agent side");
+            assert_eq!(mine.goal, planned.goal_of[k], "agent {k}'s goal");
+        }
+        // Nobody moves: every start is a goal point.
+        let still = plan(&start, &start, &fixed).expect("a group already in place plans");
+        assert!(
+            still.path.positions.iter().zip(start.iter().cycle()).all(|(p, q)| p == q),
+            "nobody moves"
+        );
+        assert!(
+            still.shared.mu_knots.iter().all(|m| m.is_finite()),
+            "finite knots: {:?}",
+            still.shared.mu_knots
+        );
     }
 }
 

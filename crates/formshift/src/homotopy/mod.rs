@@ -513,7 +513,7 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
 /// back to tracking all roots together if any root fails (the joint tracker's failure
 /// report names the two agents that meet).
 fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &TrackOptions) -> Result<tracker::Tracked, TrackFailure> {
-    if prepared.moving() >= options.per_root_from {
+    if prepared.moving() >= options.per_root_from.max(1) {
         if let Ok(tracked) = per_root::track(reduced, prepared, gamma, options) {
             return Ok(tracked);
         }
