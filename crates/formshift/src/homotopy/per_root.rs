@@ -2,12 +2,12 @@
 //! per root.
 //!
 //! Root j of `γ P_a + λ P_b` (λ = e^μ) is a zero of `φ(z) = Log(κ P_b(z)/P_a(z))`
-//! modulo 2πi, with κ = -λ/γ. Newton's method on φ costs one O(n) pass over the start
-//! and goal points and needs no other root, so each root takes the steps its own path
-//! needs: in a large group most roots move in a short stretch of μ, and a few
-//! close approaches no longer set the step of everyone (for 1000 agents going from a
-//! grid to a circle, 8 times fewer root steps than tracking all roots together; 45
-//! times for random points going to a grid).
+//! modulo 2πi, with κ = -λ/γ. A corrector iteration on φ (Halley's) costs one O(n) pass
+//! over the start and goal points and needs no other root, so each root takes the steps
+//! its own path needs: in a large group most roots move in a short stretch of μ, and a
+//! few close approaches no longer set the step of everyone (for 1000 agents going from
+//! a grid to a circle, 8 times fewer root evaluations than tracking all roots together;
+//! 45 times for random points going to a grid).
 //!
 //! Each knot carries an isolating radius ρ: the disc of radius ρ about the root holds
 //! exactly one root of the homotopy (Rouché's theorem, from Taylor bounds that the
@@ -60,7 +60,7 @@ pub(crate) struct Local {
     pub d2: f64,
     /// Σ 1/|z - p|² over all start and goal points but the nearest.
     pub s2_rest: f64,
-    /// Σ 1/|z - p|³ over all start and goal points but the nearest.
+    /// An upper bound on Σ 1/|z - p|³ over all start and goal points but the nearest.
     pub s3_rest: f64,
 }
 
@@ -237,7 +237,7 @@ pub(crate) struct RootPath {
     pub rejected_move: usize,
     /// Steps refused because the predictor was too far off.
     pub rejected_predictor: usize,
-    /// Steps refused because Newton's method did not converge.
+    /// Steps refused because the corrector did not converge.
     pub rejected_corrector: usize,
     /// Steps refused by the certificate (no isolating disc, or the move left it).
     pub rejected_isolation: usize,
@@ -566,7 +566,7 @@ struct Knot {
     z: C64,
     t: C64,
     radius: f64,
-    /// The first Newton correction (the predictor's error).
+    /// The first correction (the predictor's error).
     first_correction: f64,
     /// The start or goal point that dominates the neighbourhood (nearer than half
     /// the second-nearest), if one does.
@@ -591,7 +591,7 @@ impl EndExpansion {
     }
 }
 
-/// Why a step was refused by Newton's method.
+/// Why the corrector refused a step.
 enum Refusal {
     /// The first correction exceeded its limit by this ratio.
     Predictor(f64),
