@@ -2,13 +2,15 @@
 //!
 //! The shared plan is γ, the start and goal point sets, the normalisation and the
 //! knots in s. Agent k needs nothing else (in particular nothing about the other
-//! agents' current positions): it predicts along its own Hermite extrapolation and
-//! corrects with Newton's method on the product form of H, O(n) per iteration.
+//! agents' current positions). For a plan tracked per root it reruns the planner's
+//! tracking of its own root, step for step, O(n) per pass; for a plan tracked jointly
+//! it predicts along its own Hermite extrapolation and corrects with Newton's method
+//! on the product form of H at every shared knot, O(n) per iteration.
 
 use super::kernel::ScaledComplex;
 use super::kernel::{robust_inv, Endpoints, Homotopy};
 use super::per_root::{nearest_of, track_root, RootProblem, RootStart};
-use super::tracker::{end_residue, hermite, start_residue, Reduced, TrackOptions};
+use super::tracker::{end_residue, hermite, nearest_other_distance, start_residue, Reduced, TrackOptions};
 use super::Normalisation;
 use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};
@@ -266,24 +268,9 @@ fn own_root_at_knots(
         gamma,
         window: (plan.mu_knots[0], plan.mu_knots[k - 1]),
     };
-    // The same nearest-neighbour distances as the planner's (the minimum of the same
-    // distances), for the agent's own start and for goal points it comes to.
-    let nearest_other = |points: &[C64], own: usize| -> f64 {
-        let p = points[own];
-        let d = points
-            .iter()
-            .enumerate()
-            .filter(|&(i, _)| i != own)
-            .map(|(_, &q)| q)
-            .chain(fixed.iter().copied())
-            .map(|q| (q - p).norm_sqr().sqrt())
-            .fold(f64::INFINITY, f64::min);
-        if d.is_finite() {
-            d
-        } else {
-            1.0
-        }
-    };
+    // The planner's nearest-neighbour distances, by the same function, for the agent's
+    // own start and for the goal points it comes to.
+    let nearest_other = |points: &[C64], own: usize| nearest_other_distance(points, &fixed, own);
     let start = RootStart {
         index: me,
         residue: start_residue(a, b, me),

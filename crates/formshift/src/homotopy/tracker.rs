@@ -196,8 +196,8 @@ pub(crate) struct Prepared {
     pub(crate) fixed: Vec<C64>,
     /// `a` and `b` as the kernel reads them.
     pub(crate) ends: Endpoints,
-    /// Nearest-neighbour distance of each start point among all start points
-    /// (moving, then fixed).
+    /// Nearest-neighbour distance of each moving root's start point among all start
+    /// points (moving and fixed).
     pub(crate) gap_start: Vec<f64>,
     /// The same within the goal points.
     pub(crate) gap_goal: Vec<f64>,
@@ -218,11 +218,7 @@ impl Prepared {
         let a = reduced.moving_start();
         let b = reduced.moving_goal();
         let fixed = reduced.fixed_points();
-        let with_fixed = |points: &[C64]| -> Vec<f64> {
-            let mut all = points.to_vec();
-            all.extend_from_slice(&fixed);
-            nearest_distances(&all)
-        };
+        let with_fixed = |points: &[C64]| -> Vec<f64> { (0..points.len()).map(|j| nearest_other_distance(points, &fixed, j)).collect() };
         Prepared {
             ends: Endpoints::new(&a, &b),
             gap_start: with_fixed(&a),
@@ -723,21 +719,27 @@ fn abs(z: C64) -> f64 {
 /// Nearest-other distance of each point (O(n²): used once at the start). A lone
 /// point gets 1, the normalised formation radius: nothing is near it.
 fn nearest_distances(points: &[C64]) -> Vec<f64> {
-    (0..points.len())
-        .map(|j| {
-            let d = points
-                .iter()
-                .enumerate()
-                .filter(|&(k, _)| k != j)
-                .map(|(_, p)| abs(p - points[j]))
-                .fold(f64::INFINITY, f64::min);
-            if d.is_finite() {
-                d
-            } else {
-                1.0
-            }
-        })
-        .collect()
+    (0..points.len()).map(|j| nearest_other_distance(points, &[], j)).collect()
+}
+
+/// Distance from `points[own]` to the nearest other of `points` and `extra` (1, the
+/// normalised formation radius, if there is none). The planner and each agent take
+/// their gaps from this one function, so that an agent's steps are the planner's.
+pub(crate) fn nearest_other_distance(points: &[C64], extra: &[C64], own: usize) -> f64 {
+    let p = points[own];
+    let d = points
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| k != own)
+        .map(|(_, &q)| q)
+        .chain(extra.iter().copied())
+        .map(|q| abs(q - p))
+        .fold(f64::INFINITY, f64::min);
+    if d.is_finite() {
+        d
+    } else {
+        1.0
+    }
 }
 
 /// Nearest distance of each fixed root (index ≥ m) to any other root.
