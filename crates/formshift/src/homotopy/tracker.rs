@@ -799,6 +799,16 @@ mod tests {
         worst
     }
 
+    /// The reference paths: joint tracking with eight times smaller moves.
+    fn fine(reduced: &Reduced, prepared: &Prepared, gamma: C64) -> Result<Tracked, TrackFailure> {
+        let options = TrackOptions {
+            move_fraction: 0.1,
+            predictor_fraction: 0.05,
+            ..TrackOptions::default()
+        };
+        track(reduced, prepared, gamma, &options)
+    }
+
     fn points(n: usize) -> impl Strategy<Value = Vec<C64>> {
         prop::collection::vec((-1.0..1.0f64, -1.0..1.0f64).prop_map(|(x, y)| C64::new(x, y)), n)
     }
@@ -820,17 +830,9 @@ mod tests {
             angle in -3.0..3.0f64,
         ) {
             prop_assume!(well_separated(&a) && well_separated(&b));
-            let reduced = Reduced::new(&a, &b);
-            let prepared = Prepared::new(&reduced);
-            let gamma = C64::from_polar(1.0, angle);
+            let (reduced, prepared, gamma) = (Reduced::new(&a, &b), Prepared::new(&Reduced::new(&a, &b)), C64::from_polar(1.0, angle));
             let coarse = track(&reduced, &prepared, gamma, &TrackOptions::default());
-            let fine_options = TrackOptions {
-                move_fraction: 0.1,
-                predictor_fraction: 0.05,
-                ..TrackOptions::default()
-            };
-            let fine = track(&reduced, &prepared, gamma, &fine_options);
-            let (Ok(coarse), Ok(fine)) = (coarse, fine) else {
+            let (Ok(coarse), Ok(fine)) = (coarse, fine(&reduced, &prepared, gamma)) else {
                 // A path next to the discriminant variety may fail either way; a
                 // failure is reported, never a silent collision.
                 return Ok(());
@@ -849,18 +851,9 @@ mod tests {
             angle in -3.0..3.0f64,
         ) {
             prop_assume!(well_separated(&a) && well_separated(&b));
-            let reduced = Reduced::new(&a, &b);
-            let prepared = Prepared::new(&reduced);
-            let gamma = C64::from_polar(1.0, angle);
+            let (reduced, prepared, gamma) = (Reduced::new(&a, &b), Prepared::new(&Reduced::new(&a, &b)), C64::from_polar(1.0, angle));
             let coarse = super::super::per_root::track(&reduced, &prepared, gamma, &TrackOptions::default());
-            let fine_options = TrackOptions {
-                move_fraction: 0.1,
-                predictor_fraction: 0.05,
-                per_root_from: usize::MAX,
-                ..TrackOptions::default()
-            };
-            let fine = track(&reduced, &prepared, gamma, &fine_options);
-            let (Ok(coarse), Ok(fine)) = (coarse, fine) else {
+            let (Ok(coarse), Ok(fine)) = (coarse, fine(&reduced, &prepared, gamma)) else {
                 return Ok(());
             };
             prop_assert!(coarse.stats.per_root, "tracked per root");
