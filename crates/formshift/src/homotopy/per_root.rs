@@ -81,7 +81,8 @@ impl Local {
     /// or `e^φ - 1`, so that an iterate many times too far from, or too close to, the
     /// point is corrected in one step instead of overshooting. Far from a root, where
     /// Halley's denominator is not near 1, Newton's step is taken.
-    pub fn correction(&self) -> C64 {
+    /// Returns the correction and whether it is Halley's (cubic) step.
+    pub fn correction(&self) -> (C64, bool) {
         let dominated = self.d1 < 0.5 * self.d2;
         let phi = C64::new(self.residual.re.clamp(-700.0, 700.0), self.residual.im);
         let curvature = self.g2 / self.g1;
@@ -95,9 +96,9 @@ impl Local {
         };
         let half = 0.5 * newton * bend;
         if half.norm() <= 0.5 {
-            newton / (1.0 - half)
+            (newton / (1.0 - half), true)
         } else {
-            newton
+            (newton, false)
         }
     }
 }
@@ -410,24 +411,39 @@ pub(crate) fn track_root(
     };
     // Newton's method at μ from z; the last pass's data certify the result.
     let correct = |mu: f64, mut z: C64, passes: &mut usize, first_limit: f64| -> Result<Knot, Refusal> {
+        let mut first_correction = 0.0;
         for iteration in 0..options.max_corrector_sweeps {
             let (l, nudge) = eval(mu, z, passes).ok_or(Refusal::Corrector)?;
-            let delta = l.correction() - nudge;
+            let (correction, cubic) = l.correction();
+            let delta = correction - nudge;
             let size = delta.norm();
             if !size.is_finite() {
                 return Err(Refusal::Corrector);
             }
-            if iteration == 0 && size > first_limit {
-                return Err(Refusal::Predictor(size / first_limit));
+            if iteration == 0 {
+                if size > first_limit {
+                    return Err(Refusal::Predictor(size / first_limit));
+                }
+                first_correction = size;
             }
             // Relative to the nearest start or goal point's distance (next to it the
-            // root's own scale is that distance), down to what z can resolve.
-            if size <= (options.corrector_tolerance * l.d1.min(1.0)).max(1e-15 * (1.0 + z.norm())) {
+            // root's own scale is that distance), down to what z can resolve. After a
+            // Newton step of relative size x the error is about x², after Halley's
+            // about x³: the same accuracy takes x^{3/2} and x.
+            let scale = l.d1.min(1.0);
+            let tolerance = if cubic {
+                options.corrector_tolerance.powf(2.0 / 3.0)
+            } else {
+                options.corrector_tolerance
+            };
+            if size <= (tolerance * scale).max(1e-15 * (1.0 + z.norm())) {
+                // The tangent -1/φ' moved to the corrected point to first order.
+                let t = -l.g1.inv() - delta * l.g2 / (l.g1 * l.g1);
                 return Ok(Knot {
                     z: z - delta,
-                    t: -l.g1.inv(),
+                    t,
                     radius: isolating_radius(&l, fixed_cap(z)) - size,
-                    first_correction: size,
+                    first_correction,
                     anchor: (l.d1 < 0.5 * l.d2).then_some(l.nearest),
                     d1: l.d1,
                 });
