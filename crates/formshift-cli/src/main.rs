@@ -1,7 +1,8 @@
 //! The formshift command-line program.
 //!
 //! Exit codes: 0 planned (or verified) and certified, 1 no collision-free plan (or a
-//! check failed), 2 bad input. No output file is written unless the run succeeds.
+//! check failed), 2 bad input, 141 stdout closed by its reader. No output file is
+//! written unless the run succeeds.
 
 /// `println!` that ends the program quietly when stdout is closed (`formshift plan … |
 /// head`) instead of panicking, with the status a shell gives a process ended by
@@ -796,11 +797,10 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
     }
     let st = &planned.stats;
     if st.per_root {
-        let moving = st.root_evaluations.div_ceil(st.sweeps.max(1)).max(1);
         println!(
-            "  tracking: each root on its own: {} root steps accepted ({:.1} per moving root), {} rejected ({} predictor, {} corrector, {} isolation)",
+            "  tracking: each root on its own: {} root steps accepted ({:.1} per agent), {} rejected ({} predictor, {} corrector, {} isolation)",
             st.accepted,
-            st.accepted as f64 / moving as f64,
+            st.accepted as f64 / n.max(1) as f64,
             st.rejected,
             st.rejected_predictor,
             st.rejected_corrector,
