@@ -21,7 +21,8 @@
 
 use super::kernel::{root_pass, Endpoints, ScaledComplex};
 use super::tracker::{
-    hermite, in_agent_order, mu_window, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked, END_FRACTION,
+    hermite, in_agent_order, mu_window, nearest_of, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
+    END_FRACTION,
 };
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
@@ -247,28 +248,31 @@ pub(crate) struct RootPath {
 }
 
 impl RootPath {
-    /// Position and dz/dμ at μ.
-    pub fn at(&self, mu: f64) -> (C64, C64) {
+    /// Position and dz/dμ outside the tracked stretch: the first-order start before the
+    /// first knot, the last knot (or the end expansion) from the last knot on.
+    fn outside(&self, mu: f64) -> (C64, C64) {
         let last = self.knots.len() - 1;
         if mu < self.knots[0] {
             let offset = C64::from_polar((self.offset_ln + mu).exp(), self.offset_arg);
             return (self.start + offset, offset);
         }
-        if mu >= self.knots[last] {
-            return match self.end {
-                Some(end) if mu > self.knots[last] => end.at(mu),
-                _ => (self.z[last], self.t[last]),
-            };
+        match self.end {
+            Some(end) if mu > self.knots[last] => end.at(mu),
+            _ => (self.z[last], self.t[last]),
         }
-        // knots[i] <= mu < knots[i + 1].
-        let i = self.knots.partition_point(|&k| k <= mu) - 1;
+    }
+
+    /// Position and dz/dμ on piece i (`knots[i] <= mu < knots[i + 1]`): the knot's own
+    /// values on it, the cubic between.
+    fn on_piece(&self, i: usize, mu: f64) -> (C64, C64) {
         if mu == self.knots[i] {
             return (self.z[i], self.t[i]);
         }
         let (s0, s1) = (self.knots[i], self.knots[i + 1]);
-        let z = hermite(s0, self.z[i], self.t[i], s1, self.z[i + 1], self.t[i + 1], mu);
-        let t = hermite_derivative(s0, self.z[i], self.t[i], s1, self.z[i + 1], self.t[i + 1], mu);
-        (z, t)
+        (
+            hermite(s0, self.z[i], self.t[i], s1, self.z[i + 1], self.t[i + 1], mu),
+            hermite_derivative(s0, self.z[i], self.t[i], s1, self.z[i + 1], self.t[i + 1], mu),
+        )
     }
 
     fn push(&mut self, mu: f64, knot: &Knot) {
@@ -615,15 +619,6 @@ enum Refusal {
     Corrector,
 }
 
-/// The nearest of `points` to z and its distance.
-pub(crate) fn nearest_of(points: &[C64], z: C64) -> (usize, f64) {
-    points
-        .iter()
-        .enumerate()
-        .map(|(k, &p)| (k, (p - z).norm_sqr().sqrt()))
-        .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc })
-}
-
 /// Tracks every moving root on its own (in parallel) and samples all of them at shared
 /// knots: the shared knots are chosen so that no piece between two of them spans more
 /// than two of any root's own pieces (each root's cubic pieces are then reproduced
@@ -883,20 +878,12 @@ impl Cursor {
     fn at(&mut self, p: &RootPath, mu: f64) -> (C64, C64) {
         let last = p.knots.len() - 1;
         if mu < p.knots[0] || mu >= p.knots[last] {
-            return p.at(mu);
+            return p.outside(mu);
         }
         while p.knots[self.piece + 1] <= mu {
             self.piece += 1;
         }
-        let i = self.piece;
-        if mu == p.knots[i] {
-            return (p.z[i], p.t[i]);
-        }
-        let (s0, s1) = (p.knots[i], p.knots[i + 1]);
-        (
-            hermite(s0, p.z[i], p.t[i], s1, p.z[i + 1], p.t[i + 1], mu),
-            hermite_derivative(s0, p.z[i], p.t[i], s1, p.z[i + 1], p.t[i + 1], mu),
-        )
+        p.on_piece(self.piece, mu)
     }
 }
 

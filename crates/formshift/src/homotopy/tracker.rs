@@ -640,11 +640,9 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     let mut taken = vec![false; m];
     for j in 0..m {
         let z = roots.get(j);
-        let (best, dist) = (0..m)
-            .map(|k| (k, abs(b[k] - z)))
-            .fold((usize::MAX, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
-        let limit = 0.25 * near_now[j].min(gap_goal[best.min(m - 1)]);
-        if best == usize::MAX || taken[best] || !(dist <= limit) {
+        let (best, dist) = nearest_of(b, z);
+        let limit = 0.25 * near_now[j].min(gap_goal[best]);
+        if taken[best] || !(dist <= limit) {
             return Err(fail(
                 mu,
                 &roots,
@@ -714,6 +712,15 @@ pub(crate) fn in_agent_order(
 /// and is not needed in normalised coordinates (formation radius 1).
 fn abs(z: C64) -> f64 {
     z.norm_sqr().sqrt()
+}
+
+/// The nearest of `points` (non-empty) to z and its distance.
+pub(crate) fn nearest_of(points: &[C64], z: C64) -> (usize, f64) {
+    points
+        .iter()
+        .enumerate()
+        .map(|(k, &p)| (k, abs(p - z)))
+        .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc })
 }
 
 /// Nearest-other distance of each point (O(n²): used once at the start). A lone
