@@ -807,8 +807,14 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
             st.rejected_isolation
         );
         println!(
-            "    {} passes of O(n) over the start and goal points (the work of {} full sweeps); largest move {:.2} of its limit (0.8 of the isolating radius)",
-            st.root_evaluations, st.sweeps, st.worst_disc_ratio
+            "    {} steps certified by a tube over the whole step, {} by discs at both ends (largest move {:.2} of its limit, 0.8 of the isolating radius)",
+            st.tube_steps,
+            st.accepted - st.tube_steps,
+            st.worst_disc_ratio
+        );
+        println!(
+            "    {} passes of O(n) over the start and goal points (the work of {} full sweeps)",
+            st.root_evaluations, st.sweeps
         );
         return;
     }

@@ -11,10 +11,21 @@
 //!
 //! Each knot carries an isolating radius ρ: the disc of radius ρ about the root holds
 //! exactly one root of the homotopy (Rouché's theorem, from Taylor bounds that the
-//! same pass gives) and no agent that never moves. A step is accepted as in the joint
-//! tracker with ρ in place of half the nearest-neighbour distance: the predictor error
-//! is at most a fifth of ρ, and the root moves at most 0.8 ρ, so it stays inside the
-//! isolating discs at both ends of the step.
+//! same pass gives) and no agent that never moves. The predictor error may be at most
+//! a fifth of ρ. A step is certified in one of two ways:
+//! - by a tube ([`Tube`]): a thin rectangle along the root's path that holds exactly
+//!   one root for every μ of the step, so the root found at its end is the
+//!   continuation of the one at its start. A root's neighbours lie across its path, so
+//!   away from the start and goal points a tube lets it move many times its gap in one
+//!   step (grid → circle, n = 1000: 101 root steps per agent instead of 381);
+//! - next to a start or goal point, where the tube is short, as in the joint tracker
+//!   with ρ in place of half the nearest-neighbour distance: the root moves at most
+//!   0.8 ρ, so it stays inside the isolating discs at both ends of the step.
+//!
+//! The path between two knots is the cubic through their positions and tangents; the
+//! predictor is the quintic that also matches d²z/dμ² at both knots, and a step is
+//! refused if the two differ by more than an eighth of the predictor's error limit at
+//! the step's midpoint.
 //!
 //! A root's steps depend on nothing but its own start, γ and the two formations:
 //! agent k recomputes exactly the same path on board ([`super::agent_path`]).
@@ -215,6 +226,100 @@ fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
     largest_where(ok, cap.min(SAFETY * d2), 2.0 * d1)
 }
 
+/// A certificate for a whole step: the rectangle
+/// `W = [-Δ - m, m] × [-m, m]` in the coordinate `w(ζ) = φ(c) + φ'(c)(ζ - c)` of a pass
+/// at c (at the knot's μ₀) holds exactly one root of the homotopy for every μ in
+/// `[μ₀, μ₀ + Δ]`, for every `Δ ≤ reach`.
+///
+/// Why: at μ = μ₀ + τ the homotopy's zeros are the zeros of `φ + τ` (mod 2πi). On the
+/// boundary of W, `|w + τ| ≥ m` for τ in `[0, Δ]`, while `|φ - w| ≤ E(δ) < m`, with
+/// `E(δ) = δ²|φ''(c)|/2 + δ³ M₃/6` over the disc of radius δ about c that holds W
+/// (free of start and goal points, M₃ as for [`isolating_radius`]): by Rouché's
+/// theorem `φ + τ` has exactly one zero in W, none on its boundary, and
+/// `|Im(φ + τ)| < m + E < 2π` keeps out the other multiples of 2πi. So the root inside
+/// W moves continuously with μ and never leaves W: the root found in W at μ₀ + Δ is the
+/// continuation of the one at μ₀, however far it moved. The neighbours of a root lie
+/// across its path (along the level curve of |P_b/P_a|, 2π/|φ'| away), the path runs
+/// along the real axis of w: W is long where the disc of [`isolating_radius`] is held
+/// to π/|φ'| by the neighbours, and a step can move the root many gaps along its path.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tube {
+    /// The pass point c.
+    centre: C64,
+    /// φ(c) at μ₀.
+    residual: C64,
+    /// φ'(c).
+    slope: C64,
+    /// The margin m.
+    margin: f64,
+    /// The longest certified step Δ in μ.
+    pub reach: f64,
+}
+
+/// Margins tried for a tube: a wide one where the Taylor remainder limits the length,
+/// narrower ones where the nearest start or goal point does (each needs `m < π`).
+const TUBE_MARGINS: [f64; 4] = [0.98 * PI, 0.5 * PI, 0.25 * PI, 0.125 * PI];
+
+impl Tube {
+    /// The tube with the longest reach from the pass `l` at `centre`, keeping a distance
+    /// `cap` from agents that never move; `nearest` is the nearest start or goal point.
+    /// `None` if none reaches forward at all.
+    ///
+    /// |φ'''| on W is bounded by `2/dist(p, W)³` for the nearest point p (its exact
+    /// distance from the rectangle, which may pass it by) and by
+    /// `2 Σ 1/(|q - c| - δ)³` for the others (all at least the second-nearest distance
+    /// from c): W is long where φ is nearly linear along it.
+    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
+        let (g1, g2, r, d2) = (l.g1.norm(), l.g2.norm(), l.residual.norm(), l.d2);
+        if !(g1 > 0.0 && g1.is_finite() && cap > 0.0) {
+            return None;
+        }
+        // The nearest point in the coordinate w.
+        let wp = l.residual + l.g1 * (nearest - centre);
+        let mut best: Option<Tube> = None;
+        for margin in TUBE_MARGINS {
+            // The bounding radius about c of W for a step Δ (its farthest corner
+            // (-Δ - m, ±m) is |w - φ(c)| ≤ |w| + |φ(c)| away in w).
+            let bounding = |step: f64| (((step + margin) * (step + margin) + margin * margin).sqrt() + r) / g1;
+            let remainder = |step: f64| {
+                let delta = bounding(step);
+                let dx = (-step - margin - wp.re).max(wp.re - margin).max(0.0);
+                let dy = (wp.im.abs() - margin).max(0.0);
+                let to_nearest = dx.hypot(dy) / g1;
+                let rest = 1.0 - delta / d2;
+                if !(to_nearest > 0.0 && rest > 0.0) {
+                    return f64::INFINITY;
+                }
+                let m3 = 2.0 / (to_nearest * to_nearest * to_nearest) + 2.0 * l.s3_rest / (rest * rest * rest);
+                0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0
+            };
+            let ok = |step: f64| bounding(step) < SAFETY * d2.min(cap) && remainder(step) < SAFETY * margin;
+            if !ok(0.0) {
+                continue;
+            }
+            let hi = (SAFETY * d2.min(cap) * g1).max(margin);
+            let reach = largest_where(ok, hi, 1e-6 * hi);
+            if reach > best.map_or(0.0, |t| t.reach) {
+                best = Some(Tube {
+                    centre,
+                    residual: l.residual,
+                    slope: l.g1,
+                    margin,
+                    reach,
+                });
+            }
+        }
+        best
+    }
+
+    /// Whether a point within `error` of z is inside the tube of a step `step ≤ reach`.
+    pub(crate) fn holds(&self, z: C64, step: f64, error: f64) -> bool {
+        let w = self.residual + self.slope * (z - self.centre);
+        let inner = self.margin - self.slope.norm() * error;
+        step <= self.reach && w.re > -step - inner && w.re < inner && w.im.abs() < inner
+    }
+}
+
 /// One root's path at its own knots, in normalised coordinates.
 #[derive(Clone, Debug)]
 pub(crate) struct RootPath {
@@ -245,6 +350,11 @@ pub(crate) struct RootPath {
     pub rejected_isolation: usize,
     /// O(n) passes.
     pub passes: usize,
+    /// Accepted steps certified by a tube ([`Tube`]); the others by the discs at both ends.
+    pub tube_steps: usize,
+    /// The largest move of a disc-certified step over its limit (0.8 of the smaller
+    /// isolating radius).
+    pub worst_disc_ratio: f64,
 }
 
 impl RootPath {
@@ -287,6 +397,21 @@ impl RootPath {
         let mut cursor = Cursor::default();
         mus.iter().map(|&mu| cursor.at(self, mu)).unzip()
     }
+}
+
+/// The quintic through z, dz/ds and d²z/ds² at s0 and at s1, at s.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn quintic(s0: f64, z0: C64, t0: C64, b0: C64, s1: f64, z1: C64, t1: C64, b1: C64, s: f64) -> C64 {
+    let h = s1 - s0;
+    let u = (s - s0) / h;
+    let (u2, u3) = (u * u, u * u * u);
+    let (u4, u5) = (u3 * u, u3 * u2);
+    let value1 = 10.0 * u3 - 15.0 * u4 + 6.0 * u5;
+    let slope0 = u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5;
+    let slope1 = -4.0 * u3 + 7.0 * u4 - 3.0 * u5;
+    let bend0 = 0.5 * (u2 - 3.0 * u3 + 3.0 * u4 - u5);
+    let bend1 = 0.5 * (u3 - 2.0 * u4 + u5);
+    z0 * (1.0 - value1) + z1 * value1 + (t0 * slope0 + t1 * slope1) * h + (b0 * bend0 + b1 * bend1) * (h * h)
 }
 
 /// d/dμ of [`hermite`].
@@ -343,6 +468,10 @@ pub(crate) struct RootStart {
 /// below the same fraction of its goal point's (after, the end expansion takes over).
 const ENDS_FRACTION: f64 = 1e-5;
 
+/// The cubic piece of a step may be this fraction of the predictor's error limit from
+/// the quintic through the same knots (values, tangents and d²z/dμ²) at its midpoint.
+const INTERPOLATION_FRACTION: f64 = 0.125;
+
 /// Largest step in μ while a start or goal point dominates the root's neighbourhood:
 /// the root then moves as e^{±μ} about the point, and a cubic over a step of 1 follows
 /// an exponential to 0.7% of the distance to the point (h⁴ e^h / 384).
@@ -382,6 +511,8 @@ pub(crate) fn track_root(
         rejected_corrector: 0,
         rejected_isolation: 0,
         passes: 0,
+        tube_steps: 0,
+        worst_disc_ratio: 0.0,
     };
     // The nearest start or goal point at the last pass: the next pass's hint.
     let hint = std::cell::Cell::new(2 * start.index);
@@ -443,10 +574,14 @@ pub(crate) fn track_root(
             if size <= (tolerance * scale).max(1e-15 * (1.0 + z.norm())) {
                 // The tangent -1/φ' moved to the corrected point to first order.
                 let t = -l.g1.inv() - delta * l.g2 / (l.g1 * l.g1);
+                let cap = fixed_cap(z);
                 return Ok(Knot {
                     z: z - delta,
                     t,
-                    radius: isolating_radius(&l, fixed_cap(z)) - size,
+                    bend: -l.g2 / (l.g1 * l.g1 * l.g1),
+                    radius: isolating_radius(&l, cap) - size,
+                    tube: Tube::of(&l, z + nudge, point(l.nearest), cap),
+                    error: size,
                     first_correction,
                     anchor: (l.d1 < 0.5 * l.d2).then_some(l.nearest),
                     d1: l.d1,
@@ -475,6 +610,8 @@ pub(crate) fn track_root(
     }
     path.push(mu0, &first);
     let mut anchors = [None, first.anchor];
+    let mut tube = first.tube;
+    let mut bends = [C64::new(0.0, 0.0), first.bend];
 
     let mut mu = mu0;
     let mut h = options.max_step.min(0.25);
@@ -496,12 +633,28 @@ pub(crate) fn track_root(
             )));
         }
         steps += 1;
-        if anchors[1].is_some() {
-            h = h.min(DOMINATED_MAX_STEP);
+        // The tube certifies the step where it reaches further than the discs allow
+        // (a move of 0.8 ρ, to first order 0.8 ρ |φ'| in μ, and at most
+        // DOMINATED_MAX_STEP next to a point); elsewhere, next to a start or goal
+        // point, the discs at both ends of the step do.
+        let step_tube = tube.filter(|c| {
+            let disc_reach = options.move_fraction * radius * c.slope.norm();
+            c.reach
+                >= if anchors[1].is_some() {
+                    disc_reach.min(DOMINATED_MAX_STEP)
+                } else {
+                    disc_reach
+                }
+        });
+        match step_tube {
+            Some(c) => h = h.min(c.reach),
+            None if anchors[1].is_some() => h = h.min(DOMINATED_MAX_STEP),
+            None => {}
         }
         let mu_new = if mu + h >= mu_end - 1e-9 { mu_end } else { mu + h };
+        let step = mu_new - mu;
         let predicted = if last == 0 {
-            z + t * (mu_new - mu)
+            z + t * step + bends[1] * (0.5 * step * step)
         } else if let [Some(p0), Some(p1)] = anchors {
             // Both knots next to the same point: cubic in ln(z - p), exact for the
             // exponential motion there.
@@ -514,17 +667,47 @@ pub(crate) fn track_root(
                 let dw1 = t / (z - p);
                 p + hermite(path.knots[last - 1], w0, dw0, mu, w1, dw1, mu_new).exp()
             } else {
-                hermite(path.knots[last - 1], path.z[last - 1], path.t[last - 1], mu, z, t, mu_new)
+                quintic(
+                    path.knots[last - 1],
+                    path.z[last - 1],
+                    path.t[last - 1],
+                    bends[0],
+                    mu,
+                    z,
+                    t,
+                    bends[1],
+                    mu_new,
+                )
             }
         } else {
-            hermite(path.knots[last - 1], path.z[last - 1], path.t[last - 1], mu, z, t, mu_new)
+            quintic(
+                path.knots[last - 1],
+                path.z[last - 1],
+                path.t[last - 1],
+                bends[0],
+                mu,
+                z,
+                t,
+                bends[1],
+                mu_new,
+            )
         };
-        let move_limit = options.move_fraction * radius;
-        let predicted_move = (predicted - z).norm() / move_limit;
-        if !(predicted_move <= 1.0) {
-            path.rejected_move += 1;
-            h *= (0.8 / predicted_move).clamp(0.1, 0.8);
-            continue;
+        match step_tube {
+            Some(c) => {
+                if !c.holds(predicted, step, 0.0) {
+                    path.rejected_move += 1;
+                    h *= 0.5;
+                    continue;
+                }
+            }
+            None => {
+                let predicted_move = (predicted - z).norm() / (options.move_fraction * radius);
+                if !(predicted_move <= 1.0) {
+                    path.rejected_move += 1;
+                    h *= (0.8 / predicted_move).clamp(0.1, 0.8);
+                    continue;
+                }
+            }
         }
         let first_limit = (options.predictor_fraction * radius).min(options.path_tolerance);
         let knot = match correct(mu_new, predicted, &mut path.passes, first_limit) {
@@ -540,11 +723,26 @@ pub(crate) fn track_root(
                 continue;
             }
         };
+        // The path between the knots is the cubic: it must follow the quintic (which
+        // also matches d²z/dμ², and is far closer to the root path) at the midpoint.
+        let mid = 0.5 * (mu + mu_new);
+        let cubic_mid = hermite(mu, z, t, mu_new, knot.z, knot.t, mid);
+        let quintic_mid = quintic(mu, z, t, bends[1], mu_new, knot.z, knot.t, knot.bend, mid);
+        if !((cubic_mid - quintic_mid).norm() <= INTERPOLATION_FRACTION * first_limit) {
+            path.rejected_predictor += 1;
+            h *= 0.5;
+            continue;
+        }
         let moved = (knot.z - z).norm();
         let move_ratio = moved / (options.move_fraction * radius.min(knot.radius));
-        if !(knot.radius > 0.0) || !(move_ratio <= 1.0) {
+        let certified = knot.radius > 0.0
+            && match step_tube {
+                Some(c) => c.holds(knot.z, step, knot.error),
+                None => move_ratio <= 1.0,
+            };
+        if !certified {
             path.rejected_isolation += 1;
-            h *= if move_ratio.is_finite() && move_ratio > 1.0 {
+            h *= if step_tube.is_none() && move_ratio.is_finite() && move_ratio > 1.0 {
                 (0.8 / move_ratio).clamp(0.1, 0.8)
             } else {
                 0.5
@@ -552,8 +750,15 @@ pub(crate) fn track_root(
             continue;
         }
         path.accepted += 1;
+        if step_tube.is_some() {
+            path.tube_steps += 1;
+        } else {
+            path.worst_disc_ratio = path.worst_disc_ratio.max(move_ratio);
+        }
         path.push(mu_new, &knot);
         anchors = [anchors[1], knot.anchor];
+        bends = [bends[1], knot.bend];
+        tube = knot.tube;
         mu = mu_new;
         // Next to a goal point, where the end expansion is exact enough: the rest of
         // the path is that expansion.
@@ -575,8 +780,13 @@ pub(crate) fn track_root(
         } else {
             2.0
         };
-        let move_growth = if move_ratio > 0.0 { 0.8 / move_ratio } else { 2.0 };
-        h = (h * predictor_growth.min(move_growth).clamp(0.5, 2.0)).min(options.max_step);
+        h = if step_tube.is_some() {
+            // The next knot's tube bounds the next step.
+            (h * predictor_growth.clamp(0.5, 2.0)).min(options.max_tube_step)
+        } else {
+            let move_growth = if move_ratio > 0.0 { 0.8 / move_ratio } else { 2.0 };
+            (h * predictor_growth.min(move_growth).clamp(0.5, 2.0)).min(options.max_step)
+        };
     }
     Ok(path)
 }
@@ -585,7 +795,13 @@ pub(crate) fn track_root(
 struct Knot {
     z: C64,
     t: C64,
+    /// d²z/dμ² = -φ''/φ'³ (at the last iterate).
+    bend: C64,
     radius: f64,
+    /// The certificate for a step from here, if a tube reaches forward.
+    tube: Option<Tube>,
+    /// The last correction: a bound on the distance of z from the root.
+    error: f64,
     /// The first correction (the predictor's error).
     first_correction: f64,
     /// The start or goal point that dominates the neighbourhood (nearer than half
@@ -703,11 +919,8 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         stats.rejected_corrector += p.rejected_corrector;
         stats.rejected_isolation += p.rejected_isolation + p.rejected_move;
         stats.root_evaluations += p.passes;
-        for i in 1..p.knots.len() {
-            let moved = (p.z[i] - p.z[i - 1]).norm();
-            let limit = options.move_fraction * p.radius[i].min(p.radius[i - 1]);
-            stats.worst_disc_ratio = stats.worst_disc_ratio.max(moved / limit);
-        }
+        stats.tube_steps += p.tube_steps;
+        stats.worst_disc_ratio = stats.worst_disc_ratio.max(p.worst_disc_ratio);
     }
     stats.rejected = stats.rejected_predictor + stats.rejected_corrector + stats.rejected_isolation;
     stats.sweeps = stats.root_evaluations.div_ceil(m.max(1));
@@ -892,30 +1105,37 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Roots of γ P_a + λ P_b by Durand–Kerner on the monic polynomial's product form
-    /// (a brute-force oracle: slow, plain, independent of the tracker).
+    /// Roots of γ P_a + λ P_b by the Aberth–Ehrlich iteration on the product form (a
+    /// brute-force oracle: slow, plain, independent of the tracker); panics if it does
+    /// not converge.
     fn all_roots(a: &[C64], b: &[C64], gamma: C64, lambda: f64) -> Vec<C64> {
         let n = a.len();
-        let lead = gamma + lambda;
-        let h = |z: C64| -> C64 {
+        // h'/h of h = γ P_a + λ P_b, by products and sums over the points.
+        let newton = |z: C64| -> C64 {
             let pa: C64 = a.iter().map(|&x| z - x).product();
             let pb: C64 = b.iter().map(|&x| z - x).product();
-            (gamma * pa + pb * lambda) / lead
+            let sa: C64 = a.iter().map(|&x| (z - x).inv()).sum();
+            let sb: C64 = b.iter().map(|&x| (z - x).inv()).sum();
+            let (ha, hb) = (gamma * pa, pb * lambda);
+            (ha + hb) / (ha * sa + hb * sb)
         };
         let mut z: Vec<C64> = (0..n).map(|k| C64::from_polar(1.3, 0.4 + TAU * k as f64 / n as f64)).collect();
-        for _ in 0..2000 {
+        for _ in 0..500 {
             let mut worst: f64 = 0.0;
             for i in 0..n {
-                let denom: C64 = (0..n).filter(|&k| k != i).map(|k| z[i] - z[k]).product();
-                let step = h(z[i]) / denom;
-                z[i] -= step;
-                worst = worst.max(step.norm());
+                let repulsion: C64 = (0..n).filter(|&k| k != i).map(|k| (z[i] - z[k]).inv()).sum();
+                let ratio = newton(z[i]);
+                let step = ratio / (1.0 - ratio * repulsion);
+                if step.re.is_finite() && step.im.is_finite() {
+                    z[i] -= step;
+                    worst = worst.max(step.norm() / (1.0 + z[i].norm()));
+                }
             }
             if worst < 1e-15 {
-                break;
+                return z;
             }
         }
-        z
+        panic!("the Aberth iteration did not converge (γ = {gamma}, λ = {lambda:e})");
     }
 
     fn points(n: usize) -> impl Strategy<Value = Vec<C64>> {
@@ -951,6 +1171,132 @@ mod tests {
                 let boundary = roots.iter().any(|&r| ((r - centre).norm() - radius).abs() < 1e-9);
                 prop_assert!(boundary || inside == 1, "radius {radius:.3e} about {centre} holds {inside} roots");
             }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// Every certified tube holds exactly one root of the homotopy at every μ of its
+        /// reach (all roots found by an independent solver at 9 values of μ along it),
+        /// and at its start that root is the one the tube was built about.
+        #[test]
+        fn certified_tubes_hold_exactly_one_root_along_the_step(
+            (a, b) in (2usize..9).prop_flat_map(|n| (points(n), points(n))),
+            angle in -3.0..3.0f64,
+            mu in -6.0..6.0f64,
+            pick in 0usize..9,
+            shift in (-1.0..1.0f64, -1.0..1.0f64),
+        ) {
+            let gamma = C64::from_polar(1.0, angle);
+            let roots = all_roots(&a, &b, gamma, mu.exp());
+            let ends = Endpoints::new(&a, &b);
+            let root = roots[pick % roots.len()];
+            let centre = root + C64::new(shift.0, shift.1) * 1e-6;
+            let Some(l) = local(&ends, mu - gamma.norm().ln(), PI - gamma.arg(), centre, pick % (2 * a.len())) else { return Ok(()) };
+            let nearest = match l.nearest {
+                Point::Start(k) => a[k],
+                Point::Goal(k) => b[k],
+            };
+            let Some(tube) = Tube::of(&l, centre, nearest, f64::INFINITY) else { return Ok(()) };
+            prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
+            for k in 0..=8 {
+                let tau = tube.reach * k as f64 / 8.0;
+                let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
+                    .into_iter()
+                    .filter(|&r| tube.holds(r, tube.reach, 0.0))
+                    .count();
+                prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
+            }
+        }
+    }
+
+    /// In a large group the tubes are long: in one certified step a root moves further
+    /// than the discs about it allow (0.8 of the isolating radius; the gain grows with
+    /// the group: 1.4 times in the median here, up to 14 times at n = 1000), and each
+    /// tube still holds exactly one root all along (144 agents from a grid to a circle,
+    /// every ninth root at three values of μ, all roots checked at 9 μ along each tube).
+    #[test]
+    fn tubes_reach_further_than_the_discs() {
+        let side = 12;
+        let a: Vec<C64> = (0..side * side)
+            .map(|k| {
+                C64::new(
+                    -0.7 + 1.4 * (k % side) as f64 / (side - 1) as f64,
+                    -0.7 + 1.4 * (k / side) as f64 / (side - 1) as f64,
+                )
+            })
+            .collect();
+        let n = a.len();
+        let b: Vec<C64> = (0..n).map(|k| C64::from_polar(0.9, TAU * k as f64 / n as f64)).collect();
+        let gamma = C64::from_polar(1.0, 0.5);
+        let ends = Endpoints::new(&a, &b);
+        let disc_move = TrackOptions::default().move_fraction;
+        let mut ratios = Vec::new();
+        for mu in [-30.0, -15.0, -5.0] {
+            for (i, &root) in all_roots(&a, &b, gamma, f64::exp(mu)).iter().enumerate().step_by(9) {
+                let l = local(&ends, mu - gamma.norm().ln(), PI - gamma.arg(), root, 0).expect("off the points");
+                let nearest = match l.nearest {
+                    Point::Start(k) => a[k],
+                    Point::Goal(k) => b[k],
+                };
+                let Some(tube) = Tube::of(&l, root, nearest, f64::INFINITY) else {
+                    continue;
+                };
+                let mut end = root;
+                for k in 0..=8 {
+                    let tau = tube.reach * k as f64 / 8.0;
+                    let inside: Vec<C64> = all_roots(&a, &b, gamma, (mu + tau).exp())
+                        .into_iter()
+                        .filter(|&r| tube.holds(r, tube.reach, 0.0))
+                        .collect();
+                    assert_eq!(
+                        inside.len(),
+                        1,
+                        "μ = {mu}, root {i}: {} roots in the tube at τ = {tau}",
+                        inside.len()
+                    );
+                    end = inside[0];
+                }
+                ratios.push((end - root).norm() / (disc_move * isolating_radius(&l, f64::INFINITY)));
+            }
+        }
+        ratios.sort_by(f64::total_cmp);
+        assert!(ratios.len() >= 30, "only {} tubes", ratios.len());
+        let median = ratios[ratios.len() / 2];
+        let quartile = ratios[3 * ratios.len() / 4];
+        assert!(
+            median > 1.2,
+            "the median tube moves its root only {median:.2} times as far as the discs allow"
+        );
+        assert!(
+            quartile > 1.5,
+            "the upper quartile of tube moves is only {quartile:.2} times the discs' limit"
+        );
+    }
+
+    /// The quintic Hermite piece reproduces a quintic exactly, between and beyond its knots.
+    #[test]
+    fn quintic_reproduces_a_quintic() {
+        let c = [
+            C64::new(0.3, -1.0),
+            C64::new(-2.0, 0.5),
+            C64::new(1.5, 0.25),
+            C64::new(0.0, -0.75),
+            C64::new(0.2, 0.1),
+            C64::new(-0.05, 0.3),
+        ];
+        let f = |s: f64| c.iter().rev().fold(C64::new(0.0, 0.0), |acc, &k| acc * s + k);
+        let df = |s: f64| (1..6).rev().fold(C64::new(0.0, 0.0), |acc, k| acc * s + c[k] * k as f64);
+        let ddf = |s: f64| {
+            (2..6)
+                .rev()
+                .fold(C64::new(0.0, 0.0), |acc, k| acc * s + c[k] * (k * (k - 1)) as f64)
+        };
+        let (s0, s1) = (-0.4, 1.1);
+        for s in [-0.4, 0.0, 0.35, 1.1, 2.0, 2.6] {
+            let q = quintic(s0, f(s0), df(s0), ddf(s0), s1, f(s1), df(s1), ddf(s1), s);
+            assert!((q - f(s)).norm() < 1e-12 * (1.0 + f(s).norm()), "at {s}: {q} against {}", f(s));
         }
     }
 

@@ -20,6 +20,11 @@ use num_complex::Complex64 as C64;
 pub struct TrackOptions {
     /// Largest step in μ = ln(s / (1 - s)).
     pub max_step: f64,
+    /// Largest step in μ of a root tracked on its own under a tube certificate (see
+    /// [`super::per_root`]): there the step is bounded by the certificate and the
+    /// predictor's accuracy, and a root far from every start and goal point moves
+    /// through many units of μ in one step.
+    pub max_tube_step: f64,
     /// A step below this fails the path (it is at or next to the discriminant variety).
     pub min_step: f64,
     /// Largest predictor error as a fraction of half the nearest-neighbour distance.
@@ -48,6 +53,7 @@ impl Default for TrackOptions {
     fn default() -> Self {
         TrackOptions {
             max_step: 4.0,
+            max_tube_step: 64.0,
             min_step: 1e-9,
             predictor_fraction: 0.2,
             path_tolerance: 2e-2,
@@ -120,8 +126,11 @@ pub struct TrackStats {
     /// Whether each root was tracked on its own, at its own steps ([`TrackOptions::per_root_from`]);
     /// then `accepted` and the rejections count root steps, `sweeps` is the passes over
     /// all start and goal points divided by the number of moving roots, and
-    /// `worst_disc_ratio` is the largest move over its limit (0.8 of the isolating radius).
+    /// `worst_disc_ratio` is the largest move of a disc-certified step over its limit
+    /// (0.8 of the isolating radius).
     pub per_root: bool,
+    /// Root steps certified by a tube over the whole step (per-root tracking only).
+    pub tube_steps: usize,
     /// Smallest ratio of a Smith disc radius to half the nearest-neighbour distance
     /// margin seen at an accepted knot (`< 1` always; small is comfortable).
     pub worst_disc_ratio: f64,
