@@ -735,7 +735,7 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
         homotopy::GammaChoice::Fixed(_) => println!("  γ as given"),
     }
     if let Some(t) = planned.shared.translation {
-        let world: f64 = (0..planned.path.agents).map(|j| planned.path.arc_length(j)).sum();
+        let world = planned.path.total_arc_length();
         println!(
             "  frame: centroid; the group translates from ({:.4}, {:.4}) to ({:.4}, {:.4}) while it deforms; lengths below are of the deformation (with the translation: {world:.4})",
             t.from[0], t.from[1], t.to[0], t.to[1]

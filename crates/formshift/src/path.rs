@@ -113,33 +113,66 @@ impl<const D: usize> HermitePath<D> {
 
     /// Arc length of one agent's curve (Gauss–Legendre, 5 points per segment).
     pub fn arc_length(&self, agent: usize) -> f64 {
-        const X: [f64; 5] = [
-            -0.906_179_845_938_664,
-            -0.538_469_310_105_683,
-            0.0,
-            0.538_469_310_105_683,
-            0.906_179_845_938_664,
-        ];
-        const W: [f64; 5] = [
-            0.236_926_885_056_189,
-            0.478_628_670_499_366,
-            0.568_888_888_888_889,
-            0.478_628_670_499_366,
-            0.236_926_885_056_189,
-        ];
-        let mut total = 0.0;
-        for seg in 0..self.segment_count() {
-            let cp = self.control_points(seg, agent);
-            let mut len = 0.0;
-            for (x, w) in X.iter().zip(W) {
-                let u = 0.5 * (x + 1.0);
-                let d = bezier_derivative(&cp, u);
-                len += w * norm(&d);
-            }
-            total += 0.5 * len;
-        }
-        total
+        (0..self.segment_count())
+            .map(|seg| cubic_length(&self.control_points(seg, agent)))
+            .sum()
     }
+
+    /// The sum of all agents' arc lengths, segment by segment (memory in order).
+    pub fn total_arc_length(&self) -> f64 {
+        let n = self.agents;
+        (0..self.segment_count())
+            .map(|seg| {
+                let (now, next) = (seg * n..(seg + 1) * n, (seg + 1) * n..(seg + 2) * n);
+                group_segment_length(
+                    self.knots[seg + 1] - self.knots[seg],
+                    &self.positions[now.clone()],
+                    &self.derivatives[now],
+                    &self.positions[next.clone()],
+                    &self.derivatives[next],
+                )
+            })
+            .sum()
+    }
+}
+
+/// The sum over agents of the lengths of the cubic Hermite pieces of parameter length
+/// `h` from positions `p0` and derivatives `d0` to `p1` and `d1`.
+pub fn group_segment_length<const D: usize>(h: f64, p0: &[Point<D>], d0: &[Point<D>], p1: &[Point<D>], d1: &[Point<D>]) -> f64 {
+    (0..p0.len())
+        .map(|j| {
+            let mut cp = [p0[j], p0[j], p1[j], p1[j]];
+            for c in 0..D {
+                cp[1][c] += d0[j][c] * h / 3.0;
+                cp[2][c] -= d1[j][c] * h / 3.0;
+            }
+            cubic_length(&cp)
+        })
+        .sum()
+}
+
+/// Length of a cubic Bézier curve (Gauss–Legendre, 5 points).
+fn cubic_length<const D: usize>(cp: &[Point<D>; 4]) -> f64 {
+    const X: [f64; 5] = [
+        -0.906_179_845_938_664,
+        -0.538_469_310_105_683,
+        0.0,
+        0.538_469_310_105_683,
+        0.906_179_845_938_664,
+    ];
+    const W: [f64; 5] = [
+        0.236_926_885_056_189,
+        0.478_628_670_499_366,
+        0.568_888_888_888_889,
+        0.478_628_670_499_366,
+        0.236_926_885_056_189,
+    ];
+    let len: f64 = X
+        .iter()
+        .zip(W)
+        .map(|(x, w)| w * norm(&bezier_derivative(cp, 0.5 * (x + 1.0))))
+        .sum();
+    0.5 * len
 }
 
 impl<const D: usize> GroupPath<D> for HermitePath<D> {

@@ -328,13 +328,8 @@ fn to_path(
     // Group length of each piece: start chord, tracked segments (in μ), goal chord.
     let mut lengths = vec![(0..n).map(|j| dist(start[j], pos[0][j])).sum::<f64>()];
     for i in 0..k_count - 1 {
-        let seg = HermitePath::<2> {
-            knots: vec![tracked.knots[i], tracked.knots[i + 1]],
-            agents: n,
-            positions: pos[i].iter().chain(&pos[i + 1]).copied().collect(),
-            derivatives: tan[i].iter().chain(&tan[i + 1]).copied().collect(),
-        };
-        lengths.push((0..n).map(|j| seg.arc_length(j)).sum());
+        let h = tracked.knots[i + 1] - tracked.knots[i];
+        lengths.push(crate::path::group_segment_length(h, &pos[i], &tan[i], &pos[i + 1], &tan[i + 1]));
     }
     lengths.push((0..n).map(|j| dist(pos[k_count - 1][j], goal[j])).sum());
     // A floor on dσ/dμ, so that stretches where the group barely moves (and the
@@ -462,7 +457,7 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
             let ends = [0, path.knots.len() - 1]
                 .map(|i| closest_pair(&path.positions[i * path.agents..(i + 1) * path.agents]).map_or(f64::INFINITY, |(_, _, d)| d));
             let knot_separation = (tracked.knot_separation * norm.scale).min(ends[0]).min(ends[1]);
-            let length = (0..path.agents).map(|j| path.arc_length(j)).sum();
+            let length = path.total_arc_length();
             Trial {
                 candidate: Candidate {
                     angle,

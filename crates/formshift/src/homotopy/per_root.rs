@@ -269,6 +269,10 @@ impl Tube {
     /// distance from the rectangle, which may pass it by) and by
     /// `2 Σ 1/(|q - c| - δ)³` for the others (all at least the second-nearest distance
     /// from c): W is long where φ is nearly linear along it.
+    ///
+    /// A step's reach is bounded either by the disc that must stay clear of the other
+    /// points (a narrower margin then reaches further) or by the Taylor remainder (a
+    /// wider one does): the best of a few margins is taken.
     pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
         let (g1, g2, r, d2) = (l.g1.norm(), l.g2.norm(), l.residual.norm(), l.d2);
         if !(g1 > 0.0 && g1.is_finite() && cap > 0.0) {
@@ -276,29 +280,44 @@ impl Tube {
         }
         // The nearest point in the coordinate w.
         let wp = l.residual + l.g1 * (nearest - centre);
+        // The largest bounding radius about c, in w.
+        let clear = SAFETY * d2.min(cap) * g1 - r;
         let mut best: Option<Tube> = None;
         for margin in TUBE_MARGINS {
             // The bounding radius about c of W for a step Δ (its farthest corner
             // (-Δ - m, ±m) is |w - φ(c)| ≤ |w| + |φ(c)| away in w).
-            let bounding = |step: f64| (((step + margin) * (step + margin) + margin * margin).sqrt() + r) / g1;
-            let remainder = |step: f64| {
-                let delta = bounding(step);
+            let corner = |step: f64| ((step + margin) * (step + margin) + margin * margin).sqrt();
+            let ok = |step: f64| {
+                let delta = (corner(step) + r) / g1;
                 let dx = (-step - margin - wp.re).max(wp.re - margin).max(0.0);
                 let dy = (wp.im.abs() - margin).max(0.0);
-                let to_nearest = dx.hypot(dy) / g1;
+                let to_nearest2 = (dx * dx + dy * dy) / (g1 * g1);
                 let rest = 1.0 - delta / d2;
-                if !(to_nearest > 0.0 && rest > 0.0) {
-                    return f64::INFINITY;
+                if !(to_nearest2 > 0.0 && rest > 0.0) {
+                    return false;
                 }
-                let m3 = 2.0 / (to_nearest * to_nearest * to_nearest) + 2.0 * l.s3_rest / (rest * rest * rest);
-                0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0
+                let m3 = 2.0 / (to_nearest2 * to_nearest2.sqrt()) + 2.0 * l.s3_rest / (rest * rest * rest);
+                0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
             };
-            let ok = |step: f64| bounding(step) < SAFETY * d2.min(cap) && remainder(step) < SAFETY * margin;
-            if !ok(0.0) {
+            // The step at which W's bounding disc reaches the other points.
+            let cleared = (clear * clear - margin * margin).max(0.0).sqrt() - margin;
+            if !(cleared > 0.0) || !ok(0.0) {
                 continue;
             }
-            let hi = (SAFETY * d2.min(cap) * g1).max(margin);
-            let reach = largest_where(ok, hi, 1e-6 * hi);
+            let reach = if ok(cleared) {
+                cleared
+            } else {
+                let (mut lo, mut hi) = (0.0, cleared);
+                for _ in 0..7 {
+                    let mid = 0.5 * (lo + hi);
+                    if ok(mid) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                lo
+            };
             if reach > best.map_or(0.0, |t| t.reach) {
                 best = Some(Tube {
                     centre,
@@ -580,7 +599,9 @@ pub(crate) fn track_root(
                     t,
                     bend: -l.g2 / (l.g1 * l.g1 * l.g1),
                     radius: isolating_radius(&l, cap) - size,
-                    tube: Tube::of(&l, z + nudge, point(l.nearest), cap),
+                    pass: l,
+                    centre: z + nudge,
+                    cap,
                     error: size,
                     first_correction,
                     anchor: (l.d1 < 0.5 * l.d2).then_some(l.nearest),
@@ -610,7 +631,8 @@ pub(crate) fn track_root(
     }
     path.push(mu0, &first);
     let mut anchors = [None, first.anchor];
-    let mut tube = first.tube;
+    let tube_from = |knot: &Knot| Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap);
+    let mut tube = tube_from(&first);
     let mut bends = [C64::new(0.0, 0.0), first.bend];
 
     let mut mu = mu0;
@@ -758,7 +780,7 @@ pub(crate) fn track_root(
         path.push(mu_new, &knot);
         anchors = [anchors[1], knot.anchor];
         bends = [bends[1], knot.bend];
-        tube = knot.tube;
+        tube = tube_from(&knot);
         mu = mu_new;
         // Next to a goal point, where the end expansion is exact enough: the rest of
         // the path is that expansion.
@@ -798,8 +820,12 @@ struct Knot {
     /// d²z/dμ² = -φ''/φ'³ (at the last iterate).
     bend: C64,
     radius: f64,
-    /// The certificate for a step from here, if a tube reaches forward.
-    tube: Option<Tube>,
+    /// The last pass, at `centre`: the tube for a step from here is built from it once
+    /// the knot is accepted.
+    pass: Local,
+    centre: C64,
+    /// The distance a certificate must keep from agents that never move.
+    cap: f64,
     /// The last correction: a bound on the distance of z from the root.
     error: f64,
     /// The first correction (the predictor's error).
@@ -937,89 +963,50 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
 
 /// The smallest distance between two roots at any of the knots (an upper bound on the
 /// separation along the path). Knots are scanned in order and each only needs the
-/// pairs closer than the best so far: a hashed grid of that cell size finds them in
-/// O(n) per knot.
+/// pairs closer than the best so far: sorted by x (an insertion sort from the last
+/// knot's order, which changes little from knot to knot), a sweep meets each point's
+/// few neighbours within that distance in x. Amortised O(n) per knot.
 fn knot_separation(knots: &[Vec<C64>]) -> f64 {
     let Some(first) = knots.first() else { return f64::INFINITY };
-    if first.len() < 2 {
+    let n = first.len();
+    if n < 2 {
         return f64::INFINITY;
     }
     let points: Vec<[f64; 2]> = first.iter().map(|z| [z.re, z.im]).collect();
     let mut best = crate::verify::closest_pair(&points).map_or(f64::INFINITY, |(_, _, d)| d);
-    let mut grid = HashedGrid::default();
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut xs: Vec<f64> = Vec::with_capacity(n);
     for roots in &knots[1..] {
-        best = grid.closest_below(roots, best);
-    }
-    best
-}
-
-/// Buckets of a uniform grid addressed by a hash of the cell (collisions only add
-/// candidates, each checked by its true distance).
-#[derive(Default)]
-struct HashedGrid {
-    /// log2 of the number of buckets.
-    bits: u32,
-    start: Vec<u32>,
-    order: Vec<u32>,
-    cell_of: Vec<(i64, i64)>,
-}
-
-impl HashedGrid {
-    fn bucket(&self, cell: (i64, i64)) -> usize {
-        let h = (cell.0 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (cell.1 as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
-        // A power-of-two table: the top bits of the product hash, no division.
-        (h >> (64 - self.bits)) as usize
-    }
-
-    /// The smallest distance between two of `points` if it is below `cutoff`, else `cutoff`.
-    fn closest_below(&mut self, points: &[C64], cutoff: f64) -> f64 {
-        let n = points.len();
-        if !(cutoff > 0.0 && cutoff.is_finite()) {
-            return cutoff;
+        if !(best > 0.0) {
+            break;
         }
-        self.bits = (2 * n).next_power_of_two().trailing_zeros().max(1);
-        let buckets = 1usize << self.bits;
-        self.start.clear();
-        self.start.resize(buckets + 1, 0);
-        self.cell_of.clear();
-        self.cell_of.extend(
-            points
-                .iter()
-                .map(|z| ((z.re / cutoff).floor() as i64, (z.im / cutoff).floor() as i64)),
-        );
+        xs.clear();
+        xs.extend(order.iter().map(|&k| roots[k as usize].re));
+        for i in 1..n {
+            let (x, k) = (xs[i], order[i]);
+            let mut j = i;
+            while j > 0 && xs[j - 1] > x {
+                xs[j] = xs[j - 1];
+                order[j] = order[j - 1];
+                j -= 1;
+            }
+            xs[j] = x;
+            order[j] = k;
+        }
+        let mut best2 = best * best;
         for i in 0..n {
-            let b = self.bucket(self.cell_of[i]);
-            self.start[b + 1] += 1;
-        }
-        for b in 0..buckets {
-            self.start[b + 1] += self.start[b];
-        }
-        self.order.clear();
-        self.order.resize(n, 0);
-        let mut fill = self.start.clone();
-        for i in 0..n {
-            let b = self.bucket(self.cell_of[i]);
-            self.order[fill[b] as usize] = i as u32;
-            fill[b] += 1;
-        }
-        let mut best2 = cutoff * cutoff;
-        for i in 0..n {
-            let (cx, cy) = self.cell_of[i];
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    let b = self.bucket((cx + dx, cy + dy));
-                    for &j in &self.order[self.start[b] as usize..self.start[b + 1] as usize] {
-                        let j = j as usize;
-                        if j > i {
-                            let d2 = (points[i] - points[j]).norm_sqr();
-                            best2 = best2.min(d2);
-                        }
-                    }
+            let zi = roots[order[i] as usize];
+            for j in i + 1..n {
+                let dx = xs[j] - xs[i];
+                if dx * dx >= best2 {
+                    break;
                 }
+                best2 = best2.min((roots[order[j] as usize] - zi).norm_sqr());
             }
         }
-        best2.sqrt().min(cutoff)
+        best = best2.sqrt();
     }
+    best
 }
 
 /// The agent index of kernel entry `idx` (moving roots, then fixed ones).
@@ -1273,6 +1260,31 @@ mod tests {
             quartile > 1.5,
             "the upper quartile of tube moves is only {quartile:.2} times the discs' limit"
         );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+
+        /// The knot separation is the brute-force smallest distance over all knots.
+        #[test]
+        fn knot_separation_is_the_brute_force_minimum(
+            knots in prop::collection::vec(points(40), 1..6),
+            drift in (-0.3..0.3f64, -0.3..0.3f64),
+        ) {
+            // Later knots drift the points, so the x order changes between knots.
+            let knots: Vec<Vec<C64>> = knots
+                .iter()
+                .enumerate()
+                .map(|(i, p)| p.iter().map(|&z| z * 0.5 + C64::new(drift.0, drift.1) * i as f64).collect())
+                .collect();
+            let brute = knots
+                .iter()
+                .flat_map(|p| (0..p.len()).flat_map(move |i| (i + 1..p.len()).map(move |j| (p[i] - p[j]).norm())))
+                .fold(f64::INFINITY, f64::min);
+            // Equal up to how the distance is rounded (|d| or √|d|²).
+            let found = knot_separation(&knots);
+            prop_assert!((found - brute).abs() <= 1e-15 * brute, "{} against {}", found, brute);
+        }
     }
 
     /// The quintic Hermite piece reproduces a quintic exactly, between and beyond its knots.
