@@ -227,16 +227,19 @@ fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
 }
 
 /// A certificate for a whole step: the rectangle
-/// `W = [-Δ - m, m] × [-m, m]` in the coordinate `w(ζ) = φ(c) + φ'(c)(ζ - c)` of a pass
-/// at c (at the knot's μ₀) holds exactly one root of the homotopy for every μ in
-/// `[μ₀, μ₀ + Δ]`, for every `Δ ≤ reach`.
+/// `W = [-Δ - m, m] × [-m, m]` in the coordinate `w(ξ) = φ(c) + Φ'(ξ_c)(ξ - ξ_c)` of a
+/// pass at c (at the knot's μ₀) holds exactly one root of the homotopy for every μ in
+/// `[μ₀, μ₀ + Δ]`, for every `Δ ≤ reach`. Here ξ is a conformal coordinate and
+/// `Φ(ξ) = φ(ζ(ξ))`: ζ itself away from the start and goal points, or `ln(ζ - p)` next
+/// to the nearest of them, p, where the root moves as e^{±μ} about p and Φ is nearly
+/// linear in ξ.
 ///
-/// Why: at μ = μ₀ + τ the homotopy's zeros are the zeros of `φ + τ` (mod 2πi). On the
-/// boundary of W, `|w + τ| ≥ m` for τ in `[0, Δ]`, while `|φ - w| ≤ E(δ) < m`, with
-/// `E(δ) = δ²|φ''(c)|/2 + δ³ M₃/6` over the disc of radius δ about c that holds W
-/// (free of start and goal points, M₃ as for [`isolating_radius`]): by Rouché's
-/// theorem `φ + τ` has exactly one zero in W, none on its boundary, and
-/// `|Im(φ + τ)| < m + E < 2π` keeps out the other multiples of 2πi. So the root inside
+/// Why: at μ = μ₀ + τ the homotopy's zeros are the zeros of `Φ + τ` (mod 2πi). On the
+/// boundary of W, `|w + τ| ≥ m` for τ in `[0, Δ]`, while `|Φ - w| ≤ E(δ) < m`, with
+/// `E(δ) = δ²|Φ''(ξ_c)|/2 + δ³ M₃/6` over the disc of radius δ about ξ_c that holds W
+/// (M₃ bounds |Φ'''| there; W keeps clear of every start and goal point): by Rouché's
+/// theorem `Φ + τ` has exactly one zero in W, none on its boundary, and
+/// `|Im(Φ + τ)| < m + E < 2π` keeps out the other multiples of 2πi. So the root inside
 /// W moves continuously with μ and never leaves W: the root found in W at μ₀ + Δ is the
 /// continuation of the one at μ₀, however far it moved. The neighbours of a root lie
 /// across its path (along the level curve of |P_b/P_a|, 2π/|φ'| away), the path runs
@@ -244,96 +247,179 @@ fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
 /// to π/|φ'| by the neighbours, and a step can move the root many gaps along its path.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Tube {
-    /// The pass point c.
+    /// The coordinate ξ: `None` for ζ itself, `Some(p)` for `ln(ζ - p)`.
+    pivot: Option<C64>,
+    /// ξ at the pass point c.
     centre: C64,
     /// φ(c) at μ₀.
     residual: C64,
-    /// φ'(c).
+    /// dΦ/dξ at c.
     slope: C64,
     /// The margin m.
     margin: f64,
     /// The longest certified step Δ in μ.
     pub reach: f64,
+    /// |φ'(c)|: the root moves about 1/|φ'| per unit of μ.
+    pub speed: f64,
 }
 
 /// Margins tried for a tube: a wide one where the Taylor remainder limits the length,
 /// narrower ones where the nearest start or goal point does (each needs `m < π`).
 const TUBE_MARGINS: [f64; 4] = [0.98 * PI, 0.5 * PI, 0.25 * PI, 0.125 * PI];
 
+/// The best (margin, reach) over [`TUBE_MARGINS`]: `clear` is the largest distance in w
+/// from φ(c) that W's bounding disc may reach, `r = |φ(c)|`, and `ok(step, margin)` is
+/// the remainder condition (which only fails more as the step grows).
+fn longest_tube(clear: f64, r: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None;
+    for margin in TUBE_MARGINS {
+        // The step at which W's farthest corner (-Δ - m, ±m), |w| ≤ corner + r from
+        // φ(c), reaches `clear`.
+        let corner = clear - r;
+        let cleared = (corner * corner - margin * margin).max(0.0).sqrt() - margin;
+        if !(cleared > 0.0) || !ok(0.0, margin) {
+            continue;
+        }
+        let reach = if ok(cleared, margin) {
+            cleared
+        } else {
+            let (mut lo, mut hi) = (0.0, cleared);
+            for _ in 0..7 {
+                let mid = 0.5 * (lo + hi);
+                if ok(mid, margin) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        if reach > best.map_or(0.0, |b| b.1) {
+            best = Some((margin, reach));
+        }
+    }
+    best
+}
+
+/// Distance in w from φ(c) to the farthest corner of W for a step Δ.
+fn corner(step: f64, margin: f64) -> f64 {
+    ((step + margin) * (step + margin) + margin * margin).sqrt()
+}
+
 impl Tube {
-    /// The tube with the longest reach from the pass `l` at `centre`, keeping a distance
-    /// `cap` from agents that never move; `nearest` is the nearest start or goal point.
-    /// `None` if none reaches forward at all.
-    ///
-    /// |φ'''| on W is bounded by `2/dist(p, W)³` for the nearest point p (its exact
-    /// distance from the rectangle, which may pass it by) and by
+    /// The longer of the two tubes (in ζ and in ln(ζ - p)) from the pass `l` at
+    /// `centre`, keeping a distance `cap` from agents that never move; `nearest` is
+    /// the nearest start or goal point, p. `None` if neither reaches forward at all.
+    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
+        let plain = Self::plain(l, centre, nearest, cap);
+        let log = Self::about_nearest(l, centre, nearest, cap);
+        match (plain, log) {
+            (Some(a), Some(b)) => Some(if b.reach > a.reach { b } else { a }),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// The tube in ζ. |φ'''| on W is bounded by `2/dist(p, W)³` for the nearest point p
+    /// (its exact distance from the rectangle, which may pass it by) and by
     /// `2 Σ 1/(|q - c| - δ)³` for the others (all at least the second-nearest distance
     /// from c): W is long where φ is nearly linear along it.
-    ///
-    /// A step's reach is bounded either by the disc that must stay clear of the other
-    /// points (a narrower margin then reaches further) or by the Taylor remainder (a
-    /// wider one does): the best of a few margins is taken.
-    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
+    fn plain(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
         let (g1, g2, r, d2) = (l.g1.norm(), l.g2.norm(), l.residual.norm(), l.d2);
         if !(g1 > 0.0 && g1.is_finite() && cap > 0.0) {
             return None;
         }
         // The nearest point in the coordinate w.
         let wp = l.residual + l.g1 * (nearest - centre);
-        // The largest bounding radius about c, in w.
-        let clear = SAFETY * d2.min(cap) * g1 - r;
-        let mut best: Option<Tube> = None;
-        for margin in TUBE_MARGINS {
-            // The bounding radius about c of W for a step Δ (its farthest corner
-            // (-Δ - m, ±m) is |w - φ(c)| ≤ |w| + |φ(c)| away in w).
-            let corner = |step: f64| ((step + margin) * (step + margin) + margin * margin).sqrt();
-            let ok = |step: f64| {
-                let delta = (corner(step) + r) / g1;
-                let dx = (-step - margin - wp.re).max(wp.re - margin).max(0.0);
-                let dy = (wp.im.abs() - margin).max(0.0);
-                let to_nearest2 = (dx * dx + dy * dy) / (g1 * g1);
-                let rest = 1.0 - delta / d2;
-                if !(to_nearest2 > 0.0 && rest > 0.0) {
-                    return false;
-                }
-                let m3 = 2.0 / (to_nearest2 * to_nearest2.sqrt()) + 2.0 * l.s3_rest / (rest * rest * rest);
-                0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
-            };
-            // The step at which W's bounding disc reaches the other points.
-            let cleared = (clear * clear - margin * margin).max(0.0).sqrt() - margin;
-            if !(cleared > 0.0) || !ok(0.0) {
-                continue;
+        let ok = |step: f64, margin: f64| {
+            let delta = (corner(step, margin) + r) / g1;
+            let dx = (-step - margin - wp.re).max(wp.re - margin).max(0.0);
+            let dy = (wp.im.abs() - margin).max(0.0);
+            let to_nearest2 = (dx * dx + dy * dy) / (g1 * g1);
+            let rest = 1.0 - delta / d2;
+            if !(to_nearest2 > 0.0 && rest > 0.0) {
+                return false;
             }
-            let reach = if ok(cleared) {
-                cleared
-            } else {
-                let (mut lo, mut hi) = (0.0, cleared);
-                for _ in 0..7 {
-                    let mid = 0.5 * (lo + hi);
-                    if ok(mid) {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                lo
-            };
-            if reach > best.map_or(0.0, |t| t.reach) {
-                best = Some(Tube {
-                    centre,
-                    residual: l.residual,
-                    slope: l.g1,
-                    margin,
-                    reach,
-                });
-            }
+            let m3 = 2.0 / (to_nearest2 * to_nearest2.sqrt()) + 2.0 * l.s3_rest / (rest * rest * rest);
+            0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
+        };
+        let (margin, reach) = longest_tube(SAFETY * d2.min(cap) * g1, r, ok)?;
+        Some(Tube {
+            pivot: None,
+            centre,
+            residual: l.residual,
+            slope: l.g1,
+            margin,
+            reach,
+            speed: g1,
+        })
+    }
+
+    /// The tube in ξ = ln(ζ - p). With φ = ±ln(ζ - p) + ψ(ζ), `Φ''' = qψ' + 3q²ψ'' + q³ψ'''`
+    /// (q = ζ - p), bounded on W through `|q| ≤ |c - p| e^δ`, `|ζ - c| ≤ |c - p|(e^δ - 1)`
+    /// and the other points' sums (ψ'(c) is exact: φ'(c) less the nearest point's term).
+    /// W must keep clear of the other points, and δ < π makes ξ ↦ ζ one-to-one on it.
+    fn about_nearest(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
+        let q = centre - nearest;
+        let q_abs = q.norm();
+        let slope = q * l.g1;
+        let (s1, s2, r, d2) = (slope.norm(), (slope + q * q * l.g2).norm(), l.residual.norm(), l.d2);
+        if !(s1 > 0.0 && s1.is_finite() && q_abs > 0.0 && cap > 0.0) {
+            return None;
         }
-        best
+        // φ = σ ln(ζ - p) + ψ: σ = -1 for a start point, +1 for a goal point.
+        let rest_slope = match l.nearest {
+            Point::Start(_) => l.g1 + l.nearest_inv,
+            Point::Goal(_) => l.g1 - l.nearest_inv,
+        }
+        .norm();
+        let ok = |step: f64, margin: f64| {
+            let delta = (corner(step, margin) + r) / s1;
+            let grown = delta.exp();
+            let reach = q_abs * (grown - 1.0);
+            let rest = 1.0 - reach / d2;
+            if !(delta < SAFETY * PI && reach < SAFETY * cap && rest > 0.0) {
+                return false;
+            }
+            let q_max = q_abs * grown;
+            let b2 = l.s2_rest / (rest * rest);
+            let b3 = 2.0 * l.s3_rest / (rest * rest * rest);
+            let b1 = rest_slope + reach * b2;
+            let m3 = q_max * (b1 + q_max * (3.0 * b2 + q_max * b3));
+            0.5 * delta * delta * s2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
+        };
+        // The bounding disc in ξ may reach ln(1 + min(d2, cap)/|q|) (there ζ reaches
+        // the other points) and π.
+        let clear = (SAFETY * d2.min(cap) / q_abs).ln_1p().min(SAFETY * PI) * s1;
+        let (margin, reach) = longest_tube(clear, r, ok)?;
+        Some(Tube {
+            pivot: Some(nearest),
+            centre: q.ln(),
+            residual: l.residual,
+            slope,
+            margin,
+            reach,
+            speed: l.g1.norm(),
+        })
+    }
+
+    /// Whether the tube is in ln(ζ - p): the root then moves as e^{±μ} about p.
+    pub(crate) fn about_point(&self) -> bool {
+        self.pivot.is_some()
     }
 
     /// Whether a point within `error` of z is inside the tube of a step `step ≤ reach`.
     pub(crate) fn holds(&self, z: C64, step: f64, error: f64) -> bool {
-        let w = self.residual + self.slope * (z - self.centre);
+        let (xi, error) = match self.pivot {
+            None => (z, error),
+            Some(p) => {
+                let q = z - p;
+                let xi = q.ln();
+                // The branch next to the centre's.
+                let turns = ((xi.im - self.centre.im) / TAU).round();
+                (xi - C64::new(0.0, TAU * turns), error / (q.norm() - error).max(0.0))
+            }
+        };
+        let w = self.residual + self.slope * (xi - self.centre);
         let inner = self.margin - self.slope.norm() * error;
         step <= self.reach && w.re > -step - inner && w.re < inner && w.im.abs() < inner
     }
@@ -660,7 +746,7 @@ pub(crate) fn track_root(
         // DOMINATED_MAX_STEP next to a point); elsewhere, next to a start or goal
         // point, the discs at both ends of the step do.
         let step_tube = tube.filter(|c| {
-            let disc_reach = options.move_fraction * radius * c.slope.norm();
+            let disc_reach = options.move_fraction * radius * c.speed;
             c.reach
                 >= if anchors[1].is_some() {
                     disc_reach.min(DOMINATED_MAX_STEP)
@@ -669,6 +755,9 @@ pub(crate) fn track_root(
                 }
         });
         match step_tube {
+            // About a point the cubic pieces follow the exponential motion only over
+            // short steps.
+            Some(c) if c.about_point() => h = h.min(c.reach).min(DOMINATED_MAX_STEP),
             Some(c) => h = h.min(c.reach),
             None if anchors[1].is_some() => h = h.min(DOMINATED_MAX_STEP),
             None => {}
@@ -806,7 +895,7 @@ pub(crate) fn track_root(
             // The next knot's tube bounds the next step.
             (h * predictor_growth.clamp(0.5, 2.0)).min(options.max_tube_step)
         } else {
-            let move_growth = if move_ratio > 0.0 { 0.8 / move_ratio } else { 2.0 };
+            let move_growth = if move_ratio > 0.0 { 0.7 / move_ratio } else { 2.0 };
             (h * predictor_growth.min(move_growth).clamp(0.5, 2.0)).min(options.max_step)
         };
     }
@@ -1106,9 +1195,14 @@ mod tests {
             let (ha, hb) = (gamma * pa, pb * lambda);
             (ha + hb) / (ha * sa + hb * sb)
         };
-        let mut z: Vec<C64> = (0..n).map(|k| C64::from_polar(1.3, 0.4 + TAU * k as f64 / n as f64)).collect();
-        for _ in 0..500 {
-            let mut worst: f64 = 0.0;
+        // Start on a circle about all roots: when γ + λ is small one root is far out,
+        // near (γ Σa + λ Σb)/(γ + λ).
+        let far = (gamma * a.iter().sum::<C64>() + b.iter().sum::<C64>() * lambda) / (gamma + lambda);
+        let radius = 1.3 + far.norm();
+        let mut z: Vec<C64> = (0..n).map(|k| C64::from_polar(radius, 0.4 + TAU * k as f64 / n as f64)).collect();
+        let mut worst: f64 = f64::INFINITY;
+        for _ in 0..1000 {
+            worst = 0.0;
             for i in 0..n {
                 let repulsion: C64 = (0..n).filter(|&k| k != i).map(|k| (z[i] - z[k]).inv()).sum();
                 let ratio = newton(z[i]);
@@ -1122,7 +1216,12 @@ mod tests {
                 return z;
             }
         }
-        panic!("the Aberth iteration did not converge (γ = {gamma}, λ = {lambda:e})");
+        // Round-off can keep the last corrections of clustered roots just above 1e-15.
+        assert!(
+            worst < 1e-12,
+            "the Aberth iteration did not converge (γ = {gamma}, λ = {lambda:e}, last correction {worst:e})"
+        );
+        z
     }
 
     fn points(n: usize) -> impl Strategy<Value = Vec<C64>> {
@@ -1198,10 +1297,11 @@ mod tests {
         }
     }
 
-    /// In a large group the tubes are long: in one certified step a root moves further
-    /// than the discs about it allow (0.8 of the isolating radius; the gain grows with
-    /// the group: 1.4 times in the median here, up to 14 times at n = 1000), and each
-    /// tube still holds exactly one root all along (144 agents from a grid to a circle,
+    /// In a large group the tubes away from the points are long: in one certified step
+    /// a root moves further than the discs about it allow (0.8 of the isolating radius;
+    /// the gain grows with the group: 1.4 times in the median here, up to 17 times at
+    /// n = 1000), and each tube (in ζ or about a point) still holds exactly one root all
+    /// along (144 agents from a grid to a circle,
     /// every ninth root at three values of μ, all roots checked at 9 μ along each tube).
     #[test]
     fn tubes_reach_further_than_the_discs() {
@@ -1245,7 +1345,9 @@ mod tests {
                     );
                     end = inside[0];
                 }
-                ratios.push((end - root).norm() / (disc_move * isolating_radius(&l, f64::INFINITY)));
+                if !tube.about_point() {
+                    ratios.push((end - root).norm() / (disc_move * isolating_radius(&l, f64::INFINITY)));
+                }
             }
         }
         ratios.sort_by(f64::total_cmp);
