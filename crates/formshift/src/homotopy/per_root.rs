@@ -1051,51 +1051,9 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
 }
 
 /// The smallest distance between two roots at any of the knots (an upper bound on the
-/// separation along the path). Knots are scanned in order and each only needs the
-/// pairs closer than the best so far: sorted by x (an insertion sort from the last
-/// knot's order, which changes little from knot to knot), a sweep meets each point's
-/// few neighbours within that distance in x. Amortised O(n) per knot.
+/// separation along the path), by the verifier's sweep over successive knots.
 fn knot_separation(knots: &[Vec<C64>]) -> f64 {
-    let Some(first) = knots.first() else { return f64::INFINITY };
-    let n = first.len();
-    if n < 2 {
-        return f64::INFINITY;
-    }
-    let points: Vec<[f64; 2]> = first.iter().map(|z| [z.re, z.im]).collect();
-    let mut best = crate::verify::closest_pair(&points).map_or(f64::INFINITY, |(_, _, d)| d);
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    let mut xs: Vec<f64> = Vec::with_capacity(n);
-    for roots in &knots[1..] {
-        if !(best > 0.0) {
-            break;
-        }
-        xs.clear();
-        xs.extend(order.iter().map(|&k| roots[k as usize].re));
-        for i in 1..n {
-            let (x, k) = (xs[i], order[i]);
-            let mut j = i;
-            while j > 0 && xs[j - 1] > x {
-                xs[j] = xs[j - 1];
-                order[j] = order[j - 1];
-                j -= 1;
-            }
-            xs[j] = x;
-            order[j] = k;
-        }
-        let mut best2 = best * best;
-        for i in 0..n {
-            let zi = roots[order[i] as usize];
-            for j in i + 1..n {
-                let dx = xs[j] - xs[i];
-                if dx * dx >= best2 {
-                    break;
-                }
-                best2 = best2.min((roots[order[j] as usize] - zi).norm_sqr());
-            }
-        }
-        best = best2.sqrt();
-    }
-    best
+    crate::verify::closest_pair_over(knots.len(), |k| knots[k].iter().map(|z| [z.re, z.im]).collect()).map_or(f64::INFINITY, |c| c.3)
 }
 
 /// The agent index of kernel entry `idx` (moving roots, then fixed ones).

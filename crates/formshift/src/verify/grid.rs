@@ -181,6 +181,71 @@ fn for_cells_of<const D: usize>(origin: Point<D>, cell: f64, dims: [usize; D], b
     }
 }
 
+/// The closest pair over a sequence of point sets of the same size (the group at
+/// successive knots): `(set, i, j, distance)` with i < j, `None` for fewer than two
+/// points. The first set's closest pair gives a cutoff; each later set is only
+/// searched for pairs closer than the best so far, by a sweep in the first coordinate
+/// over an order kept by insertion sort (which costs little when the sets change
+/// little from one to the next). Amortised O(n) per set.
+pub fn closest_pair_over<const D: usize>(sets: usize, mut set: impl FnMut(usize) -> Vec<Point<D>>) -> Option<(usize, usize, usize, f64)> {
+    if sets == 0 {
+        return None;
+    }
+    let first = set(0);
+    let n = first.len();
+    let (i, j, d) = closest_pair(&first)?;
+    let mut best = (0, i, j, d);
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut xs: Vec<f64> = Vec::with_capacity(n);
+    for k in 1..sets {
+        if !(best.3 > 0.0) {
+            break;
+        }
+        let points = set(k);
+        xs.clear();
+        xs.extend(order.iter().map(|&a| points[a as usize][0]));
+        // Insertion sort while the order changes little; a full sort once it has
+        // moved points more than 16 n places in all (sets unrelated to the last).
+        let mut shifts = 0;
+        for a in 1..n {
+            let (x, id) = (xs[a], order[a]);
+            let mut b = a;
+            while b > 0 && xs[b - 1] > x {
+                xs[b] = xs[b - 1];
+                order[b] = order[b - 1];
+                b -= 1;
+            }
+            xs[b] = x;
+            order[b] = id;
+            shifts += a - b;
+            if shifts > 16 * n {
+                order.sort_unstable_by(|&u, &v| points[u as usize][0].total_cmp(&points[v as usize][0]));
+                xs.clear();
+                xs.extend(order.iter().map(|&a| points[a as usize][0]));
+                break;
+            }
+        }
+        let mut best2 = best.3 * best.3;
+        for a in 0..n {
+            let p = points[order[a] as usize];
+            for b in a + 1..n {
+                let dx = xs[b] - xs[a];
+                if dx * dx >= best2 {
+                    break;
+                }
+                let q = points[order[b] as usize];
+                let d2: f64 = (0..D).map(|c| (p[c] - q[c]) * (p[c] - q[c])).sum();
+                if d2 < best2 {
+                    best2 = d2;
+                    let (u, v) = (order[a] as usize, order[b] as usize);
+                    best = (k, u.min(v), u.max(v), d2.sqrt());
+                }
+            }
+        }
+    }
+    Some(best)
+}
+
 /// Up to this many points [`closest_pair`] compares every pair.
 const BRUTE_FORCE_MAX: usize = 96;
 
@@ -250,6 +315,34 @@ mod tests {
             let (i, j, d) = closest_pair(&pts).expect("two points or more");
             prop_assert!(i < j, "ordered pair");
             prop_assert!((d - brute_closest(&pts)).abs() <= 1e-12, "grid {} vs brute {}", d, brute_closest(&pts));
+        }
+
+        #[test]
+        fn closest_pair_over_sets_matches_brute_force(
+            sets in prop::collection::vec(prop::collection::vec((-10.0f64..10.0, -10.0f64..10.0), 100), 1..6),
+            drift in -3.0f64..3.0,
+        ) {
+            // Later sets drift, so the order in x changes from set to set.
+            let sets: Vec<Vec<[f64; 2]>> = sets
+                .iter()
+                .enumerate()
+                .map(|(k, s)| s.iter().map(|&(x, y)| [x + drift * k as f64 * (y / 10.0), y]).collect())
+                .collect();
+            let (k, i, j, d) = closest_pair_over(sets.len(), |k| sets[k].clone()).expect("two points or more");
+            // Sets unrelated to each other (the full sort: reversing 100 points takes 4950
+            // shifts): reversed every other set.
+            let mixed: Vec<Vec<[f64; 2]>> = sets
+                .iter()
+                .enumerate()
+                .map(|(k, s)| if k % 2 == 1 { s.iter().rev().copied().collect() } else { s.clone() })
+                .collect();
+            let (_, _, _, d_mixed) = closest_pair_over(mixed.len(), |k| mixed[k].clone()).expect("two points or more");
+            let brute = sets.iter().map(|s| brute_closest(s)).fold(f64::INFINITY, f64::min);
+            prop_assert!(i < j, "ordered pair");
+            prop_assert!((d - brute).abs() <= 1e-12, "sweep {} vs brute {}", d, brute);
+            prop_assert!((d_mixed - brute).abs() <= 1e-12, "sweep over mixed sets {} vs brute {}", d_mixed, brute);
+            let pair = ((sets[k][i][0] - sets[k][j][0]).powi(2) + (sets[k][i][1] - sets[k][j][1]).powi(2)).sqrt();
+            prop_assert!((pair - d).abs() <= 1e-12, "the pair reported is at {} not {}", pair, d);
         }
 
         #[test]

@@ -13,7 +13,7 @@ mod affine;
 mod grid;
 
 pub use affine::hull_vertices;
-pub use grid::{closest_pair, Aabb, Grid};
+pub use grid::{closest_pair, closest_pair_over, Aabb, Grid};
 
 use crate::path::{bezier_point, norm, HermitePath, Point};
 use crate::timing::TimeLaw;
@@ -280,16 +280,9 @@ fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(S
     let knots = src.segments() + 1;
     let knot_points = |i: usize| -> Vec<Point<D>> { (0..n).map(|j| src.knot(i, j)).collect() };
     // Upper bound from the knots.
-    let at_knots: Vec<(usize, usize, f64)> = (0..knots)
-        .into_par_iter()
-        .map(|i| closest_pair(&knot_points(i)).expect("two agents or more"))
-        .collect();
-    let (first, last) = (at_knots[0].2, at_knots[knots - 1].2);
-    let (knot_best, &(i0, j0, d0)) = at_knots
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1 .2.total_cmp(&b.1 .2))
-        .expect("at least one knot");
+    let first = closest_pair(&knot_points(0)).expect("two agents or more").2;
+    let last = closest_pair(&knot_points(knots - 1)).expect("two agents or more").2;
+    let (knot_best, i0, j0, d0) = closest_pair_over(knots, &knot_points).expect("two agents or more");
     let tol = accuracy * separation_scale(&knot_points(0), &knot_points(knots - 1));
     let u0 = d0;
     let best_knot = Separation {
