@@ -307,11 +307,15 @@ fn corner(step: f64, margin: f64) -> f64 {
 }
 
 impl Tube {
-    /// The longer of the two tubes (in ζ and in ln(ζ - p)) from the pass `l` at
-    /// `centre`, keeping a distance `cap` from agents that never move; `nearest` is
-    /// the nearest start or goal point, p. `None` if neither reaches forward at all.
-    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
+    /// A tube from the pass `l` at `centre`, keeping a distance `cap` from agents that
+    /// never move; `nearest` is the nearest start or goal point, p. The tube in ζ if it
+    /// reaches `wanted`, else the longer of it and the tube in ln(ζ - p) (which costs
+    /// exponentials to build); `None` if neither reaches forward at all.
+    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64, wanted: f64) -> Option<Tube> {
         let plain = Self::plain(l, centre, nearest, cap);
+        if plain.is_some_and(|t| t.reach >= wanted) {
+            return plain;
+        }
         let log = Self::about_nearest(l, centre, nearest, cap);
         match (plain, log) {
             (Some(a), Some(b)) => Some(if b.reach > a.reach { b } else { a }),
@@ -717,7 +721,13 @@ pub(crate) fn track_root(
     }
     path.push(mu0, &first);
     let mut anchors = [None, first.anchor];
-    let tube_from = |knot: &Knot| Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap);
+    // A tube is used where it reaches further than the discs would let the root move
+    // (0.8 ρ, to first order 0.8 ρ |φ'| in μ).
+    let disc_reach = |radius: f64, speed: f64| options.move_fraction * radius * speed;
+    let tube_from = |knot: &Knot| {
+        let wanted = disc_reach(knot.radius, knot.pass.g1.norm());
+        Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap, wanted)
+    };
     let mut tube = tube_from(&first);
     let mut bends = [C64::new(0.0, 0.0), first.bend];
 
@@ -746,7 +756,7 @@ pub(crate) fn track_root(
         // DOMINATED_MAX_STEP next to a point); elsewhere, next to a start or goal
         // point, the discs at both ends of the step do.
         let step_tube = tube.filter(|c| {
-            let disc_reach = options.move_fraction * radius * c.speed;
+            let disc_reach = disc_reach(radius, c.speed);
             c.reach
                 >= if anchors[1].is_some() {
                     disc_reach.min(DOMINATED_MAX_STEP)
@@ -1242,7 +1252,7 @@ mod tests {
                 Point::Start(k) => a[k],
                 Point::Goal(k) => b[k],
             };
-            let Some(tube) = Tube::of(&l, centre, nearest, f64::INFINITY) else { return Ok(()) };
+            let Some(tube) = Tube::of(&l, centre, nearest, f64::INFINITY, f64::INFINITY) else { return Ok(()) };
             prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
             for k in 0..=8 {
                 let tau = tube.reach * k as f64 / 8.0;
@@ -1285,7 +1295,7 @@ mod tests {
                     Point::Start(k) => a[k],
                     Point::Goal(k) => b[k],
                 };
-                let Some(tube) = Tube::of(&l, root, nearest, f64::INFINITY) else {
+                let Some(tube) = Tube::of(&l, root, nearest, f64::INFINITY, f64::INFINITY) else {
                     continue;
                 };
                 let mut end = root;
