@@ -17,7 +17,8 @@
 //!   one root for every μ of the step, so the root found at its end is the
 //!   continuation of the one at its start. A root's neighbours lie across its path, so
 //!   away from the start and goal points a tube lets it move many times its gap in one
-//!   step (grid → circle, n = 1000: 101 root steps per agent instead of 381);
+//!   step (grid → circle, n = 1000: 100 root steps per agent instead of 381); next to
+//!   a point the tube is built in ln(ζ - p);
 //! - next to a start or goal point, where the tube is short, as in the joint tracker
 //!   with ρ in place of half the nearest-neighbour distance: the root moves at most
 //!   0.8 ρ, so it stays inside the isolating discs at both ends of the step.
