@@ -407,9 +407,9 @@ impl<const D: usize> MotionPiece<D> {
     ///
     /// The acceleration `x'' ṡ² + x' s̈` is bounded componentwise by interval
     /// arithmetic, so the bound tends to the value as the piece shrinks.
-    fn evaluate(&self, law: &TimeLaw, tm: f64) -> ([f64; 2], [f64; 2]) {
+    fn evaluate(&self, at: &LawOnPiece) -> ([f64; 2], [f64; 2]) {
         let v_max = self.velocity.iter().map(norm).fold(0.0, f64::max);
-        let (rate_range, accel_range) = law.ranges(self.t0, self.t1);
+        let (rate_range, accel_range) = (at.rate_range, at.accel_range);
         let rate = rate_range[1];
         let rate2 = [rate_range[0] * rate_range[0], rate_range[1] * rate_range[1]];
         let product = |x: [f64; 2], y: [f64; 2]| -> [f64; 2] {
@@ -435,7 +435,7 @@ impl<const D: usize> MotionPiece<D> {
             let m = lo.abs().max(hi.abs());
             corner2 += m * m;
         }
-        let (rm, am) = (law.rate(tm), law.accel(tm));
+        let (rm, am) = (at.rate, at.accel);
         let v = &self.velocity;
         let vm: Point<D> = std::array::from_fn(|c| 0.25 * (v[0][c] + 2.0 * v[1][c] + v[2][c]));
         let acc: Point<D> = std::array::from_fn(|c| 0.5 * (self.acceleration[0][c] + self.acceleration[1][c]) * rm * rm + vm[c] * am);
@@ -446,6 +446,30 @@ impl<const D: usize> MotionPiece<D> {
     fn middle_time(&self, law: &TimeLaw) -> f64 {
         law.t_of_s(0.5 * (self.s0 + self.s1))
     }
+
+    /// What [`Self::evaluate`] needs of the time law on this piece.
+    fn law_on(&self, law: &TimeLaw, tm: f64) -> LawOnPiece {
+        let (rate_range, accel_range) = law.ranges(self.t0, self.t1);
+        LawOnPiece {
+            rate_range,
+            accel_range,
+            tm,
+            rate: law.rate(tm),
+            accel: law.accel(tm),
+        }
+    }
+}
+
+/// The time law on one piece of a segment: ranges of ds/dt and d²s/dt² over its times,
+/// and both at its middle time `tm`. The same for every agent on a whole segment, so
+/// computed once per segment there.
+#[derive(Clone, Copy)]
+struct LawOnPiece {
+    rate_range: [f64; 2],
+    accel_range: [f64; 2],
+    tm: f64,
+    rate: f64,
+    accel: f64,
 }
 
 fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy: f64) -> (Extremum, Extremum) {
@@ -461,8 +485,23 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
     let knot_times: Vec<f64> = path.knots.iter().map(|&s| law.t_of_s(s)).collect();
     let law_knot_times: Vec<f64> = law_knots.iter().map(|&s| law.t_of_s(s)).collect();
     let middle_times: Vec<f64> = path.knots.windows(2).map(|k| law.t_of_s(0.5 * (k[0] + k[1]))).collect();
-    // A segment's pieces, each with the time at its middle.
-    let segment_pieces = |seg: usize, j: usize| -> Vec<(MotionPiece<D>, f64)> {
+    // The law on each whole segment, once for all agents.
+    let whole_laws: Vec<LawOnPiece> = (0..seg_count)
+        .into_par_iter()
+        .map(|seg| {
+            let (t0, t1, tm) = (knot_times[seg], knot_times[seg + 1], middle_times[seg]);
+            let (rate_range, accel_range) = law.ranges(t0, t1);
+            LawOnPiece {
+                rate_range,
+                accel_range,
+                tm,
+                rate: law.rate(tm),
+                accel: law.accel(tm),
+            }
+        })
+        .collect();
+    // A segment's pieces, each with the law on it.
+    let segment_pieces = |seg: usize, j: usize| -> Vec<(MotionPiece<D>, LawOnPiece)> {
         let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
         let mut pieces = Vec::new();
         let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1, knot_times[seg], knot_times[seg + 1]);
@@ -479,7 +518,16 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         let whole = pieces.len() == 1;
         pieces
             .into_iter()
-            .map(|p| (p, if whole { middle_times[seg] } else { p.middle_time(law) }))
+            .map(|p| {
+                (
+                    p,
+                    if whole {
+                        whole_laws[seg]
+                    } else {
+                        p.law_on(law, p.middle_time(law))
+                    },
+                )
+            })
             .collect()
     };
     type Best = [(f64, usize, f64); 2];
@@ -497,11 +545,11 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         .map(|j| {
             let mut best = [(0.0f64, j, 0.0f64); 2];
             for seg in 0..seg_count {
-                for (piece, tm) in segment_pieces(seg, j) {
-                    let (_, val) = piece.evaluate(law, tm);
+                for (piece, at) in segment_pieces(seg, j) {
+                    let (_, val) = piece.evaluate(&at);
                     for q in 0..2 {
                         if val[q] > best[q].0 {
-                            best[q] = (val[q], j, tm);
+                            best[q] = (val[q], j, at.tm);
                         }
                     }
                 }
@@ -516,9 +564,11 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
             let mut local = best;
             let mut bound = [0.0f64; 2];
             for seg in 0..seg_count {
-                let mut stack: Vec<(MotionPiece<D>, f64, u32)> = segment_pieces(seg, j).into_iter().map(|(p, tm)| (p, tm, 0u32)).collect();
-                while let Some((piece, tm, depth)) = stack.pop() {
-                    let (ub, val) = piece.evaluate(law, tm);
+                let mut stack: Vec<(MotionPiece<D>, LawOnPiece, u32)> =
+                    segment_pieces(seg, j).into_iter().map(|(p, at)| (p, at, 0u32)).collect();
+                while let Some((piece, at, depth)) = stack.pop() {
+                    let tm = at.tm;
+                    let (ub, val) = piece.evaluate(&at);
                     let mut split_needed = false;
                     for q in 0..2 {
                         if val[q] > local[q].0 {
@@ -534,8 +584,8 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
                     }
                     if split_needed {
                         let (l, r) = piece.split(tm);
-                        stack.push((l, l.middle_time(law), depth + 1));
-                        stack.push((r, r.middle_time(law), depth + 1));
+                        stack.push((l, l.law_on(law, l.middle_time(law)), depth + 1));
+                        stack.push((r, r.law_on(law, r.middle_time(law)), depth + 1));
                     }
                 }
             }
