@@ -341,7 +341,8 @@ impl Tube {
             let dy = (wp.im.abs() - margin).max(0.0);
             let to_nearest2 = (dx * dx + dy * dy) / (g1 * g1);
             let rest = 1.0 - delta / d2;
-            if !(to_nearest2 > 0.0 && rest > 0.0) {
+            // |φ(c)| < m puts c inside W, so the Taylor remainder's segments from c stay in W.
+            if !(to_nearest2 > 0.0 && rest > 0.0 && r < margin) {
                 return false;
             }
             let m3 = 2.0 / (to_nearest2 * to_nearest2.sqrt()) + 2.0 * l.s3_rest / (rest * rest * rest);
@@ -382,7 +383,7 @@ impl Tube {
             let grown = delta.exp();
             let reach = q_abs * (grown - 1.0);
             let rest = 1.0 - reach / d2;
-            if !(delta < SAFETY * PI && reach < SAFETY * cap && rest > 0.0) {
+            if !(delta < SAFETY * PI && reach < SAFETY * cap && rest > 0.0 && r < margin) {
                 return false;
             }
             let q_max = q_abs * grown;
@@ -725,9 +726,10 @@ pub(crate) fn track_root(
     // A tube is used where it reaches further than the discs would let the root move
     // (0.8 ρ, to first order 0.8 ρ |φ'| in μ).
     let disc_reach = |radius: f64, speed: f64| options.move_fraction * radius * speed;
+    // The tube must hold the knot's own root (within its error) at the step's start.
     let tube_from = |knot: &Knot| {
         let wanted = disc_reach(knot.radius, knot.pass.g1.norm());
-        Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap, wanted)
+        Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap, wanted).filter(|t| t.holds(knot.z, 0.0, knot.error))
     };
     let mut tube = tube_from(&first);
     let mut bends = [C64::new(0.0, 0.0), first.bend];
@@ -775,12 +777,11 @@ pub(crate) fn track_root(
         }
         let mu_new = if mu + h >= mu_end - 1e-9 { mu_end } else { mu + h };
         let step = mu_new - mu;
-        let predicted = if last == 0 {
-            z + t * step + bends[1] * (0.5 * step * step)
-        } else if let [Some(p0), Some(p1)] = anchors {
+        let predicted = match anchors {
+            _ if last == 0 => z + t * step + bends[1] * (0.5 * step * step),
             // Both knots next to the same point: cubic in ln(z - p), exact for the
             // exponential motion there.
-            if p0 == p1 {
+            [Some(p0), Some(p1)] if p0 == p1 => {
                 let p = point(p1);
                 let (w0, w1) = ((path.z[last - 1] - p).ln(), (z - p).ln());
                 // The same branch at both knots.
@@ -788,21 +789,8 @@ pub(crate) fn track_root(
                 let dw0 = path.t[last - 1] / (path.z[last - 1] - p);
                 let dw1 = t / (z - p);
                 p + hermite(path.knots[last - 1], w0, dw0, mu, w1, dw1, mu_new).exp()
-            } else {
-                quintic(
-                    path.knots[last - 1],
-                    path.z[last - 1],
-                    path.t[last - 1],
-                    bends[0],
-                    mu,
-                    z,
-                    t,
-                    bends[1],
-                    mu_new,
-                )
             }
-        } else {
-            quintic(
+            _ => quintic(
                 path.knots[last - 1],
                 path.z[last - 1],
                 path.t[last - 1],
@@ -812,7 +800,7 @@ pub(crate) fn track_root(
                 t,
                 bends[1],
                 mu_new,
-            )
+            ),
         };
         match step_tube {
             Some(c) => {
@@ -1193,6 +1181,19 @@ mod tests {
         z
     }
 
+    /// Start and goal points (2 to 8 of each), γ's angle, μ, which root, and a shift of
+    /// the certificate's centre off it.
+    #[allow(clippy::type_complexity)]
+    fn certificate_case() -> impl Strategy<Value = ((Vec<C64>, Vec<C64>), f64, f64, usize, (f64, f64))> {
+        (
+            (2usize..9).prop_flat_map(|n| (points(n), points(n))),
+            -3.0..3.0f64,
+            -6.0..6.0f64,
+            0usize..9,
+            (-1.0..1.0f64, -1.0..1.0f64),
+        )
+    }
+
     fn points(n: usize) -> impl Strategy<Value = Vec<C64>> {
         prop::collection::vec((-1.0..1.0f64, -1.0..1.0f64).prop_map(|(x, y)| C64::new(x, y)), n)
     }
@@ -1205,11 +1206,7 @@ mod tests {
         /// and next to a goal point.
         #[test]
         fn certified_discs_hold_exactly_one_root(
-            (a, b) in (2usize..9).prop_flat_map(|n| (points(n), points(n))),
-            angle in -3.0..3.0f64,
-            mu in -6.0..6.0f64,
-            pick in 0usize..9,
-            shift in (-1.0..1.0f64, -1.0..1.0f64),
+            ((a, b), angle, mu, pick, shift) in certificate_case(),
         ) {
             let gamma = C64::from_polar(1.0, angle);
             let lambda = mu.exp();
@@ -1237,11 +1234,7 @@ mod tests {
         /// and at its start that root is the one the tube was built about.
         #[test]
         fn certified_tubes_hold_exactly_one_root_along_the_step(
-            (a, b) in (2usize..9).prop_flat_map(|n| (points(n), points(n))),
-            angle in -3.0..3.0f64,
-            mu in -6.0..6.0f64,
-            pick in 0usize..9,
-            shift in (-1.0..1.0f64, -1.0..1.0f64),
+            ((a, b), angle, mu, pick, shift) in certificate_case(),
         ) {
             let gamma = C64::from_polar(1.0, angle);
             let roots = all_roots(&a, &b, gamma, mu.exp());

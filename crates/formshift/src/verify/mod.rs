@@ -449,14 +449,7 @@ impl<const D: usize> MotionPiece<D> {
 
     /// What [`Self::evaluate`] needs of the time law on this piece.
     fn law_on(&self, law: &TimeLaw, tm: f64) -> LawOnPiece {
-        let (rate_range, accel_range) = law.ranges(self.t0, self.t1);
-        LawOnPiece {
-            rate_range,
-            accel_range,
-            tm,
-            rate: law.rate(tm),
-            accel: law.accel(tm),
-        }
+        LawOnPiece::of(law, self.t0, self.t1, tm)
     }
 }
 
@@ -470,6 +463,19 @@ struct LawOnPiece {
     tm: f64,
     rate: f64,
     accel: f64,
+}
+
+impl LawOnPiece {
+    fn of(law: &TimeLaw, t0: f64, t1: f64, tm: f64) -> Self {
+        let (rate_range, accel_range) = law.ranges(t0, t1);
+        LawOnPiece {
+            rate_range,
+            accel_range,
+            tm,
+            rate: law.rate(tm),
+            accel: law.accel(tm),
+        }
+    }
 }
 
 fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy: f64) -> (Extremum, Extremum) {
@@ -488,17 +494,7 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
     // The law on each whole segment, once for all agents.
     let whole_laws: Vec<LawOnPiece> = (0..seg_count)
         .into_par_iter()
-        .map(|seg| {
-            let (t0, t1, tm) = (knot_times[seg], knot_times[seg + 1], middle_times[seg]);
-            let (rate_range, accel_range) = law.ranges(t0, t1);
-            LawOnPiece {
-                rate_range,
-                accel_range,
-                tm,
-                rate: law.rate(tm),
-                accel: law.accel(tm),
-            }
-        })
+        .map(|seg| LawOnPiece::of(law, knot_times[seg], knot_times[seg + 1], middle_times[seg]))
         .collect();
     // A segment's pieces, each with the law on it.
     let segment_pieces = |seg: usize, j: usize| -> Vec<(MotionPiece<D>, LawOnPiece)> {
