@@ -33,7 +33,7 @@
 
 use super::kernel::{root_pass, Endpoints, ScaledComplex};
 use super::tracker::{
-    hermite, in_agent_order, mu_window, nearest_of, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
+    assign_goals, hermite, in_agent_order, mu_window, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
     END_FRACTION,
 };
 use num_complex::Complex64 as C64;
@@ -996,24 +996,18 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
             reason: f.reason,
         }
     })?;
-    // Which goal point each root ends on: the nearest, free, and close.
-    let mut goal_of_root = vec![0; m];
-    let mut taken = vec![false; m];
-    for (j, p) in paths.iter().enumerate() {
-        let z = *p.z.last().expect("a path has a knot");
-        let (best, distance) = nearest_of(&prepared.b, z);
-        if taken[best] || !(distance <= 0.25 * prepared.gap_goal[best]) {
-            return Err(TrackFailure {
-                s: s_of_mu(window.1),
-                z,
-                agents: (reduced.moving_agents[j], reduced.moving_agents[j]),
-                distance,
-                reason: format!("an agent did not end next to a free goal point (distance {distance:.3e})"),
-            });
-        }
-        taken[best] = true;
-        goal_of_root[j] = best;
-    }
+    let goal_of_root = assign_goals(
+        &prepared.b,
+        paths.iter().map(|p| *p.z.last().expect("a path has a knot")),
+        |_, g| 0.25 * prepared.gap_goal[g],
+    )
+    .map_err(|(j, z, distance)| TrackFailure {
+        s: s_of_mu(window.1),
+        z,
+        agents: (reduced.moving_agents[j], reduced.moving_agents[j]),
+        distance,
+        reason: format!("an agent did not end next to a free goal point (distance {distance:.3e})"),
+    })?;
     let knots = shared_knots(&paths, window);
     // Each root's column of positions and tangents at the shared knots.
     let columns: Vec<(Vec<C64>, Vec<C64>)> = paths.par_iter().map(|p| p.sample(&knots)).collect();

@@ -644,23 +644,14 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         let growth = predictor_growth.min(move_growth).clamp(0.5, 2.0);
         h = (h * growth).min(options.max_step);
     }
-    // Which goal point each root ends on.
-    let mut goal_of_root = vec![usize::MAX; m];
-    let mut taken = vec![false; m];
-    for j in 0..m {
-        let z = roots.get(j);
-        let (best, dist) = nearest_of(b, z);
-        let limit = 0.25 * near_now[j].min(gap_goal[best]);
-        if taken[best] || !(dist <= limit) {
-            return Err(fail(
+    let goal_of_root =
+        assign_goals(b, (0..m).map(|j| roots.get(j)), |j, g| 0.25 * near_now[j].min(gap_goal[g])).map_err(|(_, _, dist)| {
+            fail(
                 mu,
                 &roots,
                 format!("an agent did not end next to a free goal point (distance {dist:.3e})"),
-            ));
-        }
-        taken[best] = true;
-        goal_of_root[j] = best;
-    }
+            )
+        })?;
 
     Ok(in_agent_order(
         reduced,
@@ -721,6 +712,27 @@ pub(crate) fn in_agent_order(
 /// and is not needed in normalised coordinates (formation radius 1).
 fn abs(z: C64) -> f64 {
     z.norm_sqr().sqrt()
+}
+
+/// Which goal point each root ends on: the nearest to its end `ends[j]`, which must be
+/// free and within `limit(j, goal)` of it. On failure: the root, its end and the
+/// distance to that goal point.
+pub(crate) fn assign_goals(
+    goals: &[C64],
+    ends: impl Iterator<Item = C64>,
+    limit: impl Fn(usize, usize) -> f64,
+) -> Result<Vec<usize>, (usize, C64, f64)> {
+    let mut taken = vec![false; goals.len()];
+    ends.enumerate()
+        .map(|(j, z)| {
+            let (best, distance) = nearest_of(goals, z);
+            if taken[best] || !(distance <= limit(j, best)) {
+                return Err((j, z, distance));
+            }
+            taken[best] = true;
+            Ok(best)
+        })
+        .collect()
 }
 
 /// The nearest of `points` (non-empty) to z and its distance.

@@ -280,10 +280,11 @@ fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(S
     let knots = src.segments() + 1;
     let knot_points = |i: usize| -> Vec<Point<D>> { (0..n).map(|j| src.knot(i, j)).collect() };
     // Upper bound from the knots.
-    let first = closest_pair(&knot_points(0)).expect("two agents or more").2;
-    let last = closest_pair(&knot_points(knots - 1)).expect("two agents or more").2;
+    let (first_points, last_points) = (knot_points(0), knot_points(knots - 1));
+    let first = closest_pair(&first_points).expect("two agents or more").2;
+    let last = closest_pair(&last_points).expect("two agents or more").2;
     let (knot_best, i0, j0, d0) = closest_pair_over(knots, &knot_points).expect("two agents or more");
-    let tol = accuracy * separation_scale(&knot_points(0), &knot_points(knots - 1));
+    let tol = accuracy * separation_scale(&first_points, &last_points);
     let u0 = d0;
     let best_knot = Separation {
         min: d0,
