@@ -603,7 +603,8 @@ struct PassLanes {
     sb_re: [f64; LANES],
     sb_im: [f64; LANES],
     g2_re: [f64; LANES],
-    g2_im: [f64; LANES],
+    /// Half the imaginary part (the factor 2 is applied once, after the sum).
+    g2_half_im: [f64; LANES],
     pa_re: [f64; LANES],
     pa_im: [f64; LANES],
     pa_exp: [i64; LANES],
@@ -613,50 +614,102 @@ struct PassLanes {
     /// Σ 1/|z - p|² and Σ 1/|z - p|⁴ over every point but the hinted one.
     s2: [f64; LANES],
     s4: [f64; LANES],
-    /// The nearest point other than the hinted one: squared distance and code (as
-    /// f64, exact below 2^53, so that the selects stay in vector registers).
+    /// The nearest point other than the hinted one, per lane: squared distance and
+    /// chunk (as f64, exact below 2^53, so that the selects stay in vector registers);
+    /// which of a_k, b_k it is is found again after the pass.
     best_q: [f64; LANES],
-    best_code: [f64; LANES],
+    best_chunk: [f64; LANES],
+}
+
+/// The hinted point's place in its chunk, for [`PassLanes::add_chunk`].
+#[derive(Clone, Copy)]
+struct Excluded {
+    lane: usize,
+    goal: bool,
 }
 
 impl PassLanes {
-    /// Adds the chunk of pairs (a_k, b_k) for k = k0 .. k0 + LANES; the point coded
-    /// `hint` (2k for a_k, 2k + 1 for b_k) is left out of s2, s3 and the nearest.
+    /// Rescales the running products (at most [`RENORM_CHUNKS`] factors apart).
     #[inline(always)]
-    fn add_chunk(&mut self, zr: f64, zi: f64, c: &Chunk, k0: usize, hint: f64) {
+    fn renormalize(&mut self) {
+        renormalize_lanes(&mut self.pa_re, &mut self.pa_im, &mut self.pa_exp);
+        renormalize_lanes(&mut self.pb_re, &mut self.pb_im, &mut self.pb_exp);
+    }
+
+    /// Adds the whole chunks `chunks` of the start and goal points `ends` (real and
+    /// imaginary parts of a, then of b), renormalising every [`RENORM_CHUNKS`]. The
+    /// accumulators are copied into a local for the loop and back after it: through
+    /// `&mut self` (or by value across a call) every chunk stored and reloaded them,
+    /// and the sums' chains waited on memory.
+    #[inline(always)]
+    fn add_chunks<const MASKED: bool>(&mut self, zr: f64, zi: f64, ends: [&[f64]; 4], chunks: std::ops::Range<usize>, excluded: Excluded) {
+        let mut acc = *self;
+        let lanes = |x: &[f64], chunk: usize| -> [f64; LANES] { x[chunk * LANES..(chunk + 1) * LANES].try_into().expect("a whole chunk") };
+        for chunk in chunks {
+            let (ar, ai, br, bi) = (
+                lanes(ends[0], chunk),
+                lanes(ends[1], chunk),
+                lanes(ends[2], chunk),
+                lanes(ends[3], chunk),
+            );
+            acc.add_chunk::<MASKED>(zr, zi, &ar, &ai, &br, &bi, chunk as f64, excluded);
+            if chunk % RENORM_CHUNKS == RENORM_CHUNKS - 1 {
+                acc.renormalize();
+            }
+        }
+        *self = acc;
+    }
+
+    /// Adds the pairs (a_k, b_k) of one chunk. With `MASKED`, the point `excluded` is
+    /// left out of s2, s4 and the nearest (only the hinted point's chunk pays for it).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add_chunk<const MASKED: bool>(
+        &mut self,
+        zr: f64,
+        zi: f64,
+        ar: &[f64; LANES],
+        ai: &[f64; LANES],
+        br: &[f64; LANES],
+        bi: &[f64; LANES],
+        chunk: f64,
+        excluded: Excluded,
+    ) {
         for l in 0..LANES {
-            let (dar, dai, dbr, dbi) = (zr - c.ar[l], zi - c.ai[l], zr - c.br[l], zi - c.bi[l]);
+            let (dar, dai, dbr, dbi) = (zr - ar[l], zi - ai[l], zr - br[l], zi - bi[l]);
             let na = fma(dar, dar, dai * dai);
             let nb = fma(dbr, dbr, dbi * dbi);
             let inv = 1.0 / (na * nb);
-            let ra = nb * inv;
-            let rb = na * inv;
-            self.sa_re[l] = fma(dar, ra, self.sa_re[l]);
-            self.sa_im[l] = fma(-dai, ra, self.sa_im[l]);
-            self.sb_re[l] = fma(dbr, rb, self.sb_re[l]);
-            self.sb_im[l] = fma(-dbi, rb, self.sb_im[l]);
-            // 1/d² = conj(d)²/|d|⁴.
-            let (ra2, rb2) = (ra * ra, rb * rb);
-            self.g2_re[l] += (dar * dar - dai * dai) * ra2 - (dbr * dbr - dbi * dbi) * rb2;
-            self.g2_im[l] += 2.0 * (dbr * dbi * rb2 - dar * dai * ra2);
+            let (ra, rb) = (nb * inv, na * inv);
+            // 1/(z - a) and 1/(z - b).
+            let (ur, ui) = (dar * ra, -dai * ra);
+            let (vr, vi) = (dbr * rb, -dbi * rb);
+            self.sa_re[l] += ur;
+            self.sa_im[l] += ui;
+            self.sb_re[l] += vr;
+            self.sb_im[l] += vi;
+            // 1/(z - a)² - 1/(z - b)², each term apart so that the sums' chains stay short.
+            self.g2_re[l] += fma(ur, ur, -ui * ui) - fma(vr, vr, -vi * vi);
+            self.g2_half_im[l] += fma(ur, ui, -vr * vi);
             let (pr, pi) = (self.pa_re[l], self.pa_im[l]);
             self.pa_re[l] = fma(pr, dar, -pi * dai);
             self.pa_im[l] = fma(pr, dai, pi * dar);
             let (pr, pi) = (self.pb_re[l], self.pb_im[l]);
             self.pb_re[l] = fma(pr, dbr, -pi * dbi);
             self.pb_im[l] = fma(pr, dbi, pi * dbr);
-            let code_a = (2 * (k0 + l)) as f64;
-            let code_b = code_a + 1.0;
-            let (ra, rb) = (if code_a == hint { 0.0 } else { ra }, if code_b == hint { 0.0 } else { rb });
-            let (na, nb) = (
-                if code_a == hint { f64::INFINITY } else { na },
-                if code_b == hint { f64::INFINITY } else { nb },
-            );
+            let (skip_a, skip_b) = if MASKED && l == excluded.lane {
+                (!excluded.goal, excluded.goal)
+            } else {
+                (false, false)
+            };
+            let (ra, rb) = (if skip_a { 0.0 } else { ra }, if skip_b { 0.0 } else { rb });
+            let (na, nb) = (if skip_a { f64::INFINITY } else { na }, if skip_b { f64::INFINITY } else { nb });
             self.s2[l] += ra + rb;
-            self.s4[l] += ra * ra + rb * rb;
-            let (q, code) = if nb < na { (nb, code_b) } else { (na, code_a) };
-            self.best_code[l] = if q < self.best_q[l] { code } else { self.best_code[l] };
-            self.best_q[l] = if q < self.best_q[l] { q } else { self.best_q[l] };
+            self.s4[l] += fma(ra, ra, rb * rb);
+            let q = if nb < na { nb } else { na };
+            let better = q < self.best_q[l];
+            self.best_chunk[l] = if better { chunk } else { self.best_chunk[l] };
+            self.best_q[l] = if better { q } else { self.best_q[l] };
         }
     }
 }
@@ -690,7 +743,7 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
         sb_re: [0.0; LANES],
         sb_im: [0.0; LANES],
         g2_re: [0.0; LANES],
-        g2_im: [0.0; LANES],
+        g2_half_im: [0.0; LANES],
         pa_re: [1.0; LANES],
         pa_im: [0.0; LANES],
         pa_exp: [0; LANES],
@@ -700,40 +753,46 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
         s2: [0.0; LANES],
         s4: [0.0; LANES],
         best_q: [f64::INFINITY; LANES],
-        best_code: [0.0; LANES],
+        best_chunk: [0.0; LANES],
     };
-    let hint_code = hint as f64;
     let (ar, ai, br, bi) = (&ends.a_re[..m], &ends.a_im[..m], &ends.b_re[..m], &ends.b_im[..m]);
     let whole = m / LANES;
-    let mut since_renorm = 0;
-    for chunk in 0..whole {
-        let k0 = chunk * LANES;
-        acc.add_chunk(zr, zi, &Chunk::load(k0, ar, ai, br, bi, ar, ai), k0, hint_code);
-        since_renorm += 1;
-        if since_renorm == RENORM_CHUNKS {
-            renormalize_lanes(&mut acc.pa_re, &mut acc.pa_im, &mut acc.pa_exp);
-            renormalize_lanes(&mut acc.pb_re, &mut acc.pb_im, &mut acc.pb_exp);
-            since_renorm = 0;
-        }
+    let excluded = Excluded {
+        lane: (hint / 2) % LANES,
+        goal: hint % 2 == 1,
+    };
+    let hint_chunk = (hint / 2) / LANES;
+    // The hinted point's chunk on its own, so that the others test nothing.
+    let ends = [ar, ai, br, bi];
+    acc.add_chunks::<false>(zr, zi, ends, 0..hint_chunk.min(whole), excluded);
+    if hint_chunk < whole {
+        acc.add_chunks::<true>(zr, zi, ends, hint_chunk..hint_chunk + 1, excluded);
+        acc.add_chunks::<false>(zr, zi, ends, hint_chunk + 1..whole, excluded);
     }
     // The tail, padded with the far point z + 2^20 for both a and b: its factors cancel
     // in P_b/P_a and its terms in φ' and φ''; its s2, s4 terms are taken out below.
     let tail = m - whole * LANES;
     if tail > 0 {
         let far = [zr + FAR; LANES];
-        let mut c = Chunk {
-            ar: far,
-            ai: [zi; LANES],
-            br: far,
-            bi: [zi; LANES],
-            wr: far,
-            wi: [zi; LANES],
-        };
+        let (mut a_re, mut a_im, mut b_re, mut b_im) = (far, [zi; LANES], far, [zi; LANES]);
         for l in 0..tail {
             let k = whole * LANES + l;
-            (c.ar[l], c.ai[l], c.br[l], c.bi[l]) = (ar[k], ai[k], br[k], bi[k]);
+            (a_re[l], a_im[l], b_re[l], b_im[l]) = (ar[k], ai[k], br[k], bi[k]);
         }
-        acc.add_chunk(zr, zi, &c, whole * LANES, hint_code);
+        acc.add_chunk::<true>(
+            zr,
+            zi,
+            &a_re,
+            &a_im,
+            &b_re,
+            &b_im,
+            whole as f64,
+            if hint_chunk == whole {
+                excluded
+            } else {
+                Excluded { lane: LANES, goal: false }
+            },
+        );
     }
     let padding = if tail > 0 { LANES - tail } else { 0 } as f64;
     let s2 = sum_lanes(&acc.s2) - 2.0 * padding / (FAR * FAR);
@@ -741,7 +800,23 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
     let s4 = sum_lanes(&acc.s4) - 2.0 * padding / (FAR * FAR * FAR * FAR);
     let s3 = (s2 * s4).sqrt();
     let winner = (0..LANES).fold(0, |w, l| if acc.best_q[l] < acc.best_q[w] { l } else { w });
-    let (other_q, other) = (acc.best_q[winner], acc.best_code[winner] as usize);
+    let other_q = acc.best_q[winner];
+    // Which of the winning chunk's pair is the nearest (the hinted point is not).
+    let k = acc.best_chunk[winner] as usize * LANES + winner;
+    let other = if k >= m {
+        None
+    } else if 2 * k == hint {
+        Some(2 * k + 1)
+    } else if 2 * k + 1 == hint {
+        Some(2 * k)
+    } else {
+        let q = |x: f64, y: f64| fma(zr - x, zr - x, (zi - y) * (zi - y));
+        Some(if q(br[k], bi[k]) < q(ar[k], ai[k]) { 2 * k + 1 } else { 2 * k })
+    };
+    let (other_q, other) = match other {
+        Some(code) => (other_q, code),
+        None => (f64::INFINITY, hint),
+    };
     // The hinted point's own distance.
     let k = (hint / 2).min(m.saturating_sub(1));
     let hint_q = if m == 0 {
@@ -764,7 +839,7 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
     RootPass {
         sa: C64::new(sum_lanes(&acc.sa_re), sum_lanes(&acc.sa_im)) + far_terms,
         sb: C64::new(sum_lanes(&acc.sb_re), sum_lanes(&acc.sb_im)) + far_terms,
-        g2: C64::new(sum_lanes(&acc.g2_re), sum_lanes(&acc.g2_im)),
+        g2: C64::new(sum_lanes(&acc.g2_re), 2.0 * sum_lanes(&acc.g2_half_im)),
         ratio: pb.mul(pa.recip()),
         nearest,
         nearest_q,
@@ -935,7 +1010,8 @@ mod tests {
     /// the sums without it, and the bound on Σ 1/d³.
     #[test]
     fn root_pass_matches_plain_sums() {
-        for (n, seed) in [(1, 3), (3, 5), (4, 7), (9, 11), (37, 13)] {
+        // 150 points: the products are renormalised inside and after the hinted chunk.
+        for (n, seed) in [(1, 3), (3, 5), (4, 7), (9, 11), (37, 13), (150, 17)] {
             let a = sample_points(n, seed);
             let b = sample_points(n, seed + 100);
             let ends = Endpoints::new(&a, &b);

@@ -678,9 +678,9 @@ pub(crate) fn track_root(
             // about x³: the same accuracy takes x^{3/2} and x.
             let scale = l.d1.min(1.0);
             let tolerance = if cubic {
-                options.corrector_tolerance.powf(2.0 / 3.0)
+                options.root_corrector_tolerance.powf(2.0 / 3.0)
             } else {
-                options.corrector_tolerance
+                options.root_corrector_tolerance
             };
             if size <= (tolerance * scale).max(1e-15 * (1.0 + z.norm())) {
                 // The tangent -1/φ' moved to the corrected point to first order.
