@@ -656,22 +656,26 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
             let trials: Vec<Trial> = if start.len() < options.keep_paths_below {
                 angles.par_iter().map(run).collect()
             } else {
-                // As many at a time as there are threads, keeping the paths of only the
-                // few candidates that are likeliest to win: a candidate whose path was
-                // dropped is tracked again if it must be certified or wins (the same
-                // path: tracking is deterministic). Memory holds a batch and those few.
-                let mut trials: Vec<Trial> = Vec::with_capacity(angles.len());
-                for batch in angles.chunks(rayon::current_num_threads().max(1)) {
-                    let done: Vec<Trial> = batch.par_iter().map(run).collect();
+                // Each candidate, as a thread comes free, keeps the paths of only the
+                // few that are likeliest to win: a candidate whose path was dropped is
+                // tracked again if it must be certified or wins (the same path: tracking
+                // is deterministic). Memory holds the candidates in flight and those few.
+                // No batches: a thread does not wait for another's candidate to finish.
+                let done = std::sync::Mutex::new(Vec::<Trial>::with_capacity(angles.len()));
+                angles.par_iter().with_max_len(1).for_each(|phi| {
+                    let mut trial = run(phi);
                     // The straight path is certified for the summary anyway.
-                    trials.extend(done.into_iter().map(|mut t| {
-                        if t.candidate.angle == 0.0 {
-                            t.certify();
-                        }
-                        t
-                    }));
-                    keep_likeliest_paths(&mut trials, options.length_slack);
-                }
+                    if trial.candidate.angle == 0.0 {
+                        trial.certify();
+                    }
+                    let mut done = done.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+                    done.push(trial);
+                    keep_likeliest_paths(&mut done, options.length_slack);
+                });
+                let mut trials = done.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner());
+                // In the candidates' own order, whichever finished first.
+                let order = |t: &Trial| angles.iter().position(|&phi| phi == t.candidate.angle);
+                trials.sort_by_key(order);
                 trials
             };
             let straight = angles.iter().position(|&phi| phi == 0.0);
@@ -893,6 +897,8 @@ mod tests {
         let again = plan(&start, &goal, &lean).expect("plans");
         assert_eq!(kept.chosen, again.chosen, "same winner");
         assert_eq!(kept.path, again.path, "same path, bit for bit");
+        // Candidates finish in any order in bounded memory; the report lists them in theirs.
+        assert_eq!(kept.candidates, again.candidates, "same candidates, in the same order");
     }
 
     /// With every path dropped, `choose` tracks again exactly the candidates it must
