@@ -312,26 +312,36 @@ fn to_path(
 ) -> (HermitePath<2>, Vec<f64>, Vec<f64>) {
     let n = tracked.goal_of.len();
     let k_count = tracked.knots.len();
-    let pos: Vec<Vec<[f64; 2]>> = tracked
-        .positions
-        .iter()
-        .map(|p| p.iter().map(|&z| norm.to_point(z)).collect())
-        .collect();
-    let tan: Vec<Vec<[f64; 2]>> = tracked
-        .tangents
-        .iter()
-        .map(|t| t.iter().map(|&z| norm.to_vector(z)).collect())
-        .collect();
-    let start: Vec<[f64; 2]> = start.to_vec();
-    let goal: Vec<[f64; 2]> = tracked.goal_of.iter().map(|&k| goal[k]).collect();
+    // Blocks of n, one per knot of the path: the start formation, the tracked knots,
+    // the goal points reached. The derivatives are the tangents in μ (the first and
+    // last repeated for the end pieces) until they are scaled to σ below.
+    let mut positions: Vec<[f64; 2]> = Vec::with_capacity((k_count + 2) * n);
+    positions.extend_from_slice(start);
+    for knot in &tracked.positions {
+        positions.extend(knot.iter().map(|&z| norm.to_point(z)));
+    }
+    positions.extend(tracked.goal_of.iter().map(|&k| goal[k]));
+    let mut derivatives: Vec<[f64; 2]> = Vec::with_capacity((k_count + 2) * n);
+    for i in std::iter::once(0).chain(0..k_count).chain(std::iter::once(k_count - 1)) {
+        derivatives.extend(tracked.tangents[i].iter().map(|&z| norm.to_vector(z)));
+    }
+    let block = |b: usize| b * n..(b + 1) * n;
     let dist = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+    let chord = |b: usize| -> f64 { (0..n).map(|j| dist(positions[b * n + j], positions[(b + 1) * n + j])).sum() };
     // Group length of each piece: start chord, tracked segments (in μ), goal chord.
-    let mut lengths = vec![(0..n).map(|j| dist(start[j], pos[0][j])).sum::<f64>()];
+    let mut lengths = vec![chord(0)];
     for i in 0..k_count - 1 {
         let h = tracked.knots[i + 1] - tracked.knots[i];
-        lengths.push(crate::path::group_segment_length(h, &pos[i], &tan[i], &pos[i + 1], &tan[i + 1]));
+        let (now, next) = (block(i + 1), block(i + 2));
+        lengths.push(crate::path::group_segment_length(
+            h,
+            &positions[now.clone()],
+            &derivatives[now],
+            &positions[next.clone()],
+            &derivatives[next],
+        ));
     }
-    lengths.push((0..n).map(|j| dist(pos[k_count - 1][j], goal[j])).sum());
+    lengths.push(chord(k_count));
     // A floor on dσ/dμ, so that stretches where the group barely moves (and the
     // direction of the few moving agents turns) still take a share of σ: without it
     // those turns would happen in no time, with enormous accelerations.
@@ -341,10 +351,11 @@ fn to_path(
     for i in 0..k_count - 1 {
         lengths[i + 1] += floor * (tracked.knots[i + 1] - tracked.knots[i]);
     }
+    // The group speed in μ at tracked knot i.
+    let group_speed = |i: usize| -> f64 { derivatives[block(i + 1)].iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).sum() };
     // The end pieces are straight to first order (z - a ∝ λ, z - b ∝ 1/λ), and their
     // chord equals the group speed S in μ at the window's ends. Give them the σ-length
     // that makes the chord's speed match the tangent's: chord (S + floor) / S.
-    let group_speed = |i: usize| -> f64 { tan[i].iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).sum() };
     let last_piece = lengths.len() - 1;
     for (piece, knot) in [(0, 0), (last_piece, k_count - 1)] {
         let speed = group_speed(knot);
@@ -354,7 +365,7 @@ fn to_path(
     }
     let total: f64 = lengths.iter().sum();
     if !(total > 0.0) {
-        let still: Vec<[f64; 2]> = start.clone();
+        let still: Vec<[f64; 2]> = start.to_vec();
         return (
             HermitePath {
                 knots: vec![0.0, 1.0],
@@ -373,10 +384,9 @@ fn to_path(
         knots.push(acc / total);
     }
     knots.push(1.0);
-    let factors: Vec<f64> = tan
-        .iter()
-        .map(|t| {
-            let speed: f64 = t.iter().map(|v| (v[0] * v[0] + v[1] * v[1]).sqrt()).sum::<f64>() + floor;
+    let factors: Vec<f64> = (0..k_count)
+        .map(|i| {
+            let speed = group_speed(i) + floor;
             if speed > 0.0 {
                 total / speed
             } else {
@@ -384,15 +394,13 @@ fn to_path(
             }
         })
         .collect();
-    let scaled = |i: usize| -> Vec<[f64; 2]> { tan[i].iter().map(|v| [v[0] * factors[i], v[1] * factors[i]]).collect() };
-    let mut positions = start.clone();
-    let mut derivatives = scaled(0);
-    for (i, knot_positions) in pos.iter().enumerate() {
-        positions.extend_from_slice(knot_positions);
-        derivatives.extend(scaled(i));
+    // dz/dσ = dz/dμ · dμ/dσ; the end blocks take the first and last knots' factors.
+    for (b, derivatives) in derivatives.chunks_mut(n.max(1)).enumerate() {
+        let factor = factors[b.saturating_sub(1).min(k_count - 1)];
+        for v in derivatives {
+            *v = [v[0] * factor, v[1] * factor];
+        }
     }
-    positions.extend_from_slice(&goal);
-    derivatives.extend(scaled(k_count - 1));
     // Knots must increase strictly even if a piece is too short to register in f64.
     for i in 1..knots.len() - 1 {
         if knots[i] <= knots[i - 1] {

@@ -33,7 +33,7 @@
 
 use super::kernel::{root_pass, Endpoints, ScaledComplex};
 use super::tracker::{
-    assign_goals, hermite, in_agent_order, mu_window, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
+    agent_goals, assign_goals, hermite, mu_window, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
     END_FRACTION,
 };
 use num_complex::Complex64 as C64;
@@ -1009,14 +1009,23 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         reason: format!("an agent did not end next to a free goal point (distance {distance:.3e})"),
     })?;
     let knots = shared_knots(&paths, window);
-    // Each root's column of positions and tangents at the shared knots.
+    // Each root's column of positions and tangents at the shared knots, placed straight
+    // into agent order (agents that never move keep their place, with no tangent).
     let columns: Vec<(Vec<C64>, Vec<C64>)> = paths.par_iter().map(|p| p.sample(&knots)).collect();
-    let kernel_positions: Vec<Vec<C64>> = (0..knots.len())
-        .map(|i| columns.iter().map(|c| c.0[i]).chain(prepared.fixed.iter().copied()).collect())
-        .collect();
-    let kernel_tangents: Vec<Vec<C64>> = (0..knots.len()).map(|i| columns.iter().map(|c| c.1[i]).collect()).collect();
+    let n = reduced.start.len();
+    let mut positions = vec![vec![C64::new(0.0, 0.0); n]; knots.len()];
+    let mut tangents = positions.clone();
+    positions.par_iter_mut().zip(&mut tangents).enumerate().for_each(|(i, (p, t))| {
+        for (column, &agent) in columns.iter().zip(&reduced.moving_agents) {
+            p[agent] = column.0[i];
+            t[agent] = column.1[i];
+        }
+        for (&(agent, _), &z) in reduced.fixed.iter().zip(&prepared.fixed) {
+            p[agent] = z;
+        }
+    });
     drop(columns);
-    let knot_separation = knot_separation(&kernel_positions);
+    let knot_separation = knot_separation(&positions);
     let mut stats = TrackStats {
         per_root: true,
         ..TrackStats::default()
@@ -1032,15 +1041,14 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     }
     stats.rejected = stats.rejected_predictor + stats.rejected_corrector + stats.rejected_isolation;
     stats.sweeps = stats.root_evaluations.div_ceil(m.max(1));
-    Ok(in_agent_order(
-        reduced,
+    Ok(Tracked {
         knots,
-        &kernel_positions,
-        &kernel_tangents,
-        &goal_of_root,
+        positions,
+        tangents,
+        goal_of: agent_goals(reduced, &goal_of_root),
         knot_separation,
         stats,
-    ))
+    })
 }
 
 /// The smallest distance between two roots at any of the knots (an upper bound on the

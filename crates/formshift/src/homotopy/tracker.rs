@@ -703,21 +703,26 @@ pub(crate) fn in_agent_order(
         positions.push(p);
         tangents_out.push(t);
     }
-    let mut goal_of = vec![0; n];
+    Tracked {
+        knots,
+        positions,
+        tangents: tangents_out,
+        goal_of: agent_goals(reduced, goal_of_root),
+        knot_separation,
+        stats,
+    }
+}
+
+/// The goal point of each agent (start order) from the goal of each moving root.
+pub(crate) fn agent_goals(reduced: &Reduced, goal_of_root: &[usize]) -> Vec<usize> {
+    let mut goal_of = vec![0; reduced.start.len()];
     for (idx, &agent) in reduced.moving_agents.iter().enumerate() {
         goal_of[agent] = reduced.moving_goals[goal_of_root[idx]];
     }
     for &(agent, goal) in &reduced.fixed {
         goal_of[agent] = goal;
     }
-    Tracked {
-        knots,
-        positions,
-        tangents: tangents_out,
-        goal_of,
-        knot_separation,
-        stats,
-    }
+    goal_of
 }
 
 /// |z| by a plain square root: hypot's care for overflow costs several times as much
