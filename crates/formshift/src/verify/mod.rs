@@ -497,35 +497,27 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         .into_par_iter()
         .map(|seg| LawOnPiece::of(law, knot_times[seg], knot_times[seg + 1], middle_times[seg]))
         .collect();
-    // A segment's pieces, each with the law on it.
-    let segment_pieces = |seg: usize, j: usize| -> Vec<(MotionPiece<D>, LawOnPiece)> {
+    // A segment's pieces, each with the law on it, into `pieces` (cleared first; one
+    // buffer per agent rather than an allocation per segment).
+    let segment_pieces = |seg: usize, j: usize, pieces: &mut Vec<(MotionPiece<D>, LawOnPiece, u32)>| {
+        pieces.clear();
         let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
-        let mut pieces = Vec::new();
         let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1, knot_times[seg], knot_times[seg + 1]);
         let lo = law_knots.partition_point(|&k| k <= s0);
         for (&k, &tk) in law_knots[lo..].iter().zip(&law_knot_times[lo..]).take_while(|&(&k, _)| k < s1) {
             let r = (k - rest.s0) / (rest.s1 - rest.s0);
             if r > 1e-12 && r < 1.0 - 1e-12 {
                 let (left, right) = rest.split_at(r, tk);
-                pieces.push(left);
+                pieces.push((left, left.law_on(law, left.middle_time(law)), 0));
                 rest = right;
             }
         }
-        pieces.push(rest);
-        let whole = pieces.len() == 1;
-        pieces
-            .into_iter()
-            .map(|p| {
-                (
-                    p,
-                    if whole {
-                        whole_laws[seg]
-                    } else {
-                        p.law_on(law, p.middle_time(law))
-                    },
-                )
-            })
-            .collect()
+        let law_on_rest = if pieces.is_empty() {
+            whole_laws[seg]
+        } else {
+            rest.law_on(law, rest.middle_time(law))
+        };
+        pieces.push((rest, law_on_rest, 0));
     };
     type Best = [(f64, usize, f64); 2];
     let better = |mut x: Best, y: Best| -> Best {
@@ -536,33 +528,47 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         }
         x
     };
-    // Values at piece middles give the thresholds (per agent, in parallel) ...
-    let best: Best = (0..n)
+    // Values at piece middles give the thresholds (per agent, in parallel), and each
+    // segment's largest upper bound is kept ...
+    let first: Vec<(Best, Vec<[f64; 2]>)> = (0..n)
         .into_par_iter()
         .map(|j| {
             let mut best = [(0.0f64, j, 0.0f64); 2];
-            for seg in 0..seg_count {
-                for (piece, at) in segment_pieces(seg, j) {
-                    let (_, val) = piece.evaluate(&at);
-                    for q in 0..2 {
-                        if val[q] > best[q].0 {
-                            best[q] = (val[q], j, at.tm);
+            let mut pieces = Vec::new();
+            let bounds = (0..seg_count)
+                .map(|seg| {
+                    segment_pieces(seg, j, &mut pieces);
+                    let mut segment_bound = [0.0f64; 2];
+                    for (piece, at, _) in &pieces {
+                        let (ub, val) = piece.evaluate(at);
+                        for q in 0..2 {
+                            if val[q] > best[q].0 {
+                                best[q] = (val[q], j, at.tm);
+                            }
+                            segment_bound[q] = segment_bound[q].max(ub[q]);
                         }
                     }
-                }
-            }
-            best
+                    segment_bound
+                })
+                .collect();
+            (best, bounds)
         })
-        .reduce(|| [(0.0, 0, 0.0); 2], better);
-    // ... then branch and bound refines only the pieces whose bound exceeds them.
-    let (best, bound) = (0..n)
-        .into_par_iter()
-        .map(|j| {
+        .collect();
+    let best: Best = first.iter().map(|f| f.0).fold([(0.0, 0, 0.0); 2], better);
+    // ... then branch and bound refines only the pieces whose bound exceeds them (a
+    // segment whose bounds are all below is skipped: its middles are in `best` already).
+    let (best, bound) = first
+        .par_iter()
+        .enumerate()
+        .map(|(j, (_, bounds))| {
             let mut local = best;
             let mut bound = [0.0f64; 2];
-            for seg in 0..seg_count {
-                let mut stack: Vec<(MotionPiece<D>, LawOnPiece, u32)> =
-                    segment_pieces(seg, j).into_iter().map(|(p, at)| (p, at, 0u32)).collect();
+            let mut stack = Vec::new();
+            for (seg, segment_bound) in bounds.iter().enumerate() {
+                if (0..2).all(|q| segment_bound[q] <= local[q].0 * (1.0 + accuracy)) {
+                    continue;
+                }
+                segment_pieces(seg, j, &mut stack);
                 while let Some((piece, at, depth)) = stack.pop() {
                     let tm = at.tm;
                     let (ub, val) = piece.evaluate(&at);
