@@ -1015,15 +1015,32 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     let n = reduced.start.len();
     let mut positions = vec![vec![C64::new(0.0, 0.0); n]; knots.len()];
     let mut tangents = positions.clone();
-    positions.par_iter_mut().zip(&mut tangents).enumerate().for_each(|(i, (p, t))| {
-        for (column, &agent) in columns.iter().zip(&reduced.moving_agents) {
-            p[agent] = column.0[i];
-            t[agent] = column.1[i];
-        }
-        for (&(agent, _), &z) in reduced.fixed.iter().zip(&prepared.fixed) {
-            p[agent] = z;
-        }
-    });
+    // In blocks of knots, so that the rows written for one root are still in cache for
+    // the next (a knot at a time read every column with a stride).
+    const BLOCK: usize = 128;
+    positions
+        .par_chunks_mut(BLOCK)
+        .zip(tangents.par_chunks_mut(BLOCK))
+        .enumerate()
+        .for_each(|(b, (p, t))| {
+            let first = b * BLOCK;
+            for (column, &agent) in columns.iter().zip(&reduced.moving_agents) {
+                let rows = first..first + p.len();
+                for ((p, t), (&z, &dz)) in p
+                    .iter_mut()
+                    .zip(t.iter_mut())
+                    .zip(column.0[rows.clone()].iter().zip(&column.1[rows]))
+                {
+                    p[agent] = z;
+                    t[agent] = dz;
+                }
+            }
+            for p in p.iter_mut() {
+                for (&(agent, _), &z) in reduced.fixed.iter().zip(&prepared.fixed) {
+                    p[agent] = z;
+                }
+            }
+        });
     drop(columns);
     let knot_separation = knot_separation(&positions);
     let mut stats = TrackStats {
