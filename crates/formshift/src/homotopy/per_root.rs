@@ -439,9 +439,10 @@ impl Tube {
 pub(crate) struct RootPath {
     /// The root's start point.
     start: C64,
-    /// `ln |c|` and `arg c` of the first-order start offset `z - a = c e^μ`.
+    /// `ln |c|` and `c/|c|` of the first-order start offset `z - a = c e^μ` (the
+    /// direction once, not a sine and cosine per sample).
     offset_ln: f64,
-    offset_arg: f64,
+    offset_dir: C64,
     /// Knots in μ, increasing; before the first the root is at its first-order start.
     pub knots: Vec<f64>,
     /// The root at each knot.
@@ -477,7 +478,7 @@ impl RootPath {
     fn outside(&self, mu: f64) -> (C64, C64) {
         let last = self.knots.len() - 1;
         if mu < self.knots[0] {
-            let offset = C64::from_polar((self.offset_ln + mu).exp(), self.offset_arg);
+            let offset = self.offset_dir * (self.offset_ln + mu).exp();
             return (self.start + offset, offset);
         }
         match self.end {
@@ -613,7 +614,7 @@ pub(crate) fn track_root(
     let mut path = RootPath {
         start: a_j,
         offset_ln,
-        offset_arg,
+        offset_dir: C64::from_polar(1.0, offset_arg),
         knots: Vec::new(),
         z: Vec::new(),
         t: Vec::new(),
@@ -881,7 +882,7 @@ pub(crate) fn track_root(
                 path.end = Some(EndExpansion {
                     goal: problem.b[k],
                     ln: ln_gamma + r.ln_abs(),
-                    arg: gamma.arg() + r.mantissa.arg() + PI,
+                    dir: C64::from_polar(1.0, gamma.arg() + r.mantissa.arg() + PI),
                 });
                 break;
             }
@@ -928,18 +929,19 @@ struct Knot {
     d1: f64,
 }
 
-/// The first-order path after a root's last knot: `z = goal + exp(ln - μ + i arg)`,
+/// The first-order path after a root's last knot: `z = goal + dir exp(ln - μ)`,
 /// as `z - b_k ≈ -γ / (λ e_k)` next to goal point b_k.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct EndExpansion {
     goal: C64,
     ln: f64,
-    arg: f64,
+    /// The unit direction of the offset from the goal point.
+    dir: C64,
 }
 
 impl EndExpansion {
     fn at(&self, mu: f64) -> (C64, C64) {
-        let offset = C64::from_polar((self.ln - mu).exp(), self.arg);
+        let offset = self.dir * (self.ln - mu).exp();
         (self.goal + offset, -offset)
     }
 }
@@ -1012,30 +1014,23 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         reason: format!("an agent did not end next to a free goal point (distance {distance:.3e})"),
     })?;
     let knots = shared_knots(&paths, window);
-    // Each root's column of positions and tangents at the shared knots, placed straight
-    // into agent order (agents that never move keep their place, with no tangent).
-    let columns: Vec<(Vec<C64>, Vec<C64>)> = paths.par_iter().map(|p| p.sample(&knots)).collect();
+    // Each root at the shared knots, straight into agent order (agents that never move
+    // keep their place, with no tangent), in blocks of knots: the rows written for one
+    // root are still in cache for the next.
+    const BLOCK: usize = 128;
     let n = reduced.start.len();
     let mut positions = vec![vec![C64::new(0.0, 0.0); n]; knots.len()];
     let mut tangents = positions.clone();
-    // In blocks of knots, so that the rows written for one root are still in cache for
-    // the next (a knot at a time read every column with a stride).
-    const BLOCK: usize = 128;
     positions
         .par_chunks_mut(BLOCK)
         .zip(tangents.par_chunks_mut(BLOCK))
         .enumerate()
         .for_each(|(b, (p, t))| {
-            let first = b * BLOCK;
-            for (column, &agent) in columns.iter().zip(&reduced.moving_agents) {
-                let rows = first..first + p.len();
-                for ((p, t), (&z, &dz)) in p
-                    .iter_mut()
-                    .zip(t.iter_mut())
-                    .zip(column.0[rows.clone()].iter().zip(&column.1[rows]))
-                {
-                    p[agent] = z;
-                    t[agent] = dz;
+            let mus = &knots[b * BLOCK..b * BLOCK + p.len()];
+            for (path, &agent) in paths.iter().zip(&reduced.moving_agents) {
+                let mut cursor = Cursor::from(path, mus[0]);
+                for ((p, t), &mu) in p.iter_mut().zip(t.iter_mut()).zip(mus) {
+                    (p[agent], t[agent]) = cursor.at(path, mu);
                 }
             }
             for p in p.iter_mut() {
@@ -1044,7 +1039,6 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
                 }
             }
         });
-    drop(columns);
     let knot_separation = knot_separation(&positions);
     let mut stats = TrackStats {
         per_root: true,
@@ -1143,6 +1137,14 @@ struct Cursor {
 }
 
 impl Cursor {
+    /// A cursor for increasing μ from `mu` on.
+    fn from(p: &RootPath, mu: f64) -> Cursor {
+        let last = p.knots.len() - 1;
+        Cursor {
+            piece: p.knots.partition_point(|&k| k <= mu).saturating_sub(1).min(last.saturating_sub(1)),
+        }
+    }
+
     fn at(&mut self, p: &RootPath, mu: f64) -> (C64, C64) {
         let last = p.knots.len() - 1;
         if mu < p.knots[0] || mu >= p.knots[last] {
