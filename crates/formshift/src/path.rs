@@ -1,5 +1,6 @@
 //! Group paths: every agent's position as a function of one shared parameter s ∈ [0, 1].
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A point or vector in D dimensions.
@@ -121,7 +122,9 @@ impl<const D: usize> HermitePath<D> {
     /// The sum of all agents' arc lengths, segment by segment (memory in order).
     pub fn total_arc_length(&self) -> f64 {
         let n = self.agents;
-        (0..self.segment_count())
+        // Segments in parallel, summed in order (the same sum whatever the threads).
+        let lengths: Vec<f64> = (0..self.segment_count())
+            .into_par_iter()
             .map(|seg| {
                 let (now, next) = (seg * n..(seg + 1) * n, (seg + 1) * n..(seg + 2) * n);
                 group_segment_length(
@@ -132,7 +135,8 @@ impl<const D: usize> HermitePath<D> {
                     &self.derivatives[next],
                 )
             })
-            .sum()
+            .collect();
+        lengths.iter().sum()
     }
 }
 

@@ -330,17 +330,17 @@ fn to_path(
     let chord = |b: usize| -> f64 { (0..n).map(|j| dist(positions[b * n + j], positions[(b + 1) * n + j])).sum() };
     // Group length of each piece: start chord, tracked segments (in μ), goal chord.
     let mut lengths = vec![chord(0)];
-    for i in 0..k_count - 1 {
+    lengths.par_extend((0..k_count - 1).into_par_iter().map(|i| {
         let h = tracked.knots[i + 1] - tracked.knots[i];
         let (now, next) = (block(i + 1), block(i + 2));
-        lengths.push(crate::path::group_segment_length(
+        crate::path::group_segment_length(
             h,
             &positions[now.clone()],
             &derivatives[now],
             &positions[next.clone()],
             &derivatives[next],
-        ));
-    }
+        )
+    }));
     lengths.push(chord(k_count));
     // A floor on dσ/dμ, so that stretches where the group barely moves (and the
     // direction of the few moving agents turns) still take a share of σ: without it
