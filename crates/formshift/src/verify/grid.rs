@@ -184,9 +184,10 @@ fn for_cells_of<const D: usize>(origin: Point<D>, cell: f64, dims: [usize; D], b
 /// The closest pair over a sequence of point sets of the same size (the group at
 /// successive knots): `(set, i, j, distance)` with i < j, `None` for fewer than two
 /// points. The first set's closest pair gives a cutoff; each later set is only
-/// searched for pairs closer than the best so far, by a sweep in the first coordinate
+/// searched for pairs closer than the best so far, by a sweep along an oblique axis
 /// over an order kept by insertion sort (which costs little when the sets change
-/// little from one to the next). Amortised O(n) per set.
+/// little from one to the next). Amortised O(n) per set. The axis is oblique so that
+/// formations on a grid do not put whole rows at the same place on it.
 pub fn closest_pair_over<const D: usize>(sets: usize, mut set: impl FnMut(usize) -> Vec<Point<D>>) -> Option<(usize, usize, usize, f64)> {
     if sets == 0 {
         return None;
@@ -203,7 +204,7 @@ pub fn closest_pair_over<const D: usize>(sets: usize, mut set: impl FnMut(usize)
         }
         let points = set(k);
         xs.clear();
-        xs.extend(order.iter().map(|&a| points[a as usize][0]));
+        xs.extend(order.iter().map(|&a| sweep_key(&points[a as usize])));
         // Insertion sort while the order changes little; a full sort once it has
         // moved points more than 16 n places in all (sets unrelated to the last).
         let mut shifts = 0;
@@ -219,17 +220,21 @@ pub fn closest_pair_over<const D: usize>(sets: usize, mut set: impl FnMut(usize)
             order[b] = id;
             shifts += a - b;
             if shifts > 16 * n {
-                order.sort_unstable_by(|&u, &v| points[u as usize][0].total_cmp(&points[v as usize][0]));
                 xs.clear();
-                xs.extend(order.iter().map(|&a| points[a as usize][0]));
+                xs.extend(points.iter().map(sweep_key));
+                order.sort_unstable_by(|&u, &v| xs[u as usize].total_cmp(&xs[v as usize]));
+                xs.clear();
+                xs.extend(order.iter().map(|&a| sweep_key(&points[a as usize])));
                 break;
             }
         }
+        // The keys' rounding (a few ulps of the largest) is allowed for in the cutoff.
+        let slack = 8.0 * f64::EPSILON * xs.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let mut best2 = best.3 * best.3;
         for a in 0..n {
             let p = points[order[a] as usize];
             for b in a + 1..n {
-                let dx = xs[b] - xs[a];
+                let dx = (xs[b] - xs[a] - slack).max(0.0);
                 if dx * dx >= best2 {
                     break;
                 }
@@ -244,6 +249,18 @@ pub fn closest_pair_over<const D: usize>(sets: usize, mut set: impl FnMut(usize)
         }
     }
     Some(best)
+}
+
+/// A point's place on the sweep axis of [`closest_pair_over`]: its projection on a
+/// unit vector with irrational ratios of components (no lattice of small integers puts
+/// two points at one place), shortened by 1e-9 so that a difference of keys never
+/// exceeds the distance it stands for.
+fn sweep_key<const D: usize>(p: &Point<D>) -> f64 {
+    // (cos 0.5, sin 0.5) in 2-D, (1, √2, √3)/√6 in 3-D.
+    const PLANE: [f64; 2] = [0.877_582_561_890_372_8, 0.479_425_538_604_203];
+    const SPACE: [f64; 3] = [0.408_248_290_463_863_1, 0.577_350_269_189_625_8, std::f64::consts::FRAC_1_SQRT_2];
+    let axis = |c: usize| if D == 2 { PLANE[c] } else { SPACE.get(c).copied().unwrap_or(0.0) };
+    (1.0 - 1e-9) * (0..D).map(|c| axis(c) * p[c]).sum::<f64>()
 }
 
 /// Up to this many points [`closest_pair`] compares every pair.
@@ -306,6 +323,27 @@ mod tests {
             }
         }
         best
+    }
+
+    /// Lattices (rows and columns of points at equal coordinates, and diagonals of
+    /// equal key for a rational axis), with one point of a later set moved next to a
+    /// neighbour and one in 3-D: the sweep finds the brute-force pair.
+    #[test]
+    fn closest_pair_over_lattices_matches_brute_force() {
+        let lattice = |shift: f64| -> Vec<[f64; 2]> { (0..400).map(|k| [(k % 20) as f64 + shift, (k / 20) as f64]).collect() };
+        let mut sets = vec![lattice(0.0), lattice(0.25), lattice(0.5)];
+        sets[1][210] = [sets[1][211][0] - 0.3, sets[1][211][1] + 0.1];
+        let (k, i, j, d) = closest_pair_over(sets.len(), |k| sets[k].clone()).expect("points");
+        let brute = sets.iter().map(|s| brute_closest(s)).fold(f64::INFINITY, f64::min);
+        assert!(
+            (d - brute).abs() <= 1e-12 && (k, i, j) == (1, 210, 211),
+            "({k}, {i}, {j}) at {d} vs {brute}"
+        );
+        let cube: Vec<[f64; 3]> = (0..512).map(|k| [(k % 8) as f64, ((k / 8) % 8) as f64, (k / 64) as f64]).collect();
+        let mut moved = cube.clone();
+        moved[100][2] += 0.6;
+        let (k, _, _, d) = closest_pair_over(2, |k| if k == 0 { cube.clone() } else { moved.clone() }).expect("points");
+        assert!((d - 0.4).abs() <= 1e-12 && k == 1, "3-D: set {k} at {d}");
     }
 
     proptest! {
