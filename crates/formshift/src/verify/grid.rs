@@ -331,7 +331,7 @@ mod tests {
     #[test]
     fn closest_pair_over_lattices_matches_brute_force() {
         let lattice = |shift: f64| -> Vec<[f64; 2]> { (0..400).map(|k| [(k % 20) as f64 + shift, (k / 20) as f64]).collect() };
-        let mut sets = vec![lattice(0.0), lattice(0.25), lattice(0.5)];
+        let mut sets = [lattice(0.0), lattice(0.25), lattice(0.5)];
         sets[1][210] = [sets[1][211][0] - 0.3, sets[1][211][1] + 0.1];
         let (k, i, j, d) = closest_pair_over(sets.len(), |k| sets[k].clone()).expect("points");
         let brute = sets.iter().map(|s| brute_closest(s)).fold(f64::INFINITY, f64::min);
