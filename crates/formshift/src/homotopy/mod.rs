@@ -664,11 +664,11 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
             let trials: Vec<Trial> = if start.len() < options.keep_paths_below {
                 angles.par_iter().map(run).collect()
             } else {
-                // Each candidate, as a thread comes free, keeps the paths of only the
-                // few that are likeliest to win: a candidate whose path was dropped is
+                // Each thread takes the next candidate as soon as it is free (no batches:
+                // it does not wait for another thread's candidate), and only the paths of
+                // the few likeliest to win are kept: a candidate whose path was dropped is
                 // tracked again if it must be certified or wins (the same path: tracking
                 // is deterministic). Memory holds the candidates in flight and those few.
-                // No batches: a thread does not wait for another's candidate to finish.
                 let done = std::sync::Mutex::new(Vec::<Trial>::with_capacity(angles.len()));
                 angles.par_iter().with_max_len(1).for_each(|phi| {
                     let mut trial = run(phi);

@@ -325,9 +325,9 @@ mod tests {
         best
     }
 
-    /// Lattices (rows and columns of points at equal coordinates, and diagonals of
-    /// equal key for a rational axis), with one point of a later set moved next to a
-    /// neighbour and one in 3-D: the sweep finds the brute-force pair.
+    /// Lattices (whole rows and columns of points share a coordinate), with one point
+    /// of a later set moved next to a neighbour, in 2-D and in 3-D: the sweep finds the
+    /// brute-force pair.
     #[test]
     fn closest_pair_over_lattices_matches_brute_force() {
         let lattice = |shift: f64| -> Vec<[f64; 2]> { (0..400).map(|k| [(k % 20) as f64 + shift, (k / 20) as f64]).collect() };
