@@ -15,7 +15,10 @@ use rayon::prelude::*;
 
 /// Number of independent accumulator lanes (two SSE2 or one AVX2 register of f64).
 /// Eight lanes in AVX-512 registers were slower (6.3 against 3.5 ms a sweep at
-/// n = 1000 before the products were fused) and no faster after.
+/// n = 1000 before the products were fused) and no faster after. For the per-root
+/// pass eight lanes are faster only in 512-bit registers (143 against 171 µs per 64
+/// passes at n = 1000), which the compiler keeps to 256 bits on this target without an
+/// unstable flag; as two 256-bit registers each they were slower (322 against 225 µs).
 const LANES: usize = 4;
 /// Chunks of `LANES` between two renormalisations of the running products: at most
 /// sixteen factors per lane, each a distance between 1e-9 (the duplicate tolerance,
