@@ -92,18 +92,14 @@ impl<const D: usize> HermitePath<D> {
     /// Bézier control points of agent `agent` on segment `seg`, in the segment's
     /// local parameter u ∈ [0, 1].
     pub fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; 4] {
-        let h = self.knots[seg + 1] - self.knots[seg];
-        let p0 = self.positions[seg * self.agents + agent];
-        let p3 = self.positions[(seg + 1) * self.agents + agent];
-        let d0 = self.derivatives[seg * self.agents + agent];
-        let d3 = self.derivatives[(seg + 1) * self.agents + agent];
-        let mut p1 = p0;
-        let mut p2 = p3;
-        for c in 0..D {
-            p1[c] += d0[c] * h / 3.0;
-            p2[c] -= d3[c] * h / 3.0;
-        }
-        [p0, p1, p2, p3]
+        let (now, next) = (seg * self.agents + agent, (seg + 1) * self.agents + agent);
+        hermite_control_points(
+            self.knots[seg + 1] - self.knots[seg],
+            self.positions[now],
+            self.derivatives[now],
+            self.positions[next],
+            self.derivatives[next],
+        )
     }
 
     fn local(&self, s: f64) -> (usize, f64, f64) {
@@ -144,15 +140,19 @@ impl<const D: usize> HermitePath<D> {
 /// `h` from positions `p0` and derivatives `d0` to `p1` and `d1`.
 pub fn group_segment_length<const D: usize>(h: f64, p0: &[Point<D>], d0: &[Point<D>], p1: &[Point<D>], d1: &[Point<D>]) -> f64 {
     (0..p0.len())
-        .map(|j| {
-            let mut cp = [p0[j], p0[j], p1[j], p1[j]];
-            for c in 0..D {
-                cp[1][c] += d0[j][c] * h / 3.0;
-                cp[2][c] -= d1[j][c] * h / 3.0;
-            }
-            cubic_length(&cp)
-        })
+        .map(|j| cubic_length(&hermite_control_points(h, p0[j], d0[j], p1[j], d1[j])))
         .sum()
+}
+
+/// Bézier control points of the cubic Hermite piece of parameter length `h` from
+/// position `p0` and derivative `d0` to `p1` and `d1`.
+fn hermite_control_points<const D: usize>(h: f64, p0: Point<D>, d0: Point<D>, p1: Point<D>, d1: Point<D>) -> [Point<D>; 4] {
+    let mut cp = [p0, p0, p1, p1];
+    for c in 0..D {
+        cp[1][c] += d0[c] * h / 3.0;
+        cp[2][c] -= d1[c] * h / 3.0;
+    }
+    cp
 }
 
 /// Length of a cubic Bézier curve (Gauss–Legendre, 5 points).

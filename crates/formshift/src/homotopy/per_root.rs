@@ -278,8 +278,7 @@ fn longest_tube(clear: f64, r: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f6
         // φ(c), reaches `clear`.
         let corner = clear - r;
         let cleared = (corner * corner - margin * margin).max(0.0).sqrt() - margin;
-        // A margin that cannot reach past the best so far is not searched (the
-        // condition only fails more as the step grows).
+        // A margin that cannot reach past the best so far is not searched.
         let best_reach = best.map_or(0.0, |b| b.1);
         if !(cleared > best_reach) || !ok(best_reach, margin) {
             continue;
@@ -298,7 +297,7 @@ fn longest_tube(clear: f64, r: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f6
             }
             lo
         };
-        if reach > best.map_or(0.0, |b| b.1) {
+        if reach > best_reach {
             best = Some((margin, reach));
         }
     }

@@ -449,8 +449,8 @@ impl<const D: usize> MotionPiece<D> {
     }
 
     /// What [`Self::evaluate`] needs of the time law on this piece.
-    fn law_on(&self, law: &TimeLaw, tm: f64) -> LawOnPiece {
-        LawOnPiece::of(law, self.t0, self.t1, tm)
+    fn law_on(&self, law: &TimeLaw) -> LawOnPiece {
+        LawOnPiece::of(law, self.t0, self.t1, self.middle_time(law))
     }
 }
 
@@ -491,11 +491,13 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
     // Times of the path's and the law's knots, once for all agents.
     let knot_times: Vec<f64> = path.knots.iter().map(|&s| law.t_of_s(s)).collect();
     let law_knot_times: Vec<f64> = law_knots.iter().map(|&s| law.t_of_s(s)).collect();
-    let middle_times: Vec<f64> = path.knots.windows(2).map(|k| law.t_of_s(0.5 * (k[0] + k[1]))).collect();
     // The law on each whole segment, once for all agents.
     let whole_laws: Vec<LawOnPiece> = (0..seg_count)
         .into_par_iter()
-        .map(|seg| LawOnPiece::of(law, knot_times[seg], knot_times[seg + 1], middle_times[seg]))
+        .map(|seg| {
+            let middle = law.t_of_s(0.5 * (path.knots[seg] + path.knots[seg + 1]));
+            LawOnPiece::of(law, knot_times[seg], knot_times[seg + 1], middle)
+        })
         .collect();
     // A segment's pieces, each with the law on it, into `pieces` (cleared first; one
     // buffer per agent rather than an allocation per segment).
@@ -508,15 +510,11 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
             let r = (k - rest.s0) / (rest.s1 - rest.s0);
             if r > 1e-12 && r < 1.0 - 1e-12 {
                 let (left, right) = rest.split_at(r, tk);
-                pieces.push((left, left.law_on(law, left.middle_time(law)), 0));
+                pieces.push((left, left.law_on(law), 0));
                 rest = right;
             }
         }
-        let law_on_rest = if pieces.is_empty() {
-            whole_laws[seg]
-        } else {
-            rest.law_on(law, rest.middle_time(law))
-        };
+        let law_on_rest = if pieces.is_empty() { whole_laws[seg] } else { rest.law_on(law) };
         pieces.push((rest, law_on_rest, 0));
     };
     type Best = [(f64, usize, f64); 2];
@@ -587,8 +585,8 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
                     }
                     if split_needed {
                         let (l, r) = piece.split(tm);
-                        stack.push((l, l.law_on(law, l.middle_time(law)), depth + 1));
-                        stack.push((r, r.law_on(law, r.middle_time(law)), depth + 1));
+                        stack.push((l, l.law_on(law), depth + 1));
+                        stack.push((r, r.law_on(law), depth + 1));
                     }
                 }
             }
