@@ -139,9 +139,13 @@ impl<const D: usize> HermitePath<D> {
 /// The sum over agents of the lengths of the cubic Hermite pieces of parameter length
 /// `h` from positions `p0` and derivatives `d0` to `p1` and `d1`.
 pub fn group_segment_length<const D: usize>(h: f64, p0: &[Point<D>], d0: &[Point<D>], p1: &[Point<D>], d1: &[Point<D>]) -> f64 {
-    (0..p0.len())
-        .map(|j| cubic_length(&hermite_control_points(h, p0[j], d0[j], p1[j], d1[j])))
-        .sum()
+    (0..p0.len()).map(|j| hermite_length(h, p0[j], d0[j], p1[j], d1[j])).sum()
+}
+
+/// The length of the cubic Hermite piece of parameter length `h` from position `p0`
+/// and derivative `d0` to `p1` and `d1` (Gauss–Legendre, 5 points).
+pub fn hermite_length<const D: usize>(h: f64, p0: Point<D>, d0: Point<D>, p1: Point<D>, d1: Point<D>) -> f64 {
+    cubic_length(&hermite_control_points(h, p0, d0, p1, d1))
 }
 
 /// Bézier control points of the cubic Hermite piece of parameter length `h` from
@@ -263,6 +267,20 @@ pub fn bezier_second_derivative<const D: usize>(cp: &[Point<D>; 4], u: f64) -> P
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A cubic Hermite piece reproduces a parabola exactly; its length against the
+    /// closed form ∫₀¹ √(1 + 4u²) du = (2√5 + asinh 2)/4, over parameter lengths that
+    /// scale the derivatives.
+    #[test]
+    fn hermite_length_of_a_parabola_is_the_closed_form() {
+        let exact = (2.0 * 5f64.sqrt() + 2f64.asinh()) / 4.0;
+        for h in [1.0, 0.01, 250.0] {
+            let length = hermite_length(h, [0.0, 0.0], [1.0 / h, 0.0], [1.0, 1.0], [1.0 / h, 2.0 / h]);
+            assert!((length - exact).abs() < 1e-5 * exact, "h = {h}: {length} against {exact}");
+        }
+        let straight = hermite_length(2.0, [1.0, 2.0], [1.5, -2.0], [4.0, -2.0], [1.5, -2.0]);
+        assert!((straight - 5.0).abs() < 1e-13, "a straight piece is its chord: {straight}");
+    }
 
     fn sample_path() -> HermitePath<2> {
         // One agent on x = s³, y = sin(s), knots 0, 0.4, 1 with exact derivatives.

@@ -1,6 +1,6 @@
 //! End-to-end tests of the homotopy planner against the text's examples and oracles.
 
-use formshift::homotopy::{agent_path, plan, Frame, GammaChoice, HomotopyError, HomotopyOptions};
+use formshift::homotopy::{agent_path, plan, Frame, GammaChoice, GroupTranslation, HomotopyError, HomotopyOptions};
 use formshift::scenario::{Format, Scenario};
 use formshift::timing::{LawShape, TimeLaw};
 use formshift::verify::{verify, Trajectories, VerifyOptions};
@@ -448,6 +448,19 @@ proptest! {
                 let g = report.goal.expect("goal checked");
                 let diameter = scale * 4.0;
                 prop_assert!(g.max_error <= 1e-9 * diameter, "on the goal set: {}", g.max_error);
+                // The reported length is the path's in σ (joint tracking) or that of the
+                // roots' own cubic pieces (per root), which differ by at most a few 1e-5
+                // from it; both without the translation.
+                let mut deformation = planned.path.clone();
+                if let Some(t) = planned.shared.translation {
+                    let back = GroupTranslation { from: t.from.map(|x| -x), to: t.to.map(|x| -x) };
+                    back.apply(&mut deformation);
+                }
+                let length = deformation.total_arc_length();
+                prop_assert!(
+                    (planned.chosen.length - length).abs() <= 2e-4 * length,
+                    "reported length {} against the path's {}", planned.chosen.length, length
+                );
             }
             Err(e) => {
                 // An explicit failure must say why.

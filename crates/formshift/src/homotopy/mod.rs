@@ -285,12 +285,34 @@ struct Trial {
     result: Option<TrialPath>,
 }
 
+/// A tracked candidate, and its path once it is needed.
 struct TrialPath {
+    tracked: tracker::Tracked,
+    /// Built when the candidate is certified or wins ([`to_path`]).
+    built: Option<BuiltPath>,
+}
+
+/// A candidate's group path in σ, its μ knots and dμ/dσ at each of them.
+struct BuiltPath {
     path: HermitePath<2>,
-    goal_of: Vec<usize>,
     mu_knots: Vec<f64>,
     speed_factors: Vec<f64>,
-    stats: TrackStats,
+}
+
+impl TrialPath {
+    /// The group path, built once.
+    fn path(&mut self, problem: &Problem) -> &BuiltPath {
+        let tracked = &self.tracked;
+        self.built.get_or_insert_with(|| {
+            let at = tracked.at_knots(&problem.reduced, &problem.prepared);
+            let (path, mu_knots, speed_factors) = to_path(problem.start, problem.goal, tracked, &at, &problem.norm);
+            BuiltPath {
+                path,
+                mu_knots,
+                speed_factors,
+            }
+        })
+    }
 }
 
 /// Share of σ spread uniformly over the tracked window in μ (see [`to_path`]).
@@ -308,6 +330,7 @@ fn to_path(
     start: &[[f64; 2]],
     goal: &[[f64; 2]],
     tracked: &tracker::Tracked,
+    at: &tracker::AtKnots,
     norm: &Normalisation,
 ) -> (HermitePath<2>, Vec<f64>, Vec<f64>) {
     let n = tracked.goal_of.len();
@@ -317,13 +340,13 @@ fn to_path(
     // last repeated for the end pieces) until they are scaled to σ below.
     let mut positions: Vec<[f64; 2]> = Vec::with_capacity((k_count + 2) * n);
     positions.extend_from_slice(start);
-    for knot in &tracked.positions {
+    for knot in &at.positions {
         positions.extend(knot.iter().map(|&z| norm.to_point(z)));
     }
     positions.extend(tracked.goal_of.iter().map(|&k| goal[k]));
     let mut derivatives: Vec<[f64; 2]> = Vec::with_capacity((k_count + 2) * n);
     for i in std::iter::once(0).chain(0..k_count).chain(std::iter::once(k_count - 1)) {
-        derivatives.extend(tracked.tangents[i].iter().map(|&z| norm.to_vector(z)));
+        derivatives.extend(at.tangents[i].iter().map(|&z| norm.to_vector(z)));
     }
     let block = |b: usize| b * n..(b + 1) * n;
     let dist = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
@@ -422,6 +445,9 @@ struct Problem<'a> {
     reduced: Reduced,
     prepared: Prepared,
     norm: Normalisation,
+    /// The smaller closest-pair distance of the start and of the goal formation:
+    /// every path's separation is at most this.
+    ends_separation: f64,
 }
 
 impl<'a> Problem<'a> {
@@ -431,24 +457,38 @@ impl<'a> Problem<'a> {
         let a: Vec<C64> = start.iter().map(|&p| norm.to_complex(p)).collect();
         let b: Vec<C64> = goal.iter().map(|&p| norm.to_complex(p)).collect();
         let reduced = Reduced::new(&a, &b);
+        let closest = |points: &[[f64; 2]]| closest_pair(points).map_or(f64::INFINITY, |(_, _, d)| d);
         Problem {
             start,
             goal,
             prepared: Prepared::new(&reduced),
             reduced,
             norm,
+            ends_separation: closest(start).min(closest(goal)),
         }
     }
 }
 
 impl Trial {
+    /// Drops the candidate's path to bound memory. The own paths of per-root tracking
+    /// stay: far smaller than the path (a few hundred bytes per agent), they spare a
+    /// second tracking if the path is needed after all.
+    fn drop_path(&mut self) {
+        if let Some(result) = &mut self.result {
+            result.built = None;
+            if !matches!(result.tracked.roots, tracker::TrackedRoots::PerRoot(_)) {
+                self.result = None;
+            }
+        }
+    }
+
     /// Certifies the separation along the path (once); a zero separation fails it.
-    fn certify(&mut self) {
+    fn certify(&mut self, problem: &Problem) {
         if self.candidate.separation.is_some() {
             return;
         }
-        let Some(result) = &self.result else { return };
-        let separation = path_separation(&result.path).map(|s| s.min).unwrap_or(f64::INFINITY);
+        let Some(result) = &mut self.result else { return };
+        let separation = path_separation(&result.path(problem).path).map(|s| s.min).unwrap_or(f64::INFINITY);
         self.candidate.separation = Some(separation);
         if !(separation > 0.0) {
             self.candidate.failure = Some("certified separation is zero".into());
@@ -460,12 +500,17 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
     let (reduced, norm) = (&problem.reduced, &problem.norm);
     match track(reduced, &problem.prepared, gamma, options) {
         Ok(tracked) => {
-            let (path, mu_knots, factors) = to_path(problem.start, problem.goal, &tracked, norm);
-            // The path's own ends (start and goal formations) and the tracked knots.
-            let ends = [0, path.knots.len() - 1]
-                .map(|i| closest_pair(&path.positions[i * path.agents..(i + 1) * path.agents]).map_or(f64::INFINITY, |(_, _, d)| d));
-            let knot_separation = (tracked.knot_separation * norm.scale).min(ends[0]).min(ends[1]);
-            let length = path.total_arc_length();
+            let knot_separation = (tracked.knot_separation * norm.scale).min(problem.ends_separation);
+            let mut result = TrialPath { tracked, built: None };
+            let (length, knots) = match result.tracked.length {
+                // The start and goal formations at both ends (see `to_path`).
+                Some(length) => (length * norm.scale, result.tracked.knots.len() + 2),
+                // Tracked jointly (a small group): the path in σ, built now.
+                None => {
+                    let path = &result.path(problem).path;
+                    (path.total_arc_length(), path.knots.len())
+                }
+            };
             Trial {
                 candidate: Candidate {
                     angle,
@@ -473,16 +518,10 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
                     separation: None,
                     knot_separation,
                     length,
-                    knots: path.knots.len(),
+                    knots,
                     failure: None,
                 },
-                result: Some(TrialPath {
-                    path,
-                    goal_of: tracked.goal_of,
-                    mu_knots,
-                    speed_factors: factors,
-                    stats: tracked.stats,
-                }),
+                result: Some(result),
             }
         }
         Err(f) => {
@@ -674,7 +713,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
                     let mut trial = run(phi);
                     // The straight path is certified for the summary anyway.
                     if trial.candidate.angle == 0.0 {
-                        trial.certify();
+                        trial.certify(&problem);
                     }
                     let mut done = done.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
                     done.push(trial);
@@ -699,12 +738,13 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     };
     let best = choose(
         &mut trials,
+        &problem,
         options.length_slack,
         crate::verify::separation_accuracy(start, goal),
         &retrack,
     );
     if let Some(i) = straight_index {
-        trials[i].certify();
+        trials[i].certify(&problem);
     }
     let candidates: Vec<Candidate> = trials.iter().map(|t| t.candidate.clone()).collect();
     let Some(best) = best else {
@@ -713,16 +753,18 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     let straight = straight_index.map(|i| trials[i].candidate.clone());
     let chosen = trials[best].candidate.clone();
     let winner = trials.into_iter().nth(best).expect("chosen candidate exists");
-    let TrialPath {
-        path,
-        goal_of,
-        mu_knots,
-        speed_factors,
-        stats,
-    } = match winner.result {
+    let mut result = match winner.result {
         Some(r) => r,
         None => retrack(&chosen).expect("a candidate that tracked once tracks again"),
     };
+    result.path(&problem);
+    let TrialPath { tracked, built } = result;
+    let BuiltPath {
+        path,
+        mu_knots,
+        speed_factors,
+    } = built.expect("the winner's path is built");
+    let (goal_of, stats) = (tracked.goal_of, tracked.stats);
     Ok(HomotopyPlan {
         shared: SharedPlan {
             gamma: chosen.gamma,
@@ -766,7 +808,7 @@ fn keep_likeliest_paths(trials: &mut [Trial], slack: f64) {
     likeliest.truncate(KEPT_PATHS);
     for (i, t) in trials.iter_mut().enumerate() {
         if !likeliest.contains(&i) {
-            t.result = None;
+            t.drop_path();
         }
     }
 }
@@ -786,7 +828,13 @@ fn keep_likeliest_paths(trials: &mut [Trial], slack: f64) {
 /// A candidate without its path (dropped to bound memory) is tracked again by
 /// `retrack` before it is certified; a certified candidate that cannot win any more
 /// drops its path again.
-fn choose(trials: &mut [Trial], slack: f64, tie: f64, retrack: &dyn Fn(&Candidate) -> Option<TrialPath>) -> Option<usize> {
+fn choose(
+    trials: &mut [Trial],
+    problem: &Problem,
+    slack: f64,
+    tie: f64,
+    retrack: &dyn Fn(&Candidate) -> Option<TrialPath>,
+) -> Option<usize> {
     'select: loop {
         let ok: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].candidate.failure.is_none()).collect();
         let shortest = ok.iter().map(|&i| trials[i].candidate.length).fold(f64::INFINITY, f64::min);
@@ -803,7 +851,7 @@ fn choose(trials: &mut [Trial], slack: f64, tie: f64, retrack: &dyn Fn(&Candidat
             if trials[i].result.is_none() && trials[i].candidate.separation.is_none() {
                 trials[i].result = retrack(&trials[i].candidate);
             }
-            trials[i].certify();
+            trials[i].certify(problem);
             let candidate = &trials[i].candidate;
             if candidate.failure.is_some() {
                 if candidate.length == shortest {
@@ -814,11 +862,11 @@ fn choose(trials: &mut [Trial], slack: f64, tie: f64, retrack: &dyn Fn(&Candidat
             let separation = candidate.separation.unwrap_or(0.0);
             if best.is_none_or(|(_, s)| separation > s + tie) {
                 if let Some((previous, _)) = best {
-                    trials[previous].result = None;
+                    trials[previous].drop_path();
                 }
                 best = Some((i, separation));
             } else {
-                trials[i].result = None;
+                trials[i].drop_path();
             }
         }
         return best.map(|(i, _)| i);
@@ -932,12 +980,12 @@ mod tests {
         let never = |_: &Candidate| -> Option<TrialPath> { panic!("every path is kept") };
         let tie = crate::verify::separation_accuracy(&start, &goal);
         let mut kept = track_all();
-        let kept_best = choose(&mut kept, 0.25, tie, &never).expect("a candidate wins");
+        let kept_best = choose(&mut kept, &problem, 0.25, tie, &never).expect("a candidate wins");
         let mut lean = track_all();
         for t in &mut lean {
             t.result = None;
         }
-        let lean_best = choose(&mut lean, 0.25, tie, &retrack).expect("a candidate wins");
+        let lean_best = choose(&mut lean, &problem, 0.25, tie, &retrack).expect("a candidate wins");
         assert_eq!(kept_best, lean_best, "same winner");
         let certified = lean.iter().filter(|t| t.candidate.separation.is_some()).count();
         assert_eq!(retracks.get(), certified, "one re-tracking per certified candidate");
@@ -945,10 +993,11 @@ mod tests {
             certified >= 1 && certified < angles.len(),
             "some certified, some skipped: {certified}"
         );
-        let kept_path = kept[kept_best].result.as_ref().expect("the winner keeps its path");
-        let lean_path = lean[lean_best].result.as_ref().expect("the winner's path was tracked again");
-        assert_eq!(kept_path.path, lean_path.path, "the same path, bit for bit");
-        let losers_with_paths = (0..lean.len()).filter(|&i| i != lean_best && lean[i].result.is_some()).count();
+        let built = |t: &Trial| t.result.as_ref().and_then(|r| r.built.as_ref()).map(|b| b.path.clone());
+        let kept_path = built(&kept[kept_best]).expect("the winner keeps its path");
+        let lean_path = built(&lean[lean_best]).expect("the winner's path was tracked again");
+        assert_eq!(kept_path, lean_path, "the same path, bit for bit");
+        let losers_with_paths = (0..lean.len()).filter(|&i| i != lean_best && built(&lean[i]).is_some()).count();
         assert_eq!(losers_with_paths, 0, "certified losers drop their paths again");
     }
 

@@ -33,8 +33,8 @@
 
 use super::kernel::{root_pass, Endpoints, ScaledComplex};
 use super::tracker::{
-    agent_goals, assign_goals, hermite, mu_window, s_of_mu, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
-    END_FRACTION,
+    agent_goals, assign_goals, hermite, mu_window, s_of_mu, AtKnots, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
+    TrackedRoots, END_FRACTION,
 };
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
@@ -504,6 +504,22 @@ impl RootPath {
         self.z.push(knot.z);
         self.t.push(knot.t);
         self.radius.push(knot.radius);
+    }
+
+    /// The path's length from its start point `start` to `goal`: the cubic pieces
+    /// between its knots, and straight pieces from the start point to the first knot
+    /// and from the last knot to the goal point (to first order the path is straight
+    /// there: `z - a ∝ e^μ` before the first knot, `z - b ∝ e^{-μ}` after the last).
+    fn length(&self, goal: C64) -> f64 {
+        let point = |z: C64| [z.re, z.im];
+        let last = self.knots.len() - 1;
+        let pieces: f64 = (0..last)
+            .map(|i| {
+                let h = self.knots[i + 1] - self.knots[i];
+                crate::path::hermite_length(h, point(self.z[i]), point(self.t[i]), point(self.z[i + 1]), point(self.t[i + 1]))
+            })
+            .sum();
+        (self.z[0] - self.start).norm() + pieces + (goal - self.z[last]).norm()
     }
 
     /// Positions and dz/dμ at increasing μ values.
@@ -1013,9 +1029,44 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         reason: format!("an agent did not end next to a free goal point (distance {distance:.3e})"),
     })?;
     let knots = shared_knots(&paths, window);
-    // Each root at the shared knots, straight into agent order (agents that never move
-    // keep their place, with no tangent), in blocks of knots: the rows written for one
-    // root are still in cache for the next.
+    let knot_separation = knot_separation(&paths, &knots, &prepared.fixed);
+    let goal_of = agent_goals(reduced, &goal_of_root);
+    // Each root's own length, in parallel, summed in order.
+    let lengths: Vec<f64> = paths
+        .par_iter()
+        .zip(&goal_of_root)
+        .map(|(path, &g)| path.length(prepared.b[g]))
+        .collect();
+    let length = Some(lengths.iter().sum());
+    let mut stats = TrackStats {
+        per_root: true,
+        ..TrackStats::default()
+    };
+    for p in &paths {
+        stats.accepted += p.accepted;
+        stats.rejected_predictor += p.rejected_predictor;
+        stats.rejected_corrector += p.rejected_corrector;
+        stats.rejected_isolation += p.rejected_isolation + p.rejected_move;
+        stats.root_evaluations += p.passes;
+        stats.tube_steps += p.tube_steps;
+        stats.worst_disc_ratio = stats.worst_disc_ratio.max(p.worst_disc_ratio);
+    }
+    stats.rejected = stats.rejected_predictor + stats.rejected_corrector + stats.rejected_isolation;
+    stats.sweeps = stats.root_evaluations.div_ceil(m.max(1));
+    Ok(Tracked {
+        knots,
+        roots: TrackedRoots::PerRoot(paths),
+        goal_of,
+        knot_separation,
+        length,
+        stats,
+    })
+}
+
+/// Every agent at the shared knots, in start order (agents that never move keep their
+/// place, with no tangent).
+pub(crate) fn sample_at_knots(paths: &[RootPath], knots: &[f64], reduced: &Reduced, prepared: &Prepared) -> AtKnots {
+    // In blocks of knots: the rows written for one root are still in cache for the next.
     const BLOCK: usize = 128;
     let n = reduced.start.len();
     let mut positions = vec![vec![C64::new(0.0, 0.0); n]; knots.len()];
@@ -1038,36 +1089,19 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
                 }
             }
         });
-    let knot_separation = knot_separation(&positions);
-    let mut stats = TrackStats {
-        per_root: true,
-        ..TrackStats::default()
-    };
-    for p in &paths {
-        stats.accepted += p.accepted;
-        stats.rejected_predictor += p.rejected_predictor;
-        stats.rejected_corrector += p.rejected_corrector;
-        stats.rejected_isolation += p.rejected_isolation + p.rejected_move;
-        stats.root_evaluations += p.passes;
-        stats.tube_steps += p.tube_steps;
-        stats.worst_disc_ratio = stats.worst_disc_ratio.max(p.worst_disc_ratio);
-    }
-    stats.rejected = stats.rejected_predictor + stats.rejected_corrector + stats.rejected_isolation;
-    stats.sweeps = stats.root_evaluations.div_ceil(m.max(1));
-    Ok(Tracked {
-        knots,
-        positions,
-        tangents,
-        goal_of: agent_goals(reduced, &goal_of_root),
-        knot_separation,
-        stats,
-    })
+    AtKnots { positions, tangents }
 }
 
-/// The smallest distance between two roots at any of the knots (an upper bound on the
-/// separation along the path), by the verifier's sweep over successive knots.
-fn knot_separation(knots: &[Vec<C64>]) -> f64 {
-    crate::verify::closest_pair_over(knots.len(), |k| knots[k].iter().map(|z| [z.re, z.im]).collect()).map_or(f64::INFINITY, |c| c.3)
+/// The smallest distance between two roots (moving or fixed) at any of the knots (an
+/// upper bound on the separation along the path), by the verifier's sweep over
+/// successive knots.
+fn knot_separation(paths: &[RootPath], knots: &[f64], fixed: &[C64]) -> f64 {
+    let mut cursors: Vec<Cursor> = paths.iter().map(|p| Cursor::from(p, knots[0])).collect();
+    let points = |k: usize| -> Vec<[f64; 2]> {
+        let moving = paths.iter().zip(&mut cursors).map(|(p, c)| c.at(p, knots[k]).0);
+        moving.chain(fixed.iter().copied()).map(|z| [z.re, z.im]).collect()
+    };
+    crate::verify::closest_pair_over(knots.len(), points).map_or(f64::INFINITY, |c| c.3)
 }
 
 /// The agent index of kernel entry `idx` (moving roots, then fixed ones).
@@ -1352,25 +1386,52 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(100))]
 
-        /// The knot separation is the brute-force smallest distance over all knots.
+        /// Tracked per root: the knot separation is the brute-force smallest distance
+        /// between the roots sampled at all shared knots, and each root's length is
+        /// that of a fine polyline along its own path (from its start point to its
+        /// goal point, 64 chords per piece).
         #[test]
-        fn knot_separation_is_the_brute_force_minimum(
-            knots in prop::collection::vec(points(40), 1..6),
-            drift in (-0.3..0.3f64, -0.3..0.3f64),
+        fn knot_separation_and_length_match_brute_force(
+            a in points(24),
+            b in points(24),
+            angle in -3.0..3.0f64,
         ) {
-            // Later knots drift the points, so the x order changes between knots.
-            let knots: Vec<Vec<C64>> = knots
-                .iter()
-                .enumerate()
-                .map(|(i, p)| p.iter().map(|&z| z * 0.5 + C64::new(drift.0, drift.1) * i as f64).collect())
-                .collect();
-            let brute = knots
+            let reduced = Reduced::new(&a, &b);
+            let prepared = Prepared::new(&reduced);
+            let Ok(tracked) = track(&reduced, &prepared, C64::from_polar(1.0, angle), &TrackOptions::default()) else {
+                return Ok(());
+            };
+            let at = tracked.at_knots(&reduced, &prepared);
+            let brute = at
+                .positions
                 .iter()
                 .flat_map(|p| (0..p.len()).flat_map(move |i| (i + 1..p.len()).map(move |j| (p[i] - p[j]).norm())))
                 .fold(f64::INFINITY, f64::min);
             // Equal up to how the distance is rounded (|d| or √|d|²).
-            let found = knot_separation(&knots);
-            prop_assert!((found - brute).abs() <= 1e-15 * brute, "{} against {}", found, brute);
+            prop_assert!(
+                (tracked.knot_separation - brute).abs() <= 1e-15 * brute,
+                "{} against {}", tracked.knot_separation, brute
+            );
+            let TrackedRoots::PerRoot(paths) = &tracked.roots else { panic!("tracked per root") };
+            let mut polyline = 0.0;
+            for (path, &agent) in paths.iter().zip(&reduced.moving_agents) {
+                let mus: Vec<f64> = path
+                    .knots
+                    .windows(2)
+                    .flat_map(|w| (0..64).map(move |k| w[0] + (w[1] - w[0]) * k as f64 / 64.0))
+                    .chain(path.knots.last().copied())
+                    .collect();
+                let (z, _) = path.sample(&mus);
+                let goal = reduced.goal[tracked.goal_of[agent]];
+                polyline += (z[0] - path.start).norm() + (goal - z[z.len() - 1]).norm();
+                polyline += z.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>();
+            }
+            // Chords are shorter than the arcs, by about the square of their turning.
+            let length = tracked.length.expect("per-root tracking measures its length");
+            prop_assert!(
+                length >= polyline * (1.0 - 1e-9) && length <= polyline * (1.0 + 1e-5),
+                "length {} against polyline {}", length, polyline
+            );
         }
     }
 

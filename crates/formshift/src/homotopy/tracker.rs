@@ -99,23 +99,58 @@ pub struct TrackFailure {
     pub reason: String,
 }
 
-/// The tracked root paths at the accepted knots, in normalised coordinates.
+/// The tracked root paths, in normalised coordinates.
 #[derive(Clone, Debug)]
 pub struct Tracked {
-    /// Accepted knots in μ = ln(s / (1 - s)), increasing.
+    /// Knots in μ = ln(s / (1 - s)), increasing: the accepted steps of joint tracking,
+    /// the shared knots of per-root tracking.
     pub knots: Vec<f64>,
-    /// `positions[i][j]`: agent j (start order) at knot i.
+    /// The roots: at the knots, or each on its own path ([`Tracked::at_knots`]).
+    pub roots: TrackedRoots,
+    /// Goal index reached by each agent.
+    pub goal_of: Vec<usize>,
+    /// An upper bound on the smallest distance between two roots at the knots.
+    /// Normalised; ∞ if no root moved.
+    pub knot_separation: f64,
+    /// Per-root tracking: the sum over agents of the tracked paths' lengths, each
+    /// agent's cubic pieces between its own steps and the straight pieces from its
+    /// start point and to its goal point. Normalised. (Joint steps are long in μ for
+    /// most roots, and the path in σ follows them more closely than the cubics in μ.)
+    pub length: Option<f64>,
+    /// Counters for the summary and benchmarks.
+    pub stats: TrackStats,
+}
+
+/// Every agent at the knots, in start order.
+#[derive(Clone, Debug)]
+pub struct AtKnots {
+    /// `positions[i][j]`: agent j at knot i.
     pub positions: Vec<Vec<C64>>,
     /// `tangents[i][j]`: dz/dμ of agent j at knot i.
     pub tangents: Vec<Vec<C64>>,
-    /// Goal index reached by each agent.
-    pub goal_of: Vec<usize>,
-    /// An upper bound on the smallest distance between two roots at the accepted
-    /// knots (each nearest-neighbour distance measured in the last sweep, plus the
-    /// final corrections of both roots). Normalised; ∞ if no root moved.
-    pub knot_separation: f64,
-    /// Counters for the summary and benchmarks.
-    pub stats: TrackStats,
+}
+
+/// How [`Tracked`] holds the roots.
+#[derive(Clone, Debug)]
+pub enum TrackedRoots {
+    /// Joint tracking: every agent at every knot.
+    AtKnots(AtKnots),
+    /// Per-root tracking: each moving root at its own knots (in kernel order). Far
+    /// smaller than the roots at all shared knots, which only the candidates that
+    /// are certified or win need.
+    PerRoot(Vec<super::per_root::RootPath>),
+}
+
+impl Tracked {
+    /// Every agent at the knots: as tracked, or sampled from each root's own path.
+    pub(crate) fn at_knots(&self, reduced: &Reduced, prepared: &Prepared) -> std::borrow::Cow<'_, AtKnots> {
+        match &self.roots {
+            TrackedRoots::AtKnots(at) => std::borrow::Cow::Borrowed(at),
+            TrackedRoots::PerRoot(paths) => {
+                std::borrow::Cow::Owned(super::per_root::sample_at_knots(paths, &self.knots, reduced, prepared))
+            }
+        }
+    }
 }
 
 /// Work counters of one tracking run.
@@ -703,11 +738,15 @@ pub(crate) fn in_agent_order(
         positions.push(p);
         tangents_out.push(t);
     }
-    Tracked {
-        knots,
+    let at = AtKnots {
         positions,
         tangents: tangents_out,
+    };
+    Tracked {
+        knots,
+        roots: TrackedRoots::AtKnots(at),
         goal_of: agent_goals(reduced, goal_of_root),
+        length: None,
         knot_separation,
         stats,
     }
@@ -815,16 +854,17 @@ mod tests {
     /// Hermite path and the fine run's root, as a fraction of half the distance from
     /// that root to its nearest other root. Below 1, the coarse path of each agent is
     /// nearer its own root than any other root's half-way line: it never switched.
-    fn deviation_from_fine(coarse: &Tracked, fine: &Tracked) -> f64 {
-        let n = fine.positions[0].len();
+    fn deviation_from_fine(reduced: &Reduced, prepared: &Prepared, coarse: &Tracked, fine: &Tracked) -> f64 {
+        let (coarse_at, fine_at) = (coarse.at_knots(reduced, prepared), joint(fine));
+        let n = fine_at.positions[0].len();
         let mut worst: f64 = 0.0;
         for (i, &mu) in fine.knots.iter().enumerate() {
             let Some(seg) = coarse.knots.windows(2).position(|w| w[0] <= mu && mu <= w[1]) else {
                 continue;
             };
-            let roots = &fine.positions[i];
+            let roots = &fine_at.positions[i];
             for j in 0..n {
-                let (p, t) = (&coarse.positions, &coarse.tangents);
+                let (p, t) = (&coarse_at.positions, &coarse_at.tangents);
                 let z = hermite(
                     coarse.knots[seg],
                     p[seg][j],
@@ -842,6 +882,14 @@ mod tests {
             }
         }
         worst
+    }
+
+    /// The roots of joint tracking at its knots.
+    fn joint(tracked: &Tracked) -> &AtKnots {
+        match &tracked.roots {
+            TrackedRoots::AtKnots(at) => at,
+            TrackedRoots::PerRoot(_) => panic!("joint tracking gives the roots at its knots"),
+        }
     }
 
     /// The reference paths: joint tracking with eight times smaller moves.
@@ -883,7 +931,7 @@ mod tests {
                 return Ok(());
             };
             prop_assert_eq!(&coarse.goal_of, &fine.goal_of, "same goal for every agent");
-            let deviation = deviation_from_fine(&coarse, &fine);
+            let deviation = deviation_from_fine(&reduced, &prepared, &coarse, &fine);
             prop_assert!(deviation < 0.25, "coarse path strays {deviation:.3} of the half gap from the fine root");
         }
 
@@ -903,7 +951,7 @@ mod tests {
             };
             prop_assert!(coarse.stats.per_root, "tracked per root");
             prop_assert_eq!(&coarse.goal_of, &fine.goal_of, "same goal for every agent");
-            let deviation = deviation_from_fine(&coarse, &fine);
+            let deviation = deviation_from_fine(&reduced, &prepared, &coarse, &fine);
             prop_assert!(deviation < 0.25, "per-root path strays {deviation:.3} of the half gap from the fine root");
         }
     }
