@@ -39,7 +39,7 @@ pub struct TrackOptions {
     /// The per-root corrector ([`super::per_root`]) stops at a Newton correction below
     /// this fraction of the root's scale (its distance to the nearest start or goal
     /// point, at most 1), or a Halley correction below its 2/3 power: the root is then
-    /// accurate to about its square, 1e-6 of its scale for 1e-3. The cubic pieces
+    /// accurate to about its square, 1e-4 of its scale for 1e-2. The cubic pieces
     /// between knots follow the root path only to 1/8 of the predictor's limit (about
     /// 1e-2 of the scale), so more accuracy at the knots buys nothing; the certificates
     /// charge the whole last correction.
@@ -73,10 +73,10 @@ impl Default for TrackOptions {
             // Aberth converges cubically: once a correction is this small, the updated
             // root is accurate to about its cube (over the squared gap to its neighbour).
             corrector_tolerance: 1e-6,
-            // One Halley pass after most steps (a first correction of up to 1e-2 of the
+            // One Halley pass after most steps (a first correction of up to 5% of the
             // scale): 1e-6 took a second pass after four steps in five (grid → circle,
-            // n = 1000: 196 sweeps' worth of passes against 133).
-            root_corrector_tolerance: 1e-3,
+            // n = 1000: 196 sweeps' worth of passes; 133 for 1e-3, 113 for 1e-2).
+            root_corrector_tolerance: 1e-2,
             max_corrector_sweeps: 8,
             max_steps: 200_000,
             per_root_from: 128,
