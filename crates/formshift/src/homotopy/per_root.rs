@@ -270,8 +270,9 @@ const TUBE_MARGINS: [f64; 4] = [0.98 * PI, 0.5 * PI, 0.25 * PI, 0.125 * PI];
 
 /// The best (margin, reach) over [`TUBE_MARGINS`]: `clear` is the largest distance in w
 /// from φ(c) that W's bounding disc may reach, `r = |φ(c)|`, and `ok(step, margin)` is
-/// the remainder condition (which only fails more as the step grows).
-fn longest_tube(clear: f64, r: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f64, f64)> {
+/// the remainder condition (which only fails more as the step grows). A reach of
+/// `enough` is not searched beyond: the widest margin that reaches it is taken.
+fn longest_tube(clear: f64, r: f64, enough: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f64, f64)> {
     let mut best: Option<(f64, f64)> = None;
     for margin in TUBE_MARGINS {
         // The step at which W's farthest corner (-Δ - m, ±m), |w| ≤ corner + r from
@@ -283,10 +284,14 @@ fn longest_tube(clear: f64, r: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f6
         if !(cleared > best_reach) || !ok(best_reach, margin) {
             continue;
         }
-        let reach = if ok(cleared, margin) {
-            cleared
+        let far = cleared.min(enough);
+        if ok(far, margin) && far == enough {
+            return Some((margin, far));
+        }
+        let reach = if ok(far, margin) {
+            far
         } else {
-            let (mut lo, mut hi) = (0.0, cleared);
+            let (mut lo, mut hi) = (0.0, far);
             for _ in 0..7 {
                 let mid = 0.5 * (lo + hi);
                 if ok(mid, margin) {
@@ -313,13 +318,14 @@ impl Tube {
     /// A tube from the pass `l` at `centre`, keeping a distance `cap` from agents that
     /// never move; `nearest` is the nearest start or goal point, p. The tube in ζ if it
     /// reaches `wanted`, else the longer of it and the tube in ln(ζ - p) (which costs
-    /// exponentials to build); `None` if neither reaches forward at all.
-    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64, wanted: f64) -> Option<Tube> {
-        let plain = Self::plain(l, centre, nearest, cap);
+    /// exponentials to build); `None` if neither reaches forward at all. A reach of
+    /// `enough` (at least `wanted`) is not searched beyond.
+    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64, wanted: f64, enough: f64) -> Option<Tube> {
+        let plain = Self::plain(l, centre, nearest, cap, enough);
         if plain.is_some_and(|t| t.reach >= wanted) {
             return plain;
         }
-        let log = Self::about_nearest(l, centre, nearest, cap);
+        let log = Self::about_nearest(l, centre, nearest, cap, enough);
         match (plain, log) {
             (Some(a), Some(b)) => Some(if b.reach > a.reach { b } else { a }),
             (a, b) => a.or(b),
@@ -330,7 +336,7 @@ impl Tube {
     /// (its exact distance from the rectangle, which may pass it by) and by
     /// `2 Σ 1/(|q - c| - δ)³` for the others (all at least the second-nearest distance
     /// from c): W is long where φ is nearly linear along it.
-    fn plain(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
+    fn plain(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
         let (g1, g2, r, d2) = (l.g1.norm(), l.g2.norm(), l.residual.norm(), l.d2);
         if !(g1 > 0.0 && g1.is_finite() && cap > 0.0) {
             return None;
@@ -350,7 +356,7 @@ impl Tube {
             let m3 = 2.0 / (to_nearest2 * to_nearest2.sqrt()) + 2.0 * l.s3_rest / (rest * rest * rest);
             0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
         };
-        let (margin, reach) = longest_tube(SAFETY * d2.min(cap) * g1, r, ok)?;
+        let (margin, reach) = longest_tube(SAFETY * d2.min(cap) * g1, r, enough, ok)?;
         Some(Tube {
             pivot: None,
             centre,
@@ -366,7 +372,7 @@ impl Tube {
     /// (q = ζ - p), bounded on W through `|q| ≤ |c - p| e^δ`, `|ζ - c| ≤ |c - p|(e^δ - 1)`
     /// and the other points' sums (ψ'(c) is exact: φ'(c) less the nearest point's term).
     /// W must keep clear of the other points, and δ < π makes ξ ↦ ζ one-to-one on it.
-    fn about_nearest(l: &Local, centre: C64, nearest: C64, cap: f64) -> Option<Tube> {
+    fn about_nearest(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
         let q = centre - nearest;
         let q_abs = q.norm();
         let slope = q * l.g1;
@@ -398,7 +404,7 @@ impl Tube {
         // The bounding disc in ξ may reach ln(1 + min(d2, cap)/|q|) (there ζ reaches
         // the other points) and π.
         let clear = (SAFETY * d2.min(cap) / q_abs).ln_1p().min(SAFETY * PI) * s1;
-        let (margin, reach) = longest_tube(clear, r, ok)?;
+        let (margin, reach) = longest_tube(clear, r, enough, ok)?;
         Some(Tube {
             pivot: Some(nearest),
             centre: q.ln(),
@@ -746,15 +752,18 @@ pub(crate) fn track_root(
     // (0.8 ρ, to first order 0.8 ρ |φ'| in μ).
     let disc_reach = |radius: f64, speed: f64| options.move_fraction * radius * speed;
     // The tube must hold the knot's own root (within its error) at the step's start.
-    let tube_from = |knot: &Knot| {
+    // Only whether the tube reaches the discs' reach (which decides between them) and
+    // the next step matters, not how much further it goes.
+    let tube_from = |knot: &Knot, next_step: f64| {
         let wanted = disc_reach(knot.radius, knot.pass.g1.norm());
-        Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap, wanted).filter(|t| t.holds(knot.z, 0.0, knot.error))
+        let enough = next_step.max(wanted);
+        Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap, wanted, enough).filter(|t| t.holds(knot.z, 0.0, knot.error))
     };
-    let mut tube = tube_from(&first);
+    let mut h = options.max_step.min(0.25);
+    let mut tube = tube_from(&first, h);
     let mut bends = [C64::new(0.0, 0.0), first.bend];
 
     let mut mu = mu0;
-    let mut h = options.max_step.min(0.25);
     let mut steps = 0;
     while mu < mu_end {
         let last = path.knots.len() - 1;
@@ -794,7 +803,17 @@ pub(crate) fn track_root(
             None if anchors[1].is_some() => h = h.min(DOMINATED_MAX_STEP),
             None => {}
         }
-        let mu_new = if mu + h >= mu_end - 1e-9 { mu_end } else { mu + h };
+        let mu_new = if mu + h >= mu_end - 1e-9 {
+            mu_end
+        } else {
+            // Rounded so that the step is no longer than h (a tube's reach may set h).
+            let ahead = mu + h;
+            if ahead - mu > h {
+                next_below(ahead)
+            } else {
+                ahead
+            }
+        };
         let step = mu_new - mu;
         let predicted = match anchors {
             _ if last == 0 => z + t * step + bends[1] * (0.5 * step * step),
@@ -887,7 +906,6 @@ pub(crate) fn track_root(
         path.push(mu_new, &knot);
         anchors = [anchors[1], knot.anchor];
         bends = [bends[1], knot.bend];
-        tube = tube_from(&knot);
         mu = mu_new;
         // Next to a goal point, where the end expansion is exact enough: the rest of
         // the path is that expansion.
@@ -916,8 +934,20 @@ pub(crate) fn track_root(
             let move_growth = if move_ratio > 0.0 { 0.7 / move_ratio } else { 2.0 };
             (h * predictor_growth.min(move_growth).clamp(0.5, 2.0)).min(options.max_step)
         };
+        tube = tube_from(&knot, h);
     }
     Ok(path)
+}
+
+/// The largest f64 below a finite `x` (`f64::next_down`, which needs Rust 1.86).
+fn next_below(x: f64) -> f64 {
+    if x > 0.0 {
+        f64::from_bits(x.to_bits() - 1)
+    } else if x < 0.0 {
+        f64::from_bits(x.to_bits() + 1)
+    } else {
+        -f64::from_bits(1)
+    }
 }
 
 /// An accepted knot and what the step control needs of it.
@@ -1288,10 +1318,12 @@ mod tests {
 
         /// Every certified tube holds exactly one root of the homotopy at every μ of its
         /// reach (all roots found by an independent solver at 9 values of μ along it),
-        /// and at its start that root is the one the tube was built about.
+        /// and at its start that root is the one the tube was built about. So does a tube
+        /// not searched beyond a shorter reach (with the widest margin that reaches it).
         #[test]
         fn certified_tubes_hold_exactly_one_root_along_the_step(
             ((a, b), angle, mu, pick, shift) in certificate_case(),
+            fraction in 0.05..1.0f64,
         ) {
             let gamma = C64::from_polar(1.0, angle);
             let roots = all_roots(&a, &b, gamma, mu.exp());
@@ -1303,15 +1335,20 @@ mod tests {
                 Point::Start(k) => a[k],
                 Point::Goal(k) => b[k],
             };
-            let Some(tube) = Tube::of(&l, centre, nearest, f64::INFINITY, f64::INFINITY) else { return Ok(()) };
-            prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
-            for k in 0..=8 {
-                let tau = tube.reach * k as f64 / 8.0;
-                let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
-                    .into_iter()
-                    .filter(|&r| tube.holds(r, tube.reach, 0.0))
-                    .count();
-                prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
+            let Some(full) = Tube::of(&l, centre, nearest, f64::INFINITY, f64::INFINITY, f64::INFINITY) else { return Ok(()) };
+            let enough = fraction * full.reach;
+            let short = Tube::of(&l, centre, nearest, f64::INFINITY, enough, enough).expect("a shorter tube exists");
+            prop_assert_eq!(short.reach, enough, "searched up to the reach wanted");
+            for tube in [full, short] {
+                prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
+                for k in 0..=8 {
+                    let tau = tube.reach * k as f64 / 8.0;
+                    let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
+                        .into_iter()
+                        .filter(|&r| tube.holds(r, tube.reach, 0.0))
+                        .count();
+                    prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
+                }
             }
         }
     }
@@ -1346,7 +1383,7 @@ mod tests {
                     Point::Start(k) => a[k],
                     Point::Goal(k) => b[k],
                 };
-                let Some(tube) = Tube::of(&l, root, nearest, f64::INFINITY, f64::INFINITY) else {
+                let Some(tube) = Tube::of(&l, root, nearest, f64::INFINITY, f64::INFINITY, f64::INFINITY) else {
                     continue;
                 };
                 let mut end = root;
@@ -1431,6 +1468,18 @@ mod tests {
             prop_assert!(
                 length >= polyline * (1.0 - 1e-9) && length <= polyline * (1.0 + 1e-5),
                 "length {} against polyline {}", length, polyline
+            );
+        }
+    }
+
+    #[test]
+    fn next_below_is_the_neighbouring_float() {
+        for x in [-300.25, -1e-300, 0.0, 5e-324, 1.0, 1e300] {
+            let below = next_below(x);
+            assert!(below < x, "{below} < {x}");
+            assert!(
+                (below + x) * 0.5 == below || (below + x) * 0.5 == x,
+                "nothing between {below} and {x}"
             );
         }
     }
