@@ -87,8 +87,10 @@ pub struct HomotopyOptions {
     /// Run the exact discriminant check for groups up to this size.
     pub exact_check_max_agents: usize,
     /// Below this many agents `Auto` keeps every candidate's path; from here on it
-    /// keeps the paths of only the two likeliest winners, and tracks again any other
-    /// candidate it must certify or that wins (bounded memory).
+    /// keeps the group paths of only the two likeliest winners (bounded memory). A
+    /// candidate tracked per root keeps its roots' own paths and builds its group path
+    /// again from them; one tracked jointly is tracked again if it must be certified or
+    /// wins.
     pub keep_paths_below: usize,
 }
 
@@ -704,10 +706,12 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
                 angles.par_iter().map(run).collect()
             } else {
                 // Each thread takes the next candidate as soon as it is free (no batches:
-                // it does not wait for another thread's candidate), and only the paths of
-                // the few likeliest to win are kept: a candidate whose path was dropped is
-                // tracked again if it must be certified or wins (the same path: tracking
-                // is deterministic). Memory holds the candidates in flight and those few.
+                // it does not wait for another thread's candidate), and only the group
+                // paths of the few likeliest to win are kept: a candidate whose path was
+                // dropped builds it again from its roots' own paths, or if it was tracked
+                // jointly is tracked again, should it be certified or win (the same path:
+                // tracking is deterministic). Memory holds the candidates in flight, those
+                // few and the roots' own paths.
                 let done = std::sync::Mutex::new(Vec::<Trial>::with_capacity(angles.len()));
                 angles.par_iter().with_max_len(1).for_each(|phi| {
                     let mut trial = run(phi);
