@@ -302,6 +302,13 @@ struct BuiltPath {
 }
 
 impl TrialPath {
+    /// The tracking and the group path (built if it was not).
+    fn into_built(mut self, problem: &Problem) -> (tracker::Tracked, BuiltPath) {
+        self.path(problem);
+        let built = self.built.expect("the path was just built");
+        (self.tracked, built)
+    }
+
     /// The group path, built once.
     fn path(&mut self, problem: &Problem) -> &BuiltPath {
         let tracked = &self.tracked;
@@ -473,8 +480,8 @@ impl<'a> Problem<'a> {
 
 impl Trial {
     /// Drops the candidate's path to bound memory. The own paths of per-root tracking
-    /// stay: far smaller than the path (a few hundred bytes per agent), they spare a
-    /// second tracking if the path is needed after all.
+    /// stay: far smaller than the path (a few kilobytes per agent), they spare a second
+    /// tracking if the path is needed after all.
     fn drop_path(&mut self) {
         if let Some(result) = &mut self.result {
             result.built = None;
@@ -757,17 +764,16 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     let straight = straight_index.map(|i| trials[i].candidate.clone());
     let chosen = trials[best].candidate.clone();
     let winner = trials.into_iter().nth(best).expect("chosen candidate exists");
-    let mut result = match winner.result {
+    let result = match winner.result {
         Some(r) => r,
         None => retrack(&chosen).expect("a candidate that tracked once tracks again"),
     };
-    result.path(&problem);
-    let TrialPath { tracked, built } = result;
+    let (tracked, built) = result.into_built(&problem);
     let BuiltPath {
         path,
         mu_knots,
         speed_factors,
-    } = built.expect("the winner's path is built");
+    } = built;
     let (goal_of, stats) = (tracked.goal_of, tracked.stats);
     Ok(HomotopyPlan {
         shared: SharedPlan {
@@ -829,9 +835,9 @@ fn keep_likeliest_paths(trials: &mut [Trial], slack: f64) {
 /// first. A candidate that fails certification is dropped, and the selection restarts
 /// if it was the shortest.
 ///
-/// A candidate without its path (dropped to bound memory) is tracked again by
-/// `retrack` before it is certified; a certified candidate that cannot win any more
-/// drops its path again.
+/// A candidate whose tracking was dropped to bound memory (joint tracking only) is
+/// tracked again by `retrack` before it is certified; a certified candidate that
+/// cannot win any more drops its path again.
 fn choose(
     trials: &mut [Trial],
     problem: &Problem,

@@ -285,10 +285,10 @@ fn longest_tube(clear: f64, r: f64, enough: f64, ok: impl Fn(f64, f64) -> bool) 
             continue;
         }
         let far = cleared.min(enough);
-        if ok(far, margin) && far == enough {
-            return Some((margin, far));
-        }
         let reach = if ok(far, margin) {
+            if far == enough {
+                return Some((margin, far));
+            }
             far
         } else {
             let (mut lo, mut hi) = (0.0, far);
@@ -512,7 +512,7 @@ impl RootPath {
         self.radius.push(knot.radius);
     }
 
-    /// The path's length from its start point `start` to `goal`: the cubic pieces
+    /// The path's length from its start point to `goal`: the cubic pieces
     /// between its knots, and straight pieces from the start point to the first knot
     /// and from the last knot to the goal point (to first order the path is straight
     /// there: `z - a ∝ e^μ` before the first knot, `z - b ∝ e^{-μ}` after the last).

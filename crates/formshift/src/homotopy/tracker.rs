@@ -109,8 +109,10 @@ pub struct Tracked {
     pub roots: TrackedRoots,
     /// Goal index reached by each agent.
     pub goal_of: Vec<usize>,
-    /// An upper bound on the smallest distance between two roots at the knots.
-    /// Normalised; ∞ if no root moved.
+    /// The smallest distance between two roots at the knots (per-root tracking), or an
+    /// upper bound on it (joint tracking: each nearest-neighbour distance of the last
+    /// sweep plus both roots' final corrections); either way an upper bound on the
+    /// path's separation. Normalised; ∞ if no root moved.
     pub knot_separation: f64,
     /// Per-root tracking: the sum over agents of the tracked paths' lengths, each
     /// agent's cubic pieces between its own steps and the straight pieces from its
