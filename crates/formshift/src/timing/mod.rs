@@ -203,9 +203,14 @@ impl TimeLaw {
             // every knot inside (with the acceleration on both sides) bound them.
             let k = self.profile_scale();
             let (a, b) = (t0.min(t1), t0.max(t1));
-            let mut times = vec![a, b];
-            times.extend(t.iter().map(|&x| x / k).filter(|&x| x > a && x < b));
-            times.sort_by(f64::total_cmp);
+            // The knots strictly inside (a, b), found by bisection: the verifier asks once
+            // per piece and agent, and a scan of all knots made that quadratic.
+            let first = t.partition_point(|&x| x / k <= a);
+            let end = t.partition_point(|&x| x / k < b).max(first);
+            let mut times = Vec::with_capacity(end - first + 2);
+            times.push(a);
+            times.extend(t[first..end].iter().map(|&x| x / k));
+            times.push(b);
             let mut rate = [f64::INFINITY, f64::NEG_INFINITY];
             let mut accel = [f64::INFINITY, f64::NEG_INFINITY];
             for &x in &times {

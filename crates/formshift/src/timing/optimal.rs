@@ -753,6 +753,68 @@ mod tests {
         }
     }
 
+    /// A tabulated law's ranges over an interval, which find the knots inside it by
+    /// bisection, equal those from a scan of every knot (the rate at the ends and the
+    /// knots inside, the acceleration between them), over intervals that hold many
+    /// knots, one, none, or are a single instant.
+    #[test]
+    fn tabulated_ranges_match_a_scan_of_every_knot() {
+        let g = grid_optimal_law(
+            &line(4.0),
+            &Limits {
+                max_speed: 1.5,
+                max_accel: 0.7,
+            },
+            200,
+        )
+        .expect("feasible");
+        let law = slowed(&g.law, 1.3);
+        let LawShape::Tabulated { t: knots, .. } = &law.shape else {
+            panic!("tabulated")
+        };
+        let k = knots.last().copied().expect("knots") / law.duration;
+        let scan = |t0: f64, t1: f64| {
+            let (a, b) = (t0.min(t1), t0.max(t1));
+            let mut times = vec![a, b];
+            times.extend(knots.iter().map(|&x| x / k).filter(|&x| x > a && x < b));
+            times.sort_by(f64::total_cmp);
+            let rates = times.iter().map(|&x| law.rate(x));
+            let rate = [rates.clone().fold(f64::INFINITY, f64::min), rates.fold(f64::NEG_INFINITY, f64::max)];
+            let mids: Vec<f64> = if b > a {
+                times.windows(2).filter(|w| w[1] > w[0]).map(|w| 0.5 * (w[0] + w[1])).collect()
+            } else {
+                vec![a]
+            };
+            let accels = mids.iter().map(|&x| law.accel(x));
+            (
+                rate,
+                [
+                    accels.clone().fold(f64::INFINITY, f64::min),
+                    accels.fold(f64::NEG_INFINITY, f64::max),
+                ],
+            )
+        };
+        let d = law.duration;
+        let knot = |i: usize| knots[i] / k;
+        let intervals = [
+            (0.0, d),
+            (d, 0.0),
+            (0.3 * d, 0.3 * d),
+            (knot(10), knot(11)),
+            (knot(10), knot(10)),
+            (0.5 * (knot(40) + knot(41)), 0.6 * knot(40) + 0.4 * knot(41)),
+            (knot(3) - 1e-9, knot(3) + 1e-9),
+            (-1.0, 0.1 * d),
+            (0.9 * d, d + 1.0),
+        ];
+        for (t0, t1) in intervals
+            .into_iter()
+            .chain((0..200).map(|i| (d * (i as f64 * 0.37).fract(), d * (i as f64 * 0.61).fract())))
+        {
+            assert_eq!(law.ranges(t0, t1), scan(t0, t1), "ranges over [{t0}, {t1}]");
+        }
+    }
+
     #[test]
     fn no_limit_is_an_error() {
         let r = grid_optimal_law(
