@@ -500,9 +500,11 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
         })
         .collect();
     // A segment's pieces, each with the law on it, into `pieces` (cleared first; one
-    // buffer per agent rather than an allocation per segment).
-    let segment_pieces = |seg: usize, j: usize, pieces: &mut Vec<(MotionPiece<D>, LawOnPiece, u32)>| {
+    // buffer per agent rather than an allocation per segment). The law on each piece
+    // is taken from `laws` when given.
+    let split_segment = |seg: usize, j: usize, pieces: &mut Vec<(MotionPiece<D>, LawOnPiece, u32)>, laws: Option<&[LawOnPiece]>| {
         pieces.clear();
+        let law_on = |piece: &MotionPiece<D>, i: usize| laws.map_or_else(|| piece.law_on(law), |l| l[i]);
         let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
         let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1, knot_times[seg], knot_times[seg + 1]);
         let lo = law_knots.partition_point(|&k| k <= s0);
@@ -510,13 +512,29 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
             let r = (k - rest.s0) / (rest.s1 - rest.s0);
             if r > 1e-12 && r < 1.0 - 1e-12 {
                 let (left, right) = rest.split_at(r, tk);
-                pieces.push((left, left.law_on(law), 0));
+                pieces.push((left, law_on(&left, pieces.len()), 0));
                 rest = right;
             }
         }
-        let law_on_rest = if pieces.is_empty() { whole_laws[seg] } else { rest.law_on(law) };
+        let law_on_rest = if pieces.is_empty() {
+            whole_laws[seg]
+        } else {
+            law_on(&rest, pieces.len())
+        };
         pieces.push((rest, law_on_rest, 0));
     };
+    // The pieces' ends in s and t are the same for every agent, and so is the law on
+    // them: once per segment (from agent 0's pieces), not once per agent.
+    let piece_laws: Vec<Vec<LawOnPiece>> = (0..if n > 0 { seg_count } else { 0 })
+        .into_par_iter()
+        .map(|seg| {
+            let mut pieces = Vec::new();
+            split_segment(seg, 0, &mut pieces, None);
+            pieces.iter().map(|p| p.1).collect()
+        })
+        .collect();
+    let segment_pieces =
+        |seg: usize, j: usize, pieces: &mut Vec<(MotionPiece<D>, LawOnPiece, u32)>| split_segment(seg, j, pieces, Some(&piece_laws[seg]));
     type Best = [(f64, usize, f64); 2];
     let better = |mut x: Best, y: Best| -> Best {
         for q in 0..2 {
