@@ -203,8 +203,8 @@ impl TimeLaw {
             // every knot inside (with the acceleration on both sides) bound them.
             let k = self.profile_scale();
             let (a, b) = (t0.min(t1), t0.max(t1));
-            // The knots strictly inside (a, b), found by bisection: the verifier asks once
-            // per piece and agent, and a scan of all knots made that quadratic.
+            // The knots strictly inside (a, b), found by bisection: a law has thousands of
+            // knots, and the verifier asks for every piece it bounds.
             let first = t.partition_point(|&x| x / k <= a);
             let end = t.partition_point(|&x| x / k < b).max(first);
             let mut times = Vec::with_capacity(end - first + 2);
