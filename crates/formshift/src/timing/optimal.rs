@@ -728,8 +728,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn tabulated_law_derivatives_match_finite_differences() {
+    /// The time-optimal law along a straight line of length 4 under speed 1.5 and
+    /// acceleration 0.7, slowed by 1.3: a tabulated law with 200 grid steps.
+    fn slowed_line_law() -> TimeLaw {
         let g = grid_optimal_law(
             &line(4.0),
             &Limits {
@@ -739,7 +740,12 @@ mod tests {
             200,
         )
         .expect("feasible");
-        let law = slowed(&g.law, 1.3);
+        slowed(&g.law, 1.3)
+    }
+
+    #[test]
+    fn tabulated_law_derivatives_match_finite_differences() {
+        let law = slowed_line_law();
         let h = 1e-6;
         for k in 1..50 {
             let t = law.duration * k as f64 / 50.0 + 0.0123;
@@ -759,16 +765,7 @@ mod tests {
     /// knots, one, none, or are a single instant.
     #[test]
     fn tabulated_ranges_match_a_scan_of_every_knot() {
-        let g = grid_optimal_law(
-            &line(4.0),
-            &Limits {
-                max_speed: 1.5,
-                max_accel: 0.7,
-            },
-            200,
-        )
-        .expect("feasible");
-        let law = slowed(&g.law, 1.3);
+        let law = slowed_line_law();
         let LawShape::Tabulated { t: knots, .. } = &law.shape else {
             panic!("tabulated")
         };
