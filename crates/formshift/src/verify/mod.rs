@@ -455,8 +455,8 @@ impl<const D: usize> MotionPiece<D> {
 }
 
 /// The time law on one piece of a segment: ranges of ds/dt and d²s/dt² over its times,
-/// and both at its middle time `tm`. The same for every agent on a whole segment, so
-/// computed once per segment there.
+/// and both at its middle time `tm`. The same for every agent on each piece that a
+/// segment is cut into, so computed once per segment (refined pieces take their own).
 #[derive(Clone, Copy)]
 struct LawOnPiece {
     rate_range: [f64; 2],
@@ -491,14 +491,6 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
     // Times of the path's and the law's knots, once for all agents.
     let knot_times: Vec<f64> = path.knots.iter().map(|&s| law.t_of_s(s)).collect();
     let law_knot_times: Vec<f64> = law_knots.iter().map(|&s| law.t_of_s(s)).collect();
-    // The law on each whole segment, once for all agents.
-    let whole_laws: Vec<LawOnPiece> = (0..seg_count)
-        .into_par_iter()
-        .map(|seg| {
-            let middle = law.t_of_s(0.5 * (path.knots[seg] + path.knots[seg + 1]));
-            LawOnPiece::of(law, knot_times[seg], knot_times[seg + 1], middle)
-        })
-        .collect();
     // A segment's pieces, each with the law on it, into `pieces` (cleared first; one
     // buffer per agent rather than an allocation per segment). The law on each piece
     // is taken from `laws` when given.
@@ -516,12 +508,7 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
                 rest = right;
             }
         }
-        let law_on_rest = if pieces.is_empty() {
-            whole_laws[seg]
-        } else {
-            law_on(&rest, pieces.len())
-        };
-        pieces.push((rest, law_on_rest, 0));
+        pieces.push((rest, law_on(&rest, pieces.len()), 0));
     };
     // The pieces' ends in s and t are the same for every agent, and so is the law on
     // them: once per segment (from agent 0's pieces), not once per agent.
