@@ -40,7 +40,7 @@ fn main() {
                 "| {name} | {n} | {:.3} s | {:.3} s | {} | {} | {:.4} |",
                 planning,
                 verifying,
-                planned.path.knots.len(),
+                planned.path.knots().len(),
                 planned.stats.sweeps,
                 report.separation_ratio().unwrap_or(f64::NAN)
             );

@@ -87,10 +87,11 @@ pub fn block_goal() -> formshift::continuum::GoalSpec<3> {
 pub fn random_hermite_path(n: usize, knots: usize, seed: u64) -> formshift::path::HermitePath<2> {
     let points = random_points(n * knots, 50.0, seed);
     let tangents = random_points(n * knots, 40.0, seed + 1);
-    formshift::path::HermitePath {
-        knots: (0..knots).map(|i| i as f64 / (knots - 1) as f64).collect(),
-        agents: n,
-        positions: points,
-        derivatives: tangents.iter().map(|t| [t[0] - 20.0, t[1] - 20.0]).collect(),
-    }
+    formshift::path::HermitePath::try_new(
+        (0..knots).map(|i| i as f64 / (knots - 1) as f64).collect(),
+        n,
+        points,
+        tangents.iter().map(|t| [t[0] - 20.0, t[1] - 20.0]).collect(),
+    )
+    .expect("a valid path: finite points, knots from 0 to 1")
 }

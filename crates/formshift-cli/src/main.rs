@@ -974,7 +974,7 @@ fn run_agent_continuum<const D: usize>(
     };
     let started = std::time::Instant::now();
     let law = plan.time_law.clone();
-    let end = continuum::agent_position(&map, &law, &me, law.duration);
+    let end = continuum::agent_position(&map, &law, &me, law.duration());
     let seconds = started.elapsed().as_secs_f64();
     println!(
         "formshift agent: computed from the shared map ({} numbers) and its own start alone",
@@ -984,7 +984,7 @@ fn run_agent_continuum<const D: usize>(
         "  start {} → end {} at t = {:.4} s ({:.3} µs)",
         fmt_vec(&me),
         fmt_vec(&end),
-        law.duration,
+        law.duration(),
         seconds * 1e6
     );
     if let Some(path) = csv {
@@ -1025,10 +1025,10 @@ fn run_agent_homotopy(plan_path: &Path, plan: &Plan, index: usize, csv: Option<P
         _ => infeasible(format!("{}: agent {index}: {e}", plan_path.display())),
     })?;
     let seconds = started.elapsed().as_secs_f64();
-    let n = plan.path.agents;
+    let n = plan.path.agents();
     let mut deviation: f64 = 0.0;
     for (i, p) in mine.positions.iter().enumerate() {
-        let q = plan.path.positions[i * n + index];
+        let q = plan.path.positions()[i * n + index];
         deviation = deviation.max(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt());
     }
     println!("formshift agent {index} of {n}: computed from the shared plan and its own start alone");
@@ -1054,12 +1054,8 @@ fn run_agent_homotopy(plan_path: &Path, plan: &Plan, index: usize, csv: Option<P
         )));
     }
     if let Some(path) = csv {
-        let single = HermitePath {
-            knots: mine.knots.clone(),
-            agents: 1,
-            positions: mine.positions.clone(),
-            derivatives: mine.derivatives.clone(),
-        };
+        let single = HermitePath::try_new(mine.knots.clone(), 1, mine.positions.clone(), mine.derivatives.clone())
+            .map_err(|e| infeasible(format!("{}: agent {index}: its own path is not valid: {e}", plan_path.display())))?;
         let mut bytes = Vec::new();
         write_csv_with_ids(&mut bytes, &single, &plan.time_law, samples, &[index]).expect("writing to memory cannot fail");
         write_all(vec![(path, bytes)])?;
@@ -1108,11 +1104,11 @@ fn verify_sampled<const D: usize>(
         )));
     }
     if let Some(g) = &goal {
-        if sampled.agents != g.len() {
+        if sampled.agents() != g.len() {
             return Err(bad_input(format!(
                 "{}: has {} agents but the scenario's goal has {}",
                 input.display(),
-                sampled.agents,
+                sampled.agents(),
                 g.len()
             )));
         }

@@ -145,7 +145,7 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
     if let Some(law) = law.filter(|_| samples.len() <= 200) {
         for agent in (0..n).step_by(stride) {
             for k in 1..TIME_DOTS {
-                let p = path.position(agent, law.s(law.duration * k as f64 / TIME_DOTS as f64));
+                let p = path.position(agent, law.s(law.duration() * k as f64 / TIME_DOTS as f64));
                 let _ = writeln!(
                     s,
                     r##"<circle cx="{:.2}" cy="{:.2}" r="2.2" fill="#111" fill-opacity="0.75"/>"##,
@@ -157,7 +157,7 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
         let _ = writeln!(
             s,
             r##"<text x="{MARGIN}" y="40" font-size="12" fill="#444">dots every {:.4} s (T/{TIME_DOTS})</text>"##,
-            law.duration / TIME_DOTS as f64
+            law.duration() / TIME_DOTS as f64
         );
     }
     for (j, curve) in samples.iter().enumerate() {
@@ -224,7 +224,7 @@ pub fn track_svg(title: &str, path: &impl GroupPath<2>, law: &TimeLaw, tracked: 
         .step_by(stride)
         .map(|j| {
             (0..=CURVE_SAMPLES)
-                .map(|i| path.position(j, law.s(law.duration * i as f64 / CURVE_SAMPLES as f64)))
+                .map(|i| path.position(j, law.s(law.duration() * i as f64 / CURVE_SAMPLES as f64)))
                 .collect()
         })
         .collect();

@@ -198,7 +198,7 @@ impl Setup<'_> {
         let summary = Summary {
             name,
             agents: tracked.agents,
-            duration: law.duration,
+            duration: law.duration(),
             initial_error: self.initial_error,
             limits: self.limits,
             plan_separation,

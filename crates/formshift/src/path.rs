@@ -31,22 +31,158 @@ pub trait GroupPath<const D: usize> {
     }
 }
 
+/// Largest coordinate (or derivative component) accepted anywhere: squares of
+/// distances between such points stay finite in f64.
+pub const MAX_COORDINATE: f64 = 1e100;
+
+/// Smallest gap between two knots of a path in s, or two sample times in seconds:
+/// with coordinates within [`MAX_COORDINATE`], second derivatives stay finite.
+pub const MIN_KNOT_GAP: f64 = 1e-12;
+
+/// Why a path or a set of samples is not valid.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{key}: {message}")]
+pub struct PathError {
+    /// The field at fault (`knots`, `positions`, …).
+    pub key: &'static str,
+    /// The agent, where the fault is one agent's.
+    pub agent: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl PathError {
+    fn new(key: &'static str, agent: Option<usize>, message: String) -> Self {
+        PathError { key, agent, message }
+    }
+}
+
+/// The first entry of `points` (laid out as `[knot * agents + agent]`) that is not
+/// finite or is larger than [`MAX_COORDINATE`], as an error naming `key`, the agent
+/// and the knot (`what` names a knot: "knot" or "sample").
+pub(crate) fn check_points<const D: usize>(points: &[Point<D>], agents: usize, key: &'static str, what: &str) -> Result<(), PathError> {
+    match points.iter().position(|p| p.iter().any(|x| !(x.abs() <= MAX_COORDINATE))) {
+        None => Ok(()),
+        Some(i) => Err(PathError::new(
+            key,
+            Some(i % agents.max(1)),
+            format!(
+                "{what} {}: {:?} is not a finite number within ±{MAX_COORDINATE:e}",
+                i / agents.max(1),
+                points[i]
+            ),
+        )),
+    }
+}
+
 /// Piecewise cubic Hermite curves for all agents with shared knots in s.
 ///
 /// Between knots each agent's curve is the cubic with the given positions and
-/// derivatives d/ds at both ends (C¹ across knots).
+/// derivatives d/ds at both ends (C¹ across knots). A value that exists is valid
+/// (see [`HermitePath::try_new`]).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(try_from = "UncheckedHermitePath<D>")]
 pub struct HermitePath<const D: usize> {
     /// Increasing knots, from 0 to 1.
-    pub knots: Vec<f64>,
+    pub(crate) knots: Vec<f64>,
     /// Number of agents.
-    pub agents: usize,
+    pub(crate) agents: usize,
     /// `positions[i * agents + j]`: agent j at knot i.
     #[serde(with = "point_vec")]
-    pub positions: Vec<Point<D>>,
+    pub(crate) positions: Vec<Point<D>>,
     /// `derivatives[i * agents + j]`: d/ds of agent j at knot i.
     #[serde(with = "point_vec")]
-    pub derivatives: Vec<Point<D>>,
+    pub(crate) derivatives: Vec<Point<D>>,
+}
+
+/// A path as read, before its invariants are checked.
+#[derive(Deserialize)]
+struct UncheckedHermitePath<const D: usize> {
+    knots: Vec<f64>,
+    agents: usize,
+    #[serde(with = "point_vec")]
+    positions: Vec<Point<D>>,
+    #[serde(with = "point_vec")]
+    derivatives: Vec<Point<D>>,
+}
+
+impl<const D: usize> TryFrom<UncheckedHermitePath<D>> for HermitePath<D> {
+    type Error = PathError;
+    fn try_from(raw: UncheckedHermitePath<D>) -> Result<Self, PathError> {
+        HermitePath::try_new(raw.knots, raw.agents, raw.positions, raw.derivatives)
+    }
+}
+
+impl<const D: usize> HermitePath<D> {
+    /// A path, if it is valid: one agent or more; two knots or more, from 0 to 1,
+    /// each at least [`MIN_KNOT_GAP`] after the one before; one position and one
+    /// derivative per knot per agent (`[knot * agents + agent]`), all finite and
+    /// within [`MAX_COORDINATE`].
+    pub fn try_new(knots: Vec<f64>, agents: usize, positions: Vec<Point<D>>, derivatives: Vec<Point<D>>) -> Result<Self, PathError> {
+        if agents == 0 {
+            return Err(PathError::new("agents", None, "must be at least 1".into()));
+        }
+        if knots.len() < 2 {
+            return Err(PathError::new("knots", None, format!("needs two knots or more, has {}", knots.len())));
+        }
+        if knots[0] != 0.0 || knots[knots.len() - 1] != 1.0 {
+            return Err(PathError::new("knots", None, "must run from 0 to 1".into()));
+        }
+        if let Some(i) = knots.windows(2).position(|w| !(w[1] - w[0] >= MIN_KNOT_GAP)) {
+            return Err(PathError::new(
+                "knots",
+                None,
+                format!(
+                    "must increase by at least {MIN_KNOT_GAP:e}: knot {} is {} after {}",
+                    i + 1,
+                    knots[i + 1],
+                    knots[i]
+                ),
+            ));
+        }
+        let expected = knots.len().checked_mul(agents);
+        for (key, values) in [("positions", &positions), ("derivatives", &derivatives)] {
+            if Some(values.len()) != expected {
+                return Err(PathError::new(
+                    key,
+                    None,
+                    format!(
+                        "has {} entries; needs one per knot per agent: {} knots × {agents} agents",
+                        values.len(),
+                        knots.len()
+                    ),
+                ));
+            }
+        }
+        check_points(&positions, agents, "positions", "knot")?;
+        check_points(&derivatives, agents, "derivatives", "knot")?;
+        Ok(HermitePath {
+            knots,
+            agents,
+            positions,
+            derivatives,
+        })
+    }
+
+    /// Increasing knots, from 0 to 1.
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
+    }
+
+    /// Number of agents.
+    pub fn agents(&self) -> usize {
+        self.agents
+    }
+
+    /// `positions()[i * agents + j]`: agent j at knot i.
+    pub fn positions(&self) -> &[Point<D>] {
+        &self.positions
+    }
+
+    /// `derivatives()[i * agents + j]`: d/ds of agent j at knot i.
+    pub fn derivatives(&self) -> &[Point<D>] {
+        &self.derivatives
+    }
 }
 
 /// Serde helper: a list of points as nested arrays.

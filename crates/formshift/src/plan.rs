@@ -2,7 +2,7 @@
 
 use crate::continuum::{AffineMap, Certificates, MapSpec, QuadraticReport};
 use crate::homotopy::{Candidate, CrossingReport, GroupTranslation, Normalisation, SharedPlan, Tracking};
-use crate::path::HermitePath;
+use crate::path::{HermitePath, MAX_COORDINATE};
 use crate::timing::TimeLaw;
 use crate::verify::Report;
 use serde::{Deserialize, Serialize};
@@ -148,20 +148,32 @@ impl AnyPlan {
     pub fn from_json(text: &str) -> Result<AnyPlan, PlanError> {
         let header = Header::of(text)?;
         header.check()?;
-        if header.method.as_ref().and_then(|m| m.as_str()) != Some("continuum") {
-            return Plan::from_checked_header(text).map(AnyPlan::Homotopy);
+        match header.method.as_ref().and_then(|m| m.as_str()) {
+            Some("homotopy") => return Plan::from_checked_header(text).map(AnyPlan::Homotopy),
+            Some("continuum") => {}
+            _ => {
+                return Err(PlanError::Inconsistent {
+                    key: "method".into(),
+                    message: format!(
+                        "must be \"homotopy\" or \"continuum\", got {}",
+                        header.method.as_ref().map_or("nothing".to_string(), |m| m.to_string())
+                    ),
+                })
+            }
         }
         let plan: ContinuumPlanFile = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        check_radius(plan.radius)?;
+        if plan.agents == 0 {
+            return Err(PlanError::Inconsistent {
+                key: "agents".into(),
+                message: "must be at least 1".into(),
+            });
+        }
+
         if plan.dimension != 2 && plan.dimension != 3 {
             return Err(PlanError::Inconsistent {
                 key: "dimension".into(),
                 message: format!("must be 2 or 3, got {}", plan.dimension),
-            });
-        }
-        if !(plan.time_law.duration.is_finite() && plan.time_law.duration > 0.0) {
-            return Err(PlanError::Inconsistent {
-                key: "time_law.duration".into(),
-                message: "must be positive".into(),
             });
         }
         match plan.dimension {
@@ -169,6 +181,18 @@ impl AnyPlan {
             _ => plan.affine_map::<3>().map(|_| ()),
         }?;
         Ok(AnyPlan::Continuum(plan))
+    }
+}
+
+/// A plan's agent radius: finite and ≥ 0.
+fn check_radius(radius: f64) -> Result<(), PlanError> {
+    if radius.is_finite() && radius >= 0.0 {
+        Ok(())
+    } else {
+        Err(PlanError::Inconsistent {
+            key: "radius".into(),
+            message: format!("must be a finite number ≥ 0, got {radius}"),
+        })
     }
 }
 
@@ -237,9 +261,29 @@ impl Plan {
         Ok(plan)
     }
 
+    /// Checks what the path and the time law do not check themselves: the method, the
+    /// point sets, the assignment and the homotopy section against the path.
     fn check(&self) -> Result<(), PlanError> {
         let bad = |key: &str, message: String| PlanError::Inconsistent { key: key.into(), message };
+        if self.method != "homotopy" {
+            return Err(bad("method", format!("\"{}\" is not a homotopy plan's method", self.method)));
+        }
+        if self.dimension != 2 {
+            return Err(bad("dimension", format!("must be 2 for a homotopy plan, got {}", self.dimension)));
+        }
+        check_radius(self.radius)?;
         let n = self.start.len();
+        if n == 0 {
+            return Err(bad("start", "needs at least one agent".into()));
+        }
+        for (key, points) in [("start", &self.start), ("goal", &self.goal)] {
+            if let Some(i) = points.iter().position(|p| p.iter().any(|x| !(x.abs() <= MAX_COORDINATE))) {
+                return Err(bad(
+                    &format!("{key}[{i}]"),
+                    format!("{:?} is not a finite number within ±{MAX_COORDINATE:e}", points[i]),
+                ));
+            }
+        }
         if self.goal.len() != n || self.goal_of.len() != n {
             return Err(bad(
                 "goal",
@@ -250,29 +294,63 @@ impl Plan {
                 ),
             ));
         }
+        let mut taken = vec![false; n];
+        for (agent, &g) in self.goal_of.iter().enumerate() {
+            if g >= n || std::mem::replace(&mut taken[g], true) {
+                return Err(bad(
+                    &format!("goal_of[{agent}]"),
+                    format!("is {g}: every agent needs its own goal point among the {n}"),
+                ));
+            }
+        }
         let p = &self.path;
-        if p.agents != n || p.knots.len() < 2 {
-            return Err(bad(
-                "path",
-                format!(
-                    "{} agents and {} knots; needs {n} agents and two knots or more",
-                    p.agents,
-                    p.knots.len()
-                ),
-            ));
+        if p.agents() != n {
+            return Err(bad("path.agents", format!("is {}, but the plan has {n} agents", p.agents())));
         }
-        if p.positions.len() != p.knots.len() * n || p.derivatives.len() != p.knots.len() * n {
-            return Err(bad("path", "positions and derivatives need one entry per knot per agent".into()));
+        let last = (p.knots().len() - 1) * n;
+        for j in 0..n {
+            let (from, to) = (p.positions()[j], p.positions()[last + j]);
+            if from != self.start[j] || to != self.goal[self.goal_of[j]] {
+                return Err(bad(
+                    "path.positions",
+                    format!("agent {j}: the path must start at start[{j}] and end at its goal goal[{}]", self.goal_of[j]),
+                ));
+            }
         }
-        if p.knots[0] != 0.0 || p.knots[p.knots.len() - 1] != 1.0 || p.knots.windows(2).any(|w| !(w[1] > w[0])) {
-            return Err(bad("path.knots", "must increase strictly from 0 to 1".into()));
-        }
-        let finite = |v: &[[f64; 2]]| v.iter().flatten().all(|x| x.is_finite());
-        if !finite(&p.positions) || !finite(&p.derivatives) || !finite(&self.start) || !finite(&self.goal) {
-            return Err(bad("path", "contains a value that is not a finite number".into()));
-        }
-        if !(self.time_law.duration.is_finite() && self.time_law.duration > 0.0) {
-            return Err(bad("time_law.duration", "must be positive".into()));
+        if let Some(h) = &self.homotopy {
+            let k = h.mu_knots.len();
+            if h.speed_factors.len() != k {
+                return Err(bad(
+                    "homotopy.speed_factors",
+                    format!("has {} entries; needs one per μ knot ({k})", h.speed_factors.len()),
+                ));
+            }
+            if k < 1 || (p.knots().len() != k + 2 && p.knots().len() != 2) {
+                return Err(bad(
+                    "homotopy.mu_knots",
+                    format!("has {k} knots; the path's {} σ knots are 0, one per μ knot, 1", p.knots().len()),
+                ));
+            }
+            let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+            if !finite(&h.mu_knots) || h.mu_knots.windows(2).any(|w| !(w[1] > w[0])) {
+                return Err(bad("homotopy.mu_knots", "must be finite and increase strictly".into()));
+            }
+            if !finite(&h.speed_factors) || h.speed_factors.iter().any(|&x| !(x > 0.0)) {
+                return Err(bad("homotopy.speed_factors", "must be finite positive numbers".into()));
+            }
+            let g = h.gamma;
+            if !(finite(&g) && g[0].hypot(g[1]) > 0.0) {
+                return Err(bad("homotopy.gamma", format!("must be two finite numbers, not both zero; got {g:?}")));
+            }
+            let norm = h.normalisation;
+            if !(finite(&norm.center) && norm.scale.is_finite() && norm.scale > 0.0) {
+                return Err(bad("homotopy.normalisation", "needs a finite centre and a positive finite scale".into()));
+            }
+            if let Some(t) = h.translation {
+                if !(finite(&t.from) && finite(&t.to)) {
+                    return Err(bad("homotopy.translation", "must be finite".into()));
+                }
+            }
         }
         Ok(())
     }

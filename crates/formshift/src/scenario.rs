@@ -19,13 +19,12 @@
 
 use crate::continuum::{GoalSpec, MapChoice};
 use crate::homotopy::{Frame, GammaChoice};
-use crate::timing::{LawShape, TimeLaw};
+use crate::timing::{LawShape, TimeLaw, TimeLawError, MAX_DURATION, MIN_DURATION};
 use crate::verify::closest_pair;
 use num_complex::Complex64 as C64;
 use serde::Deserialize;
 
-/// Largest coordinate accepted (distances between points must stay finite in f64).
-pub const MAX_COORDINATE: f64 = 1e100;
+pub use crate::path::MAX_COORDINATE;
 
 /// Start or goal points closer than this fraction of the formation's diameter are duplicates.
 pub const DUPLICATE_TOLERANCE: f64 = 1e-9;
@@ -207,16 +206,12 @@ struct RawTransform {
 struct RawBox {
     center: Vec<f64>,
     sides: Vec<f64>,
-    rotation: Option<RawRotation>,
+    /// An angle (2-D) or a rotation vector (3-D): read as any value, so that a wrong
+    /// type gets this key's own message.
+    rotation: Option<serde_json::Value>,
     quaternion: Option<Vec<f64>>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum RawRotation {
-    Angle(f64),
-    Vector(Vec<f64>),
-}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -236,17 +231,13 @@ struct RawAgents {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawHomotopy {
-    gamma: Option<RawGamma>,
+    /// "auto", "straight" or [re, im]: read as any value, so that a wrong type gets
+    /// this key's own message.
+    gamma: Option<serde_json::Value>,
     frame: Option<String>,
     candidates: Option<usize>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum RawGamma {
-    Name(String),
-    Value(Vec<f64>),
-}
 
 /// File format of a scenario.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -293,29 +284,7 @@ impl AnyScenario {
             agent,
             message,
         };
-        let raw: RawScenario = match format {
-            Format::Toml => toml::from_str(text).map_err(|e| {
-                let key = e.message().split('`').nth(1).unwrap_or("(document)").to_string();
-                let line = e.span().map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-                err(
-                    &key,
-                    None,
-                    format!(
-                        "malformed TOML{}: {}",
-                        line.map(|l| format!(" at line {l}")).unwrap_or_default(),
-                        e.message()
-                    ),
-                )
-            })?,
-            Format::Json => serde_json::from_str(text).map_err(|e| {
-                let key = e.to_string().split('`').nth(1).unwrap_or("(document)").to_string();
-                err(
-                    &key,
-                    None,
-                    format!("malformed JSON at line {}, column {}: {e}", e.line(), e.column()),
-                )
-            })?,
-        };
+        let raw: RawScenario = read_raw(text, format, &err)?;
 
         let method = match raw.method.as_str() {
             "homotopy" => Method::Homotopy,
@@ -329,8 +298,15 @@ impl AnyScenario {
             }
         };
         if let Some(d) = raw.duration {
-            if !(d.is_finite() && d > 0.0) {
-                return Err(err("duration", None, format!("must be a positive number of seconds, got {d}")));
+            if !(d.is_finite() && (MIN_DURATION..=MAX_DURATION).contains(&d)) {
+                return Err(err(
+                    "duration",
+                    None,
+                    format!(
+                        "must be a number of seconds between {MIN_DURATION:e} and {MAX_DURATION:e}, got {}",
+                        number(d)
+                    ),
+                ));
             }
         }
         let limits = match &raw.limits {
@@ -373,10 +349,7 @@ impl AnyScenario {
             Some(t) => match (t.kind.as_str(), t.exponent) {
                 ("smooth", None) => LawShape::Smooth,
                 ("linear", None) => LawShape::Linear,
-                ("power", Some(m)) if m.is_finite() && m >= 1.0 => LawShape::Power { exponent: m },
-                ("power", Some(m)) => {
-                    return Err(err("time_law.exponent", None, format!("must be a number ≥ 1, got {m}")));
-                }
+                ("power", Some(m)) => LawShape::Power { exponent: m },
                 ("power", None) => return Err(err("time_law.exponent", None, "is required for kind = \"power\"".into())),
                 ("smooth" | "linear", Some(_)) => {
                     return Err(err(
@@ -394,12 +367,17 @@ impl AnyScenario {
                 }
             },
         };
+        // The law's own invariants (the exponent's range) are checked by the law.
+        let time_law = TimeLaw::try_new(shape, duration).map_err(|e| match e {
+            TimeLawError::Exponent(_) => err("time_law.exponent", None, e.to_string()),
+            _ => err("duration", None, e.to_string()),
+        })?;
         let radius = raw.agents.radius.unwrap_or(0.0);
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(err("agents.radius", None, format!("must be a finite number ≥ 0, got {radius}")));
         }
         if method == Method::Continuum {
-            return continuum_scenario(raw, shape, radius, limits, file, &err).map(AnyScenario::Continuum);
+            return continuum_scenario(raw, time_law, radius, limits, file, &err).map(AnyScenario::Continuum);
         }
         if raw.continuum.is_some() {
             return Err(err("continuum", None, "only applies to method = \"continuum\"".into()));
@@ -449,7 +427,7 @@ impl AnyScenario {
         };
         let gamma = match homotopy.gamma {
             None => GammaChoice::Auto,
-            Some(RawGamma::Name(n)) => match n.as_str() {
+            Some(serde_json::Value::String(n)) => match n.as_str() {
                 "auto" => GammaChoice::Auto,
                 "straight" => GammaChoice::Straight,
                 other => {
@@ -460,16 +438,18 @@ impl AnyScenario {
                     ))
                 }
             },
-            Some(RawGamma::Value(v)) => {
-                if v.len() != 2 || !v.iter().all(|x| x.is_finite()) || v[0] == 0.0 && v[1] == 0.0 {
+            Some(value) => match numbers(&value) {
+                Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) && !(v[0] == 0.0 && v[1] == 0.0) => {
+                    GammaChoice::Fixed(C64::new(v[0], v[1]))
+                }
+                _ => {
                     return Err(err(
                         "homotopy.gamma",
                         None,
-                        format!("must be [re, im], two finite numbers not both zero; got {v:?}"),
-                    ));
+                        format!("must be \"auto\", \"straight\" or [re, im] (two finite numbers, not both zero); got {value}"),
+                    ))
                 }
-                GammaChoice::Fixed(C64::new(v[0], v[1]))
-            }
+            },
         };
         let candidates = homotopy.candidates.unwrap_or(12);
         if candidates == 0 || candidates > 360 {
@@ -482,7 +462,7 @@ impl AnyScenario {
         Ok(AnyScenario::Homotopy(Scenario {
             name: raw.name.unwrap_or_else(|| file.to_string()),
             method,
-            time_law: TimeLaw::new(shape, duration),
+            time_law,
             radius,
             start,
             goal,
@@ -490,6 +470,73 @@ impl AnyScenario {
             limits,
         }))
     }
+}
+
+/// Reads the document into its raw structure; a type error names the key's full path
+/// (`agents.start[1]` becomes key `agents.start`, agent 1).
+fn read_raw(text: &str, format: Format, err: &ErrFn) -> Result<RawScenario, ScenarioError> {
+    let located = |path: &serde_path_to_error::Path, message: String, what: &str| {
+        let path = path.to_string();
+        // The path ends at the field at fault (an unknown field's own name included).
+        let full = match path.as_str() {
+            "." | "" => "(document)".to_string(),
+            p => p.to_string(),
+        };
+        let (key, agent) = split_agent(&full);
+        err(&key, agent, format!("{what}: {message}"))
+    };
+    match format {
+        Format::Toml => {
+            let line = |span: Option<std::ops::Range<usize>>| {
+                span.map(|s| format!(" at line {}", text[..s.start.min(text.len())].lines().count().max(1)))
+                    .unwrap_or_default()
+            };
+            let de = toml::Deserializer::parse(text)
+                .map_err(|e| err("(document)", None, format!("malformed TOML{}: {}", line(e.span()), e.message())))?;
+            serde_path_to_error::deserialize(de).map_err(|e| {
+                let path = e.path().clone();
+                let inner = e.into_inner();
+                located(&path, inner.message().to_string(), &format!("malformed TOML{}", line(inner.span())))
+            })
+        }
+        Format::Json => {
+            let mut de = serde_json::Deserializer::from_str(text);
+            serde_path_to_error::deserialize(&mut de).map_err(|e| {
+                let path = e.path().clone();
+                let inner = e.into_inner();
+                let what = format!("malformed JSON at line {}, column {}", inner.line(), inner.column());
+                let message = inner.to_string();
+                // serde_json appends the position; it is in `what` already.
+                let message = message.split(" at line ").next().unwrap_or(&message).to_string();
+                located(&path, message, &what)
+            })
+        }
+    }
+}
+
+/// The numbers of an array value (a null, as TOML's nan becomes, is NaN); `None` if
+/// it is not an array of numbers.
+fn numbers(value: &serde_json::Value) -> Option<Vec<f64>> {
+    value
+        .as_array()?
+        .iter()
+        .map(|x| match x {
+            serde_json::Value::Null => Some(f64::NAN),
+            x => x.as_f64(),
+        })
+        .collect()
+}
+
+/// `agents.start[3][0]` → (`agents.start`, agent 3); other keys keep their indices.
+fn split_agent(path: &str) -> (String, Option<usize>) {
+    for list in ["agents.start", "agents.goal"] {
+        if let Some(rest) = path.strip_prefix(list).and_then(|r| r.strip_prefix('[')) {
+            if let Some(index) = rest.split(']').next().and_then(|i| i.parse().ok()) {
+                return (list.to_string(), Some(index));
+            }
+        }
+    }
+    (path.to_string(), None)
 }
 
 fn points(raw: &[Vec<f64>], key: &str, err: &dyn Fn(&str, Option<usize>, String) -> ScenarioError) -> Result<Vec<[f64; 2]>, ScenarioError> {
@@ -519,6 +566,16 @@ fn points(raw: &[Vec<f64>], key: &str, err: &dyn Fn(&str, Option<usize>, String)
         .collect()
 }
 
+/// A number for a message: plain where that is short, in exponent form where it is
+/// huge or tiny (a plain 1e300 has 300 digits).
+pub fn number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 type ErrFn<'a> = dyn Fn(&str, Option<usize>, String) -> ScenarioError + 'a;
 
 fn diameter_of<const D: usize>(points: &[[f64; D]]) -> f64 {
@@ -538,11 +595,16 @@ fn distinct<const D: usize>(key: &str, pts: &[[f64; D]], diameter: f64, radius: 
                 ),
             ));
         }
-        if radius > 0.0 && d < 2.0 * radius {
+        if radius > 0.0 && !(d > 2.0 * radius) {
             return Err(err(
                 key,
                 Some(j),
-                format!("is {d:.6} from {key}[{i}], less than twice agents.radius = {radius}: the discs overlap"),
+                format!(
+                    "is {} from {key}[{i}], not more than twice agents.radius = {}: the discs {}",
+                    number(d),
+                    number(radius),
+                    if d == 2.0 * radius { "touch" } else { "overlap" }
+                ),
             ));
         }
     }
@@ -596,7 +658,7 @@ fn vector_of<const D: usize>(v: &[f64], key: &str, err: &ErrFn) -> Result<[f64; 
 
 fn continuum_scenario(
     raw: RawScenario,
-    shape: LawShape,
+    time_law: TimeLaw,
     radius: f64,
     limits: Option<LimitSettings>,
     file: &str,
@@ -628,14 +690,18 @@ fn continuum_scenario(
         })
     );
     // The quadratic family is defined in time: it runs with the linear law.
-    if quadratic && shape != LawShape::Linear && raw.time_law.is_some() {
+    if quadratic && *time_law.shape() != LawShape::Linear && raw.time_law.is_some() {
         return Err(err(
             "time_law.kind",
             None,
             "the quadratic family is defined in time (x = Q(t) X + b(t), t ∈ [0, T]): it runs with the linear law; remove time_law or use map = \"polar\"".into(),
         ));
     }
-    let shape = if quadratic { LawShape::Linear } else { shape };
+    let time_law = if quadratic {
+        TimeLaw::new(LawShape::Linear, time_law.duration())
+    } else {
+        time_law
+    };
     if quadratic && limits.is_some() {
         return Err(err(
             "limits",
@@ -645,7 +711,7 @@ fn continuum_scenario(
     }
     Ok(ContinuumScenario {
         name: raw.name.clone().unwrap_or_else(|| file.to_string()),
-        time_law: TimeLaw::new(shape, raw.duration.unwrap_or(1.0)),
+        time_law,
         radius,
         problem,
         limits,
@@ -789,15 +855,17 @@ fn box_rotation<const D: usize>(b: &RawBox, err: &ErrFn) -> Result<[[f64; D]; D]
     match (&b.rotation, &b.quaternion) {
         (Some(_), Some(_)) => Err(err("continuum.box", None, "give rotation or quaternion, not both".into())),
         (None, None) => Ok(matrix::identity()),
-        (Some(RawRotation::Angle(a)), None) if D == 2 => {
-            finite_values(&[*a], "continuum.box.rotation", None, err)?;
+        (Some(serde_json::Value::Number(a)), None) if D == 2 => {
+            let a = a.as_f64().unwrap_or(f64::NAN);
+            finite_values(&[a], "continuum.box.rotation", None, err)?;
             let mut g = matrix::zero::<D>();
             g[0][1] = -a;
-            g[1][0] = *a;
+            g[1][0] = a;
             Ok(matrix::rotation_exp(&g))
         }
-        (Some(RawRotation::Vector(v)), None) if D == 3 => {
-            let w: [f64; 3] = vector_of(v, "continuum.box.rotation", err)?;
+        (Some(value @ serde_json::Value::Array(_)), None) if D == 3 && numbers(value).is_some() => {
+            let v = numbers(value).unwrap_or_default();
+            let w: [f64; 3] = vector_of(&v, "continuum.box.rotation", err)?;
             Ok(matrix::rotation_exp(&matrix::skew3::<D>(w)))
         }
         (Some(_), None) => Err(err(

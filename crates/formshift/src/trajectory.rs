@@ -2,8 +2,89 @@
 
 use crate::path::{GroupPath, Point};
 use crate::timing::TimeLaw;
-use crate::verify::Sampled;
+use crate::path::{check_points, PathError, MAX_COORDINATE, MIN_KNOT_GAP};
 use std::io::Write;
+
+/// Positions of all agents at increasing sample times. A value that exists is valid
+/// (see [`Sampled::try_new`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sampled<const D: usize> {
+    /// Sample times, strictly increasing.
+    pub(crate) times: Vec<f64>,
+    /// Number of agents.
+    pub(crate) agents: usize,
+    /// `positions[i * agents + j]`: agent j at time i.
+    pub(crate) positions: Vec<Point<D>>,
+}
+
+impl<const D: usize> Sampled<D> {
+    /// Samples, if they are valid: one agent or more; two sample times or more, finite,
+    /// each at least [`MIN_KNOT_GAP`] seconds after the one before; one position per
+    /// time per agent (`[time * agents + agent]`), finite and within [`MAX_COORDINATE`].
+    pub fn try_new(times: Vec<f64>, agents: usize, positions: Vec<Point<D>>) -> Result<Self, PathError> {
+        if agents == 0 {
+            return Err(PathError {
+                key: "agents",
+                agent: None,
+                message: "must be at least 1".into(),
+            });
+        }
+        if times.len() < 2 {
+            return Err(PathError {
+                key: "times",
+                agent: None,
+                message: format!("needs two sample times or more, has {}", times.len()),
+            });
+        }
+        if let Some(i) = times.iter().position(|t| !t.is_finite()) {
+            return Err(PathError {
+                key: "times",
+                agent: None,
+                message: format!("sample {i} is {}, not a finite number", times[i]),
+            });
+        }
+        if let Some(i) = times.windows(2).position(|w| !(w[1] - w[0] >= MIN_KNOT_GAP)) {
+            return Err(PathError {
+                key: "times",
+                agent: None,
+                message: format!(
+                    "must increase by at least {MIN_KNOT_GAP:e} s: sample {} is at {} after {}",
+                    i + 1,
+                    times[i + 1],
+                    times[i]
+                ),
+            });
+        }
+        if Some(positions.len()) != times.len().checked_mul(agents) {
+            return Err(PathError {
+                key: "positions",
+                agent: None,
+                message: format!(
+                    "has {} entries; needs one per time per agent: {} times × {agents} agents",
+                    positions.len(),
+                    times.len()
+                ),
+            });
+        }
+        check_points(&positions, agents, "positions", "sample")?;
+        Ok(Sampled { times, agents, positions })
+    }
+
+    /// Sample times, strictly increasing.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Number of agents.
+    pub fn agents(&self) -> usize {
+        self.agents
+    }
+
+    /// `positions()[i * agents + j]`: agent j at time i.
+    pub fn positions(&self) -> &[Point<D>] {
+        &self.positions
+    }
+}
 
 /// Writes `samples` evenly spaced samples over [0, T] (both ends included).
 pub fn write_csv<W: Write, const D: usize>(out: &mut W, path: &impl GroupPath<D>, law: &TimeLaw, samples: usize) -> std::io::Result<()> {
@@ -127,10 +208,12 @@ pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
             let v: f64 = record[i]
                 .parse()
                 .map_err(|_| bad(format!("{} = \"{}\" is not a number", header[i], &record[i])))?;
-            if v.is_finite() {
-                Ok(v)
-            } else {
+            if !v.is_finite() {
                 Err(bad(format!("{} = {v} is not finite", header[i])))
+            } else if v.abs() > MAX_COORDINATE {
+                Err(bad(format!("{} = {v:e} is larger than {MAX_COORDINATE:e}: use larger units", header[i])))
+            } else {
+                Ok(v)
             }
         };
         let t = num(0)?;
@@ -149,6 +232,17 @@ pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
             message: "no rows".into(),
         });
     }
+    // Every time lists agents 0..n-1, so an index of at least the row count is a gap.
+    if let Some(r) = rows.iter().find(|r| r.1 >= rows.len()) {
+        return Err(CsvError {
+            line: r.3,
+            message: format!(
+                "agent {} cannot be: the file has {} rows, and every sample time lists agents 0, 1, … each once",
+                r.1,
+                rows.len()
+            ),
+        });
+    }
     let agents = rows.iter().map(|r| r.1).max().unwrap_or(0) + 1;
     rows.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
     let mut times = Vec::new();
@@ -156,15 +250,23 @@ pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
     for chunk in rows.chunk_by(|x, y| x.0 == y.0) {
         let t = chunk[0].0;
         if chunk.len() != agents || chunk.iter().enumerate().any(|(k, r)| r.1 != k) {
-            let missing = (0..agents).find(|&k| !chunk.iter().any(|r| r.1 == k));
+            // The rows are sorted by agent: the first out of place is a gap or a repeat
+            // (found in one pass, whatever the largest index is).
             let line = chunk[0].3;
-            return Err(CsvError {
-                line,
-                message: match missing {
-                    Some(k) => format!("time {t} has no row for agent {k}"),
-                    None => format!("time {t} lists an agent twice"),
-                },
-            });
+            let message = match chunk.iter().enumerate().find(|(k, r)| r.1 != *k) {
+                Some((k, r)) if r.1 > k => format!("time {t} has no row for agent {k}"),
+                Some((_, r)) => format!("time {t} lists agent {} twice", r.1),
+                None => format!("time {t} has no row for agent {}", chunk.len()),
+            };
+            return Err(CsvError { line, message });
+        }
+        if let Some(&previous) = times.last() {
+            if !(t - previous >= MIN_KNOT_GAP) {
+                return Err(CsvError {
+                    line: chunk[0].3,
+                    message: format!("time {t} is less than {MIN_KNOT_GAP:e} s after the sample time {previous}"),
+                });
+            }
         }
         times.push(t);
         positions.extend(chunk.iter().map(|r| r.2));
@@ -178,18 +280,15 @@ pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
     fn take<const D: usize>(p: &[[f64; 3]]) -> Vec<Point<D>> {
         p.iter().map(|q| std::array::from_fn(|c| q[c])).collect()
     }
+    // Every invariant was checked row by row above, with its line.
+    let invalid = |e: PathError| CsvError {
+        line: 1,
+        message: e.to_string(),
+    };
     Ok(if dim == 2 {
-        AnySampled::Planar(Sampled {
-            times,
-            agents,
-            positions: take(&positions),
-        })
+        AnySampled::Planar(Sampled::try_new(times, agents, take(&positions)).map_err(invalid)?)
     } else {
-        AnySampled::Spatial(Sampled {
-            times,
-            agents,
-            positions: take(&positions),
-        })
+        AnySampled::Spatial(Sampled::try_new(times, agents, take(&positions)).map_err(invalid)?)
     })
 }
 

@@ -196,7 +196,7 @@ fn the_3d_example_is_certified_and_every_agent_computes_its_own_path() {
     assert_eq!(planned.certificates.hull_vertices, 8, "a cube's hull has 8 vertices");
     // Agent side: the map and its own start only.
     for (k, x) in setup.start.iter().enumerate() {
-        let end = agent_position(&planned.map, &planned.law, x, s.time_law.duration);
+        let end = agent_position(&planned.map, &planned.law, x, s.time_law.duration());
         let err = (0..3).map(|i| (end[i] - goal[k][i]).powi(2)).sum::<f64>().sqrt();
         assert!(err < 1e-12, "agent {k} ends on its goal ({err:e})");
     }
@@ -206,7 +206,7 @@ fn the_3d_example_is_certified_and_every_agent_computes_its_own_path() {
         .iter()
         .flat_map(|x| {
             (0..=200).map(|i| {
-                let t = s.time_law.duration * i as f64 / 200.0;
+                let t = s.time_law.duration() * i as f64 / 200.0;
                 let v = formshift::continuum::agent_velocity(&planned.map, &planned.law, x, t);
                 (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
             })

@@ -265,15 +265,15 @@ fn every_agent_computes_its_own_path_from_the_shared_plan() {
             for k in 0..n {
                 let mine = agent_path(&planned.shared, k).expect("agent converges");
                 assert_eq!(mine.goal, planned.goal_of[k], "{name}: agent {k} reaches the same goal");
-                assert_eq!(mine.knots, planned.path.knots, "{name}: same knots");
+                assert_eq!(mine.knots, planned.path.knots(), "{name}: same knots");
                 for (i, p) in mine.positions.iter().enumerate() {
-                    let q = planned.path.positions[i * n + k];
+                    let q = planned.path.positions()[i * n + k];
                     let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
                     if per_root {
                         assert_eq!(*p, q, "{name}: agent {k} knot {i} differs from the plan");
                         assert_eq!(
                             mine.derivatives[i],
-                            planned.path.derivatives[i * n + k],
+                            planned.path.derivatives()[i * n + k],
                             "{name}: agent {k} knot {i} derivative"
                         );
                     } else {
@@ -304,8 +304,8 @@ fn a_single_agent_goes_to_its_goal() {
         // reparameterisation wiggles back and forth along it by < 1e-4 of the length
         // near the end: a known defect, see the README.)
         if gamma == GammaChoice::Straight {
-            for i in 0..planned.path.knots.len() {
-                let p = planned.path.positions[i];
+            for i in 0..planned.path.knots().len() {
+                let p = planned.path.positions()[i];
                 assert!((0.8 * p[0] - 0.6 * p[1]).abs() < 1e-9, "on the line at knot {i}: {p:?}");
             }
             // In the centroid frame a lone agent's deformation is nil: its whole
@@ -333,8 +333,8 @@ fn a_start_point_on_a_goal_point_stays_put() {
         let report = certify(&planned.path, &goal, 5.0);
         assert!(report.passed(), "{report:?}");
         let n = start.len();
-        for i in 0..planned.path.knots.len() {
-            assert_eq!(planned.path.positions[i * n], [0.0, 0.0], "agent 0 never moves");
+        for i in 0..planned.path.knots().len() {
+            assert_eq!(planned.path.positions()[i * n], [0.0, 0.0], "agent 0 never moves");
         }
         for k in 0..n {
             let mine = agent_path(&planned.shared, k).expect("agent side");
@@ -343,7 +343,7 @@ fn a_start_point_on_a_goal_point_stays_put() {
         // Nobody moves: every start is a goal point.
         let still = plan(&start, &start, &fixed).expect("a group already in place plans");
         assert!(
-            still.path.positions.iter().zip(start.iter().cycle()).all(|(p, q)| p == q),
+            still.path.positions().iter().zip(start.iter().cycle()).all(|(p, q)| p == q),
             "nobody moves"
         );
         assert!(
@@ -543,7 +543,7 @@ proptest! {
         prop_assert!(report.minimum_duration <= report.grid_duration * report.slowdown * (1.0 + 1e-9), "within the stated gap");
         // Meeting a longer duration slows the law down; a shorter one is refused.
         let (slow, _) = plan_law(&planned.path, &limits, Some(2.0 * report.minimum_duration), 400, measure).expect("feasible");
-        prop_assert!((slow.duration - 2.0 * report.minimum_duration).abs() < 1e-9 * slow.duration, "duration met");
+        prop_assert!((slow.duration() - 2.0 * report.minimum_duration).abs() < 1e-9 * slow.duration(), "duration met");
         prop_assert!(plan_law(&planned.path, &limits, Some(0.5 * report.minimum_duration), 400, measure).is_err(), "too short");
     }
 }

@@ -30,20 +30,108 @@ pub enum LawShape {
     },
 }
 
-/// A time law: shape and duration. (No `deny_unknown_fields`: serde cannot combine it with `flatten`.)
+/// Shortest duration a time law accepts, in seconds: below it the accelerations of
+/// any formation within [`crate::scenario::MAX_COORDINATE`] overflow.
+pub const MIN_DURATION: f64 = 1e-6;
+/// Longest duration a time law accepts, in seconds (about 30 000 years).
+pub const MAX_DURATION: f64 = 1e12;
+/// Largest exponent of a power law (beyond it s̈ = m(m − 1)u^{m−2}/T² loses all meaning).
+pub const MAX_EXPONENT: f64 = 1000.0;
+/// Relative accuracy to which a tabulated profile's knots must agree with its rates
+/// (each piece's advance in s is the mean rate times its time).
+pub const PROFILE_TOLERANCE: f64 = 1e-9;
+
+/// Why a time law is not valid.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TimeLawError {
+    /// The duration is out of range.
+    #[error("duration must be a number of seconds between {MIN_DURATION:e} and {MAX_DURATION:e}, got {0:e}")]
+    Duration(f64),
+    /// The power law's exponent is out of range.
+    #[error("exponent must be 1 or a number from 2 to {MAX_EXPONENT} (for 1 < m < 2 the acceleration m(m − 1)u^(m−2)/T² is unbounded at the start), got {0}")]
+    Exponent(f64),
+    /// A tabulated profile breaks one of its invariants.
+    #[error("tabulated profile: {key}: {message}")]
+    Profile {
+        /// The array at fault (`s`, `t` or `rate`).
+        key: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A time law: shape and duration. A value that exists is valid (see [`TimeLaw::try_new`]).
+/// (No `deny_unknown_fields`: serde cannot combine it with `flatten`.)
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "UncheckedTimeLaw")]
 pub struct TimeLaw {
     /// The shape.
     #[serde(flatten)]
-    pub shape: LawShape,
+    pub(crate) shape: LawShape,
     /// Duration T in seconds.
-    pub duration: f64,
+    pub(crate) duration: f64,
+}
+
+/// A time law as read, before its invariants are checked.
+#[derive(Deserialize)]
+struct UncheckedTimeLaw {
+    #[serde(flatten)]
+    shape: LawShape,
+    duration: f64,
+}
+
+impl TryFrom<UncheckedTimeLaw> for TimeLaw {
+    type Error = TimeLawError;
+    fn try_from(raw: UncheckedTimeLaw) -> Result<Self, TimeLawError> {
+        TimeLaw::try_new(raw.shape, raw.duration)
+    }
 }
 
 impl TimeLaw {
     /// A law of the given shape and duration.
+    ///
+    /// # Panics
+    /// If the law is not valid (see [`TimeLaw::try_new`]): use that for input that
+    /// has not been checked.
     pub fn new(shape: LawShape, duration: f64) -> Self {
-        TimeLaw { shape, duration }
+        match TimeLaw::try_new(shape, duration) {
+            Ok(law) => law,
+            Err(e) => panic!("invalid time law: {e}"),
+        }
+    }
+
+    /// A law of the given shape and duration, if it is valid: the duration is within
+    /// [[`MIN_DURATION`], [`MAX_DURATION`]]; a power law's exponent is 1 or in
+    /// [2, [`MAX_EXPONENT`]]; a tabulated profile has at least two knots, the same
+    /// number of s, t and rate values, s increasing strictly from 0 to 1, t increasing
+    /// strictly from 0, finite rates ≥ 0, and every piece's advance in s equal to its
+    /// mean rate times its time (to [`PROFILE_TOLERANCE`]), so that s(t) is continuous.
+    pub fn try_new(shape: LawShape, duration: f64) -> Result<Self, TimeLawError> {
+        if !(duration.is_finite() && (MIN_DURATION..=MAX_DURATION).contains(&duration)) {
+            return Err(TimeLawError::Duration(duration));
+        }
+        match &shape {
+            LawShape::Linear | LawShape::Smooth => {}
+            LawShape::Power { exponent } => {
+                let m = *exponent;
+                if !(m == 1.0 || (2.0..=MAX_EXPONENT).contains(&m)) {
+                    return Err(TimeLawError::Exponent(m));
+                }
+            }
+            LawShape::Tabulated { s, t, rate } => check_profile(s, t, rate)?,
+        }
+        Ok(TimeLaw { shape, duration })
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> &LawShape {
+        &self.shape
+    }
+
+    /// Duration T in seconds.
+    pub fn duration(&self) -> f64 {
+        self.duration
     }
 
     fn u(&self, t: f64) -> f64 {
@@ -268,6 +356,48 @@ impl TimeLaw {
         let accel = us.iter().map(|&u| self.accel_u(u).abs()).fold(0.0, f64::max);
         (rate, accel)
     }
+}
+
+/// The invariants of a tabulated profile (see [`TimeLaw::try_new`]).
+fn check_profile(s: &[f64], t: &[f64], rate: &[f64]) -> Result<(), TimeLawError> {
+    let bad = |key: &'static str, message: String| Err(TimeLawError::Profile { key, message });
+    if s.len() < 2 {
+        return bad("s", format!("needs at least two knots, has {}", s.len()));
+    }
+    if t.len() != s.len() || rate.len() != s.len() {
+        return bad(
+            if t.len() != s.len() { "t" } else { "rate" },
+            format!("{} s, {} t and {} rate values: one of each per knot", s.len(), t.len(), rate.len()),
+        );
+    }
+    if s[0] != 0.0 || s[s.len() - 1] != 1.0 {
+        return bad("s", "must run from 0 to 1".into());
+    }
+    if let Some(i) = s.windows(2).position(|w| !(w[1] > w[0])) {
+        return bad("s", format!("must increase strictly: knot {} is {} after {}", i + 1, s[i + 1], s[i]));
+    }
+    if t[0] != 0.0 {
+        return bad("t", format!("must start at 0, starts at {}", t[0]));
+    }
+    if let Some(i) = t.windows(2).position(|w| !(w[1] > w[0] && w[1].is_finite())) {
+        return bad("t", format!("must increase strictly and stay finite: knot {} is {} after {}", i + 1, t[i + 1], t[i]));
+    }
+    if let Some(i) = rate.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
+        return bad("rate", format!("knot {i}: must be a finite number ≥ 0, got {}", rate[i]));
+    }
+    for i in 0..s.len() - 1 {
+        let advance = s[i + 1] - s[i];
+        let by_rates = 0.5 * (rate[i] + rate[i + 1]) * (t[i + 1] - t[i]);
+        if !((advance - by_rates).abs() <= PROFILE_TOLERANCE * advance.max(by_rates) + 1e-15) {
+            return bad(
+                "rate",
+                format!(
+                    "piece {i}: s advances by {advance:e} but the mean rate times the time gives {by_rates:e}: s(t) would jump"
+                ),
+            );
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -75,14 +75,34 @@ impl<const D: usize> Grid<D> {
         let all = Aabb::of_points(&boxes.iter().flat_map(|b| [b.lo, b.hi]).collect::<Vec<_>>());
         let mut cell = if cell.is_finite() && cell > 0.0 { cell } else { 1.0 };
         let max_cells = (4 * boxes.len()).max(64) as f64;
+        let widest = (0..D).map(|c| all.hi[c] - all.lo[c]).fold(0.0, f64::max);
+        // If the count overflows, cells at least as wide as the widest side over the
+        // cell budget's D-th root bound it whatever the coordinates (overflowing
+        // extents put everything in one cell).
+        let floor = if widest.is_finite() {
+            widest / max_cells.powf(1.0 / D as f64)
+        } else {
+            f64::INFINITY
+        };
+        if !(0..D).map(|c| ((all.hi[c] - all.lo[c]) / cell).floor() + 1.0).product::<f64>().is_finite() {
+            cell = cell.max(floor);
+        }
+        let cells_along = |c: usize, cell: f64| -> f64 {
+            let k = ((all.hi[c] - all.lo[c]) / cell).floor() + 1.0;
+            if k.is_finite() {
+                k.max(1.0)
+            } else {
+                1.0
+            }
+        };
         loop {
-            let count: f64 = (0..D).map(|c| ((all.hi[c] - all.lo[c]) / cell).floor() + 1.0).product();
-            if count <= max_cells || !count.is_finite() {
+            let count: f64 = (0..D).map(|c| cells_along(c, cell)).product();
+            if count <= max_cells || !cell.is_finite() {
                 break;
             }
             cell *= (count / max_cells).powf(1.0 / D as f64).max(1.01);
         }
-        let dims: [usize; D] = std::array::from_fn(|c| ((all.hi[c] - all.lo[c]) / cell).floor() as usize + 1);
+        let dims: [usize; D] = std::array::from_fn(|c| cells_along(c, cell) as usize);
         let total: usize = dims.iter().product();
         let mut grid = Grid {
             origin: if boxes.is_empty() { [0.0; D] } else { all.lo },

@@ -43,16 +43,7 @@ pub enum Trajectories<const D: usize> {
     },
 }
 
-/// Positions of all agents at increasing sample times.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Sampled<const D: usize> {
-    /// Sample times, strictly increasing.
-    pub times: Vec<f64>,
-    /// Number of agents.
-    pub agents: usize,
-    /// `positions[i * agents + j]`: agent j at time i.
-    pub positions: Vec<Point<D>>,
-}
+pub use crate::trajectory::Sampled;
 
 /// What to check besides separation.
 #[derive(Clone, Debug, Default)]
