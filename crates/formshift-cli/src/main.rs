@@ -160,29 +160,72 @@ fn read(path: &Path) -> Result<String, Failure> {
     std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))
 }
 
+/// Where a file is, for comparing two names of it: its directory resolved (links,
+/// `..`), and its own name. An output's directory must exist.
+fn identity(path: &Path, role: &str) -> Result<PathBuf, Failure> {
+    if let Ok(full) = path.canonicalize() {
+        return Ok(full);
+    }
+    let name = path
+        .file_name()
+        .ok_or_else(|| bad_input(format!("{role} {}: not a file name", path.display())))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let dir = dir
+        .canonicalize()
+        .map_err(|e| bad_input(format!("{role} {}: cannot write there: {}: {e}", path.display(), dir.display())))?;
+    Ok(dir.join(name))
+}
+
+/// Refuses, before any work, outputs that name the same file as each other or as an
+/// input (`plan s.toml --out s.toml` would overwrite the scenario). `outputs` pairs
+/// each option with its file.
+fn distinct_outputs(inputs: &[&Path], outputs: &[(&str, &Option<PathBuf>)]) -> Result<(), Failure> {
+    let mut seen: Vec<(String, PathBuf)> = Vec::new();
+    for input in inputs {
+        if let Ok(full) = input.canonicalize() {
+            seen.push((format!("the input {}", input.display()), full));
+        }
+    }
+    for (option, path) in outputs {
+        let Some(path) = path else { continue };
+        let full = identity(path, option)?;
+        if let Some((other, _)) = seen.iter().find(|(_, p)| *p == full) {
+            return Err(bad_input(format!("{option} {}: is the same file as {other}", path.display())));
+        }
+        seen.push((format!("{option} {}", path.display()), full));
+    }
+    Ok(())
+}
+
 /// Writes every output only after all of them are rendered, each through a
-/// temporary file renamed into place, so a failure leaves no partial file.
+/// temporary file beside it renamed into place, so a failure leaves no partial file.
 fn write_all(outputs: Vec<(PathBuf, Vec<u8>)>) -> Result<(), Failure> {
-    let mut staged = Vec::new();
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let discard = |staged: &[(PathBuf, PathBuf)]| {
+        for (tmp, _) in staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
     for (path, bytes) in &outputs {
+        // The process id keeps two runs writing the same target apart.
         let tmp = path.with_file_name(format!(
-            ".{}.formshift-tmp",
-            path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+            ".{}.{}.formshift-tmp",
+            path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+            std::process::id()
         ));
         if let Err(e) = std::fs::write(&tmp, bytes) {
             let _ = std::fs::remove_file(&tmp);
-            for (t, _) in &staged {
-                let _ = std::fs::remove_file(t);
-            }
+            discard(&staged);
             return Err(bad_input(format!("{}: cannot write: {e}", path.display())));
         }
         staged.push((tmp, path.clone()));
     }
-    for (tmp, path) in &staged {
+    for (i, (tmp, path)) in staged.iter().enumerate() {
         if let Err(e) = std::fs::rename(tmp, path) {
-            for (t, _) in &staged {
-                let _ = std::fs::remove_file(t);
-            }
+            discard(&staged[i..]);
             return Err(bad_input(format!("{}: cannot write: {e}", path.display())));
         }
     }
@@ -256,6 +299,48 @@ fn main() -> ExitCode {
     }
 }
 
+/// Most samples a CSV may have: 10 million sample times (with the agents, the rows
+/// are bounded again by [`MAX_CSV_ROWS`]).
+const MAX_SAMPLES: usize = 10_000_000;
+
+/// Most rows a CSV may have (about 5 GB of text).
+const MAX_CSV_ROWS: u64 = 100_000_000;
+
+/// `--samples`: at least both ends, at most [`MAX_SAMPLES`].
+fn check_samples(samples: usize) -> Result<(), Failure> {
+    if samples < 2 {
+        return Err(bad_input(format!("--samples must be at least 2 (both ends), got {samples}")));
+    }
+    if samples > MAX_SAMPLES {
+        return Err(bad_input(format!(
+            "--samples {samples} is more than {MAX_SAMPLES}: the CSV would take about {} of memory and disk",
+            bytes(samples as f64 * 60.0)
+        )));
+    }
+    Ok(())
+}
+
+/// `--samples` for `agents` agents: the rows within [`MAX_CSV_ROWS`].
+fn check_rows(samples: usize, agents: usize) -> Result<(), Failure> {
+    let rows = samples as u64 * agents as u64;
+    if rows > MAX_CSV_ROWS {
+        return Err(bad_input(format!(
+            "--samples {samples} for {agents} agents is {rows} rows, more than {MAX_CSV_ROWS}: the CSV would take about {}; give fewer samples",
+            bytes(rows as f64 * 60.0)
+        )));
+    }
+    Ok(())
+}
+
+/// A byte count for a message.
+fn bytes(b: f64) -> String {
+    if b >= 1e9 {
+        format!("{:.0} GB", b / 1e9)
+    } else {
+        format!("{:.0} MB", (b / 1e6).max(1.0))
+    }
+}
+
 fn load_scenario(path: &Path) -> Result<AnyScenario, Failure> {
     let text = read(path)?;
     let name = path.display().to_string();
@@ -270,9 +355,8 @@ fn run_plan(
     svg: Option<PathBuf>,
     json: bool,
 ) -> Result<(), Failure> {
-    if samples < 2 {
-        return Err(bad_input(format!("--samples must be at least 2 (both ends), got {samples}")));
-    }
+    check_samples(samples)?;
+    distinct_outputs(&[scenario_path], &[("--out", &out), ("--csv", &csv), ("--svg", &svg)])?;
     let scenario = match load_scenario(scenario_path)? {
         AnyScenario::Homotopy(s) => s,
         AnyScenario::Continuum(c) => {
@@ -284,11 +368,18 @@ fn run_plan(
                 json,
             };
             return match &c.problem {
-                ContinuumProblem::Planar(setup) => run_plan_continuum(scenario_path, &c, setup, outputs),
-                ContinuumProblem::Spatial(setup) => run_plan_continuum(scenario_path, &c, setup, outputs),
+                ContinuumProblem::Planar(setup) => {
+                    check_rows(outputs.csv.as_ref().map_or(0, |_| samples), setup.start.len())?;
+                    run_plan_continuum(scenario_path, &c, setup, outputs)
+                }
+                ContinuumProblem::Spatial(setup) => {
+                    check_rows(outputs.csv.as_ref().map_or(0, |_| samples), setup.start.len())?;
+                    run_plan_continuum(scenario_path, &c, setup, outputs)
+                }
             };
         }
     };
+    check_rows(csv.as_ref().map_or(0, |_| samples), scenario.start.len())?;
     let started = std::time::Instant::now();
     let options = HomotopyOptions {
         gamma: scenario.homotopy.gamma,
@@ -758,7 +849,9 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
     }
     if let Some(cross) = &planned.straight_crossings {
         let on: Vec<_> = cross.iter().filter(|c| c.on_path).collect();
-        if cross.len() <= 12 {
+        if cross.is_empty() {
+            println!("  straight-path crossing parameters s*: none (the Wronskian has no isolated zeros: no point where two agents could meet)");
+        } else if cross.len() <= 12 {
             // A symmetric pair of formations gives the same s* at two points (two
             // double roots at once): shown once, with its count, in first-seen order.
             let mut list: Vec<(String, usize)> = Vec::new();
@@ -888,9 +981,9 @@ fn run_agent(
     csv: Option<PathBuf>,
     samples: usize,
 ) -> Result<(), Failure> {
-    if samples < 2 {
-        return Err(bad_input(format!("--samples must be at least 2, got {samples}")));
-    }
+    check_samples(samples)?;
+    let inputs: Vec<&Path> = std::iter::once(plan_path).chain(scenario).collect();
+    distinct_outputs(&inputs, &[("--csv", &csv)])?;
     match load_plan(plan_path)? {
         AnyPlan::Homotopy(plan) => {
             let Some(index) = index else {

@@ -1,6 +1,6 @@
 //! `formshift track`: unicycles follow a plan with Kanayama's law.
 
-use crate::{bad_input, continuum_start, infeasible, load_plan, render, write_all, Failure};
+use crate::{bad_input, check_rows, check_samples, continuum_start, distinct_outputs, infeasible, load_plan, render, write_all, Failure};
 use formshift::continuum::AffineFormation;
 use formshift::path::GroupPath;
 use formshift::plan::AnyPlan;
@@ -8,7 +8,7 @@ use formshift::timing::TimeLaw;
 use formshift::track::{self, Gains, Pose, TrackError, TrackOptions, TrackReport, Tracking, UnicycleLimits};
 use formshift::trajectory::write_sampled_csv;
 use formshift::verify::VerifyOptions;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What `formshift track` was asked.
 pub struct TrackArgs {
@@ -59,15 +59,34 @@ struct Summary<'a> {
     tracking: &'a TrackReport,
 }
 
+/// Robot-steps (RK4 steps times robots) a run may take: about ten minutes at
+/// [`ROBOT_STEPS_PER_SECOND`].
+const MAX_ROBOT_STEPS: f64 = 6e8;
+
+/// RK4 robot-steps a second, with the reference evaluation and the separation check
+/// (measured: 8 robots, 10⁶ steps in 6.8 s), for the estimates in messages.
+const ROBOT_STEPS_PER_SECOND: f64 = 1.2e6;
+
+/// A duration for a message.
+fn duration_text(seconds: f64) -> String {
+    if seconds >= 7200.0 {
+        format!("{:.0} hours", seconds / 3600.0)
+    } else if seconds >= 120.0 {
+        format!("{:.0} minutes", seconds / 60.0)
+    } else {
+        format!("{seconds:.0} s")
+    }
+}
+
 /// Recorded poses per robot at least (for the picture's curves).
 const PICTURE_POINTS: usize = 800;
 
 /// Runs `formshift track`.
 pub fn run_track(args: TrackArgs) -> Result<(), Failure> {
     let plan_name = args.plan.display().to_string();
-    if args.samples < 2 {
-        return Err(bad_input(format!("--samples must be at least 2, got {}", args.samples)));
-    }
+    check_samples(args.samples)?;
+    let inputs: Vec<&Path> = std::iter::once(args.plan.as_path()).chain(args.scenario.as_deref()).collect();
+    distinct_outputs(&inputs, &[("--csv", &args.csv), ("--svg", &args.svg)])?;
     let gains = args
         .gains
         .as_deref()
@@ -92,8 +111,16 @@ pub fn run_track(args: TrackArgs) -> Result<(), Failure> {
             return Err(bad_input(format!("{option} must be a positive number, got {v}")));
         }
     }
-    if args.steps == Some(0) {
-        return Err(bad_input("--steps must be at least 1"));
+    match args.steps {
+        Some(0) => return Err(bad_input("--steps must be at least 1")),
+        Some(steps) if steps > track::MAX_STEPS => {
+            return Err(bad_input(format!(
+                "--steps {steps} is more than {}: that is about {} of work for every robot; give fewer steps",
+                track::MAX_STEPS,
+                duration_text(steps as f64 / ROBOT_STEPS_PER_SECOND)
+            )))
+        }
+        _ => {}
     }
     let limits = UnicycleLimits {
         max_speed: args.max_speed,
@@ -177,6 +204,17 @@ impl Setup<'_> {
             }
         };
         let steps = steps.div_ceil(recorded) * recorded;
+        check_rows(self.args.samples, path.agent_count())?;
+        let work = steps as f64 * path.agent_count() as f64;
+        if work > MAX_ROBOT_STEPS {
+            return Err(bad_input(format!(
+                "{}: {steps} steps for {} robots is {work:.2e} robot-steps, about {} of work; give fewer --steps (at most {:.0} for this plan)",
+                self.plan_name,
+                path.agent_count(),
+                duration_text(work / ROBOT_STEPS_PER_SECOND),
+                MAX_ROBOT_STEPS / path.agent_count().max(1) as f64
+            )));
+        }
         let options = TrackOptions {
             gains: Some(gains),
             initial_error: self.initial_error,
@@ -222,7 +260,21 @@ impl Setup<'_> {
         }
         if let Some(sep) = &report.verification.separation {
             let worst = sep.min - 2.0 * report.chord_allowance;
-            if worst.partial_cmp(&(2.0 * radius)) != Some(std::cmp::Ordering::Greater) {
+            let certified_apart = worst.partial_cmp(&(2.0 * radius)) == Some(std::cmp::Ordering::Greater);
+            if !certified_apart && sep.min > 2.0 * radius {
+                // Apart at every step, but the motion between steps is not bounded tightly
+                // enough to prove it (a large initial error makes the robots fast).
+                return Err(infeasible(format!(
+                    "{}: the tracked robots {} and {} are {:.6} apart at their closest step (t = {:.4} s), but between steps each robot may stray up to {:.3e} from the chord, which is too much to certify that discs of radius {radius} never touch: give more --steps, or lower the initial error",
+                    self.plan_name,
+                    sep.agents.0,
+                    sep.agents.1,
+                    sep.min,
+                    sep.at_t,
+                    report.chord_allowance,
+                )));
+            }
+            if !certified_apart {
                 return Err(infeasible(format!(
                     "{}: the tracked robots {} and {} come within {:.6} of each other at t = {:.4} s (discs of radius {radius} need {:.6}); the plan keeps {}: raise the gains, lower the initial error or relax the limits",
                     self.plan_name,

@@ -335,8 +335,8 @@ impl Plan {
             if !finite(&h.mu_knots) || h.mu_knots.windows(2).any(|w| !(w[1] > w[0])) {
                 return Err(bad("homotopy.mu_knots", "must be finite and increase strictly".into()));
             }
-            if !finite(&h.speed_factors) || h.speed_factors.iter().any(|&x| !(x > 0.0)) {
-                return Err(bad("homotopy.speed_factors", "must be finite positive numbers".into()));
+            if !finite(&h.speed_factors) || h.speed_factors.iter().any(|&x| !(x >= 0.0)) {
+                return Err(bad("homotopy.speed_factors", "must be finite numbers ≥ 0".into()));
             }
             let g = h.gamma;
             if !(finite(&g) && g[0].hypot(g[1]) > 0.0) {

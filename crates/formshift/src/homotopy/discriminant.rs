@@ -125,6 +125,12 @@ pub(crate) fn critical_points(reduced: &Reduced) -> CriticalPoints {
             }
         }
     }
+    // With no moving root the polynomial is the same at every s (γ P_a and P_b have
+    // the same roots): nothing can meet, and ρ = 1 would give s* = γ/(γ − 1), which
+    // is no crossing (for γ = 1 it is not even finite).
+    if m == 0 {
+        return CriticalPoints { points, converged };
+    }
     for p in reduced.fixed_points() {
         // A moving root passes through a fixed agent iff the reduced H vanishes there.
         points.push((p, ratio(&a, &b, p)));

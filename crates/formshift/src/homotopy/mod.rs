@@ -165,8 +165,9 @@ pub struct Candidate {
     /// that it could not beat the chosen candidate.
     pub separation: Option<f64>,
     /// An upper bound on the separation along the path from the distances measured
-    /// at the knots while tracking (0 if it failed).
-    #[serde(default)]
+    /// at the knots while tracking (0 if it failed; ∞ for a single agent, `null` in
+    /// JSON).
+    #[serde(default, with = "infinite_as_null")]
     pub knot_separation: f64,
     /// Sum of all agents' path lengths in the polynomial's frame (∞ if it failed;
     /// `null` in JSON, which has no infinity).
