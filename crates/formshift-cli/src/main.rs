@@ -433,7 +433,7 @@ fn run_plan(
         print_report(&report, "verification (independent of the planner)");
     }
     if !report.passed() {
-        return Err(infeasible(failure_reason(&report)));
+        return Err(infeasible(failure_reason(scenario_path, &report)));
     }
     let mut outputs = Vec::new();
     if let Some(path) = out {
@@ -534,7 +534,7 @@ fn run_plan_continuum<const D: usize>(
         }
     }
     if !report.passed() {
-        return Err(infeasible(failure_reason(&report)));
+        return Err(infeasible(failure_reason(scenario_path, &report)));
     }
     if let Some(Err(a)) = agreement.as_ref().map(|a| {
         if a.starts_with("planner and verifier agree") {
@@ -625,8 +625,10 @@ fn print_continuum_summary<const D: usize>(
 ) {
     let n = setup.start.len();
     println!(
-        "formshift plan: {} ({n} agents, continuum, {D}-D, {:.3} s to plan)",
-        scenario.name, seconds
+        "formshift plan: {} ({}, continuum, {D}-D, {:.3} s to plan)",
+        scenario.name,
+        count(n, "agent"),
+        seconds
     );
     let rows: Vec<String> = planned.final_matrix.iter().map(|r| fmt_vec(r)).collect();
     println!(
@@ -703,14 +705,15 @@ fn print_continuum_summary<const D: usize>(
     );
 }
 
-fn failure_reason(report: &Report) -> String {
+/// Why a verified plan fails, naming the file it came from.
+fn failure_reason(file: &Path, report: &Report) -> String {
     let mut reasons = Vec::new();
     if !report.separation_ok() {
         if let Some(s) = &report.separation {
             reasons.push(format!(
                 "certified separation {:.6} is not above 2 × radius = {:.6} (agents {} and {} at t = {:.4} s)",
-                s.min,
-                2.0 * report.radius,
+                Num(s.min),
+                Num(2.0 * report.radius),
                 s.agents.0,
                 s.agents.1,
                 s.at_t
@@ -728,7 +731,7 @@ fn failure_reason(report: &Report) -> String {
             ));
         }
     }
-    reasons.join("; ")
+    format!("{}: {}", file.display(), reasons.join("; "))
 }
 
 fn to_plan(scenario: &Scenario, planned: &HomotopyPlan, summary: Report) -> Plan {
@@ -790,6 +793,9 @@ fn fmt_s(s: [f64; 2], mu: f64) -> String {
 }
 
 fn fmt_c(z: [f64; 2]) -> String {
+    if !(z[0].is_finite() && z[1].is_finite()) {
+        return "(not a finite number)".into();
+    }
     if z[1] >= 0.0 {
         format!("{:.4}+{:.4}i", z[0], z[1])
     } else {
@@ -799,7 +805,12 @@ fn fmt_c(z: [f64; 2]) -> String {
 
 fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64) {
     let n = scenario.start.len();
-    println!("formshift plan: {} ({n} agents, homotopy, {:.3} s to plan)", scenario.name, seconds);
+    println!(
+        "formshift plan: {} ({}, homotopy, {:.3} s to plan)",
+        scenario.name,
+        count(n, "agent"),
+        seconds
+    );
     let c = &planned.chosen;
     println!("  γ = {} (angle {:.4} rad)", fmt_c(c.gamma), c.angle);
     match scenario.homotopy.gamma {
@@ -922,23 +933,55 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
     );
 }
 
+/// A figure for a report: fixed-point at the format's precision, but in exponent
+/// form from 10¹⁵ up (a plain 1e300 has 300 digits).
+struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let digits = f.precision().unwrap_or(6);
+        if self.0.is_finite() && self.0.abs() >= 1e15 {
+            write!(f, "{:.*e}", digits, self.0)
+        } else {
+            write!(f, "{:.*}", digits, self.0)
+        }
+    }
+}
+
+/// "1 agent", "3 agents".
+fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 fn print_report(r: &Report, title: &str) {
     println!("{title}:");
-    println!("  agents {}, duration {:.4} s", r.agents, r.duration);
+    println!("  agents {}, duration {:.4} s", r.agents, Num(r.duration));
     match &r.separation {
         Some(s) => {
             println!(
                 "  min separation   {:.6} (certified ≥ {:.6}) at t = {:.4} s, agents {} and {}",
-                s.attained, s.min, s.at_t, s.agents.0, s.agents.1
+                Num(s.attained),
+                Num(s.min),
+                s.at_t,
+                s.agents.0,
+                s.agents.1
             );
             if let (Some(a), Some(b), Some(ratio)) = (r.start_separation, r.end_separation, r.separation_ratio()) {
-                println!("  at the endpoints {a:.6} (start), {b:.6} (goal); along the path / endpoints = {ratio:.4}");
+                println!(
+                    "  at the endpoints {:.6} (start), {:.6} (goal); along the path / endpoints = {ratio:.4}",
+                    Num(a),
+                    Num(b)
+                );
             }
             if r.radius > 0.0 {
                 println!(
                     "  agent radius {}: clearance {:.6} {}",
                     r.radius,
-                    s.min - 2.0 * r.radius,
+                    Num(s.min - 2.0 * r.radius),
                     if r.separation_ok() { "ok" } else { "TOO SMALL" }
                 );
             }
@@ -959,11 +1002,17 @@ fn print_report(r: &Report, title: &str) {
     };
     println!(
         "  max speed        {:.6} (≤ {:.6}) agent {} at t = {:.4} s",
-        r.speed.attained, r.speed.bound, r.speed.agent, r.speed.at_t
+        Num(r.speed.attained),
+        Num(r.speed.bound),
+        r.speed.agent,
+        r.speed.at_t
     );
     println!(
         "  max acceleration {:.6} (≤ {:.6}) agent {} at t = {:.4} s ({basis})",
-        r.acceleration.attained, r.acceleration.bound, r.acceleration.agent, r.acceleration.at_t
+        Num(r.acceleration.attained),
+        Num(r.acceleration.bound),
+        r.acceleration.agent,
+        r.acceleration.at_t
     );
     println!("  result: {}", if r.passed() { "PASS" } else { "FAIL" });
 }
@@ -1051,9 +1100,9 @@ fn run_agent_continuum<const D: usize>(
             let formation = continuum_start::<D>(path)?;
             let Some(&p) = formation.get(k) else {
                 return Err(bad_input(format!(
-                    "{}: --index: agent {k} does not exist (the scenario has {} agents)",
+                    "{}: --index: agent {k} does not exist (the scenario has {})",
                     path.display(),
-                    formation.len()
+                    count(formation.len(), "agent")
                 )));
             };
             (p, k)
@@ -1291,6 +1340,6 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
     if report.passed() {
         Ok(())
     } else {
-        Err(infeasible(failure_reason(&report)))
+        Err(infeasible(failure_reason(input, &report)))
     }
 }

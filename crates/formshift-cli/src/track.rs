@@ -302,8 +302,11 @@ impl Setup<'_> {
 fn print_summary(s: &Summary) {
     let r = s.tracking;
     println!(
-        "formshift track: {} ({} unicycles, Kanayama's law, RK4 with {} steps of {:.4e} s)",
-        s.name, s.agents, r.steps, r.step
+        "formshift track: {} ({}, Kanayama's law, RK4 with {} steps of {:.4e} s)",
+        s.name,
+        crate::count(s.agents, "unicycle"),
+        r.steps,
+        r.step
     );
     println!(
         "  gains K_x = {:.6}, K_y = {:.6}, K_θ = {:.6} (sideways recovery length 1/√K_y = {:.4}, damping K_θ/(2√K_y) = {:.3})",

@@ -438,7 +438,7 @@ mod tests {
             let x = p.position(0, s);
             assert!((x[0] - p.positions[i][0]).abs() < 1e-15, "position at knot {i}");
             let v = p.velocity(0, s);
-            let expected = if i == 0 { p.derivatives[0] } else { p.derivatives[i] };
+            let expected = p.derivatives[i];
             assert!(
                 (v[0] - expected[0]).abs() < 1e-12 && (v[1] - expected[1]).abs() < 1e-12,
                 "derivative at knot {i}"

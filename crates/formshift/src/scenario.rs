@@ -72,8 +72,6 @@ pub struct HomotopySettings {
 pub struct Scenario {
     /// Display name.
     pub name: String,
-    /// Planner.
-    pub method: Method,
     /// Time law with the duration.
     pub time_law: TimeLaw,
     /// Agent radius (0 for points).
@@ -461,7 +459,6 @@ impl AnyScenario {
         }
         Ok(AnyScenario::Homotopy(Scenario {
             name: raw.name.unwrap_or_else(|| file.to_string()),
-            method,
             time_law,
             radius,
             start,

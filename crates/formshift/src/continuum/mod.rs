@@ -981,10 +981,13 @@ mod tests {
         let mut bent = goal;
         bent[4][0] += 0.01;
         let e = goal_map(&start, &GoalSpec::Positions(bent), 1e-9).expect_err("not affine");
-        assert!(
-            matches!(e, ContinuumError::NotAffine { agent: 4, .. }) || matches!(e, ContinuumError::NotAffine { .. }),
-            "{e}"
-        );
+        // The moved agent is an interior point of low leverage: the least-squares fit
+        // leaves most of its 0.01 as its own miss, the largest of all.
+        let ContinuumError::NotAffine { agent, residual, .. } = &e else {
+            panic!("not affine: {e}")
+        };
+        assert_eq!(*agent, 4, "names the agent that was moved: {e}");
+        assert!(*residual > 0.005 && *residual < 0.01, "most of the 0.01 move: {e}");
         assert!(e.to_string().contains("homotopy"), "points to the homotopy method: {e}");
     }
 
