@@ -803,6 +803,14 @@ fn fmt_c(z: [f64; 2]) -> String {
     }
 }
 
+/// A candidate's certified separation: n/a for a single agent (no pair; ∞).
+fn separation_text(separation: Option<f64>) -> String {
+    match separation.unwrap_or(0.0) {
+        s if s.is_finite() => format!("{:.6}", Num(s)),
+        _ => "n/a (one agent)".into(),
+    }
+}
+
 fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64) {
     let n = scenario.start.len();
     println!(
@@ -844,15 +852,15 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
         );
     }
     println!(
-        "  chosen path:   separation {:.6}, total length {:.4}, {} knots",
-        c.separation.unwrap_or(0.0),
+        "  chosen path:   separation {}, total length {:.4}, {} knots",
+        separation_text(c.separation),
         c.length,
         c.knots
     );
     match &planned.straight {
         Some(s) if s.failure.is_none() => println!(
-            "  straight path: separation {:.6}, total length {:.4}",
-            s.separation.unwrap_or(0.0),
+            "  straight path: separation {}, total length {:.4}",
+            separation_text(s.separation),
             s.length
         ),
         Some(s) => println!("  straight path: failed: {}", s.failure.as_deref().unwrap_or("")),
@@ -861,7 +869,9 @@ fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64)
     if let Some(cross) = &planned.straight_crossings {
         let on: Vec<_> = cross.iter().filter(|c| c.on_path).collect();
         if cross.is_empty() {
-            println!("  straight-path crossing parameters s*: none (the Wronskian has no isolated zeros: no point where two agents could meet)");
+            println!(
+                "  straight-path crossing parameters s*: none (the Wronskian has no isolated zeros: no point where two agents could meet)"
+            );
         } else if cross.len() <= 12 {
             // A symmetric pair of formations gives the same s* at two points (two
             // double roots at once): shown once, with its count, in first-seen order.

@@ -80,10 +80,12 @@ fn csv_diff(a: &str, b: &str, out: &mut Vec<String>) {
     }
     for (i, (x, y)) in la.iter().zip(&lb).enumerate() {
         let same = x.split(',').count() == y.split(',').count()
-            && x.split(',').zip(y.split(',')).all(|(p, q)| match (p.parse::<f64>(), q.parse::<f64>()) {
-                (Ok(p), Ok(q)) => close(p, q),
-                _ => p == q,
-            });
+            && x.split(',')
+                .zip(y.split(','))
+                .all(|(p, q)| match (p.parse::<f64>(), q.parse::<f64>()) {
+                    (Ok(p), Ok(q)) => close(p, q),
+                    _ => p == q,
+                });
         if !same {
             out.push(format!("line {}: \"{x}\" now, \"{y}\" in the reference", i + 1));
             if out.len() > 10 {
@@ -172,8 +174,18 @@ fn every_example_gives_its_reference_outputs() {
             assert!(!plan.exists() && !csv.exists(), "{stem}: a refused plan writes nothing");
             continue;
         }
-        check(&dir.join("plan.json"), &std::fs::read_to_string(&plan).expect("plan"), "json", &mut failures);
-        check(&dir.join("traj.csv"), &std::fs::read_to_string(&csv).expect("csv"), "csv", &mut failures);
+        check(
+            &dir.join("plan.json"),
+            &std::fs::read_to_string(&plan).expect("plan"),
+            "json",
+            &mut failures,
+        );
+        check(
+            &dir.join("traj.csv"),
+            &std::fs::read_to_string(&csv).expect("csv"),
+            "csv",
+            &mut failures,
+        );
         let mut verify = bin();
         verify.arg("verify").arg(&plan).arg("--json");
         if is_continuum(scenario) {
@@ -181,7 +193,12 @@ fn every_example_gives_its_reference_outputs() {
         }
         let report = verify.output().expect("runs");
         assert_eq!(report.status.code(), Some(0), "{stem}: the plan verifies");
-        check(&dir.join("verify.json"), &String::from_utf8_lossy(&report.stdout), "json", &mut failures);
+        check(
+            &dir.join("verify.json"),
+            &String::from_utf8_lossy(&report.stdout),
+            "json",
+            &mut failures,
+        );
     }
     let _ = std::fs::remove_dir_all(&scratch);
     assert!(failures.is_empty(), "outputs differ from the references:\n{}", failures.join("\n"));

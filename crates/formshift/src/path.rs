@@ -123,7 +123,11 @@ impl<const D: usize> HermitePath<D> {
             return Err(PathError::new("agents", None, "must be at least 1".into()));
         }
         if knots.len() < 2 {
-            return Err(PathError::new("knots", None, format!("needs two knots or more, has {}", knots.len())));
+            return Err(PathError::new(
+                "knots",
+                None,
+                format!("needs two knots or more, has {}", knots.len()),
+            ));
         }
         if knots[0] != 0.0 || knots[knots.len() - 1] != 1.0 {
             return Err(PathError::new("knots", None, "must run from 0 to 1".into()));

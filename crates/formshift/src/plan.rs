@@ -313,7 +313,10 @@ impl Plan {
             if from != self.start[j] || to != self.goal[self.goal_of[j]] {
                 return Err(bad(
                     "path.positions",
-                    format!("agent {j}: the path must start at start[{j}] and end at its goal goal[{}]", self.goal_of[j]),
+                    format!(
+                        "agent {j}: the path must start at start[{j}] and end at its goal goal[{}]",
+                        self.goal_of[j]
+                    ),
                 ));
             }
         }
@@ -340,11 +343,17 @@ impl Plan {
             }
             let g = h.gamma;
             if !(finite(&g) && g[0].hypot(g[1]) > 0.0) {
-                return Err(bad("homotopy.gamma", format!("must be two finite numbers, not both zero; got {g:?}")));
+                return Err(bad(
+                    "homotopy.gamma",
+                    format!("must be two finite numbers, not both zero; got {g:?}"),
+                ));
             }
             let norm = h.normalisation;
             if !(finite(&norm.center) && norm.scale.is_finite() && norm.scale > 0.0) {
-                return Err(bad("homotopy.normalisation", "needs a finite centre and a positive finite scale".into()));
+                return Err(bad(
+                    "homotopy.normalisation",
+                    "needs a finite centre and a positive finite scale".into(),
+                ));
             }
             if let Some(t) = h.translation {
                 if !(finite(&t.from) && finite(&t.to)) {

@@ -210,7 +210,6 @@ struct RawBox {
     quaternion: Option<Vec<f64>>,
 }
 
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawTimeLaw {
@@ -235,7 +234,6 @@ struct RawHomotopy {
     frame: Option<String>,
     candidates: Option<usize>,
 }
-
 
 /// File format of a scenario.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -821,7 +819,11 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
                 ));
             }
             MapChoice::Quadratic {
-                family: family as u8,
+                family: if family == 1 {
+                    crate::continuum::QuadraticFamily::One
+                } else {
+                    crate::continuum::QuadraticFamily::Two
+                },
                 accel_bound: gamma,
             }
         }

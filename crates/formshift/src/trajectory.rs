@@ -1,8 +1,8 @@
 //! Trajectory CSV files: `t,agent,x,y` (or `t,agent,x,y,z`), one row per agent per sample.
 
+use crate::path::{check_points, PathError, MAX_COORDINATE, MIN_KNOT_GAP};
 use crate::path::{GroupPath, Point};
 use crate::timing::TimeLaw;
-use crate::path::{check_points, PathError, MAX_COORDINATE, MIN_KNOT_GAP};
 use std::io::Write;
 
 /// Positions of all agents at increasing sample times. A value that exists is valid
@@ -211,7 +211,10 @@ pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
             if !v.is_finite() {
                 Err(bad(format!("{} = {v} is not finite", header[i])))
             } else if v.abs() > MAX_COORDINATE {
-                Err(bad(format!("{} = {v:e} is larger than {MAX_COORDINATE:e}: use larger units", header[i])))
+                Err(bad(format!(
+                    "{} = {v:e} is larger than {MAX_COORDINATE:e}: use larger units",
+                    header[i]
+                )))
             } else {
                 Ok(v)
             }

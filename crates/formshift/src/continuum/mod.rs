@@ -58,6 +58,26 @@ pub enum GoalSpec<const D: usize> {
     Positions(Vec<Point<D>>),
 }
 
+/// The text's two solutions of the quadratic family (Sec. IV.B.2): they differ in the
+/// translation b(t).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadraticFamily {
+    /// Solution 1: b has no t² term.
+    One,
+    /// Solution 2: b's t² coefficients are −γ/(4√2).
+    Two,
+}
+
+impl QuadraticFamily {
+    /// 1 or 2, as the text numbers them (and reports print them).
+    pub fn number(self) -> u8 {
+        match self {
+            QuadraticFamily::One => 1,
+            QuadraticFamily::Two => 2,
+        }
+    }
+}
+
 /// Which family of maps interpolates from I to Q_T.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MapChoice {
@@ -68,7 +88,7 @@ pub enum MapChoice {
     /// linear time law: it is defined in t.
     Quadratic {
         /// The text's solution 1 (b has no t² term) or 2 (b's t² coefficients are −γ/(4√2)).
-        family: u8,
+        family: QuadraticFamily,
         /// γ.
         accel_bound: f64,
     },
@@ -356,12 +376,18 @@ fn fit_affine<const D: usize>(x: &[Point<D>], y: &[Point<D>], tolerance: f64) ->
 
 /// The quadratic family's coefficients in τ = t/T: Q(τ) = I + τ(Q_T − I) − u τ(1 − τ) J,
 /// u = γT²/(4√2), and b(τ) from the text's solution 1 or 2.
-pub fn quadratic_map<const D: usize>(q_t: &Mat<D>, b_t: &Point<D>, family: u8, accel_bound: f64, duration: f64) -> PolynomialMap<D> {
+pub fn quadratic_map<const D: usize>(
+    q_t: &Mat<D>,
+    b_t: &Point<D>,
+    family: QuadraticFamily,
+    accel_bound: f64,
+    duration: f64,
+) -> PolynomialMap<D> {
     let u = accel_bound / (4.0 * std::f64::consts::SQRT_2) * duration * duration;
     let j = matrix::ones::<D>();
     let q1 = matrix::add_scaled(&matrix::add_scaled(q_t, -1.0, &matrix::identity()), -u, &j);
     let q2 = matrix::scaled(u, &j);
-    let b = if family == 2 {
+    let b = if family == QuadraticFamily::Two {
         vec![[0.0; D], std::array::from_fn(|i| b_t[i] + u), [-u; D]]
     } else {
         vec![[0.0; D], *b_t]
@@ -510,7 +536,7 @@ pub fn plan<const D: usize>(
                 .fold(0.0, f64::max);
             let largest_duration = window.first().filter(|w| w.0 == 0.0).and_then(|w| w.1);
             let report = QuadraticReport {
-                family,
+                family: family.number(),
                 accel_bound,
                 coefficient,
                 duration,
@@ -839,7 +865,7 @@ mod tests {
 
     #[test]
     fn quadratic_family_matches_the_texts_coefficients() {
-        for (family, gamma, t) in [(1u8, 1.0, 3.0), (2, 2.0, 2.0)] {
+        for (family, gamma, t) in [(QuadraticFamily::One, 1.0, 3.0), (QuadraticFamily::Two, 2.0, 2.0)] {
             let m = quadratic_map(&TEXT_Q, &[10.0, -20.0], family, gamma, t);
             let c = gamma / (4.0 * 2f64.sqrt());
             // In t: α_ij2 = Q1_ij / T, α_ij3 = Q2_ij / T², b_i2 = b1_i / T, b_i3 = b2_i / T².
@@ -848,12 +874,12 @@ mod tests {
             assert!(close(m.q[1][1][1] / t, -1.0 / (2.0 * t) - c * t), "α222");
             assert!(close(m.q[1][0][1] / t, -c * t) && close(m.q[1][1][0] / t, -c * t), "α122, α212");
             assert!(m.q[2].iter().flatten().all(|&x| close(x / (t * t), c)), "α_ij3 = γ/(4√2)");
-            let b3 = if family == 2 { -c } else { 0.0 };
+            let b3 = if family == QuadraticFamily::Two { -c } else { 0.0 };
             assert!(
                 close(m.b[1][0] / t, 10.0 / t - b3 * t) && close(m.b[1][1] / t, -20.0 / t - b3 * t),
                 "b_i2"
             );
-            if family == 2 {
+            if family == QuadraticFamily::Two {
                 assert!(close(m.b[2][0] / (t * t), -c) && close(m.b[2][1] / (t * t), -c), "b_i3");
             }
             let map = AffineMap::Polynomial(m);
@@ -888,7 +914,7 @@ mod tests {
             };
             let options = ContinuumOptions {
                 map: MapChoice::Quadratic {
-                    family: 1,
+                    family: QuadraticFamily::One,
                     accel_bound: gamma,
                 },
                 ..Default::default()

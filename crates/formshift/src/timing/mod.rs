@@ -374,13 +374,24 @@ fn check_profile(s: &[f64], t: &[f64], rate: &[f64]) -> Result<(), TimeLawError>
         return bad("s", "must run from 0 to 1".into());
     }
     if let Some(i) = s.windows(2).position(|w| !(w[1] > w[0])) {
-        return bad("s", format!("must increase strictly: knot {} is {} after {}", i + 1, s[i + 1], s[i]));
+        return bad(
+            "s",
+            format!("must increase strictly: knot {} is {} after {}", i + 1, s[i + 1], s[i]),
+        );
     }
     if t[0] != 0.0 {
         return bad("t", format!("must start at 0, starts at {}", t[0]));
     }
     if let Some(i) = t.windows(2).position(|w| !(w[1] > w[0] && w[1].is_finite())) {
-        return bad("t", format!("must increase strictly and stay finite: knot {} is {} after {}", i + 1, t[i + 1], t[i]));
+        return bad(
+            "t",
+            format!(
+                "must increase strictly and stay finite: knot {} is {} after {}",
+                i + 1,
+                t[i + 1],
+                t[i]
+            ),
+        );
     }
     if let Some(i) = rate.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
         return bad("rate", format!("knot {i}: must be a finite number ≥ 0, got {}", rate[i]));
@@ -391,9 +402,7 @@ fn check_profile(s: &[f64], t: &[f64], rate: &[f64]) -> Result<(), TimeLawError>
         if !((advance - by_rates).abs() <= PROFILE_TOLERANCE * advance.max(by_rates) + 1e-15) {
             return bad(
                 "rate",
-                format!(
-                    "piece {i}: s advances by {advance:e} but the mean rate times the time gives {by_rates:e}: s(t) would jump"
-                ),
+                format!("piece {i}: s advances by {advance:e} but the mean rate times the time gives {by_rates:e}: s(t) would jump"),
             );
         }
     }

@@ -84,7 +84,11 @@ impl<const D: usize> Grid<D> {
         } else {
             f64::INFINITY
         };
-        if !(0..D).map(|c| ((all.hi[c] - all.lo[c]) / cell).floor() + 1.0).product::<f64>().is_finite() {
+        if !(0..D)
+            .map(|c| ((all.hi[c] - all.lo[c]) / cell).floor() + 1.0)
+            .product::<f64>()
+            .is_finite()
+        {
             cell = cell.max(floor);
         }
         let cells_along = |c: usize, cell: f64| -> f64 {

@@ -1,0 +1,300 @@
+//! One regression test for each defect a hostile tester found: malformed plan files,
+//! CSVs and scenarios, outputs that collide, and sizes that would run for days. Each
+//! must end with exit 2 and a message naming the file and the key, never a panic,
+//! never `PASS`, never a file left behind.
+
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_formshift"))
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("formshift-defects-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+fn run(cmd: &mut Command) -> (i32, String, String) {
+    let out = cmd.output().expect("runs");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
+    (out.status.code().expect("exit code"), stdout, stderr)
+}
+
+/// A plan of the text's square → line example, as JSON.
+fn square_plan(dir: &Path) -> Value {
+    let plan = dir.join("square.json");
+    let (code, out, err) = run(bin().arg("plan").arg(example("square-to-line.toml")).arg("--out").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    serde_json::from_str(&std::fs::read_to_string(plan).expect("plan")).expect("json")
+}
+
+/// Writes `plan` and checks that verify, agent and track all refuse it with exit 2,
+/// naming the file and `key`.
+fn refused_by_every_reader(dir: &Path, name: &str, plan: &Value, key: &str) {
+    let file = dir.join(name);
+    std::fs::write(&file, serde_json::to_string(plan).expect("json")).expect("write");
+    for args in [vec!["verify"], vec!["agent", "--index", "0"], vec!["track"]] {
+        let (code, out, err) = run(bin().args(&args[..1]).arg(&file).args(&args[1..]));
+        assert_eq!(code, 2, "{name}, {}: {out}{err}", args[0]);
+        assert!(
+            err.contains(name) && err.contains(key),
+            "{name}, {}: names the file and {key}: {err}",
+            args[0]
+        );
+        assert!(!out.contains("PASS"), "{name}: never PASS: {out}");
+    }
+}
+
+#[test]
+fn huge_csv_coordinates_are_bad_input_not_a_panic() {
+    let dir = scratch("huge");
+    for (x, key) in [("1e160", "x = 1e160"), ("1e308", "x = 1e308"), ("-1e200", "x = -1e200")] {
+        let csv = dir.join("huge.csv");
+        std::fs::write(&csv, format!("t,agent,x,y\n0,0,{x},0\n0,1,0,0\n1,0,{x},1\n1,1,0,1\n")).expect("write");
+        let (code, out, err) = run(bin().arg("verify").arg(&csv));
+        assert_eq!(code, 2, "{x}: {out}{err}");
+        assert!(err.contains("huge.csv") && err.contains("line 2") && err.contains(key), "{err}");
+    }
+    // A huge agent index neither overflows nor loops over every index below it.
+    let csv = dir.join("index.csv");
+    std::fs::write(&csv, "t,agent,x,y\n0,0,0,0\n0,18446744073709551615,1,0\n1,0,0,1\n1,1,1,1\n").expect("write");
+    let (code, _, err) = run(bin().arg("verify").arg(&csv));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("line 3") && err.contains("agent 18446744073709551615"), "{err}");
+}
+
+#[test]
+fn malformed_time_laws_are_refused_by_every_reader() {
+    let dir = scratch("laws");
+    let plan = square_plan(&dir);
+    let mut empty = plan.clone();
+    empty["time_law"] = json!({"kind": "tabulated", "s": [], "t": [], "rate": [], "duration": 10.0});
+    refused_by_every_reader(&dir, "empty.json", &empty, "tabulated profile");
+    // Knots that do not agree with the rates: s(t) would jump, unseen by the bounds.
+    let mut jump = plan.clone();
+    jump["time_law"] = json!({"kind": "tabulated", "s": [0.0, 0.5, 1.0], "t": [0.0, 1.0, 2.0], "rate": [0.0, 0.1, 0.0], "duration": 10.0});
+    refused_by_every_reader(&dir, "jump.json", &jump, "s(t) would jump");
+    for exponent in [0.0, -2.0, 1.5, 1e300] {
+        let mut power = plan.clone();
+        power["time_law"] = json!({"kind": "power", "exponent": exponent, "duration": 10.0});
+        refused_by_every_reader(&dir, "power.json", &power, "exponent");
+    }
+    for duration in [0.0, -1.0, 1e-300, 1e300] {
+        let mut short = plan.clone();
+        short["time_law"]["duration"] = json!(duration);
+        refused_by_every_reader(&dir, "duration.json", &short, "duration");
+    }
+}
+
+#[test]
+fn malformed_plan_sections_are_refused_by_every_reader() {
+    let dir = scratch("sections");
+    let plan = square_plan(&dir);
+    let mut method = plan.clone();
+    method["method"] = json!("teleport");
+    refused_by_every_reader(&dir, "method.json", &method, "method");
+    let mut knots = plan.clone();
+    knots["path"]["knots"][3] = json!(0.0);
+    refused_by_every_reader(&dir, "knots.json", &knots, "knots");
+    let mut short = plan.clone();
+    short["path"]["positions"].as_array_mut().expect("array").pop();
+    refused_by_every_reader(&dir, "positions.json", &short, "positions");
+    let mut goal_of = plan.clone();
+    goal_of["goal_of"] = json!([0, 0, 1, 2]);
+    refused_by_every_reader(&dir, "assignment.json", &goal_of, "goal_of[1]");
+    let mut factors = plan.clone();
+    factors["homotopy"]["speed_factors"].as_array_mut().expect("array").pop();
+    refused_by_every_reader(&dir, "factors.json", &factors, "homotopy.speed_factors");
+    let mut moved = plan.clone();
+    moved["path"]["positions"][0] = json!([1e5, 0.0]);
+    refused_by_every_reader(&dir, "moved.json", &moved, "path.positions");
+}
+
+#[test]
+fn degenerate_scenarios_plan_with_finite_figures_that_every_reader_takes() {
+    let dir = scratch("degenerate");
+    let cases = [
+        ("one.toml", "[[0.0, 0.0]]", "[[5.0, 5.0]]"),
+        (
+            "same.toml",
+            "[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]",
+            "[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]",
+        ),
+        (
+            "swap.toml",
+            "[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]",
+            "[[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]]",
+        ),
+        ("shift.toml", "[[0.0, 0.0], [1.0, 0.0]]", "[[0.0, 3.0], [1.0, 3.0]]"),
+    ];
+    for (name, start, goal) in cases {
+        let scenario = dir.join(name);
+        std::fs::write(
+            &scenario,
+            format!("method = \"homotopy\"\nduration = 10.0\n[agents]\nstart = {start}\ngoal = {goal}\n"),
+        )
+        .expect("write");
+        let plan = dir.join(format!("{name}.json"));
+        let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan));
+        assert_eq!(code, 0, "{name}: {out}{err}");
+        assert!(!out.contains("NaN") && !out.contains("inf"), "{name}: finite figures: {out}");
+        let text = std::fs::read_to_string(&plan).expect("plan");
+        assert!(!text.contains("NaN"), "{name}: no NaN in the plan");
+        for args in [vec!["verify"], vec!["agent", "--index", "0"], vec!["track"]] {
+            let (code, out, err) = run(bin().args(&args[..1]).arg(&plan).args(&args[1..]));
+            assert_eq!(code, 0, "{name}, {}: {out}{err}", args[0]);
+        }
+    }
+    let tiny = dir.join("tiny.toml");
+    std::fs::write(
+        &tiny,
+        "method = \"homotopy\"\nduration = 1e-300\n[agents]\nstart = [[0.0, 0.0], [1.0, 0.0]]\ngoal = [[0.0, 3.0], [2.0, 3.0]]\n",
+    )
+    .expect("write");
+    let (code, _, err) = run(bin().arg("plan").arg(&tiny).arg("--out").arg(dir.join("tiny.json")));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("tiny.toml: duration") && err.contains("1e-300"), "{err}");
+    assert!(!dir.join("tiny.json").exists(), "no plan written");
+}
+
+#[test]
+fn outputs_on_one_file_or_on_an_input_are_refused_before_any_work() {
+    let dir = scratch("outputs");
+    let x = dir.join("x.out");
+    let scenario = example("square-to-line.toml");
+    let x_arg = x.to_str().expect("utf-8");
+    for pair in [["--out", "--csv"], ["--csv", "--svg"], ["--out", "--svg"]] {
+        let (code, _, err) = run(bin().arg("plan").arg(&scenario).args([pair[0], x_arg, pair[1], x_arg]));
+        assert_eq!(code, 2, "{pair:?}: {err}");
+        assert!(err.contains("same file") && err.contains(pair[1]), "{pair:?}: {err}");
+        assert!(!x.exists(), "{pair:?}: nothing written");
+    }
+    // The same file by another name.
+    let other = dir.join(".").join("x.out");
+    let (code, _, err) = run(bin().arg("plan").arg(&scenario).args(["--out", x_arg, "--csv"]).arg(&other));
+    assert_eq!(code, 2, "{err}");
+    let copy = dir.join("s.toml");
+    std::fs::copy(&scenario, &copy).expect("copy");
+    let before = std::fs::read(&copy).expect("read");
+    let (code, _, err) = run(bin().arg("plan").arg(&copy).arg("--out").arg(&copy));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("same file as the input"), "{err}");
+    assert_eq!(std::fs::read(&copy).expect("read"), before, "the scenario is untouched");
+    let plan = dir.join("plan.json");
+    let (code, _, err) = run(bin()
+        .arg("plan")
+        .arg(example("unicycles-square-to-circle.toml"))
+        .arg("--out")
+        .arg(&plan));
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(bin().arg("track").arg(&plan).args(["--csv", x_arg, "--svg", x_arg]));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("same file") && !x.exists(), "{err}");
+    let (code, _, err) = run(bin().arg("agent").arg(&plan).args(["--index", "0", "--csv"]).arg(&plan));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("same file as the input"), "{err}");
+    let (code, _, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(dir.join("missing/plan.json")));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cannot write there"), "{err}");
+    // No temporary file is left behind by any of these.
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".formshift-tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}
+
+#[test]
+fn sizes_that_would_run_for_days_are_refused_up_front_with_an_estimate() {
+    let dir = scratch("sizes");
+    let scenario = example("square-to-line.toml");
+    let (code, _, err) = run(bin()
+        .arg("plan")
+        .arg(&scenario)
+        .args(["--samples", "4000000000", "--csv"])
+        .arg(dir.join("t.csv")));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--samples") && err.contains("GB"), "{err}");
+    let plan = dir.join("plan.json");
+    let (code, _, err) = run(bin()
+        .arg("plan")
+        .arg(example("unicycles-square-to-circle.toml"))
+        .arg("--out")
+        .arg(&plan));
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(bin().arg("track").arg(&plan).args(["--steps", "100000000000"]));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--steps") && err.contains("hours"), "{err}");
+    let big = dir.join("big.json");
+    let (code, _, err) = run(bin().arg("plan").arg(example("grid-to-circle-100.toml")).arg("--out").arg(&big));
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(bin().arg("track").arg(&big).args(["--steps", "9000000"]));
+    assert_eq!(code, 2, "100 robots × 9e6 steps is too much work: {err}");
+    assert!(err.contains("robot-steps") && err.contains("minutes"), "{err}");
+}
+
+#[test]
+fn start_discs_exactly_touching_are_bad_input() {
+    let dir = scratch("touch");
+    let scenario = dir.join("touch.toml");
+    std::fs::write(
+        &scenario,
+        "method = \"homotopy\"\nduration = 10.0\n[agents]\nradius = 0.5\nstart = [[0.0, 0.0], [1.0, 0.0]]\ngoal = [[0.0, 3.0], [3.0, 3.0]]\n",
+    )
+    .expect("write");
+    let (code, _, err) = run(bin().arg("plan").arg(&scenario));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("touch.toml: agents.start[1]") && err.contains("touch"), "{err}");
+}
+
+#[test]
+fn type_errors_name_their_key() {
+    let dir = scratch("keys");
+    let base = std::fs::read_to_string(example("square-to-line.toml")).expect("example");
+    let cases = [
+        (base.replace("duration = 10.0", "duration = \"10\""), "duration", "invalid type"),
+        (
+            base.replace("[homotopy]", "[homotopy]\ncandidates = -3"),
+            "homotopy.candidates",
+            "-3",
+        ),
+        (base.replace("gamma = \"straight\"", "gamma = 2.0"), "homotopy.gamma", "got 2.0"),
+        (base.replace("duration = 10.0", "duration = 1e300"), "duration", "1e300"),
+        (base.replace("[agents]", "[agents]\nradius = 1e300"), "agents.start[1]", "1e300"),
+        (base.replace("[-10.0, -10.0]", "[-10.0, \"a\"]"), "agents.start[0]", "invalid type"),
+    ];
+    for (i, (text, key, detail)) in cases.iter().enumerate() {
+        assert_ne!(text, &base, "case {i} changes the example");
+        let scenario = dir.join(format!("case{i}.toml"));
+        std::fs::write(&scenario, text).expect("write");
+        let (code, _, err) = run(bin().arg("plan").arg(&scenario));
+        assert_eq!(code, 2, "case {i}: {err}");
+        assert!(err.contains(&format!("case{i}.toml: {key}")), "case {i}: names {key}: {err}");
+        assert!(err.contains(detail), "case {i}: says {detail}: {err}");
+        assert!(!err.contains("untagged") && err.len() < 400, "case {i}: a short message: {err}");
+    }
+}
+
+#[test]
+fn exit_1_refusals_name_the_file() {
+    let dir = scratch("exit1");
+    let plan = dir.join("plan.json");
+    let (code, _, err) = run(bin().arg("plan").arg(example("square-to-line.toml")).arg("--out").arg(&plan));
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = run(bin().arg("verify").arg(&plan).args(["--radius", "50"]));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(err.contains("plan.json: certified separation"), "{err}");
+}
