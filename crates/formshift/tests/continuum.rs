@@ -1,6 +1,8 @@
 //! The continuum planner against closed forms, brute force and the independent verifier.
 
-use formshift::continuum::{agent_position, matrix, plan, quadratic_window, ContinuumOptions, ContinuumPlan, GoalSpec, MapChoice, Mat};
+use formshift::continuum::{
+    agent_position, matrix, plan, quadratic_window, ContinuumOptions, ContinuumPlan, GoalSpec, MapChoice, Mat, QuadraticFamily,
+};
 use formshift::path::Point;
 use formshift::scenario::{AnyScenario, ContinuumProblem, Format};
 use formshift::timing::{LawShape, TimeLaw};
@@ -157,6 +159,7 @@ proptest! {
         let window = quadratic_window(&q, c);
         let Some(&(lo, Some(hi))) = window.first() else { return Ok(()) };
         prop_assume!(lo == 0.0);
+        let family = if family == 1 { QuadraticFamily::One } else { QuadraticFamily::Two };
         let options = ContinuumOptions { map: MapChoice::Quadratic { family, accel_bound: gamma }, ..Default::default() };
         let goal = GoalSpec::Transform { matrix: q, translation: [2.0, 1.0] };
         let inside = plan(&start, &goal, TimeLaw::new(LawShape::Linear, 0.9 * hi), &options).expect("inside the window");
