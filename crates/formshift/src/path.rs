@@ -526,4 +526,28 @@ mod tests {
         };
         assert!((p.arc_length(0) - 5.0).abs() < 1e-12, "length 5");
     }
+
+    #[test]
+    fn invalid_paths_are_refused_naming_the_field() {
+        let key = |r: Result<HermitePath<2>, PathError>| r.expect_err("invalid").key;
+        let two = vec![[0.0, 0.0]; 2];
+        assert_eq!(key(HermitePath::try_new(vec![0.0, 1.0], 0, vec![], vec![])), "agents", "no agent");
+        assert_eq!(key(HermitePath::try_new(vec![0.0], 1, vec![[0.0; 2]], vec![[0.0; 2]])), "knots", "one knot");
+        assert_eq!(key(HermitePath::try_new(vec![0.0, 0.5], 1, two.clone(), two.clone())), "knots", "not to 1");
+        assert_eq!(
+            key(HermitePath::try_new(vec![0.0, 0.5, 0.5 + 1e-15, 1.0], 1, vec![[0.0; 2]; 4], vec![[0.0; 2]; 4])),
+            "knots",
+            "knots closer than the gap"
+        );
+        assert_eq!(key(HermitePath::try_new(vec![0.0, 1.0], 1, two.clone(), vec![[0.0; 2]])), "derivatives", "length");
+        let e = HermitePath::try_new(vec![0.0, 1.0], 2, vec![[0.0; 2], [1.0, 0.0], [0.0, 1.0], [1.0, f64::NAN]], vec![[0.0; 2]; 4])
+            .expect_err("NaN");
+        assert_eq!((e.key, e.agent), ("positions", Some(1)), "{e}");
+        let e = HermitePath::try_new(vec![0.0, 1.0], 1, two.clone(), vec![[0.0; 2], [1e101, 0.0]]).expect_err("huge");
+        assert_eq!(e.key, "derivatives", "{e}");
+        assert!(HermitePath::try_new(vec![0.0, 1.0], 1, two.clone(), two).is_ok(), "valid");
+        let text = r#"{"knots": [0, 0.5], "agents": 1, "positions": [[0, 0], [1, 1]], "derivatives": [[0, 0], [1, 1]]}"#;
+        let e = serde_json::from_str::<HermitePath<2>>(text).expect_err("read through try_new");
+        assert!(e.to_string().contains("knots"), "{e}");
+    }
 }

@@ -519,4 +519,43 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn invalid_laws_are_refused_with_their_reason() {
+        use TimeLawError as E;
+        let ok = |shape: LawShape, d: f64| TimeLaw::try_new(shape, d);
+        assert!(matches!(ok(LawShape::Smooth, 0.0), Err(E::Duration(_))), "zero duration");
+        assert!(matches!(ok(LawShape::Smooth, f64::NAN), Err(E::Duration(_))), "NaN duration");
+        assert!(matches!(ok(LawShape::Smooth, 1e-300), Err(E::Duration(_))), "tiny duration");
+        assert!(matches!(ok(LawShape::Linear, MIN_DURATION), Ok(_)), "the shortest duration");
+        for m in [0.0, -2.0, 1.5, 1e300, f64::NAN] {
+            assert!(matches!(ok(LawShape::Power { exponent: m }, 1.0), Err(E::Exponent(_))), "exponent {m}");
+        }
+        for m in [1.0, 2.0, 3.5] {
+            assert!(ok(LawShape::Power { exponent: m }, 1.0).is_ok(), "exponent {m}");
+        }
+        let table = |s: Vec<f64>, t: Vec<f64>, rate: Vec<f64>| ok(LawShape::Tabulated { s, t, rate }, 2.0);
+        // A consistent profile: constant rate 1 over one unit of time.
+        assert!(table(vec![0.0, 0.5, 1.0], vec![0.0, 0.5, 1.0], vec![1.0, 1.0, 1.0]).is_ok(), "consistent");
+        let profile = |r: Result<TimeLaw, TimeLawError>| match r {
+            Err(E::Profile { key, .. }) => key,
+            other => panic!("a profile error, got {other:?}"),
+        };
+        assert_eq!(profile(table(vec![], vec![], vec![])), "s", "empty");
+        assert_eq!(profile(table(vec![0.0, 1.0], vec![0.0], vec![1.0, 1.0])), "t", "lengths");
+        assert_eq!(profile(table(vec![0.0, 0.7, 0.5, 1.0], vec![0.0, 1.0, 2.0, 3.0], vec![0.0; 4])), "s", "order");
+        assert_eq!(profile(table(vec![0.0, 1.0], vec![0.0, 1.0], vec![-1.0, 3.0])), "rate", "negative rate");
+        // The knots say s advances by 0.5 per piece, the rates say by 0.05: a jump.
+        assert_eq!(profile(table(vec![0.0, 0.5, 1.0], vec![0.0, 1.0, 2.0], vec![0.0, 0.1, 0.0])), "rate", "jump");
+    }
+
+    #[test]
+    fn laws_are_read_through_their_checks() {
+        let bad = r#"{"kind": "power", "exponent": 0, "duration": 1.0}"#;
+        let e = serde_json::from_str::<TimeLaw>(bad).expect_err("exponent 0");
+        assert!(e.to_string().contains("exponent"), "{e}");
+        let good = r#"{"kind": "tabulated", "s": [0, 1], "t": [0, 2], "rate": [0, 1], "duration": 2.0}"#;
+        let law: TimeLaw = serde_json::from_str(good).expect("valid profile");
+        assert!((law.s(2.0) - 1.0).abs() < 1e-15, "ends at 1");
+    }
 }

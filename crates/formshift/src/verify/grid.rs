@@ -424,4 +424,16 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn huge_and_overflowing_extents_keep_the_grid_small_and_correct() {
+        for scale in [1e160, 1e300, f64::MAX] {
+            let points = [[-scale, 0.0], [scale, 0.0], [0.0, 1.0], [0.0, 2.0]];
+            let grid = Grid::new(points.iter().map(|&p| Aabb::point(p)).collect(), 1.0);
+            let mut marks = vec![0u32; grid.len()];
+            let mut found = Vec::new();
+            grid.neighbours(2, 1.5, false, &mut marks, |j, d2| found.push((j, d2)));
+            assert_eq!(found, vec![(3, 1.0)], "scale {scale:e}: the one neighbour within 1.5");
+        }
+    }
 }
