@@ -532,16 +532,38 @@ mod tests {
         let key = |r: Result<HermitePath<2>, PathError>| r.expect_err("invalid").key;
         let two = vec![[0.0, 0.0]; 2];
         assert_eq!(key(HermitePath::try_new(vec![0.0, 1.0], 0, vec![], vec![])), "agents", "no agent");
-        assert_eq!(key(HermitePath::try_new(vec![0.0], 1, vec![[0.0; 2]], vec![[0.0; 2]])), "knots", "one knot");
-        assert_eq!(key(HermitePath::try_new(vec![0.0, 0.5], 1, two.clone(), two.clone())), "knots", "not to 1");
         assert_eq!(
-            key(HermitePath::try_new(vec![0.0, 0.5, 0.5 + 1e-15, 1.0], 1, vec![[0.0; 2]; 4], vec![[0.0; 2]; 4])),
+            key(HermitePath::try_new(vec![0.0], 1, vec![[0.0; 2]], vec![[0.0; 2]])),
+            "knots",
+            "one knot"
+        );
+        assert_eq!(
+            key(HermitePath::try_new(vec![0.0, 0.5], 1, two.clone(), two.clone())),
+            "knots",
+            "not to 1"
+        );
+        assert_eq!(
+            key(HermitePath::try_new(
+                vec![0.0, 0.5, 0.5 + 1e-15, 1.0],
+                1,
+                vec![[0.0; 2]; 4],
+                vec![[0.0; 2]; 4]
+            )),
             "knots",
             "knots closer than the gap"
         );
-        assert_eq!(key(HermitePath::try_new(vec![0.0, 1.0], 1, two.clone(), vec![[0.0; 2]])), "derivatives", "length");
-        let e = HermitePath::try_new(vec![0.0, 1.0], 2, vec![[0.0; 2], [1.0, 0.0], [0.0, 1.0], [1.0, f64::NAN]], vec![[0.0; 2]; 4])
-            .expect_err("NaN");
+        assert_eq!(
+            key(HermitePath::try_new(vec![0.0, 1.0], 1, two.clone(), vec![[0.0; 2]])),
+            "derivatives",
+            "length"
+        );
+        let e = HermitePath::try_new(
+            vec![0.0, 1.0],
+            2,
+            vec![[0.0; 2], [1.0, 0.0], [0.0, 1.0], [1.0, f64::NAN]],
+            vec![[0.0; 2]; 4],
+        )
+        .expect_err("NaN");
         assert_eq!((e.key, e.agent), ("positions", Some(1)), "{e}");
         let e = HermitePath::try_new(vec![0.0, 1.0], 1, two.clone(), vec![[0.0; 2], [1e101, 0.0]]).expect_err("huge");
         assert_eq!(e.key, "derivatives", "{e}");

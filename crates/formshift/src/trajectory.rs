@@ -337,9 +337,17 @@ mod tests {
         let key = |r: Result<Sampled<2>, PathError>| r.expect_err("invalid").key;
         assert_eq!(key(Sampled::try_new(vec![0.0, 1.0], 0, vec![])), "agents", "no agent");
         assert_eq!(key(Sampled::try_new(vec![0.0], 1, vec![[0.0; 2]])), "times", "one time");
-        assert_eq!(key(Sampled::try_new(vec![0.0, 0.0], 1, vec![[0.0; 2]; 2])), "times", "repeated time");
+        assert_eq!(
+            key(Sampled::try_new(vec![0.0, 0.0], 1, vec![[0.0; 2]; 2])),
+            "times",
+            "repeated time"
+        );
         assert_eq!(key(Sampled::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2]; 3])), "positions", "length");
-        assert_eq!(key(Sampled::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2], [1e160, 0.0]])), "positions", "huge");
+        assert_eq!(
+            key(Sampled::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2], [1e160, 0.0]])),
+            "positions",
+            "huge"
+        );
         assert!(Sampled::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2]; 2]).is_ok(), "valid");
         let e = read_csv("t,agent,x,y\n0,0,0,0\n1e-13,0,1,1\n").expect_err("times too close");
         assert_eq!(e.line, 3, "{e}");

@@ -1,7 +1,7 @@
 //! Affine motion maps x(s) = Q(s) X + b(s) of a whole formation, s ∈ [0, 1].
 
 use super::matrix::{self, Mat};
-use crate::path::Point;
+use crate::path::{Point, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
 
 /// A map's value and its first two derivatives in s.
@@ -106,6 +106,14 @@ impl<const D: usize> PolarMap<D> {
         std::array::from_fn(|i| std::array::from_fn(|j| (0..D).map(|k| v[i][k] * fl[k] * v[j][k]).sum()))
     }
 }
+
+/// Largest rotation a polar map file may ask for, in radians.
+pub const MAX_ROTATION: f64 = 1e6;
+/// Largest norm of a polar map's log-stretch: stretches stay within e^230 ≈ 10¹⁰⁰,
+/// so positions stay finite.
+pub const MAX_LOG_STRETCH: f64 = 230.0;
+/// Most coefficients of a polynomial map (in s) a map file may have.
+pub const MAX_COEFFICIENTS: usize = 8;
 
 impl<const D: usize> AffineMap<D> {
     /// Q(s) and b(s).
@@ -219,8 +227,8 @@ impl<const D: usize> AffineMap<D> {
     /// From the stored form, checking dimensions and finiteness.
     pub fn from_spec(spec: &MapSpec) -> Result<Self, String> {
         let vector = |v: &[f64], what: &str| -> Result<Point<D>, String> {
-            if v.len() != D || !v.iter().all(|x| x.is_finite()) {
-                return Err(format!("{what} must be {D} finite numbers, got {v:?}"));
+            if v.len() != D || !v.iter().all(|x| x.abs() <= MAX_COORDINATE) {
+                return Err(format!("{what} must be {D} finite numbers within ±{MAX_COORDINATE:e}, got {v:?}"));
             }
             Ok(std::array::from_fn(|i| v[i]))
         };
@@ -243,6 +251,20 @@ impl<const D: usize> AffineMap<D> {
                 if (0..D).any(|i| (0..D).any(|j| (g[i][j] + g[j][i]).abs() > 1e-12 * (1.0 + g[i][j].abs()))) {
                     return Err("generator must be skew-symmetric".into());
                 }
+                let frobenius = |m: &Mat<D>| m.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+                if frobenius(&g) / std::f64::consts::SQRT_2 > MAX_ROTATION {
+                    return Err(format!("generator: a rotation of more than {MAX_ROTATION:e} rad"));
+                }
+                let l = mat(log_stretch, "log_stretch")?;
+                if (0..D).any(|i| (0..D).any(|j| (l[i][j] - l[j][i]).abs() > 1e-12 * (1.0 + l[i][j].abs()))) {
+                    return Err("log_stretch must be symmetric (the logarithm of a symmetric stretch)".into());
+                }
+                if frobenius(&l) > MAX_LOG_STRETCH {
+                    return Err(format!(
+                        "log_stretch: its norm {} is more than {MAX_LOG_STRETCH} (a stretch by more than e^{MAX_LOG_STRETCH})",
+                        frobenius(&l)
+                    ));
+                }
                 Ok(AffineMap::Polar(PolarMap::new(
                     vector(center, "center")?,
                     vector(shift, "shift")?,
@@ -253,6 +275,12 @@ impl<const D: usize> AffineMap<D> {
             MapSpec::Polynomial { q, b } => {
                 if q.is_empty() || b.is_empty() {
                     return Err("q and b need at least one coefficient".into());
+                }
+                if q.len() > MAX_COEFFICIENTS || b.len() > MAX_COEFFICIENTS {
+                    return Err(format!(
+                        "q and b have at most {MAX_COEFFICIENTS} coefficients (degree {})",
+                        MAX_COEFFICIENTS - 1
+                    ));
                 }
                 Ok(AffineMap::Polynomial(PolynomialMap {
                     q: q.iter().map(|m| mat(m, "q")).collect::<Result<_, _>>()?,

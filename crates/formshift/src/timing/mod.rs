@@ -398,8 +398,12 @@ fn check_profile(s: &[f64], t: &[f64], rate: &[f64]) -> Result<(), TimeLawError>
     }
     for i in 0..s.len() - 1 {
         let advance = s[i + 1] - s[i];
-        let by_rates = 0.5 * (rate[i] + rate[i + 1]) * (t[i + 1] - t[i]);
-        if !((advance - by_rates).abs() <= PROFILE_TOLERANCE * advance.max(by_rates) + 1e-15) {
+        let mean_rate = 0.5 * (rate[i] + rate[i + 1]);
+        let by_rates = mean_rate * (t[i + 1] - t[i]);
+        // Knot times are absolute: a short piece late in a long law carries the rounding
+        // of t itself (a few ulps of t[i + 1], times the rate), besides the tolerance.
+        let rounding = 4.0 * f64::EPSILON * t[i + 1] * mean_rate;
+        if !((advance - by_rates).abs() <= PROFILE_TOLERANCE * advance.max(by_rates) + rounding + 1e-15) {
             return bad(
                 "rate",
                 format!("piece {i}: s advances by {advance:e} but the mean rate times the time gives {by_rates:e}: s(t) would jump"),
@@ -529,24 +533,42 @@ mod tests {
         assert!(matches!(ok(LawShape::Smooth, 1e-300), Err(E::Duration(_))), "tiny duration");
         assert!(matches!(ok(LawShape::Linear, MIN_DURATION), Ok(_)), "the shortest duration");
         for m in [0.0, -2.0, 1.5, 1e300, f64::NAN] {
-            assert!(matches!(ok(LawShape::Power { exponent: m }, 1.0), Err(E::Exponent(_))), "exponent {m}");
+            assert!(
+                matches!(ok(LawShape::Power { exponent: m }, 1.0), Err(E::Exponent(_))),
+                "exponent {m}"
+            );
         }
         for m in [1.0, 2.0, 3.5] {
             assert!(ok(LawShape::Power { exponent: m }, 1.0).is_ok(), "exponent {m}");
         }
         let table = |s: Vec<f64>, t: Vec<f64>, rate: Vec<f64>| ok(LawShape::Tabulated { s, t, rate }, 2.0);
         // A consistent profile: constant rate 1 over one unit of time.
-        assert!(table(vec![0.0, 0.5, 1.0], vec![0.0, 0.5, 1.0], vec![1.0, 1.0, 1.0]).is_ok(), "consistent");
+        assert!(
+            table(vec![0.0, 0.5, 1.0], vec![0.0, 0.5, 1.0], vec![1.0, 1.0, 1.0]).is_ok(),
+            "consistent"
+        );
         let profile = |r: Result<TimeLaw, TimeLawError>| match r {
             Err(E::Profile { key, .. }) => key,
             other => panic!("a profile error, got {other:?}"),
         };
         assert_eq!(profile(table(vec![], vec![], vec![])), "s", "empty");
         assert_eq!(profile(table(vec![0.0, 1.0], vec![0.0], vec![1.0, 1.0])), "t", "lengths");
-        assert_eq!(profile(table(vec![0.0, 0.7, 0.5, 1.0], vec![0.0, 1.0, 2.0, 3.0], vec![0.0; 4])), "s", "order");
-        assert_eq!(profile(table(vec![0.0, 1.0], vec![0.0, 1.0], vec![-1.0, 3.0])), "rate", "negative rate");
+        assert_eq!(
+            profile(table(vec![0.0, 0.7, 0.5, 1.0], vec![0.0, 1.0, 2.0, 3.0], vec![0.0; 4])),
+            "s",
+            "order"
+        );
+        assert_eq!(
+            profile(table(vec![0.0, 1.0], vec![0.0, 1.0], vec![-1.0, 3.0])),
+            "rate",
+            "negative rate"
+        );
         // The knots say s advances by 0.5 per piece, the rates say by 0.05: a jump.
-        assert_eq!(profile(table(vec![0.0, 0.5, 1.0], vec![0.0, 1.0, 2.0], vec![0.0, 0.1, 0.0])), "rate", "jump");
+        assert_eq!(
+            profile(table(vec![0.0, 0.5, 1.0], vec![0.0, 1.0, 2.0], vec![0.0, 0.1, 0.0])),
+            "rate",
+            "jump"
+        );
     }
 
     #[test]

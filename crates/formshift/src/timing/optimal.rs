@@ -37,6 +37,9 @@ pub enum OptimalError {
         /// Where.
         s: f64,
     },
+    /// The law found is not a valid time law (its duration out of range, say).
+    #[error("the fastest law under these limits is not usable: {0}")]
+    Unusable(#[from] super::TimeLawError),
 }
 
 /// The grid solution.
@@ -363,14 +366,14 @@ pub fn grid_optimal_law<const D: usize, P: GroupPath<D> + Sync>(path: &P, limits
     }
     let duration = t[n_grid];
     Ok(GridLaw {
-        law: TimeLaw::new(
+        law: TimeLaw::try_new(
             LawShape::Tabulated {
                 s: points,
                 t,
                 rate: x.iter().map(|v| v.sqrt()).collect(),
             },
             duration,
-        ),
+        )?,
         grid: n_grid,
     })
 }
@@ -534,7 +537,7 @@ pub fn admissible_law<const D: usize, P: GroupPath<D> + Sync>(
         .max(ratio(accel, limits.max_accel).sqrt())
         * (1.0 + 1e-9);
     Ok(OptimalLaw {
-        law: slowed(&g.law, k),
+        law: slowed(&g.law, k)?,
         grid_duration: g.law.duration,
         slowdown: k,
         grid: g.grid,
@@ -578,7 +581,7 @@ pub fn plan_law<const D: usize, P: GroupPath<D> + Sync>(
     let minimum = opt.law.duration;
     let law = match requested {
         Some(d) if d < minimum => return Err(LawError::TooShort { requested: d, minimum }),
-        Some(d) => slowed(&opt.law, d / minimum),
+        Some(d) => slowed(&opt.law, d / minimum).map_err(OptimalError::from)?,
         None => opt.law.clone(),
     };
     let finite = |x: f64| (x.is_finite() && x > 0.0).then_some(x);
@@ -612,9 +615,9 @@ pub enum LawError {
     },
 }
 
-/// The same law run k times slower.
-pub fn slowed(law: &TimeLaw, k: f64) -> TimeLaw {
-    TimeLaw::new(law.shape.clone(), law.duration * k)
+/// The same law run k times slower, if that is still a valid law (its duration in range).
+pub fn slowed(law: &TimeLaw, k: f64) -> Result<TimeLaw, super::TimeLawError> {
+    TimeLaw::try_new(law.shape.clone(), law.duration * k)
 }
 
 #[cfg(test)]
@@ -740,7 +743,7 @@ mod tests {
             200,
         )
         .expect("feasible");
-        slowed(&g.law, 1.3)
+        slowed(&g.law, 1.3).expect("a valid duration")
     }
 
     #[test]

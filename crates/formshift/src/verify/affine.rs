@@ -158,6 +158,12 @@ fn affine_separation<const D: usize>(map: &AffineMap<D>, start: &[Point<D>], law
                     };
                     let mut stack = vec![(a, b, probe(mid))];
                     while let Some((x, y, (g, slope))) = stack.pop() {
+                        if !(g.is_finite() && slope.is_finite()) {
+                            // The map overflows here: nothing can be certified (and no
+                            // bisection would ever settle it).
+                            lower = 0.0;
+                            continue;
+                        }
                         let m = 0.5 * (x + y);
                         let v = g.max(0.0).sqrt();
                         if v < found.0 {
