@@ -314,7 +314,7 @@ fn case_file(name: &str, text: &str) -> PathBuf {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
     /// Mutated scenarios: plan them (and verify what comes out).
     #[test]
