@@ -16,6 +16,7 @@ macro_rules! println {
     }};
 }
 
+mod progress;
 mod render;
 mod track;
 
@@ -381,6 +382,14 @@ fn run_plan(
     };
     check_rows(csv.as_ref().map_or(0, |_| samples), scenario.start.len())?;
     let started = std::time::Instant::now();
+    let progress = progress::Spinner::start(format!(
+        "planning {} (homotopy{})",
+        count(scenario.start.len(), "agent"),
+        match scenario.homotopy.gamma {
+            homotopy::GammaChoice::Auto => ", choosing γ".to_string(),
+            _ => String::new(),
+        }
+    ));
     let options = HomotopyOptions {
         gamma: scenario.homotopy.gamma,
         frame: scenario.homotopy.frame,
@@ -393,6 +402,7 @@ fn run_plan(
     let (law, timing) = match &scenario.limits {
         None => (scenario.time_law.clone(), None),
         Some(settings) => {
+            progress.stage("the time-optimal law under the limits");
             let path = &planned.path;
             let (law, report) = optimal::plan_law(path, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
                 let (v, a) = motion_bounds(path, law);
@@ -402,6 +412,7 @@ fn run_plan(
             (law, Some(report))
         }
     };
+    progress.stage("verifying");
     let report = verify(
         &Trajectories::Planned {
             path: planned.path.clone(),
@@ -413,6 +424,7 @@ fn run_plan(
             goal_tolerance: None,
         },
     );
+    progress.finish();
     let mut plan = to_plan(&scenario, &planned, report.clone());
     plan.time_law = law.clone();
     plan.timing = timing.clone();
@@ -471,6 +483,7 @@ fn run_plan_continuum<const D: usize>(
     outputs: Outputs,
 ) -> Result<(), Failure> {
     let started = std::time::Instant::now();
+    let progress = progress::Spinner::start(format!("planning {} (continuum, {D}-D)", count(setup.start.len(), "agent")));
     let options = ContinuumOptions {
         map: setup.map,
         radius: scenario.radius,
@@ -494,6 +507,7 @@ fn run_plan_continuum<const D: usize>(
         timing = Some(report);
     }
     let planning_seconds = started.elapsed().as_secs_f64();
+    progress.stage("verifying");
     let report = verify(
         &Trajectories::Affine {
             map: planned.map.clone(),
@@ -506,6 +520,7 @@ fn run_plan_continuum<const D: usize>(
             goal_tolerance: None,
         },
     );
+    progress.finish();
     let agreement = certificate_agreement(&planned, &report);
     let mut file = continuum_plan_file(scenario, setup.start.len(), &planned, report.clone());
     file.timing = timing.clone();

@@ -531,7 +531,7 @@ mod tests {
         assert!(matches!(ok(LawShape::Smooth, 0.0), Err(E::Duration(_))), "zero duration");
         assert!(matches!(ok(LawShape::Smooth, f64::NAN), Err(E::Duration(_))), "NaN duration");
         assert!(matches!(ok(LawShape::Smooth, 1e-300), Err(E::Duration(_))), "tiny duration");
-        assert!(matches!(ok(LawShape::Linear, MIN_DURATION), Ok(_)), "the shortest duration");
+        assert!(ok(LawShape::Linear, MIN_DURATION).is_ok(), "the shortest duration");
         for m in [0.0, -2.0, 1.5, 1e300, f64::NAN] {
             assert!(
                 matches!(ok(LawShape::Power { exponent: m }, 1.0), Err(E::Exponent(_))),
