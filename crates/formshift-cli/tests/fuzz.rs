@@ -290,12 +290,12 @@ fn motion_within_report(plan_text: &str, report_json: &str) -> Result<(), TestCa
         }
     }
     let (speed, accel) = (number(&report["speed"]["bound"]), number(&report["acceleration"]["bound"]));
-    for i in 0..samples {
-        for j in 0..n {
-            let v = dist(frames[i + 1][j], frames[i][j]) / h;
+    for (i, pair) in frames.windows(2).enumerate() {
+        for (j, (&q, &p)) in pair[1].iter().zip(&pair[0]).enumerate() {
+            let v = dist(q, p) / h;
             prop_assert!(v <= slack(speed), "agent {j}: chord speed {v} above the bound {speed}");
-            if i + 1 < samples {
-                let (p, q, r) = (frames[i][j], frames[i + 1][j], frames[i + 2][j]);
+            if let Some(next) = frames.get(i + 2) {
+                let r = next[j];
                 let a = (p[0] - 2.0 * q[0] + r[0]).hypot(p[1] - 2.0 * q[1] + r[1]) / (h * h);
                 prop_assert!(
                     a <= slack(accel) + 1e-6 * scale / (h * h),
