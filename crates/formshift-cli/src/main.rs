@@ -656,7 +656,7 @@ fn print_continuum_summary<const D: usize>(
     }
     match &planned.map {
         continuum::AffineMap::Polar(p) => {
-            let angle = formshift::continuum::matrix::frobenius(&p.generator) / std::f64::consts::SQRT_2;
+            let angle = formshift::geometry::matrix::frobenius(&p.generator) / std::f64::consts::SQRT_2;
             println!(
                 "  polar path Q(s) = R(sθ) exp(s log S): rotation {:.6} rad, log-stretches {}, about the centroid {}",
                 angle,

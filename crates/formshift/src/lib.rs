@@ -28,7 +28,9 @@
 // `!(x <= limit)` is deliberate throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod affine;
 pub mod continuum;
+pub mod geometry;
 pub mod homotopy;
 pub mod path;
 pub mod plan;

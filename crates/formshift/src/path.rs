@@ -3,8 +3,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// A point or vector in D dimensions.
-pub type Point<const D: usize> = [f64; D];
+pub use crate::geometry::{norm, Point};
 
 /// All agents' positions as functions of one shared path parameter s ∈ [0, 1].
 ///
@@ -379,11 +378,6 @@ impl<const D: usize> GroupPath<D> for HermitePath<D> {
         let d = bezier_second_derivative(&self.control_points(seg, agent), u);
         d.map(|x| x / (h * h))
     }
-}
-
-/// Euclidean norm.
-pub fn norm<const D: usize>(v: &Point<D>) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 /// Point of a cubic Bézier curve at u.

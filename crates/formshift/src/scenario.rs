@@ -18,9 +18,9 @@
 //! Every error names the file, the key and (where there is one) the agent index.
 
 use crate::continuum::{GoalSpec, MapChoice};
+use crate::geometry::{closest_pair, diameter};
 use crate::homotopy::{Frame, GammaChoice};
 use crate::timing::{LawShape, TimeLaw, TimeLawError, MAX_DURATION, MIN_DURATION};
-use crate::verify::closest_pair;
 use num_complex::Complex64 as C64;
 use serde::Deserialize;
 
@@ -153,7 +153,7 @@ impl<const D: usize> ContinuumSetup<D> {
             self.start
                 .iter()
                 .map(|x| {
-                    let y = crate::continuum::matrix::apply(&q, x);
+                    let y = crate::geometry::matrix::apply(&q, x);
                     std::array::from_fn(|i| y[i] + b[i])
                 })
                 .collect(),
@@ -402,7 +402,7 @@ impl AnyScenario {
             ));
         }
         let all: Vec<[f64; 2]> = start.iter().chain(&goal).copied().collect();
-        let diameter = diameter_of(&all);
+        let diameter = diameter(&all);
         distinct("agents.start", &start, diameter, radius, &err)?;
         distinct("agents.goal", &goal, diameter, radius, &err)?;
         let homotopy = raw.homotopy.unwrap_or(RawHomotopy {
@@ -572,11 +572,6 @@ pub fn number(x: f64) -> String {
 }
 
 type ErrFn<'a> = dyn Fn(&str, Option<usize>, String) -> ScenarioError + 'a;
-
-fn diameter_of<const D: usize>(points: &[[f64; D]]) -> f64 {
-    let b = crate::verify::Aabb::of_points(points);
-    (0..D).map(|c| (b.hi[c] - b.lo[c]).powi(2)).sum::<f64>().sqrt()
-}
 
 /// No two points within `DUPLICATE_TOLERANCE` of the diameter, or closer than 2 · radius.
 fn distinct<const D: usize>(key: &str, pts: &[[f64; D]], diameter: f64, radius: f64, err: &ErrFn) -> Result<(), ScenarioError> {
@@ -839,7 +834,7 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
     if let GoalSpec::Positions(g) = &goal {
         all.extend_from_slice(g);
     }
-    let diameter = diameter_of(&all);
+    let diameter = diameter(&all);
     distinct("agents.start", &start, diameter, radius, err)?;
     if let GoalSpec::Positions(g) = &goal {
         distinct("agents.goal", g, diameter, radius, err)?;
@@ -850,7 +845,7 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
 /// The goal box's rotation: an angle (2-D), a rotation vector θ · axis or a unit
 /// quaternion [w, x, y, z] (3-D); none means no rotation.
 fn box_rotation<const D: usize>(b: &RawBox, err: &ErrFn) -> Result<[[f64; D]; D], ScenarioError> {
-    use crate::continuum::matrix;
+    use crate::geometry::matrix;
     match (&b.rotation, &b.quaternion) {
         (Some(_), Some(_)) => Err(err("continuum.box", None, "give rotation or quaternion, not both".into())),
         (None, None) => Ok(matrix::identity()),

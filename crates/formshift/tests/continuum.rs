@@ -3,10 +3,11 @@
 use formshift::continuum::{
     agent_position, matrix, plan, quadratic_window, ContinuumOptions, ContinuumPlan, GoalSpec, MapChoice, Mat, QuadraticFamily,
 };
+use formshift::geometry::closest_pair;
 use formshift::path::Point;
 use formshift::scenario::{AnyScenario, ContinuumProblem, Format};
 use formshift::timing::{LawShape, TimeLaw};
-use formshift::verify::{closest_pair, verify, Report, Trajectories, VerifyOptions};
+use formshift::verify::{verify, Report, Trajectories, VerifyOptions};
 use proptest::prelude::*;
 
 fn rng(seed: u64) -> impl FnMut() -> f64 {
@@ -89,7 +90,7 @@ fn check_certificates<const D: usize>(planned: &ContinuumPlan<D>, start: &[Point
         "verifier {} below the σ_min bound {bound}",
         sep.attained
     );
-    let b = formshift::verify::Aabb::of_points(start);
+    let b = formshift::geometry::Aabb::of_points(start);
     let diameter = (0..D).map(|i| (b.hi[i] - b.lo[i]).powi(2)).sum::<f64>().sqrt();
     let accuracy = 1e-8 * diameter * planned.map.q_bounds()[0];
     prop_assert!(

@@ -147,7 +147,7 @@ proptest! {
         let points = prop::collection::vec(prop::array::uniform2(0.0f64..10.0), n);
         (points.clone(), points)
     })) {
-        let distinct = |p: &[[f64; 2]]| formshift::verify::closest_pair(p).is_none_or(|c| c.2 > 0.05);
+        let distinct = |p: &[[f64; 2]]| formshift::geometry::closest_pair(p).is_none_or(|c| c.2 > 0.05);
         prop_assume!(distinct(&start) && distinct(&goal));
         let Ok(planned) = homotopy::plan(&start, &goal, &HomotopyOptions { candidates: 4, ..Default::default() }) else {
             return Ok(());

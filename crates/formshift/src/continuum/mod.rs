@@ -19,16 +19,14 @@
 //! assert!((planned.certificates.min_distance.unwrap().value - 2.0).abs() < 1e-9);
 //! ```
 
-pub mod map;
-pub mod matrix;
 pub mod poly;
 
-pub use map::{AffineMap, Jet, MapSpec, PolarMap, PolynomialMap};
-pub use matrix::Mat;
+pub use crate::affine::{AffineMap, Jet, MapSpec, PolarMap, PolynomialMap};
+pub use crate::geometry::matrix::{self, Mat};
 
+use crate::geometry::{closest_pair, hull_vertices, Aabb, Grid};
 use crate::path::{norm, Point};
 use crate::timing::{LawShape, TimeLaw};
-use crate::verify::{closest_pair, Aabb, Grid};
 use poly::Poly;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -530,10 +528,7 @@ pub fn plan<const D: usize>(
                 let b2 = pm.b.get(2).copied().unwrap_or([0.0; D]);
                 norm(&std::array::from_fn::<f64, D, _>(|i| 2.0 * (a[i] + b2[i]) / (duration * duration)))
             };
-            let max_accel = crate::verify::hull_vertices(start)
-                .iter()
-                .map(|&i| accel(&start[i]))
-                .fold(0.0, f64::max);
+            let max_accel = hull_vertices(start).iter().map(|&i| accel(&start[i])).fold(0.0, f64::max);
             let largest_duration = window.first().filter(|w| w.0 == 0.0).and_then(|w| w.1);
             let report = QuadraticReport {
                 family: family.number(),
@@ -606,7 +601,7 @@ pub fn certify<const D: usize>(map: &AffineMap<D>, start: &[Point<D>], law: &Tim
         }
     };
     let start_min_distance = closest_pair(start).map(|(_, _, d)| d);
-    let hull_vertices = crate::verify::hull_vertices(start).len();
+    let hull_vertices = hull_vertices(start).len();
     let (min_distance, candidate_pairs) = match start_min_distance {
         Some(_) => {
             let (c, pairs) = exact_min_distance(map, start, sigma_min.value, law);

@@ -28,8 +28,9 @@ pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan,
 pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
 pub use tracker::{s_of_mu, TrackFailure, TrackOptions, TrackStats};
 
+use crate::geometry::closest_pair;
 use crate::path::HermitePath;
-use crate::verify::{closest_pair, path_separation};
+use crate::verify::path_separation;
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

@@ -1131,7 +1131,7 @@ fn knot_separation(paths: &[RootPath], knots: &[f64], fixed: &[C64]) -> f64 {
         let moving = paths.iter().zip(&mut cursors).map(|(p, c)| c.at(p, knots[k]).0);
         moving.chain(fixed.iter().copied()).map(|z| [z.re, z.im]).collect()
     };
-    crate::verify::closest_pair_over(knots.len(), points).map_or(f64::INFINITY, |c| c.3)
+    crate::geometry::closest_pair_over(knots.len(), points).map_or(f64::INFINITY, |c| c.3)
 }
 
 /// The agent index of kernel entry `idx` (moving roots, then fixed ones).

@@ -844,7 +844,7 @@ fn fixed_nearest(roots: &Roots, m: usize) -> Vec<f64> {
 /// The two closest roots and their distance (for failure reports only).
 fn closest_pair(roots: &Roots) -> (usize, usize, f64) {
     let points: Vec<[f64; 2]> = (0..roots.len()).map(|j| roots.get(j)).map(|z| [z.re, z.im]).collect();
-    crate::verify::closest_pair(&points).unwrap_or((0, 0, f64::INFINITY))
+    crate::geometry::closest_pair(&points).unwrap_or((0, 0, f64::INFINITY))
 }
 
 #[cfg(test)]

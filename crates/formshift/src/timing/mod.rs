@@ -31,7 +31,7 @@ pub enum LawShape {
 }
 
 /// Shortest duration a time law accepts, in seconds: below it the accelerations of
-/// any formation within [`crate::scenario::MAX_COORDINATE`] overflow.
+/// any formation within [`crate::path::MAX_COORDINATE`] overflow.
 pub const MIN_DURATION: f64 = 1e-6;
 /// Longest duration a time law accepts, in seconds (about 30 000 years).
 pub const MAX_DURATION: f64 = 1e12;

@@ -10,12 +10,9 @@
 //! - the maximum speed and acceleration.
 
 mod affine;
-mod grid;
 
-pub use affine::hull_vertices;
-pub use grid::{closest_pair, closest_pair_over, Aabb, Grid};
-
-use crate::path::{bezier_point, norm, HermitePath, Point};
+use crate::geometry::{closest_pair, closest_pair_over, diameter, norm, Aabb, Grid, Point};
+use crate::path::{bezier_point, HermitePath};
 use crate::timing::TimeLaw;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -35,7 +32,7 @@ pub enum Trajectories<const D: usize> {
     /// An affine motion of a formation (the continuum planner's output).
     Affine {
         /// x(s) = Q(s) X + b(s).
-        map: crate::continuum::AffineMap<D>,
+        map: crate::affine::AffineMap<D>,
         /// The formation X, in agent order.
         start: Vec<Point<D>>,
         /// Timing.
@@ -256,11 +253,6 @@ fn min_norm<const D: usize>(cp: [Point<D>; 4], stop_above: f64, tol: f64) -> (f6
 /// of the first and the last formation.
 fn separation_scale<const D: usize>(first: &[Point<D>], last: &[Point<D>]) -> f64 {
     diameter(first).max(diameter(last)).max(1e-300)
-}
-
-fn diameter<const D: usize>(points: &[Point<D>]) -> f64 {
-    let b = Aabb::of_points(points);
-    norm(&std::array::from_fn::<f64, D, _>(|c| b.hi[c] - b.lo[c]))
 }
 
 fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(Separation, f64, f64)> {
@@ -695,11 +687,7 @@ pub fn motion_bounds<const D: usize>(path: &HermitePath<D>, law: &TimeLaw) -> (E
 }
 
 /// The same for an affine motion of a formation (maxima at the hull's vertices).
-pub fn affine_motion_bounds<const D: usize>(
-    map: &crate::continuum::AffineMap<D>,
-    start: &[Point<D>],
-    law: &TimeLaw,
-) -> (Extremum, Extremum) {
+pub fn affine_motion_bounds<const D: usize>(map: &crate::affine::AffineMap<D>, start: &[Point<D>], law: &TimeLaw) -> (Extremum, Extremum) {
     affine::affine_motion(map, start, law, 1e-5)
 }
 

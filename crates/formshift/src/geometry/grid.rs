@@ -2,7 +2,7 @@
 //!
 //! Counting-sort layout (compressed rows): cell index → items, built in O(items + cells).
 
-use crate::path::Point;
+use super::Point;
 
 /// Axis-aligned box.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,6 +1,6 @@
 //! Affine motion maps x(s) = Q(s) X + b(s) of a whole formation, s ∈ [0, 1].
 
-use super::matrix::{self, Mat};
+use crate::geometry::matrix::{self, Mat};
 use crate::path::{Point, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
 
@@ -192,15 +192,15 @@ impl<const D: usize> AffineMap<D> {
         match self {
             AffineMap::Polar(p) => {
                 let q = self.q_bounds();
-                let c = crate::path::norm(&p.center);
-                let shift = crate::path::norm(&p.shift);
+                let c = crate::geometry::norm(&p.center);
+                let shift = crate::geometry::norm(&p.shift);
                 [c + shift + q[0] * c, shift + q[1] * c, q[2] * c, q[3] * c].map(|x| x * (1.0 + 1e-12))
             }
             AffineMap::Polynomial(m) => std::array::from_fn(|k| {
                 m.b.iter()
                     .enumerate()
                     .skip(k)
-                    .map(|(j, bj)| falling(j, k) * crate::path::norm(bj))
+                    .map(|(j, bj)| falling(j, k) * crate::geometry::norm(bj))
                     .sum::<f64>()
                     * (1.0 + 1e-12)
             }),

@@ -1,7 +1,7 @@
 //! Small dense matrices in D dimensions (D = 2 or 3): the few operations the
 //! continuum planner needs, with nalgebra for the decompositions.
 
-use crate::path::Point;
+use super::Point;
 use nalgebra::DMatrix;
 
 /// A D × D matrix, row-major: `m[row][column]`.
