@@ -28,14 +28,14 @@
 // `!(x <= limit)` is deliberate throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod affine;
 pub mod continuum;
-pub mod geometry;
 pub mod homotopy;
-pub mod path;
 pub mod plan;
 pub mod scenario;
-pub mod timing;
 pub mod track;
-pub mod trajectory;
-pub mod verify;
+
+// The layers below the planners, and the verifier beside them, are crates of their own
+// (Cargo then enforces that the verifier uses no planner code); their modules are
+// re-exported here under the names they have always had.
+pub use formshift_motion::{affine, geometry, path, timing, trajectory};
+pub use formshift_verify as verify;

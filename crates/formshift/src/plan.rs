@@ -371,7 +371,7 @@ impl Plan {
             normalisation: h.normalisation,
             mu_knots: h.mu_knots.clone(),
             speed_factors: h.speed_factors.clone(),
-            sigma_knots: self.path.knots.clone(),
+            sigma_knots: self.path.knots().to_vec(),
             start: self.start.clone(),
             goal: self.goal.clone(),
             translation: h.translation,

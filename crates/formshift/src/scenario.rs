@@ -923,7 +923,7 @@ gamma = "straight"
         let s = parse(GOOD).expect("valid");
         assert_eq!(s.start.len(), 4, "four agents");
         assert_eq!(s.homotopy.gamma, GammaChoice::Straight, "straight");
-        assert_eq!(s.time_law.shape, LawShape::Smooth, "smooth by default");
+        assert_eq!(*s.time_law.shape(), LawShape::Smooth, "smooth by default");
     }
 
     #[test]
@@ -932,7 +932,7 @@ gamma = "straight"
             "homotopy": {"gamma": [0.5, 0.5]}, "time_law": {"kind": "power", "exponent": 3}}"#;
         let s = Scenario::parse(json, Format::Json, "s.json").expect("valid");
         assert_eq!(s.homotopy.gamma, GammaChoice::Fixed(C64::new(0.5, 0.5)), "fixed gamma");
-        assert_eq!(s.time_law.shape, LawShape::Power { exponent: 3.0 }, "power law");
+        assert_eq!(*s.time_law.shape(), LawShape::Power { exponent: 3.0 }, "power law");
     }
 
     fn expect_error(text: &str, key: &str, agent: Option<usize>) -> ScenarioError {

@@ -62,7 +62,7 @@ impl Gains {
             length = 1.0;
         }
         Gains {
-            kx: 20.0 / law.duration,
+            kx: 20.0 / law.duration(),
             ky: 1.0 / (length * length),
             ktheta: 2.0 / length,
         }
@@ -282,12 +282,12 @@ pub fn auto_steps(path: &impl GroupPath<2>, law: &TimeLaw, gains: &Gains, limits
     let mut fastest: f64 = 0.0;
     for j in 0..path.agent_count() {
         for i in 0..=SAMPLES {
-            let r = reference(path, law, j, law.duration * i as f64 / SAMPLES as f64, 0.0, tiny);
+            let r = reference(path, law, j, law.duration() * i as f64 / SAMPLES as f64, 0.0, tiny);
             fastest = fastest.max(gains.kx + r.speed * (gains.ky.sqrt() + gains.ktheta));
         }
     }
     fastest += limits.max_turn_rate.unwrap_or(0.0);
-    let needed = (4.0 * law.duration * fastest).ceil();
+    let needed = (4.0 * law.duration() * fastest).ceil();
     if !(needed <= MAX_STEPS as f64) {
         return Err(TrackError::TooStiff { needed });
     }
@@ -316,11 +316,8 @@ pub struct Tracking {
 impl Tracking {
     /// The recorded positions as samples in time (for CSV files).
     pub fn sampled(&self) -> Sampled<2> {
-        Sampled {
-            times: self.times.clone(),
-            agents: self.agents,
-            positions: self.poses.iter().map(|p| [p.x, p.y]).collect(),
-        }
+        Sampled::try_new(self.times.clone(), self.agents, self.poses.iter().map(|p| [p.x, p.y]).collect())
+            .expect("recorded at increasing step times, within the coordinates' range (farther is divergence)")
     }
 }
 
@@ -428,16 +425,15 @@ impl BlockVerifier {
             goal: if last { check.goal.clone() } else { None },
             goal_tolerance: check.goal_tolerance,
         };
-        let traj = Trajectories::Sampled(Sampled {
-            times: std::mem::take(&mut self.times),
-            agents: self.agents,
-            positions: std::mem::take(&mut self.positions),
-        });
+        let sampled = Sampled::try_new(std::mem::take(&mut self.times), self.agents, std::mem::take(&mut self.positions))
+            .expect("RK4 steps are increasing times, and diverged robots are refused before");
+        let traj = Trajectories::Sampled(sampled);
         let report = verify(&traj, &options);
         let Trajectories::Sampled(block) = traj else {
             unreachable!("built above")
         };
-        (self.times, self.positions) = (block.times, block.positions);
+        let (times, _, positions) = block.into_parts();
+        (self.times, self.positions) = (times, positions);
         self.merged = Some(match self.merged.take() {
             None => report,
             Some(mut m) => {
@@ -511,7 +507,7 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
     };
     let record_every = options.record_every.max(1);
     let tiny = 1e-12 * diameter.max(1e-300);
-    let duration = law.duration;
+    let duration = law.duration();
     let h = duration / steps as f64;
     let time_of = |i: usize| if i == steps { duration } else { i as f64 * h };
 
@@ -634,7 +630,10 @@ pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) ->
                 accel = accel.max((v[0] - u[0]).hypot(v[1] - u[1]) / (t1 - t0));
             }
             chord_velocity[j] = Some(v);
-            if !q.iter().all(|x| x.is_finite()) {
+            // Positions beyond the coordinates' range (or not finite) are divergence:
+            // nothing past it could be verified.
+            let bound = crate::path::MAX_COORDINATE;
+            if !(q[0].abs() <= bound && q[1].abs() <= bound && q[2].is_finite()) {
                 return Err(TrackError::Diverged { agent: j, at_t: t1 });
             }
             (pose.x, pose.y, third[j]) = (q[0], q[1], q[2]);
@@ -693,12 +692,7 @@ mod tests {
 
     /// One agent on a straight line from (0, 0) to (10, 0).
     fn line() -> HermitePath<2> {
-        HermitePath {
-            knots: vec![0.0, 1.0],
-            agents: 1,
-            positions: vec![[0.0, 0.0], [10.0, 0.0]],
-            derivatives: vec![[10.0, 0.0], [10.0, 0.0]],
-        }
+        HermitePath::try_new(vec![0.0, 1.0], 1, vec![[0.0, 0.0], [10.0, 0.0]], vec![[10.0, 0.0], [10.0, 0.0]]).expect("a valid test path")
     }
 
     /// One agent once round a circle of the given radius, exactly.
@@ -775,12 +769,8 @@ mod tests {
         let r = reference(&line(), &law, 0, 0.0, 1.0, 1e-12);
         assert!(r.heading_defined && r.pose.theta.abs() < 1e-15, "faces +x at rest: {r:?}");
         assert!(r.speed == 0.0 && r.turn_rate == 0.0, "at rest: {r:?}");
-        let still = HermitePath {
-            knots: vec![0.0, 1.0],
-            agents: 1,
-            positions: vec![[1.0, 1.0], [1.0, 1.0]],
-            derivatives: vec![[0.0, 0.0], [0.0, 0.0]],
-        };
+        let still =
+            HermitePath::try_new(vec![0.0, 1.0], 1, vec![[1.0, 1.0], [1.0, 1.0]], vec![[0.0, 0.0], [0.0, 0.0]]).expect("a valid test path");
         let r = reference(&still, &law, 0, 2.0, 0.25, 1e-12);
         assert!(!r.heading_defined && r.pose.theta == 0.25, "holds the given heading: {r:?}");
     }
@@ -836,9 +826,9 @@ mod tests {
         let tracked = track(&line(), &law, &options).expect("tracks");
         let s = tracked.sampled();
         let fastest = s
-            .positions
+            .positions()
             .windows(2)
-            .zip(s.times.windows(2))
+            .zip(s.times().windows(2))
             .map(|(p, t)| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]) / (t[1] - t[0]))
             .fold(0.0, f64::max);
         assert!(fastest <= 2.0 + 1e-9, "speed within the limit: {fastest}");
@@ -899,11 +889,7 @@ mod tests {
             goal_tolerance: None,
         };
         let whole = verify(
-            &Trajectories::Sampled(Sampled {
-                times: times.clone(),
-                agents: n,
-                positions: positions.clone(),
-            }),
+            &Trajectories::Sampled(Sampled::try_new(times.clone(), n, positions.clone()).expect("a valid test path")),
             &check,
         );
         for capacity in [3, 4, 7, 50, 1000] {

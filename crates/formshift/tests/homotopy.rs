@@ -454,7 +454,7 @@ proptest! {
                 let mut deformation = planned.path.clone();
                 if let Some(t) = planned.shared.translation {
                     let back = GroupTranslation { from: t.from.map(|x| -x), to: t.to.map(|x| -x) };
-                    back.apply(&mut deformation);
+                    deformation = back.apply(deformation);
                 }
                 let length = deformation.total_arc_length();
                 prop_assert!(

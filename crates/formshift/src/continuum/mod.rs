@@ -504,7 +504,7 @@ pub fn plan<const D: usize>(
     let (map, law, quadratic) = match options.map {
         MapChoice::Polar => (AffineMap::Polar(polar_map(start, &q_t, &b_t)?), law, None),
         MapChoice::Quadratic { family, accel_bound } => {
-            let duration = law.duration;
+            let duration = law.duration();
             let coefficient = accel_bound / (4.0 * std::f64::consts::SQRT_2);
             let pm = quadratic_map(&q_t, &b_t, family, accel_bound, duration);
             let window = quadratic_window(&q_t, coefficient);

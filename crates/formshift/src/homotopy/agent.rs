@@ -99,8 +99,11 @@ impl GroupTranslation {
     }
 
     /// Moves a path in the centroid frame to world coordinates.
-    pub fn apply(&self, path: &mut crate::path::HermitePath<2>) {
-        self.add_to(&path.knots, path.agents, &mut path.positions, &mut path.derivatives);
+    pub fn apply(&self, path: crate::path::HermitePath<2>) -> crate::path::HermitePath<2> {
+        let (knots, n, mut positions, mut derivatives) = path.into_parts();
+        self.add_to(&knots, n, &mut positions, &mut derivatives);
+        crate::path::HermitePath::try_new(knots, n, positions, derivatives)
+            .expect("a translated path keeps its knots, and the centroids are within the coordinates' range")
     }
 }
 

@@ -401,12 +401,13 @@ fn to_path(
     if !(total > 0.0) {
         let still: Vec<[f64; 2]> = start.to_vec();
         return (
-            HermitePath {
-                knots: vec![0.0, 1.0],
-                agents: n,
-                positions: still.iter().chain(&still).copied().collect(),
-                derivatives: vec![[0.0, 0.0]; 2 * n],
-            },
+            HermitePath::try_new(
+                vec![0.0, 1.0],
+                n,
+                still.iter().chain(&still).copied().collect(),
+                vec![[0.0, 0.0]; 2 * n],
+            )
+            .expect("a group at rest at its (valid) start points"),
             tracked.knots.clone(),
             vec![0.0; k_count],
         );
@@ -441,12 +442,8 @@ fn to_path(
             knots[i] = knots[i - 1] + f64::EPSILON * 0.5;
         }
     }
-    let path = HermitePath {
-        knots,
-        agents: n,
-        positions,
-        derivatives,
-    };
+    let path = HermitePath::try_new(knots, n, positions, derivatives)
+        .expect("tracked knots increase from 0 to 1, and the tracked roots and tangents are finite");
     (path, tracked.knots.clone(), factors)
 }
 
@@ -519,7 +516,7 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
                 // Tracked jointly (a small group): the path in σ, built now.
                 None => {
                     let path = &result.path(problem).path;
-                    (path.total_arc_length(), path.knots.len())
+                    (path.total_arc_length(), path.knots().len())
                 }
             };
             Trial {
@@ -603,17 +600,24 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
     };
     let (local_start, local_goal) = translation.relative(start, goal);
     let mut planned = plan_in_frame(&local_start, &local_goal, options)?;
-    translation.apply(&mut planned.path);
+    let path = std::mem::replace(&mut planned.path, placeholder_path());
     // The ends exactly as given (adding the centroids back can round the last bit).
-    let (n, last) = (start.len(), planned.path.knots.len() - 1);
-    planned.path.positions[..n].copy_from_slice(start);
+    let (knots, n, mut positions, derivatives) = translation.apply(path).into_parts();
+    let last = (knots.len() - 1) * n;
+    positions[..n].copy_from_slice(start);
     for (j, &g) in planned.goal_of.iter().enumerate() {
-        planned.path.positions[last * n + j] = goal[g];
+        positions[last + j] = goal[g];
     }
+    planned.path = HermitePath::try_new(knots, n, positions, derivatives).expect("the same path with its ends as given");
     planned.shared.start = start.to_vec();
     planned.shared.goal = goal.to_vec();
     planned.shared.translation = Some(translation);
     Ok(planned)
+}
+
+/// A one-agent path at rest, to stand in while a plan's path is rebuilt.
+fn placeholder_path() -> HermitePath<2> {
+    HermitePath::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2]; 2], vec![[0.0; 2]; 2]).expect("a path at rest at the origin")
 }
 
 /// Mean of a non-empty point set (the origin for an empty one).
@@ -783,7 +787,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
             normalisation: norm,
             mu_knots,
             speed_factors,
-            sigma_knots: path.knots.clone(),
+            sigma_knots: path.knots().to_vec(),
             start: start.to_vec(),
             goal: goal.to_vec(),
             translation: None,
@@ -1040,10 +1044,10 @@ mod tests {
         );
         assert!((up.chosen.length - down.chosen.length).abs() < 1e-9, "same length");
         let n = start.len();
-        let mid = up.path.knots.len() / 2;
-        let p = up.path.positions[mid * n];
+        let mid = up.path.knots().len() / 2;
+        let p = up.path.positions()[mid * n];
         // Agent 0's reflection is agent 1 (the mirror of its start).
-        let q = down.path.positions[mid * n + 1];
+        let q = down.path.positions()[mid * n + 1];
         assert!(
             (p[0] - q[0]).abs() < 1e-9 && (p[1] + q[1]).abs() < 1e-9,
             "mirror image: {p:?} vs {q:?}"

@@ -8,12 +8,18 @@
 //!   the cost is near-linear in the number of agents),
 //! - that the final positions are the goal set (agents are anonymous),
 //! - the maximum speed and acceleration.
+//!
+//! It is a crate of its own so that Cargo enforces the independence: it depends on
+//! `formshift-motion` (geometry, paths, time laws, affine maps) and on no planner.
+
+// `!(x <= limit)` is deliberate throughout: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod affine;
 
-use crate::geometry::{closest_pair, closest_pair_over, diameter, norm, Aabb, Grid, Point};
-use crate::path::{bezier_point, HermitePath};
-use crate::timing::TimeLaw;
+use formshift_motion::geometry::{closest_pair, closest_pair_over, diameter, norm, Aabb, Grid, Point};
+use formshift_motion::path::{bezier_point, HermitePath};
+use formshift_motion::timing::TimeLaw;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -32,7 +38,7 @@ pub enum Trajectories<const D: usize> {
     /// An affine motion of a formation (the continuum planner's output).
     Affine {
         /// x(s) = Q(s) X + b(s).
-        map: crate::affine::AffineMap<D>,
+        map: formshift_motion::affine::AffineMap<D>,
         /// The formation X, in agent order.
         start: Vec<Point<D>>,
         /// Timing.
@@ -40,7 +46,7 @@ pub enum Trajectories<const D: usize> {
     },
 }
 
-pub use crate::trajectory::Sampled;
+pub use formshift_motion::trajectory::Sampled;
 
 /// What to check besides separation.
 #[derive(Clone, Debug, Default)]
@@ -166,7 +172,7 @@ struct PlannedSegments<'a, const D: usize> {
 
 impl<const D: usize> Segments<D> for PlannedSegments<'_, D> {
     fn agents(&self) -> usize {
-        self.path.agents
+        self.path.agents()
     }
     fn segments(&self) -> usize {
         self.path.segment_count()
@@ -175,34 +181,34 @@ impl<const D: usize> Segments<D> for PlannedSegments<'_, D> {
         self.path.control_points(seg, agent)
     }
     fn time(&self, seg: usize, u: f64) -> f64 {
-        let k = &self.path.knots;
+        let k = &self.path.knots();
         self.law.t_of_s(k[seg] + u * (k[seg + 1] - k[seg]))
     }
     fn knot(&self, knot: usize, agent: usize) -> Point<D> {
-        self.path.positions[knot * self.path.agents + agent]
+        self.path.positions()[knot * self.path.agents() + agent]
     }
 }
 
 impl<const D: usize> Segments<D> for Sampled<D> {
     fn agents(&self) -> usize {
-        self.agents
+        self.agents()
     }
     fn segments(&self) -> usize {
-        self.times.len().saturating_sub(1)
+        self.times().len().saturating_sub(1)
     }
     fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; 4] {
-        let p0 = self.positions[seg * self.agents + agent];
-        let p3 = self.positions[(seg + 1) * self.agents + agent];
+        let p0 = self.positions()[seg * self.agents() + agent];
+        let p3 = self.positions()[(seg + 1) * self.agents() + agent];
         // Degree elevation: the straight line as a cubic Bézier.
         let p1 = std::array::from_fn(|c| (2.0 * p0[c] + p3[c]) / 3.0);
         let p2 = std::array::from_fn(|c| (p0[c] + 2.0 * p3[c]) / 3.0);
         [p0, p1, p2, p3]
     }
     fn time(&self, seg: usize, u: f64) -> f64 {
-        self.times[seg] + u * (self.times[seg + 1] - self.times[seg])
+        self.times()[seg] + u * (self.times()[seg + 1] - self.times()[seg])
     }
     fn knot(&self, knot: usize, agent: usize) -> Point<D> {
-        self.positions[knot * self.agents + agent]
+        self.positions()[knot * self.agents() + agent]
     }
 }
 
@@ -463,16 +469,16 @@ impl LawOnPiece {
 }
 
 fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy: f64) -> (Extremum, Extremum) {
-    let n = path.agents;
+    let n = path.agents();
     let seg_count = path.segment_count();
     // A tabulated law's s̈ jumps at its knots: pieces are cut there, so that no piece
     // mixes two accelerations (interval bounds across a jump would never tighten).
-    let law_knots: Vec<f64> = match &law.shape {
-        crate::timing::LawShape::Tabulated { s, .. } => s.clone(),
+    let law_knots: Vec<f64> = match &law.shape() {
+        formshift_motion::timing::LawShape::Tabulated { s, .. } => s.clone(),
         _ => Vec::new(),
     };
     // Times of the path's and the law's knots, once for all agents.
-    let knot_times: Vec<f64> = path.knots.iter().map(|&s| law.t_of_s(s)).collect();
+    let knot_times: Vec<f64> = path.knots().iter().map(|&s| law.t_of_s(s)).collect();
     let law_knot_times: Vec<f64> = law_knots.iter().map(|&s| law.t_of_s(s)).collect();
     // A segment's pieces, each with the law on it, into `pieces` (cleared first; one
     // buffer per agent rather than an allocation per segment). The law on each piece
@@ -480,7 +486,7 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
     let split_segment = |seg: usize, j: usize, pieces: &mut Vec<(MotionPiece<D>, LawOnPiece, u32)>, laws: Option<&[LawOnPiece]>| {
         pieces.clear();
         let law_on = |piece: &MotionPiece<D>, i: usize| laws.map_or_else(|| piece.law_on(law), |l| l[i]);
-        let (s0, s1) = (path.knots[seg], path.knots[seg + 1]);
+        let (s0, s1) = (path.knots()[seg], path.knots()[seg + 1]);
         let mut rest = MotionPiece::of_segment(&path.control_points(seg, j), s0, s1, knot_times[seg], knot_times[seg + 1]);
         let lo = law_knots.partition_point(|&k| k <= s0);
         for (&k, &tk) in law_knots[lo..].iter().zip(&law_knot_times[lo..]).take_while(|&(&k, _)| k < s1) {
@@ -594,7 +600,7 @@ fn planned_motion<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, accuracy
 }
 
 fn sampled_motion<const D: usize>(s: &Sampled<D>) -> (Extremum, Extremum) {
-    let n = s.agents;
+    let n = s.agents();
     let mut speed = Extremum {
         bound: 0.0,
         attained: 0.0,
@@ -603,12 +609,12 @@ fn sampled_motion<const D: usize>(s: &Sampled<D>) -> (Extremum, Extremum) {
     };
     let mut accel = speed.clone();
     let vel = |i: usize, j: usize| -> Point<D> {
-        let dt = s.times[i + 1] - s.times[i];
-        let p0 = s.positions[i * n + j];
-        let p1 = s.positions[(i + 1) * n + j];
+        let dt = s.times()[i + 1] - s.times()[i];
+        let p0 = s.positions()[i * n + j];
+        let p1 = s.positions()[(i + 1) * n + j];
         std::array::from_fn(|c| (p1[c] - p0[c]) / dt)
     };
-    for i in 0..s.times.len().saturating_sub(1) {
+    for i in 0..s.times().len().saturating_sub(1) {
         for j in 0..n {
             let v = norm(&vel(i, j));
             if v > speed.attained {
@@ -616,19 +622,19 @@ fn sampled_motion<const D: usize>(s: &Sampled<D>) -> (Extremum, Extremum) {
                     bound: v,
                     attained: v,
                     agent: j,
-                    at_t: 0.5 * (s.times[i] + s.times[i + 1]),
+                    at_t: 0.5 * (s.times()[i] + s.times()[i + 1]),
                 };
             }
-            if i + 2 < s.times.len() {
+            if i + 2 < s.times().len() {
                 let (va, vb) = (vel(i, j), vel(i + 1, j));
-                let dt = 0.5 * (s.times[i + 2] - s.times[i]);
+                let dt = 0.5 * (s.times()[i + 2] - s.times()[i]);
                 let a = norm(&std::array::from_fn::<f64, D, _>(|c| (vb[c] - va[c]) / dt));
                 if a > accel.attained {
                     accel = Extremum {
                         bound: a,
                         attained: a,
                         agent: j,
-                        at_t: s.times[i + 1],
+                        at_t: s.times()[i + 1],
                     };
                 }
             }
@@ -687,7 +693,11 @@ pub fn motion_bounds<const D: usize>(path: &HermitePath<D>, law: &TimeLaw) -> (E
 }
 
 /// The same for an affine motion of a formation (maxima at the hull's vertices).
-pub fn affine_motion_bounds<const D: usize>(map: &crate::affine::AffineMap<D>, start: &[Point<D>], law: &TimeLaw) -> (Extremum, Extremum) {
+pub fn affine_motion_bounds<const D: usize>(
+    map: &formshift_motion::affine::AffineMap<D>,
+    start: &[Point<D>],
+    law: &TimeLaw,
+) -> (Extremum, Extremum) {
     affine::affine_motion(map, start, law, 1e-5)
 }
 
@@ -695,7 +705,7 @@ pub fn affine_motion_bounds<const D: usize>(map: &crate::affine::AffineMap<D>, s
 ///
 /// All agents share s, so any monotone time law has the same minimum.
 pub fn path_separation<const D: usize>(path: &HermitePath<D>) -> Option<Separation> {
-    let law = TimeLaw::new(crate::timing::LawShape::Linear, 1.0);
+    let law = TimeLaw::new(formshift_motion::timing::LawShape::Linear, 1.0);
     separation(&PlannedSegments { path, law: &law }, DEFAULT_RELATIVE_ACCURACY).map(|s| s.0)
 }
 
@@ -713,10 +723,10 @@ pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>
         return affine::verify_affine(map, start, law, options, accuracy);
     }
     let (src, duration): (Box<dyn Segments<D> + '_>, f64) = match traj {
-        Trajectories::Planned { path, law } => (Box::new(PlannedSegments { path, law }), law.duration),
+        Trajectories::Planned { path, law } => (Box::new(PlannedSegments { path, law }), law.duration()),
         Trajectories::Sampled(s) => (
             Box::new(s.clone()),
-            s.times.last().copied().unwrap_or(0.0) - s.times.first().copied().unwrap_or(0.0),
+            s.times().last().copied().unwrap_or(0.0) - s.times().first().copied().unwrap_or(0.0),
         ),
         Trajectories::Affine { .. } => unreachable!("handled above"),
     };
@@ -747,14 +757,14 @@ pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::timing::LawShape;
+    use formshift_motion::timing::LawShape;
     use proptest::prelude::*;
 
     /// Brute force: every pair, dense sampling, then every sampled local minimum
     /// refined by golden-section search (the distance is smooth between knots).
     fn brute_min_separation<const D: usize>(path: &HermitePath<D>) -> f64 {
-        use crate::path::GroupPath;
-        let n = path.agents;
+        use formshift_motion::path::GroupPath;
+        let n = path.agents();
         let dist = |i: usize, j: usize, s: f64| {
             let (p, q) = (path.position(i, s), path.position(j, s));
             norm(&std::array::from_fn::<f64, D, _>(|c| p[c] - q[c]))
@@ -798,12 +808,7 @@ mod tests {
         let knot_list: Vec<f64> = (0..knots).map(|i| i as f64 / (knots - 1) as f64).collect();
         let positions = (0..knots * agents).map(|_| [4.0 * next(), 4.0 * next()]).collect();
         let derivatives = (0..knots * agents).map(|_| [3.0 * next(), 3.0 * next()]).collect();
-        HermitePath {
-            knots: knot_list,
-            agents,
-            positions,
-            derivatives,
-        }
+        HermitePath::try_new(knot_list, agents, positions, derivatives).expect("a valid test path")
     }
 
     proptest! {
@@ -826,11 +831,7 @@ mod tests {
     #[test]
     fn crossing_lines_between_samples_are_caught() {
         // Two agents swap through the same point between samples: a sampled check would miss it.
-        let s = Sampled {
-            times: vec![0.0, 1.0],
-            agents: 2,
-            positions: vec![[-1.0, 0.0], [1.0, 0.0], [1.0, 0.0], [-1.0, 0.0]],
-        };
+        let s = Sampled::try_new(vec![0.0, 1.0], 2, vec![[-1.0, 0.0], [1.0, 0.0], [1.0, 0.0], [-1.0, 0.0]]).expect("a valid test path");
         let report = verify(&Trajectories::Sampled(s), &VerifyOptions::default());
         let sep = report.separation.clone().expect("two agents");
         assert!(sep.min <= 1e-9, "they meet at t = 0.5: {sep:?}");
@@ -840,12 +841,8 @@ mod tests {
 
     #[test]
     fn straight_line_speeds_are_exact() {
-        let path = HermitePath::<2> {
-            knots: vec![0.0, 1.0],
-            agents: 1,
-            positions: vec![[0.0, 0.0], [3.0, 4.0]],
-            derivatives: vec![[3.0, 4.0], [3.0, 4.0]],
-        };
+        let path = HermitePath::<2>::try_new(vec![0.0, 1.0], 1, vec![[0.0, 0.0], [3.0, 4.0]], vec![[3.0, 4.0], [3.0, 4.0]])
+            .expect("a valid test path");
         let law = TimeLaw::new(LawShape::Smooth, 2.0);
         let report = verify(&Trajectories::Planned { path, law }, &VerifyOptions::default());
         // Peak speed 5 · 15/8 / 2; peak accel 5 · 10/√3 / 4.
@@ -871,11 +868,7 @@ mod tests {
 
     #[test]
     fn goal_set_is_checked_without_order() {
-        let s = Sampled {
-            times: vec![0.0, 1.0],
-            agents: 2,
-            positions: vec![[0.0, 0.0], [1.0, 0.0], [5.0, 5.0], [6.0, 5.0]],
-        };
+        let s = Sampled::try_new(vec![0.0, 1.0], 2, vec![[0.0, 0.0], [1.0, 0.0], [5.0, 5.0], [6.0, 5.0]]).expect("a valid test path");
         let goal = vec![[6.0, 5.0], [5.0, 5.0]];
         let options = VerifyOptions {
             goal: Some(goal),

@@ -2,9 +2,9 @@
 //! bound over s with derivative bounds: independent of the planner's closed forms.
 
 use super::{goal_check, Extremum, MotionBasis, Report, Separation, VerifyOptions};
-use crate::affine::AffineMap;
-use crate::geometry::{closest_pair, hull_vertices, matrix, norm, Aabb, Grid, Point};
-use crate::timing::TimeLaw;
+use formshift_motion::affine::AffineMap;
+use formshift_motion::geometry::{closest_pair, hull_vertices, matrix, norm, Aabb, Grid, Point};
+use formshift_motion::timing::TimeLaw;
 use rayon::prelude::*;
 
 /// Verifies an affine motion of the formation `start` run by `law`.
@@ -22,7 +22,7 @@ pub fn verify_affine<const D: usize>(
     let (speed, acceleration) = affine_motion(map, start, law, 1e-5);
     Report {
         agents: n,
-        duration: law.duration,
+        duration: law.duration(),
         separation,
         start_separation: closest_pair(start).map(|c| c.2),
         end_separation: closest_pair(&end).map(|c| c.2),

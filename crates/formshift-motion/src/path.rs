@@ -35,8 +35,10 @@ pub trait GroupPath<const D: usize> {
 pub const MAX_COORDINATE: f64 = 1e100;
 
 /// Smallest gap between two knots of a path in s, or two sample times in seconds:
-/// with coordinates within [`MAX_COORDINATE`], second derivatives stay finite.
-pub const MIN_KNOT_GAP: f64 = 1e-12;
+/// with coordinates within [`MAX_COORDINATE`], second derivatives (and their squares)
+/// stay finite. It is below the spacing of f64 near 1 (1.1e-16), so any strictly
+/// increasing knots there pass.
+pub const MIN_KNOT_GAP: f64 = 1e-18;
 
 /// Why a path or a set of samples is not valid.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -185,6 +187,12 @@ impl<const D: usize> HermitePath<D> {
     /// `derivatives()[i * agents + j]`: d/ds of agent j at knot i.
     pub fn derivatives(&self) -> &[Point<D>] {
         &self.derivatives
+    }
+
+    /// The knots, the agent count, the positions and the derivatives, to change and
+    /// build again with [`HermitePath::try_new`].
+    pub fn into_parts(self) -> (Vec<f64>, usize, Vec<Point<D>>, Vec<Point<D>>) {
+        (self.knots, self.agents, self.positions, self.derivatives)
     }
 }
 
@@ -421,12 +429,7 @@ mod tests {
         let knots = vec![0.0, 0.4, 1.0];
         let positions = knots.iter().map(|&s: &f64| [s * s * s, s.sin()]).collect();
         let derivatives = knots.iter().map(|&s: &f64| [3.0 * s * s, s.cos()]).collect();
-        HermitePath {
-            knots,
-            agents: 1,
-            positions,
-            derivatives,
-        }
+        HermitePath::try_new(knots, 1, positions, derivatives).expect("a valid test path")
     }
 
     #[test]
@@ -470,10 +473,10 @@ mod tests {
     #[test]
     fn batched_derivatives_equal_the_per_agent_ones() {
         // Three agents on two pieces: the Hermite basis form against the Bézier form.
-        let p = HermitePath::<2> {
-            knots: vec![0.0, 0.3, 1.0],
-            agents: 3,
-            positions: vec![
+        let p = HermitePath::<2>::try_new(
+            vec![0.0, 0.3, 1.0],
+            3,
+            vec![
                 [0.0, 0.0],
                 [1.0, 2.0],
                 [-1.0, 0.5],
@@ -484,7 +487,7 @@ mod tests {
                 [2.0, 2.0],
                 [0.0, 0.0],
             ],
-            derivatives: vec![
+            vec![
                 [1.0, 0.0],
                 [0.5, -2.0],
                 [3.0, 1.0],
@@ -495,7 +498,8 @@ mod tests {
                 [0.0, -3.0],
                 [-2.0, 0.5],
             ],
-        };
+        )
+        .expect("a valid test path");
         let mut out = Vec::new();
         for &s in &[0.0, 0.1, 0.3, 0.31, 0.7, 1.0] {
             p.derivatives_into(s, &mut out);
@@ -512,12 +516,8 @@ mod tests {
 
     #[test]
     fn arc_length_of_a_straight_segment() {
-        let p = HermitePath::<2> {
-            knots: vec![0.0, 1.0],
-            agents: 1,
-            positions: vec![[0.0, 0.0], [3.0, 4.0]],
-            derivatives: vec![[3.0, 4.0], [3.0, 4.0]],
-        };
+        let p = HermitePath::<2>::try_new(vec![0.0, 1.0], 1, vec![[0.0, 0.0], [3.0, 4.0]], vec![[3.0, 4.0], [3.0, 4.0]])
+            .expect("a valid test path");
         assert!((p.arc_length(0) - 5.0).abs() < 1e-12, "length 5");
     }
 
@@ -538,7 +538,7 @@ mod tests {
         );
         assert_eq!(
             key(HermitePath::try_new(
-                vec![0.0, 0.5, 0.5 + 1e-15, 1.0],
+                vec![0.0, 1e-20, 0.5, 1.0],
                 1,
                 vec![[0.0; 2]; 4],
                 vec![[0.0; 2]; 4]

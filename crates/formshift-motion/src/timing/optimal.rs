@@ -627,12 +627,13 @@ mod tests {
 
     /// One agent on a straight line of length `len`, parametrised unevenly in s.
     fn line(len: f64) -> HermitePath<2> {
-        HermitePath {
-            knots: vec![0.0, 0.3, 1.0],
-            agents: 1,
-            positions: vec![[0.0, 0.0], [0.2 * len, 0.0], [len, 0.0]],
-            derivatives: vec![[0.5 * len, 0.0], [1.2 * len, 0.0], [0.9 * len, 0.0]],
-        }
+        HermitePath::try_new(
+            vec![0.0, 0.3, 1.0],
+            1,
+            vec![[0.0, 0.0], [0.2 * len, 0.0], [len, 0.0]],
+            vec![[0.5 * len, 0.0], [1.2 * len, 0.0], [0.9 * len, 0.0]],
+        )
+        .expect("a valid test path")
     }
 
     fn bang_bang(len: f64, v: f64, a: f64) -> f64 {
@@ -653,12 +654,13 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
         let knots = 5;
-        HermitePath {
-            knots: (0..knots).map(|i| i as f64 / (knots - 1) as f64).collect(),
-            agents: n,
-            positions: (0..n * knots).map(|_| [10.0 * next(), 10.0 * next()]).collect(),
-            derivatives: (0..n * knots).map(|_| [20.0 * next(), 20.0 * next()]).collect(),
-        }
+        HermitePath::try_new(
+            (0..knots).map(|i| i as f64 / (knots - 1) as f64).collect(),
+            n,
+            (0..n * knots).map(|_| [10.0 * next(), 10.0 * next()]).collect(),
+            (0..n * knots).map(|_| [20.0 * next(), 20.0 * next()]).collect(),
+        )
+        .expect("a valid test path")
     }
 
     #[test]

@@ -84,6 +84,12 @@ impl<const D: usize> Sampled<D> {
     pub fn positions(&self) -> &[Point<D>] {
         &self.positions
     }
+
+    /// The times, the agent count and the positions, to change and build again with
+    /// [`Sampled::try_new`].
+    pub fn into_parts(self) -> (Vec<f64>, usize, Vec<Point<D>>) {
+        (self.times, self.agents, self.positions)
+    }
 }
 
 /// Writes `samples` evenly spaced samples over [0, T] (both ends included).
@@ -303,12 +309,13 @@ mod tests {
 
     #[test]
     fn written_csv_reads_back() {
-        let path = HermitePath::<2> {
-            knots: vec![0.0, 1.0],
-            agents: 2,
-            positions: vec![[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [1.0, 2.0]],
-            derivatives: vec![[0.0, 2.0], [0.0, 2.0], [0.0, 2.0], [0.0, 2.0]],
-        };
+        let path = HermitePath::<2>::try_new(
+            vec![0.0, 1.0],
+            2,
+            vec![[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [1.0, 2.0]],
+            vec![[0.0, 2.0], [0.0, 2.0], [0.0, 2.0], [0.0, 2.0]],
+        )
+        .expect("a valid test path");
         let law = TimeLaw::new(LawShape::Linear, 4.0);
         let mut buf = Vec::new();
         write_csv(&mut buf, &path, &law, 5).expect("write to memory");
@@ -349,7 +356,7 @@ mod tests {
             "huge"
         );
         assert!(Sampled::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2]; 2]).is_ok(), "valid");
-        let e = read_csv("t,agent,x,y\n0,0,0,0\n1e-13,0,1,1\n").expect_err("times too close");
+        let e = read_csv("t,agent,x,y\n0,0,0,0\n1e-19,0,1,1\n").expect_err("times too close");
         assert_eq!(e.line, 3, "{e}");
         let e = read_csv("t,agent,x,y\n0,0,0,0\n0,0,1,0\n1,0,0,1\n1,1,1,1\n").expect_err("agent 0 twice");
         assert!(e.message.contains("agent 0 twice"), "{e}");

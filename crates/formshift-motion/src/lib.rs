@@ -1,0 +1,20 @@
+//! # formshift-motion
+//!
+//! The bottom layers of formshift, below the planners and the verifier:
+//! - [`geometry`]: points, norms, boxes, the closest-pair grid, convex hulls, diameters
+//!   and small matrices;
+//! - motion: [`path`] (the [`path::GroupPath`] trait and cubic Hermite group paths),
+//!   [`affine`] (affine maps x = Q(s) X + b(s)), [`timing`] (time laws s(t), the
+//!   time-optimal one included) and [`trajectory`] (sampled trajectories and their CSV).
+//!
+//! Values that carry invariants are built by checked constructors (`try_new`): a value
+//! that exists is valid, whoever built it.
+
+// `!(x <= limit)` is deliberate throughout: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod affine;
+pub mod geometry;
+pub mod path;
+pub mod timing;
+pub mod trajectory;
