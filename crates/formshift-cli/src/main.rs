@@ -21,14 +21,15 @@ mod render;
 mod track;
 
 use clap::{Parser, Subcommand};
-use formshift::continuum::{self, AffineFormation, ContinuumOptions, ContinuumPlan};
-use formshift::homotopy::{self, agent_path, HomotopyOptions, HomotopyPlan};
+use formshift::continuum::{self, AffineFormation, ContinuumPlan};
+use formshift::homotopy::{self, agent_path, HomotopyPlan};
 use formshift::path::{GroupPath, HermitePath, Point};
-use formshift::plan::{AnyPlan, ContinuumPlanFile, HomotopySection, Plan, PLAN_FORMAT, PLAN_VERSION};
+use formshift::pipeline;
+use formshift::plan::{AnyPlan, ContinuumPlanFile, Plan};
 use formshift::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Format, Scenario};
 use formshift::timing::{optimal, TimeLaw};
 use formshift::trajectory::{read_csv, write_csv, write_csv_with_ids, AnySampled};
-use formshift::verify::{affine_motion_bounds, motion_bounds, verify, Report, Trajectories, VerifyOptions};
+use formshift::verify::{verify, Report, Trajectories, VerifyOptions};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -381,7 +382,6 @@ fn run_plan(
         }
     };
     check_rows(csv.as_ref().map_or(0, |_| samples), scenario.start.len())?;
-    let started = std::time::Instant::now();
     let progress = progress::Spinner::start(format!(
         "planning {} (homotopy{})",
         count(scenario.start.len(), "agent"),
@@ -390,44 +390,17 @@ fn run_plan(
             _ => String::new(),
         }
     ));
-    let options = HomotopyOptions {
-        gamma: scenario.homotopy.gamma,
-        frame: scenario.homotopy.frame,
-        candidates: scenario.homotopy.candidates,
-        ..Default::default()
-    };
-    let planned =
-        homotopy::plan(&scenario.start, &scenario.goal, &options).map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
-    let planning_seconds = started.elapsed().as_secs_f64();
-    let (law, timing) = match &scenario.limits {
-        None => (scenario.time_law.clone(), None),
-        Some(settings) => {
-            progress.stage("the time-optimal law under the limits");
-            let path = &planned.path;
-            let (law, report) = optimal::plan_law(path, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
-                let (v, a) = motion_bounds(path, law);
-                (v.bound, a.bound)
-            })
-            .map_err(|e| infeasible(format!("{}: limits: {e}", scenario_path.display())))?;
-            (law, Some(report))
-        }
-    };
-    progress.stage("verifying");
-    let report = verify(
-        &Trajectories::Planned {
-            path: planned.path.clone(),
-            law: law.clone(),
-        },
-        &VerifyOptions {
-            radius: scenario.radius,
-            goal: Some(scenario.goal.clone()),
-            goal_tolerance: None,
-        },
-    );
+    let outcome = pipeline::plan_homotopy(&scenario, &|stage| progress.on(stage))
+        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
     progress.finish();
-    let mut plan = to_plan(&scenario, &planned, report.clone());
-    plan.time_law = law.clone();
-    plan.timing = timing.clone();
+    let pipeline::HomotopyOutcome {
+        planned,
+        law,
+        timing,
+        report,
+        file: plan,
+        planning_seconds,
+    } = outcome;
     if json {
         let summary = serde_json::json!({
             "name": scenario.name,
@@ -482,48 +455,19 @@ fn run_plan_continuum<const D: usize>(
     setup: &ContinuumSetup<D>,
     outputs: Outputs,
 ) -> Result<(), Failure> {
-    let started = std::time::Instant::now();
     let progress = progress::Spinner::start(format!("planning {} (continuum, {D}-D)", count(setup.start.len(), "agent")));
-    let options = ContinuumOptions {
-        map: setup.map,
-        radius: scenario.radius,
-        ..Default::default()
-    };
-    let fail = |e: continuum::ContinuumError| infeasible(format!("{}: {e}", scenario_path.display()));
-    let mut planned = continuum::plan(&setup.start, &setup.goal, scenario.time_law.clone(), &options).map_err(fail)?;
-    let mut timing = None;
-    if let Some(settings) = &scenario.limits {
-        let formation = AffineFormation {
-            map: &planned.map,
-            start: &setup.start,
-        };
-        let (law, report) = optimal::plan_law(&formation, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
-            let (v, a) = affine_motion_bounds(&planned.map, &setup.start, law);
-            (v.bound, a.bound)
-        })
-        .map_err(|e| infeasible(format!("{}: limits: {e}", scenario_path.display())))?;
-        // The same map; the certificates' times follow the new law.
-        planned = continuum::plan(&setup.start, &setup.goal, law, &options).map_err(fail)?;
-        timing = Some(report);
-    }
-    let planning_seconds = started.elapsed().as_secs_f64();
-    progress.stage("verifying");
-    let report = verify(
-        &Trajectories::Affine {
-            map: planned.map.clone(),
-            start: setup.start.clone(),
-            law: planned.law.clone(),
-        },
-        &VerifyOptions {
-            radius: scenario.radius,
-            goal: setup.goal_positions(),
-            goal_tolerance: None,
-        },
-    );
+    let outcome = pipeline::plan_continuum(scenario, setup, &|stage| progress.on(stage))
+        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
     progress.finish();
-    let agreement = certificate_agreement(&planned, &report);
-    let mut file = continuum_plan_file(scenario, setup.start.len(), &planned, report.clone());
-    file.timing = timing.clone();
+    let pipeline::ContinuumOutcome {
+        planned,
+        timing,
+        report,
+        agreement,
+        file,
+        planning_seconds,
+    } = outcome;
+    let agreement = agreement.map(|a| agreement_text(&a));
     if outputs.json {
         let summary = serde_json::json!({
             "name": scenario.name,
@@ -551,14 +495,8 @@ fn run_plan_continuum<const D: usize>(
     if !report.passed() {
         return Err(infeasible(failure_reason(scenario_path, &report)));
     }
-    if let Some(Err(a)) = agreement.as_ref().map(|a| {
-        if a.starts_with("planner and verifier agree") {
-            Ok(())
-        } else {
-            Err(a.clone())
-        }
-    }) {
-        return Err(infeasible(a));
+    if let Some(a) = agreement.as_ref().filter(|a| !a.starts_with("planner and verifier agree")) {
+        return Err(infeasible(a.clone()));
     }
     let formation = AffineFormation {
         map: &planned.map,
@@ -588,47 +526,19 @@ fn run_plan_continuum<const D: usize>(
     write_all(files)
 }
 
-/// The planner's exact closest approach must lie within the verifier's bracket.
-fn certificate_agreement<const D: usize>(planned: &ContinuumPlan<D>, report: &Report) -> Option<String> {
-    let exact = planned.certificates.min_distance.as_ref()?.value;
-    let s = report.separation.as_ref()?;
-    let tol = 1e-6 * exact.max(1e-300);
-    Some(if s.min <= exact + tol && exact <= s.attained + tol {
+/// The planner's exact closest approach against the verifier's bracket, in words.
+fn agreement_text(a: &pipeline::Agreement) -> String {
+    let [lo, hi] = a.bracket;
+    if a.agrees {
         format!(
-            "planner and verifier agree: exact closest approach {exact:.9} lies in the verifier's bracket [{:.9}, {:.9}]",
-            s.min, s.attained
+            "planner and verifier agree: exact closest approach {:.9} lies in the verifier's bracket [{lo:.9}, {hi:.9}]",
+            a.exact
         )
     } else {
         format!(
-            "planner and verifier DISAGREE: exact closest approach {exact:.9} outside the verifier's bracket [{:.9}, {:.9}]",
-            s.min, s.attained
+            "planner and verifier DISAGREE: exact closest approach {:.9} outside the verifier's bracket [{lo:.9}, {hi:.9}]",
+            a.exact
         )
-    })
-}
-
-fn continuum_plan_file<const D: usize>(
-    scenario: &ContinuumScenario,
-    agents: usize,
-    planned: &ContinuumPlan<D>,
-    summary: Report,
-) -> ContinuumPlanFile {
-    ContinuumPlanFile {
-        format: PLAN_FORMAT.into(),
-        version: PLAN_VERSION,
-        name: scenario.name.clone(),
-        method: "continuum".into(),
-        dimension: D,
-        time_law: planned.law.clone(),
-        radius: scenario.radius,
-        agents,
-        map: planned.map.spec(),
-        final_matrix: planned.final_matrix.iter().map(|r| r.to_vec()).collect(),
-        final_translation: planned.final_translation.to_vec(),
-        fit_residual: planned.fit_residual,
-        certificates: planned.certificates.clone(),
-        quadratic: planned.quadratic.clone(),
-        timing: None,
-        summary,
     }
 }
 
@@ -747,36 +657,6 @@ fn failure_reason(file: &Path, report: &Report) -> String {
         }
     }
     format!("{}: {}", file.display(), reasons.join("; "))
-}
-
-fn to_plan(scenario: &Scenario, planned: &HomotopyPlan, summary: Report) -> Plan {
-    Plan {
-        format: PLAN_FORMAT.into(),
-        version: PLAN_VERSION,
-        name: scenario.name.clone(),
-        method: "homotopy".into(),
-        dimension: 2,
-        time_law: scenario.time_law.clone(),
-        radius: scenario.radius,
-        start: scenario.start.clone(),
-        goal: scenario.goal.clone(),
-        goal_of: planned.goal_of.clone(),
-        homotopy: Some(HomotopySection {
-            gamma: planned.shared.gamma,
-            normalisation: planned.shared.normalisation,
-            mu_knots: planned.shared.mu_knots.clone(),
-            speed_factors: planned.shared.speed_factors.clone(),
-            translation: planned.shared.translation,
-            tracking: planned.shared.tracking,
-            chosen: planned.chosen.clone(),
-            straight: planned.straight.clone(),
-            candidates: planned.candidates.clone(),
-            straight_crossings: planned.straight_crossings.clone(),
-        }),
-        path: planned.path.clone(),
-        timing: None,
-        summary,
-    }
 }
 
 fn print_timing(t: &optimal::TimingReport) {

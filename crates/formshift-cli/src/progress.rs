@@ -30,6 +30,17 @@ impl Spinner {
         self.bar.set_message(stage.to_string());
     }
 
+    /// Says what a stage of the pipeline is doing.
+    pub fn on(&self, stage: formshift::pipeline::Stage) {
+        use formshift::pipeline::Stage;
+        match stage {
+            // The first message (how many agents, which method) stays while planning.
+            Stage::Planning => {}
+            Stage::TimeLaw => self.stage("the time-optimal law under the limits"),
+            Stage::Verifying => self.stage("verifying"),
+        }
+    }
+
     /// Clears the spinner before the summary is printed.
     pub fn finish(&self) {
         self.bar.finish_and_clear();

@@ -30,6 +30,7 @@
 
 pub mod continuum;
 pub mod homotopy;
+pub mod pipeline;
 pub mod plan;
 pub mod scenario;
 pub mod track;

@@ -1,0 +1,320 @@
+//! The whole job behind one call: a validated scenario → its planner → the time law
+//! (the time-optimal one under `[limits]`) → the independent verifier → the plan file.
+//!
+//! The command-line program is a thin shell over [`run`]: a program embedding formshift
+//! gets the same plans, reports and plan files without copying it.
+//!
+//! ```
+//! use formshift::pipeline::{run, Outcome, Stage};
+//! use formshift::scenario::{AnyScenario, Format};
+//!
+//! let text = r#"
+//! method = "homotopy"
+//! duration = 10.0
+//! [agents]
+//! start = [[-10.0, -10.0], [10.0, -10.0], [-10.0, 10.0], [10.0, 10.0]]
+//! goal  = [[-11.25, -19.49], [-3.75, -6.5], [3.75, 6.5], [11.25, 19.49]]
+//! "#;
+//! let scenario = AnyScenario::parse(text, Format::Toml, "square.toml").unwrap();
+//! let outcome = run(&scenario, &|_: Stage| {}).unwrap();
+//! assert!(outcome.passed());
+//! let Outcome::Homotopy(h) = outcome else { panic!("a homotopy scenario") };
+//! assert!(h.report.separation.unwrap().min > 1.0);
+//! let json = serde_json::to_string(&h.file).unwrap();
+//! assert!(formshift::plan::AnyPlan::from_json(&json).is_ok());
+//! ```
+
+use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
+use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan};
+use crate::plan::{ContinuumPlanFile, HomotopySection, Plan, PLAN_FORMAT, PLAN_VERSION};
+use crate::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Scenario};
+use crate::timing::optimal::{self, LawError, TimingReport};
+use crate::timing::TimeLaw;
+use crate::verify::{affine_motion_bounds, motion_bounds, verify, Report, Trajectories, VerifyOptions};
+
+/// What the pipeline is doing, for progress displays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// The planner runs.
+    Planning,
+    /// The time-optimal law under the limits is being found.
+    TimeLaw,
+    /// The independent verifier runs.
+    Verifying,
+}
+
+/// Why no plan came out (verification failures are in the [`Outcome`] instead).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    /// The homotopy planner refused (e.g. the straight path meets the discriminant variety).
+    #[error(transparent)]
+    Homotopy(#[from] HomotopyError),
+    /// The continuum planner refused (e.g. det Q(t) vanishes).
+    #[error(transparent)]
+    Continuum(#[from] ContinuumError),
+    /// No law runs the path within the limits (or not in the requested duration).
+    #[error("limits: {0}")]
+    Limits(#[from] LawError),
+}
+
+/// A homotopy scenario planned, timed and verified.
+#[derive(Clone, Debug)]
+pub struct HomotopyOutcome {
+    /// The planner's output: paths, shared plan, candidates, statistics.
+    pub planned: HomotopyPlan,
+    /// The time law the plan runs with.
+    pub law: TimeLaw,
+    /// The time-optimal law's figures, under `[limits]`.
+    pub timing: Option<TimingReport>,
+    /// The verifier's report.
+    pub report: Report,
+    /// The plan file.
+    pub file: Plan,
+    /// Seconds the planner took (without the time law and the verification).
+    pub planning_seconds: f64,
+}
+
+/// The planner's exact closest approach against the verifier's certified bracket.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Agreement {
+    /// The planner's exact closest approach.
+    pub exact: f64,
+    /// The verifier's [certified lower bound, attained distance].
+    pub bracket: [f64; 2],
+    /// Whether the exact value lies in the bracket (to 1e-6 relative).
+    pub agrees: bool,
+}
+
+/// A continuum scenario in `D` dimensions planned, timed and verified.
+#[derive(Clone, Debug)]
+pub struct ContinuumOutcome<const D: usize> {
+    /// The planner's output: the map, its law and its certificates.
+    pub planned: ContinuumPlan<D>,
+    /// The time-optimal law's figures, under `[limits]`.
+    pub timing: Option<TimingReport>,
+    /// The verifier's report.
+    pub report: Report,
+    /// The planner's closest approach against the verifier's (none for one agent).
+    pub agreement: Option<Agreement>,
+    /// The plan file.
+    pub file: ContinuumPlanFile,
+    /// Seconds the planner took, the time law included, without the verification.
+    pub planning_seconds: f64,
+}
+
+/// A scenario of any method, planned, timed and verified.
+#[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)]
+pub enum Outcome {
+    /// A homotopy plan.
+    Homotopy(HomotopyOutcome),
+    /// A continuum plan in the plane.
+    Planar(ContinuumOutcome<2>),
+    /// A continuum plan in space.
+    Spatial(ContinuumOutcome<3>),
+}
+
+impl Outcome {
+    /// The verifier's report.
+    pub fn report(&self) -> &Report {
+        match self {
+            Outcome::Homotopy(h) => &h.report,
+            Outcome::Planar(c) => &c.report,
+            Outcome::Spatial(c) => &c.report,
+        }
+    }
+
+    /// Verified: the report passes and, for a continuum plan, the planner's exact
+    /// closest approach lies in the verifier's bracket.
+    pub fn passed(&self) -> bool {
+        let agreement = match self {
+            Outcome::Homotopy(_) => None,
+            Outcome::Planar(c) => c.agreement,
+            Outcome::Spatial(c) => c.agreement,
+        };
+        self.report().passed() && agreement.is_none_or(|a| a.agrees)
+    }
+}
+
+/// Plans, times and verifies a scenario; `progress` hears each stage as it starts.
+pub fn run(scenario: &AnyScenario, progress: &dyn Fn(Stage)) -> Result<Outcome, PipelineError> {
+    Ok(match scenario {
+        AnyScenario::Homotopy(s) => Outcome::Homotopy(plan_homotopy(s, progress)?),
+        AnyScenario::Continuum(c) => match &c.problem {
+            ContinuumProblem::Planar(setup) => Outcome::Planar(plan_continuum(c, setup, progress)?),
+            ContinuumProblem::Spatial(setup) => Outcome::Spatial(plan_continuum(c, setup, progress)?),
+        },
+    })
+}
+
+/// [`run`] for a homotopy scenario.
+pub fn plan_homotopy(scenario: &Scenario, progress: &dyn Fn(Stage)) -> Result<HomotopyOutcome, PipelineError> {
+    progress(Stage::Planning);
+    let started = std::time::Instant::now();
+    let options = HomotopyOptions {
+        gamma: scenario.homotopy.gamma,
+        frame: scenario.homotopy.frame,
+        candidates: scenario.homotopy.candidates,
+        ..Default::default()
+    };
+    let planned = homotopy::plan(&scenario.start, &scenario.goal, &options)?;
+    let planning_seconds = started.elapsed().as_secs_f64();
+    let (law, timing) = match &scenario.limits {
+        None => (scenario.time_law.clone(), None),
+        Some(settings) => {
+            progress(Stage::TimeLaw);
+            let path = &planned.path;
+            let (law, report) = optimal::plan_law(path, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
+                let (v, a) = motion_bounds(path, law);
+                (v.bound, a.bound)
+            })?;
+            (law, Some(report))
+        }
+    };
+    progress(Stage::Verifying);
+    let report = verify(
+        &Trajectories::Planned {
+            path: planned.path.clone(),
+            law: law.clone(),
+        },
+        &VerifyOptions {
+            radius: scenario.radius,
+            goal: Some(scenario.goal.clone()),
+            goal_tolerance: None,
+        },
+    );
+    let file = homotopy_plan_file(scenario, &planned, &law, timing.clone(), report.clone());
+    Ok(HomotopyOutcome {
+        planned,
+        law,
+        timing,
+        report,
+        file,
+        planning_seconds,
+    })
+}
+
+/// [`run`] for a continuum scenario in `D` dimensions.
+pub fn plan_continuum<const D: usize>(
+    scenario: &ContinuumScenario,
+    setup: &ContinuumSetup<D>,
+    progress: &dyn Fn(Stage),
+) -> Result<ContinuumOutcome<D>, PipelineError> {
+    progress(Stage::Planning);
+    let started = std::time::Instant::now();
+    let options = ContinuumOptions {
+        map: setup.map,
+        radius: scenario.radius,
+        ..Default::default()
+    };
+    let mut planned = continuum::plan(&setup.start, &setup.goal, scenario.time_law.clone(), &options)?;
+    let mut timing = None;
+    if let Some(settings) = &scenario.limits {
+        progress(Stage::TimeLaw);
+        let formation = AffineFormation {
+            map: &planned.map,
+            start: &setup.start,
+        };
+        let (law, report) = optimal::plan_law(&formation, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
+            let (v, a) = affine_motion_bounds(&planned.map, &setup.start, law);
+            (v.bound, a.bound)
+        })?;
+        // The same map; the certificates' times follow the new law.
+        planned = continuum::plan(&setup.start, &setup.goal, law, &options)?;
+        timing = Some(report);
+    }
+    let planning_seconds = started.elapsed().as_secs_f64();
+    progress(Stage::Verifying);
+    let report = verify(
+        &Trajectories::Affine {
+            map: planned.map.clone(),
+            start: setup.start.clone(),
+            law: planned.law.clone(),
+        },
+        &VerifyOptions {
+            radius: scenario.radius,
+            goal: setup.goal_positions(),
+            goal_tolerance: None,
+        },
+    );
+    let agreement = agreement(&planned, &report);
+    let mut file = continuum_plan_file(scenario, setup.start.len(), &planned, report.clone());
+    file.timing = timing.clone();
+    Ok(ContinuumOutcome {
+        planned,
+        timing,
+        report,
+        agreement,
+        file,
+        planning_seconds,
+    })
+}
+
+/// The planner's exact closest approach must lie within the verifier's bracket.
+fn agreement<const D: usize>(planned: &ContinuumPlan<D>, report: &Report) -> Option<Agreement> {
+    let exact = planned.certificates.min_distance.as_ref()?.value;
+    let s = report.separation.as_ref()?;
+    let tol = 1e-6 * exact.max(1e-300);
+    Some(Agreement {
+        exact,
+        bracket: [s.min, s.attained],
+        agrees: s.min <= exact + tol && exact <= s.attained + tol,
+    })
+}
+
+fn homotopy_plan_file(scenario: &Scenario, planned: &HomotopyPlan, law: &TimeLaw, timing: Option<TimingReport>, summary: Report) -> Plan {
+    Plan {
+        format: PLAN_FORMAT.into(),
+        version: PLAN_VERSION,
+        name: scenario.name.clone(),
+        method: "homotopy".into(),
+        dimension: 2,
+        time_law: law.clone(),
+        radius: scenario.radius,
+        start: scenario.start.clone(),
+        goal: scenario.goal.clone(),
+        goal_of: planned.goal_of.clone(),
+        homotopy: Some(HomotopySection {
+            gamma: planned.shared.gamma,
+            normalisation: planned.shared.normalisation,
+            mu_knots: planned.shared.mu_knots.clone(),
+            speed_factors: planned.shared.speed_factors.clone(),
+            translation: planned.shared.translation,
+            tracking: planned.shared.tracking,
+            chosen: planned.chosen.clone(),
+            straight: planned.straight.clone(),
+            candidates: planned.candidates.clone(),
+            straight_crossings: planned.straight_crossings.clone(),
+        }),
+        path: planned.path.clone(),
+        timing,
+        summary,
+    }
+}
+
+fn continuum_plan_file<const D: usize>(
+    scenario: &ContinuumScenario,
+    agents: usize,
+    planned: &ContinuumPlan<D>,
+    summary: Report,
+) -> ContinuumPlanFile {
+    ContinuumPlanFile {
+        format: PLAN_FORMAT.into(),
+        version: PLAN_VERSION,
+        name: scenario.name.clone(),
+        method: "continuum".into(),
+        dimension: D,
+        time_law: planned.law.clone(),
+        radius: scenario.radius,
+        agents,
+        map: planned.map.spec(),
+        final_matrix: planned.final_matrix.iter().map(|r| r.to_vec()).collect(),
+        final_translation: planned.final_translation.to_vec(),
+        fit_residual: planned.fit_residual,
+        certificates: planned.certificates.clone(),
+        quadratic: planned.quadratic.clone(),
+        timing: None,
+        summary,
+    }
+}
