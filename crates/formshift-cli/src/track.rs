@@ -1,6 +1,8 @@
 //! `formshift track`: unicycles follow a plan with Kanayama's law.
 
-use crate::{bad_input, check_rows, check_samples, continuum_start, distinct_outputs, infeasible, load_plan, render, write_all, Failure};
+use crate::input::{continuum_start, load_plan};
+use crate::output::{check_rows, check_samples, distinct_outputs, write_all};
+use crate::{bad_input, infeasible, render, Failure};
 use formshift::continuum::AffineFormation;
 use formshift::path::GroupPath;
 use formshift::plan::AnyPlan;
@@ -10,29 +12,40 @@ use formshift::trajectory::write_sampled_csv;
 use formshift::verify::VerifyOptions;
 use std::path::{Path, PathBuf};
 
-/// What `formshift track` was asked.
-pub struct TrackArgs {
-    /// Plan file.
+/// The arguments of `formshift track`.
+#[derive(clap::Args)]
+pub(crate) struct TrackArgs {
+    /// Plan file written by `formshift plan --out` (2-D).
     pub plan: PathBuf,
-    /// Scenario with the start formation (continuum plans).
+    /// Scenario holding the start formation (continuum plans).
+    #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// "kx,ky,kth".
+    /// Controller gains "K_x,K_y,K_θ" (default: scaled to the plan, see docs/tracking.md).
+    #[arg(long, allow_hyphen_values = true)]
     pub gains: Option<String>,
-    /// "dx,dy,dth".
+    /// Every robot's initial pose minus its reference pose, "dx,dy,dθ" (world frame, radians).
+    #[arg(long, allow_hyphen_values = true)]
     pub initial_error: Option<String>,
-    /// Largest |v|.
+    /// Largest forward speed |v| of a robot.
+    #[arg(long, allow_hyphen_values = true)]
     pub max_speed: Option<f64>,
-    /// Largest |ω|.
+    /// Largest turn rate |ω| of a robot, rad/s.
+    #[arg(long, allow_hyphen_values = true)]
     pub max_turn_rate: Option<f64>,
-    /// RK4 steps.
+    /// Number of RK4 steps over [0, T] (default: from the closed loop's fastest rate; rounded up to a multiple of samples − 1).
+    #[arg(long)]
     pub steps: Option<usize>,
-    /// Tracked CSV output.
+    /// Write the tracked trajectories (t,agent,x,y) here.
+    #[arg(long)]
     pub csv: Option<PathBuf>,
-    /// Samples in the CSV.
+    /// Number of samples over [0, T] for --csv, both ends included.
+    #[arg(long, default_value_t = 201)]
     pub samples: usize,
-    /// Picture output.
+    /// Draw reference and tracked paths (SVG) here.
+    #[arg(long)]
     pub svg: Option<PathBuf>,
-    /// Print JSON.
+    /// Print the report as JSON.
+    #[arg(long)]
     pub json: bool,
 }
 
@@ -82,7 +95,7 @@ fn duration_text(seconds: f64) -> String {
 const PICTURE_POINTS: usize = 800;
 
 /// Runs `formshift track`.
-pub fn run_track(args: TrackArgs) -> Result<(), Failure> {
+pub(crate) fn run(args: TrackArgs) -> Result<(), Failure> {
     let plan_name = args.plan.display().to_string();
     check_samples(args.samples)?;
     let inputs: Vec<&Path> = std::iter::once(args.plan.as_path()).chain(args.scenario.as_deref()).collect();
@@ -304,7 +317,7 @@ fn print_summary(s: &Summary) {
     println!(
         "formshift track: {} ({}, Kanayama's law, RK4 with {} steps of {:.4e} s)",
         s.name,
-        crate::count(s.agents, "unicycle"),
+        crate::summary::count(s.agents, "unicycle"),
         r.steps,
         r.step
     );

@@ -1,0 +1,228 @@
+//! `formshift plan`: a shell over the library's pipeline, with its summary and outputs.
+
+use crate::input::*;
+use crate::output::*;
+use crate::summary::*;
+use crate::{infeasible, progress, render, Failure};
+use formshift::continuum::AffineFormation;
+use formshift::homotopy;
+use formshift::pipeline;
+use formshift::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup};
+use formshift::trajectory::write_csv;
+use std::path::{Path, PathBuf};
+
+/// The arguments of `formshift plan`.
+#[derive(clap::Args)]
+pub(crate) struct PlanArgs {
+    /// Scenario file.
+    pub scenario: PathBuf,
+    /// Write the plan (JSON) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write sampled trajectories (t,agent,x,y) here.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Number of samples over [0, T] for --csv, both ends included.
+    #[arg(long, default_value_t = 201)]
+    pub samples: usize,
+    /// Draw the trajectories (SVG) here.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Print the summary as JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `formshift plan`.
+pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
+    run_plan(&a.scenario, a.out, a.csv, a.samples, a.svg, a.json)
+}
+
+fn run_plan(
+    scenario_path: &Path,
+    out: Option<PathBuf>,
+    csv: Option<PathBuf>,
+    samples: usize,
+    svg: Option<PathBuf>,
+    json: bool,
+) -> Result<(), Failure> {
+    check_samples(samples)?;
+    distinct_outputs(&[scenario_path], &[("--out", &out), ("--csv", &csv), ("--svg", &svg)])?;
+    let scenario = match load_scenario(scenario_path)? {
+        AnyScenario::Homotopy(s) => s,
+        AnyScenario::Continuum(c) => {
+            let outputs = Outputs {
+                out,
+                csv,
+                samples,
+                svg,
+                json,
+            };
+            return match &c.problem {
+                ContinuumProblem::Planar(setup) => {
+                    check_rows(outputs.csv.as_ref().map_or(0, |_| samples), setup.start.len())?;
+                    run_plan_continuum(scenario_path, &c, setup, outputs)
+                }
+                ContinuumProblem::Spatial(setup) => {
+                    check_rows(outputs.csv.as_ref().map_or(0, |_| samples), setup.start.len())?;
+                    run_plan_continuum(scenario_path, &c, setup, outputs)
+                }
+            };
+        }
+    };
+    check_rows(csv.as_ref().map_or(0, |_| samples), scenario.start.len())?;
+    let progress = progress::Spinner::start(format!(
+        "planning {} (homotopy{})",
+        count(scenario.start.len(), "agent"),
+        match scenario.homotopy.gamma {
+            homotopy::GammaChoice::Auto => ", choosing γ".to_string(),
+            _ => String::new(),
+        }
+    ));
+    let outcome = pipeline::plan_homotopy(&scenario, &|stage| progress.on(stage))
+        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
+    progress.finish();
+    let pipeline::HomotopyOutcome {
+        planned,
+        law,
+        timing,
+        report,
+        file: plan,
+        planning_seconds,
+    } = outcome;
+    if json {
+        let summary = serde_json::json!({
+            "name": scenario.name,
+            "agents": scenario.start.len(),
+            "planning_seconds": planning_seconds,
+            "homotopy": plan.homotopy,
+            "verification": report,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
+    } else {
+        print_plan_summary(&scenario, &planned, planning_seconds);
+        if let Some(t) = &timing {
+            print_timing(t);
+        }
+        print_report(&report, "verification (independent of the planner)");
+    }
+    if !report.passed() {
+        return Err(infeasible(failure_reason(scenario_path, &report)));
+    }
+    let mut outputs = Vec::new();
+    if let Some(path) = out {
+        outputs.push((path, serde_json::to_vec_pretty(&plan).expect("serialisable")));
+    }
+    if let Some(path) = csv {
+        outputs.push((path, csv_bytes(&planned.path, &law, samples)));
+    }
+    if let Some(path) = svg {
+        outputs.push((
+            path,
+            render::svg(&scenario.name, &planned.path, &scenario.goal, scenario.radius, Some(&law)).into_bytes(),
+        ));
+    }
+    write_all(outputs)
+}
+
+/// Output options of `plan`.
+pub(crate) struct Outputs {
+    out: Option<PathBuf>,
+    csv: Option<PathBuf>,
+    samples: usize,
+    svg: Option<PathBuf>,
+    json: bool,
+}
+
+pub(crate) fn run_plan_continuum<const D: usize>(
+    scenario_path: &Path,
+    scenario: &ContinuumScenario,
+    setup: &ContinuumSetup<D>,
+    outputs: Outputs,
+) -> Result<(), Failure> {
+    let progress = progress::Spinner::start(format!("planning {} (continuum, {D}-D)", count(setup.start.len(), "agent")));
+    let outcome = pipeline::plan_continuum(scenario, setup, &|stage| progress.on(stage))
+        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
+    progress.finish();
+    let pipeline::ContinuumOutcome {
+        planned,
+        timing,
+        report,
+        agreement,
+        file,
+        planning_seconds,
+    } = outcome;
+    let agreement = agreement.map(|a| agreement_text(&a));
+    if outputs.json {
+        let summary = serde_json::json!({
+            "name": scenario.name,
+            "agents": setup.start.len(),
+            "planning_seconds": planning_seconds,
+            "continuum": {
+                "map": file.map,
+                "certificates": file.certificates,
+                "quadratic": file.quadratic,
+                "fit_residual": file.fit_residual,
+            },
+            "verification": report,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
+    } else {
+        print_continuum_summary(scenario, setup, &planned, planning_seconds);
+        if let Some(t) = &timing {
+            print_timing(t);
+        }
+        print_report(&report, "verification (independent of the planner)");
+        if let Some(a) = &agreement {
+            println!("  {a}");
+        }
+    }
+    if !report.passed() {
+        return Err(infeasible(failure_reason(scenario_path, &report)));
+    }
+    if let Some(a) = agreement.as_ref().filter(|a| !a.starts_with("planner and verifier agree")) {
+        return Err(infeasible(a.clone()));
+    }
+    let formation = AffineFormation {
+        map: &planned.map,
+        start: &setup.start,
+    };
+    let mut files = Vec::new();
+    if let Some(path) = outputs.out {
+        files.push((path, serde_json::to_vec_pretty(&file).expect("serialisable")));
+    }
+    if let Some(path) = outputs.csv {
+        let mut buf = Vec::new();
+        write_csv(&mut buf, &formation, &planned.law, outputs.samples).expect("writing to memory cannot fail");
+        files.push((path, buf));
+    }
+    if let Some(path) = outputs.svg {
+        let goal: Vec<[f64; 2]> = setup.goal_positions().unwrap_or_default().iter().map(|p| [p[0], p[1]]).collect();
+        let title = if D == 3 {
+            format!("{} (seen from above: x, y)", scenario.name)
+        } else {
+            scenario.name.clone()
+        };
+        files.push((
+            path,
+            render::svg(&title, &render::TopView(&formation), &goal, scenario.radius, Some(&planned.law)).into_bytes(),
+        ));
+    }
+    write_all(files)
+}
+
+/// The planner's exact closest approach against the verifier's bracket, in words.
+pub(crate) fn agreement_text(a: &pipeline::Agreement) -> String {
+    let [lo, hi] = a.bracket;
+    if a.agrees {
+        format!(
+            "planner and verifier agree: exact closest approach {:.9} lies in the verifier's bracket [{lo:.9}, {hi:.9}]",
+            a.exact
+        )
+    } else {
+        format!(
+            "planner and verifier DISAGREE: exact closest approach {:.9} outside the verifier's bracket [{lo:.9}, {hi:.9}]",
+            a.exact
+        )
+    }
+}

@@ -1,0 +1,392 @@
+//! The printed summaries of plans and verifier reports.
+
+use formshift::continuum::{self, ContinuumPlan};
+use formshift::homotopy::{self, HomotopyPlan};
+use formshift::scenario::{ContinuumScenario, ContinuumSetup, Scenario};
+use formshift::timing::optimal;
+use formshift::verify::Report;
+use std::path::Path;
+
+pub(crate) fn fmt_vec(v: &[f64]) -> String {
+    format!("({})", v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", "))
+}
+
+pub(crate) fn print_continuum_summary<const D: usize>(
+    scenario: &ContinuumScenario,
+    setup: &ContinuumSetup<D>,
+    planned: &ContinuumPlan<D>,
+    seconds: f64,
+) {
+    let n = setup.start.len();
+    println!(
+        "formshift plan: {} ({}, continuum, {D}-D, {:.3} s to plan)",
+        scenario.name,
+        count(n, "agent"),
+        seconds
+    );
+    let rows: Vec<String> = planned.final_matrix.iter().map(|r| fmt_vec(r)).collect();
+    println!(
+        "  goal map Q_T = [{}], b_T = {}",
+        rows.join(", "),
+        fmt_vec(&planned.final_translation)
+    );
+    if let Some(r) = planned.fit_residual {
+        println!("  fitted to the goal positions by least squares: largest residual {r:.3e}");
+    }
+    match &planned.map {
+        continuum::AffineMap::Polar(p) => {
+            let angle = formshift::geometry::matrix::frobenius(&p.generator) / std::f64::consts::SQRT_2;
+            println!(
+                "  polar path Q(s) = R(sθ) exp(s log S): rotation {:.6} rad, log-stretches {}, about the centroid {}",
+                angle,
+                fmt_vec(&p.stretch_logs()),
+                fmt_vec(&p.center)
+            );
+        }
+        continuum::AffineMap::Polynomial(_) => {
+            if let Some(q) = &planned.quadratic {
+                println!(
+                    "  quadratic family (Sec. IV.B.2, solution {}): γ = {}, every t² coefficient of Q = γ/(4√2) = {:.6}, T = {}",
+                    q.family, q.accel_bound, q.coefficient, q.duration
+                );
+                let window: Vec<String> = q
+                    .admissible
+                    .iter()
+                    .map(|(a, b)| match b {
+                        Some(b) => format!("{a:.6} < T < {b:.6}"),
+                        None => format!("T > {a:.6}"),
+                    })
+                    .collect();
+                println!(
+                    "    admissible T (det Q(t) > 0 on [0, T], exact): {}; det Q(t) has {} real roots in [0, T] (Sturm)",
+                    window.join(", "),
+                    q.det_roots
+                );
+                println!(
+                    "    acceleration (constant in time) at most {:.6} over the formation: {} the text's claim |a| ≤ γ = {}",
+                    q.max_accel,
+                    if q.max_accel <= q.accel_bound * (1.0 + 1e-12) {
+                        "meets"
+                    } else {
+                        "BREAKS"
+                    },
+                    q.accel_bound
+                );
+            }
+        }
+    }
+    let c = &planned.certificates;
+    println!("certificates (planner, exact):");
+    println!("  min det Q(t)     {:.6} at t = {:.4} s", c.det_min.value, c.det_min.at_t);
+    println!(
+        "  min σ_min(Q(t))  {:.6} at t = {:.4} s (smallest singular value; the text's \"minimum eigenvalue\" is no bound for non-normal Q)",
+        c.sigma_min.value, c.sigma_min.at_t
+    );
+    if let (Some(d), Some(m)) = (c.start_min_distance, &c.min_distance) {
+        println!(
+            "  closest approach {:.6} (agents {} and {} at t = {:.4} s; {} candidate pairs examined); at the start D_min = {d:.6}",
+            m.value, m.agents.0, m.agents.1, m.at_t, c.candidate_pairs
+        );
+        println!(
+            "  largest agent radius: {:.6} exactly, {:.6} by D_min · min σ_min / 2",
+            c.radius_exact.unwrap_or(0.0),
+            c.radius_bound.unwrap_or(0.0)
+        );
+    }
+    println!(
+        "  speed and acceleration maxima at the {} vertices of the formation's convex hull",
+        c.hull_vertices
+    );
+}
+
+/// Why a verified plan fails, naming the file it came from.
+pub(crate) fn failure_reason(file: &Path, report: &Report) -> String {
+    let mut reasons = Vec::new();
+    if !report.separation_ok() {
+        if let Some(s) = &report.separation {
+            reasons.push(format!(
+                "certified separation {:.6} is not above 2 × radius = {:.6} (agents {} and {} at t = {:.4} s)",
+                Num(s.min),
+                Num(2.0 * report.radius),
+                s.agents.0,
+                s.agents.1,
+                s.at_t
+            ));
+        }
+    }
+    if let Some(g) = &report.goal {
+        if !g.reached {
+            reasons.push(format!(
+                "the goal set is not reached: {} agent(s) end farther than {:.3e} from a free goal point (largest error {:.3e}); first: agent {}",
+                g.unmatched.len(),
+                g.tolerance,
+                g.max_error,
+                g.unmatched.first().copied().unwrap_or(0)
+            ));
+        }
+    }
+    format!("{}: {}", file.display(), reasons.join("; "))
+}
+
+pub(crate) fn print_timing(t: &optimal::TimingReport) {
+    let fmt = |x: Option<f64>| x.map_or("none".to_string(), |v| format!("{v}"));
+    println!(
+        "  time-optimal law (limits: speed {}, acceleration {}; grid of {} intervals in s):",
+        fmt(t.max_speed),
+        fmt(t.max_accel),
+        t.grid
+    );
+    println!(
+        "    fastest admissible duration {:.6} s; grid optimum {:.6} s (limits at the grid points only); gap {:.3}% (slow-down for continuous time)",
+        t.minimum_duration,
+        t.grid_duration,
+        100.0 * (t.minimum_duration / t.grid_duration - 1.0)
+    );
+    if let Some(d) = t.requested_duration {
+        println!("    slowed to the requested duration {d} s");
+    }
+}
+
+/// s* for display: plain in the middle, by ln λ* (λ* = s*/(1 - s*)) where s* is within 1e-4 of 0 or 1.
+pub(crate) fn fmt_s(s: [f64; 2], mu: f64) -> String {
+    if mu.abs() > 9.2 && s[1].abs() < 1e-6 {
+        format!("s*/(1-s*) = e^{mu:.3}")
+    } else {
+        fmt_c(s)
+    }
+}
+
+pub(crate) fn fmt_c(z: [f64; 2]) -> String {
+    if !(z[0].is_finite() && z[1].is_finite()) {
+        return "(not a finite number)".into();
+    }
+    if z[1] >= 0.0 {
+        format!("{:.4}+{:.4}i", z[0], z[1])
+    } else {
+        format!("{:.4}{:.4}i", z[0], z[1])
+    }
+}
+
+/// A candidate's certified separation: n/a for a single agent (no pair; ∞).
+pub(crate) fn separation_text(separation: Option<f64>) -> String {
+    match separation.unwrap_or(0.0) {
+        s if s.is_finite() => format!("{:.6}", Num(s)),
+        _ => "n/a (one agent)".into(),
+    }
+}
+
+pub(crate) fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64) {
+    let n = scenario.start.len();
+    println!(
+        "formshift plan: {} ({}, homotopy, {:.3} s to plan)",
+        scenario.name,
+        count(n, "agent"),
+        seconds
+    );
+    let c = &planned.chosen;
+    println!("  γ = {} (angle {:.4} rad)", fmt_c(c.gamma), c.angle);
+    match scenario.homotopy.gamma {
+        homotopy::GammaChoice::Auto => {
+            println!(
+                "  auto: {} candidates on the unit circle; chosen: largest certified separation among paths within 25% of the shortest",
+                planned.candidates.len()
+            );
+            let certified = planned
+                .candidates
+                .iter()
+                .filter(|c| c.failure.is_none() && c.separation.is_some())
+                .count();
+            let failed = planned.candidates.iter().filter(|c| c.failure.is_some()).count();
+            println!(
+                "    {certified} certified, {failed} failed, {} skipped (their separation at the knots was already no better, to the verifier's accuracy)",
+                planned.candidates.len() - certified - failed
+            );
+            if planned.retracked > 0 {
+                println!("    {} tracked twice (their paths were dropped to bound memory)", planned.retracked);
+            }
+        }
+        homotopy::GammaChoice::Straight => println!("  straight line in polynomial space (the text's γ = 1)"),
+        homotopy::GammaChoice::Fixed(_) => println!("  γ as given"),
+    }
+    if let Some(t) = planned.shared.translation {
+        let world = planned.path.total_arc_length();
+        println!(
+            "  frame: centroid; the group translates from ({:.4}, {:.4}) to ({:.4}, {:.4}) while it deforms; lengths below are of the deformation (with the translation: {world:.4})",
+            t.from[0], t.from[1], t.to[0], t.to[1]
+        );
+    }
+    println!(
+        "  chosen path:   separation {}, total length {:.4}, {} knots",
+        separation_text(c.separation),
+        c.length,
+        c.knots
+    );
+    match &planned.straight {
+        Some(s) if s.failure.is_none() => println!(
+            "  straight path: separation {}, total length {:.4}",
+            separation_text(s.separation),
+            s.length
+        ),
+        Some(s) => println!("  straight path: failed: {}", s.failure.as_deref().unwrap_or("")),
+        None => {}
+    }
+    if let Some(cross) = &planned.straight_crossings {
+        let on: Vec<_> = cross.iter().filter(|c| c.on_path).collect();
+        if cross.is_empty() {
+            println!(
+                "  straight-path crossing parameters s*: none (the Wronskian has no isolated zeros: no point where two agents could meet)"
+            );
+        } else if cross.len() <= 12 {
+            // A symmetric pair of formations gives the same s* at two points (two
+            // double roots at once): shown once, with its count, in first-seen order.
+            let mut list: Vec<(String, usize)> = Vec::new();
+            for text in cross.iter().map(|c| fmt_s(c.s, c.mu)) {
+                match list.iter_mut().find(|(t, _)| *t == text) {
+                    Some(entry) => entry.1 += 1,
+                    None => list.push((text, 1)),
+                }
+            }
+            let shown: Vec<String> = list
+                .iter()
+                .map(|(t, k)| if *k > 1 { format!("{t} (×{k})") } else { t.clone() })
+                .collect();
+            println!(
+                "  straight-path crossing parameters s* (Sec. III.B.2, by Wronskian roots): {}",
+                shown.join(", ")
+            );
+            if list.iter().any(|(_, k)| *k > 1) {
+                println!("    (×k: k points where two roots would meet at the same s, as in symmetric formations)");
+            }
+        } else {
+            println!("  straight-path crossing parameters: {} computed (by Wronskian roots)", cross.len());
+        }
+        if on.is_empty() {
+            println!("    none is real in [0, 1]: the straight path avoids the discriminant variety");
+        } else {
+            for c in on {
+                println!(
+                    "    real in [0, 1]: s* = {} at ({:.4}, {:.4}): the straight path makes two agents meet",
+                    fmt_s(c.s, c.mu),
+                    c.at[0],
+                    c.at[1]
+                );
+            }
+        }
+    }
+    let st = &planned.stats;
+    if st.per_root {
+        println!(
+            "  tracking: each root on its own: {} root steps accepted ({:.1} per agent), {} rejected ({} predictor, {} corrector, {} isolation)",
+            st.accepted,
+            st.accepted as f64 / n.max(1) as f64,
+            st.rejected,
+            st.rejected_predictor,
+            st.rejected_corrector,
+            st.rejected_isolation
+        );
+        println!(
+            "    {} steps certified by a tube over the whole step, {} by discs at both ends (largest move {:.2} of its limit, 0.8 of the isolating radius)",
+            st.tube_steps,
+            st.accepted - st.tube_steps,
+            st.worst_disc_ratio
+        );
+        println!(
+            "    {} passes of O(n) over the start and goal points (the work of {} full sweeps)",
+            st.root_evaluations, st.sweeps
+        );
+        return;
+    }
+    println!(
+        "  tracking: {} steps accepted, {} rejected ({} predictor, {} corrector, {} isolation), {} sweeps",
+        st.accepted, st.rejected, st.rejected_predictor, st.rejected_corrector, st.rejected_isolation, st.sweeps
+    );
+    println!(
+        "    {:.1}% of roots active per sweep on average (the rest frozen at a start or goal point); worst inclusion-disc ratio {:.2e}",
+        100.0 * st.root_evaluations as f64 / (st.sweeps.max(1) * n) as f64,
+        st.worst_disc_ratio
+    );
+}
+
+/// A figure for a report: fixed-point at the format's precision, but in exponent
+/// form from 10¹⁵ up (a plain 1e300 has 300 digits).
+pub(crate) struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let digits = f.precision().unwrap_or(6);
+        if self.0.is_finite() && self.0.abs() >= 1e15 {
+            write!(f, "{:.*e}", digits, self.0)
+        } else {
+            write!(f, "{:.*}", digits, self.0)
+        }
+    }
+}
+
+/// "1 agent", "3 agents".
+pub(crate) fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
+pub(crate) fn print_report(r: &Report, title: &str) {
+    println!("{title}:");
+    println!("  agents {}, duration {:.4} s", r.agents, Num(r.duration));
+    match &r.separation {
+        Some(s) => {
+            println!(
+                "  min separation   {:.6} (certified ≥ {:.6}) at t = {:.4} s, agents {} and {}",
+                Num(s.attained),
+                Num(s.min),
+                s.at_t,
+                s.agents.0,
+                s.agents.1
+            );
+            if let (Some(a), Some(b), Some(ratio)) = (r.start_separation, r.end_separation, r.separation_ratio()) {
+                println!(
+                    "  at the endpoints {:.6} (start), {:.6} (goal); along the path / endpoints = {ratio:.4}",
+                    Num(a),
+                    Num(b)
+                );
+            }
+            if r.radius > 0.0 {
+                println!(
+                    "  agent radius {}: clearance {:.6} {}",
+                    r.radius,
+                    Num(s.min - 2.0 * r.radius),
+                    if r.separation_ok() { "ok" } else { "TOO SMALL" }
+                );
+            }
+        }
+        None => println!("  min separation   n/a (one agent)"),
+    }
+    if let Some(g) = &r.goal {
+        println!(
+            "  goal set reached {} (largest error {:.3e}, tolerance {:.3e})",
+            if g.reached { "yes" } else { "NO" },
+            g.max_error,
+            g.tolerance
+        );
+    }
+    let basis = match r.motion_basis {
+        formshift::verify::MotionBasis::Certified => "certified over continuous time",
+        formshift::verify::MotionBasis::PiecewiseLinear => "straight lines between samples; acceleration by finite differences",
+    };
+    println!(
+        "  max speed        {:.6} (≤ {:.6}) agent {} at t = {:.4} s",
+        Num(r.speed.attained),
+        Num(r.speed.bound),
+        r.speed.agent,
+        r.speed.at_t
+    );
+    println!(
+        "  max acceleration {:.6} (≤ {:.6}) agent {} at t = {:.4} s ({basis})",
+        Num(r.acceleration.attained),
+        Num(r.acceleration.bound),
+        r.acceleration.agent,
+        r.acceleration.at_t
+    );
+    println!("  result: {}", if r.passed() { "PASS" } else { "FAIL" });
+}
