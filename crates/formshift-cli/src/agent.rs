@@ -7,7 +7,7 @@ use crate::{bad_input, infeasible, Failure};
 use formshift::continuum::{self, AffineFormation};
 use formshift::homotopy::{self, agent_path};
 use formshift::path::{HermitePath, Point};
-use formshift::plan::{AnyPlan, ContinuumPlanFile, Plan};
+use formshift::plan::{AnyPlan, ContinuumPlanFile, HomotopyPlanFile};
 use formshift::trajectory::write_csv_with_ids;
 use std::path::{Path, PathBuf};
 
@@ -151,7 +151,13 @@ pub(crate) fn map_size(spec: &formshift::continuum::MapSpec) -> usize {
     }
 }
 
-pub(crate) fn run_agent_homotopy(plan_path: &Path, plan: &Plan, index: usize, csv: Option<PathBuf>, samples: usize) -> Result<(), Failure> {
+pub(crate) fn run_agent_homotopy(
+    plan_path: &Path,
+    plan: &HomotopyPlanFile,
+    index: usize,
+    csv: Option<PathBuf>,
+    samples: usize,
+) -> Result<(), Failure> {
     let shared = plan.shared().ok_or_else(|| {
         bad_input(format!(
             "{}: the plan has no homotopy section (method \"{}\")",

@@ -2,7 +2,7 @@
 
 use formshift::continuum::{self, ContinuumPlan};
 use formshift::homotopy::{self, HomotopyPlan};
-use formshift::scenario::{ContinuumScenario, ContinuumSetup, Scenario};
+use formshift::scenario::{ContinuumScenario, ContinuumSetup, HomotopyScenario};
 use formshift::timing::optimal;
 use formshift::verify::Report;
 use std::path::Path;
@@ -175,7 +175,7 @@ pub(crate) fn separation_text(separation: Option<f64>) -> String {
     }
 }
 
-pub(crate) fn print_plan_summary(scenario: &Scenario, planned: &HomotopyPlan, seconds: f64) {
+pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &HomotopyPlan, seconds: f64) {
     let n = scenario.start.len();
     println!(
         "formshift plan: {} ({}, homotopy, {:.3} s to plan)",

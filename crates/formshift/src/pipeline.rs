@@ -26,8 +26,8 @@
 
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
 use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan};
-use crate::plan::{ContinuumPlanFile, HomotopySection, Plan, PLAN_FORMAT, PLAN_VERSION};
-use crate::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Scenario};
+use crate::plan::{ContinuumPlanFile, HomotopyPlanFile, HomotopySection, PLAN_FORMAT, PLAN_VERSION};
+use crate::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, HomotopyScenario};
 use crate::timing::optimal::{self, LawError, TimingReport};
 use crate::timing::TimeLaw;
 use crate::verify::{affine_motion_bounds, motion_bounds, verify, Report, Trajectories, VerifyOptions};
@@ -70,7 +70,7 @@ pub struct HomotopyOutcome {
     /// The verifier's report.
     pub report: Report,
     /// The plan file.
-    pub file: Plan,
+    pub file: HomotopyPlanFile,
     /// Seconds the planner took (without the time law and the verification).
     pub planning_seconds: f64,
 }
@@ -149,7 +149,7 @@ pub fn run(scenario: &AnyScenario, progress: &dyn Fn(Stage)) -> Result<Outcome, 
 }
 
 /// [`run`] for a homotopy scenario.
-pub fn plan_homotopy(scenario: &Scenario, progress: &dyn Fn(Stage)) -> Result<HomotopyOutcome, PipelineError> {
+pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> Result<HomotopyOutcome, PipelineError> {
     progress(Stage::Planning);
     let started = std::time::Instant::now();
     let options = HomotopyOptions {
@@ -263,8 +263,14 @@ fn agreement<const D: usize>(planned: &ContinuumPlan<D>, report: &Report) -> Opt
     })
 }
 
-fn homotopy_plan_file(scenario: &Scenario, planned: &HomotopyPlan, law: &TimeLaw, timing: Option<TimingReport>, summary: Report) -> Plan {
-    Plan {
+fn homotopy_plan_file(
+    scenario: &HomotopyScenario,
+    planned: &HomotopyPlan,
+    law: &TimeLaw,
+    timing: Option<TimingReport>,
+    summary: Report,
+) -> HomotopyPlanFile {
+    HomotopyPlanFile {
         format: PLAN_FORMAT.into(),
         version: PLAN_VERSION,
         name: scenario.name.clone(),

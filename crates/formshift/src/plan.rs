@@ -44,7 +44,7 @@ pub struct HomotopySection {
 /// A plan file.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-pub struct Plan {
+pub struct HomotopyPlanFile {
     /// Always [`PLAN_FORMAT`].
     pub format: String,
     /// [`PLAN_VERSION`] when written by this version.
@@ -138,7 +138,7 @@ impl ContinuumPlanFile {
 #[allow(clippy::large_enum_variant)]
 pub enum AnyPlan {
     /// `method = "homotopy"`.
-    Homotopy(Plan),
+    Homotopy(HomotopyPlanFile),
     /// `method = "continuum"`.
     Continuum(ContinuumPlanFile),
 }
@@ -149,7 +149,7 @@ impl AnyPlan {
         let header = Header::of(text)?;
         header.check()?;
         match header.method.as_ref().and_then(|m| m.as_str()) {
-            Some("homotopy") => return Plan::from_checked_header(text).map(AnyPlan::Homotopy),
+            Some("homotopy") => return HomotopyPlanFile::from_checked_header(text).map(AnyPlan::Homotopy),
             Some("continuum") => {}
             _ => {
                 return Err(PlanError::Inconsistent {
@@ -247,16 +247,16 @@ pub enum PlanError {
     },
 }
 
-impl Plan {
+impl HomotopyPlanFile {
     /// Parses and checks a plan file.
-    pub fn from_json(text: &str) -> Result<Plan, PlanError> {
+    pub fn from_json(text: &str) -> Result<HomotopyPlanFile, PlanError> {
         Header::of(text)?.check()?;
-        Plan::from_checked_header(text)
+        HomotopyPlanFile::from_checked_header(text)
     }
 
-    /// [`Plan::from_json`] once the header has been checked.
-    fn from_checked_header(text: &str) -> Result<Plan, PlanError> {
-        let plan: Plan = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
+    /// [`HomotopyPlanFile::from_json`] once the header has been checked.
+    fn from_checked_header(text: &str) -> Result<HomotopyPlanFile, PlanError> {
+        let plan: HomotopyPlanFile = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
         plan.check()?;
         Ok(plan)
     }

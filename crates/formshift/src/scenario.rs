@@ -69,7 +69,7 @@ pub struct HomotopySettings {
 
 /// A validated scenario.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Scenario {
+pub struct HomotopyScenario {
     /// Display name.
     pub name: String,
     /// Time law with the duration.
@@ -100,7 +100,7 @@ pub struct LimitSettings {
 #[allow(clippy::large_enum_variant)]
 pub enum AnyScenario {
     /// `method = "homotopy"`.
-    Homotopy(Scenario),
+    Homotopy(HomotopyScenario),
     /// `method = "continuum"`.
     Continuum(ContinuumScenario),
 }
@@ -255,10 +255,10 @@ impl Format {
     }
 }
 
-impl Scenario {
+impl HomotopyScenario {
     /// Parses and validates a homotopy scenario; `file` is used in error messages.
     /// A continuum scenario is an error here: use [`AnyScenario::parse`].
-    pub fn parse(text: &str, format: Format, file: &str) -> Result<Scenario, ScenarioError> {
+    pub fn parse(text: &str, format: Format, file: &str) -> Result<HomotopyScenario, ScenarioError> {
         match AnyScenario::parse(text, format, file)? {
             AnyScenario::Homotopy(s) => Ok(s),
             AnyScenario::Continuum(_) => Err(ScenarioError {
@@ -455,7 +455,7 @@ impl AnyScenario {
                 format!("must be between 1 and 360, got {candidates}"),
             ));
         }
-        Ok(AnyScenario::Homotopy(Scenario {
+        Ok(AnyScenario::Homotopy(HomotopyScenario {
             name: raw.name.unwrap_or_else(|| file.to_string()),
             time_law,
             radius,
@@ -914,8 +914,8 @@ goal  = [[-11.25, -19.49], [-3.75, -6.5], [3.75, 6.5], [11.25, 19.49]]
 gamma = "straight"
 "#;
 
-    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-        Scenario::parse(text, Format::Toml, "s.toml")
+    fn parse(text: &str) -> Result<HomotopyScenario, ScenarioError> {
+        HomotopyScenario::parse(text, Format::Toml, "s.toml")
     }
 
     #[test]
@@ -930,7 +930,7 @@ gamma = "straight"
     fn json_has_the_same_structure() {
         let json = r#"{"method": "homotopy", "duration": 2, "agents": {"start": [[0, 0], [1, 0]], "goal": [[0, 1], [1, 1]]},
             "homotopy": {"gamma": [0.5, 0.5]}, "time_law": {"kind": "power", "exponent": 3}}"#;
-        let s = Scenario::parse(json, Format::Json, "s.json").expect("valid");
+        let s = HomotopyScenario::parse(json, Format::Json, "s.json").expect("valid");
         assert_eq!(s.homotopy.gamma, GammaChoice::Fixed(C64::new(0.5, 0.5)), "fixed gamma");
         assert_eq!(*s.time_law.shape(), LawShape::Power { exponent: 3.0 }, "power law");
     }

@@ -1,7 +1,7 @@
 //! End-to-end tests of the homotopy planner against the text's examples and oracles.
 
 use formshift::homotopy::{agent_path, plan, Frame, GammaChoice, GroupTranslation, HomotopyError, HomotopyOptions};
-use formshift::scenario::{Format, Scenario};
+use formshift::scenario::{Format, HomotopyScenario};
 use formshift::timing::{LawShape, TimeLaw};
 use formshift::verify::{verify, Trajectories, VerifyOptions};
 use num_complex::Complex64 as C64;
@@ -11,10 +11,10 @@ fn examples_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
 }
 
-fn load(name: &str) -> Scenario {
+fn load(name: &str) -> HomotopyScenario {
     let path = examples_dir().join(name);
     let text = std::fs::read_to_string(&path).expect("example exists");
-    Scenario::parse(&text, Format::of_path(name), name).expect("example is valid")
+    HomotopyScenario::parse(&text, Format::of_path(name), name).expect("example is valid")
 }
 
 /// The verifier's report on a planned path run by the smooth law, against the goal set.
@@ -29,7 +29,7 @@ fn certify(path: &formshift::path::HermitePath<2>, goal: &[[f64; 2]], duration: 
     )
 }
 
-fn options(s: &Scenario) -> HomotopyOptions {
+fn options(s: &HomotopyScenario) -> HomotopyOptions {
     HomotopyOptions {
         gamma: s.homotopy.gamma,
         frame: s.homotopy.frame,

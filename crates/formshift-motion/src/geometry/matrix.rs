@@ -135,7 +135,7 @@ pub fn polar_log<const D: usize>(a: &Mat<D>) -> Option<(Mat<D>, Mat<D>)> {
 }
 
 /// The skew generator Ω of a rotation R = exp(Ω) with angle in [0, π]: in 2-D
-/// Ω = θ [[0, −1], [1, 0]]; in 3-D Ω = [ω]× with ω = θ · axis.
+/// Ω = θ [[0, −1], [1, 0]]; in 3-D Ω = `[ω]×` with ω = θ · axis.
 pub fn rotation_generator<const D: usize>(r: &Mat<D>) -> Mat<D> {
     match D {
         2 => {
@@ -155,7 +155,7 @@ pub fn rotation_generator<const D: usize>(r: &Mat<D>) -> Mat<D> {
     }
 }
 
-/// The matrix [w]× (so that [w]× v = w × v), as a D = 3 matrix.
+/// The matrix `[w]×` (so that `[w]× v = w × v`), as a D = 3 matrix.
 pub fn skew3<const D: usize>(w: [f64; 3]) -> Mat<D> {
     let mut g = zero::<D>();
     if D == 3 {

@@ -10,7 +10,7 @@
 use super::kernel::ScaledComplex;
 use super::kernel::{robust_inv, Endpoints, Homotopy};
 use super::per_root::{track_root, RootProblem, RootStart};
-use super::tracker::{end_residue, hermite, nearest_of, nearest_other_distance, start_residue, Reduced, TrackOptions};
+use super::tracker::{end_residue, hermite, nearest_of, nearest_other_distance, start_residue, Reduced, RootTrackingOptions};
 use super::Normalisation;
 use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};
@@ -281,7 +281,7 @@ fn own_root_at_knots(
     };
     let goal_gap = |g: usize| nearest_other(b, g);
     let goal_residue = |g: usize| end_residue(a, b, g);
-    let path = track_root(&problem, &start, &goal_gap, &goal_residue, &TrackOptions::default(), None)
+    let path = track_root(&problem, &start, &goal_gap, &goal_residue, &RootTrackingOptions::default(), None)
         .map_err(|f| AgentError::NoConvergence { s: super::s_of_mu(f.mu) })?;
     let (zs, ts) = path.sample(&plan.mu_knots);
     Ok((zs, ts, path.passes))

@@ -26,7 +26,7 @@ mod tracker;
 
 pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan, Tracking};
 pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
-pub use tracker::{s_of_mu, TrackFailure, TrackOptions, TrackStats};
+pub use tracker::{s_of_mu, RootTrackingOptions, TrackFailure, TrackStats};
 
 use crate::geometry::closest_pair;
 use crate::path::HermitePath;
@@ -78,7 +78,7 @@ pub struct HomotopyOptions {
     /// The frame of the polynomial.
     pub frame: Frame,
     /// Root tracker settings.
-    pub track: TrackOptions,
+    pub track: RootTrackingOptions,
     /// Number of equally spaced angles tried by `Auto` (φ = 2πk/count, φ = π skipped).
     pub candidates: usize,
     /// `Auto` considers candidates whose total path length is within this fraction
@@ -100,7 +100,7 @@ impl Default for HomotopyOptions {
         HomotopyOptions {
             gamma: GammaChoice::Auto,
             frame: Frame::Centroid,
-            track: TrackOptions::default(),
+            track: RootTrackingOptions::default(),
             candidates: 12,
             length_slack: 0.25,
             exact_check_max_agents: EXACT_CHECK_MAX_AGENTS,
@@ -504,7 +504,7 @@ impl Trial {
     }
 }
 
-fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) -> Trial {
+fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &RootTrackingOptions) -> Trial {
     let (reduced, norm) = (&problem.reduced, &problem.norm);
     match track(reduced, &problem.prepared, gamma, options) {
         Ok(tracked) => {
@@ -559,10 +559,10 @@ fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &TrackOptions) 
     }
 }
 
-/// Tracks per root for large enough groups ([`TrackOptions::per_root_from`]), falling
+/// Tracks per root for large enough groups ([`RootTrackingOptions::per_root_from`]), falling
 /// back to tracking all roots together if any root fails (the joint tracker's failure
 /// report names the two agents that meet).
-fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &TrackOptions) -> Result<tracker::Tracked, TrackFailure> {
+fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &RootTrackingOptions) -> Result<tracker::Tracked, TrackFailure> {
     if prepared.moving() >= options.per_root_from.max(1) {
         if let Ok(tracked) = per_root::track(reduced, prepared, gamma, options) {
             return Ok(tracked);
@@ -890,13 +890,16 @@ fn choose(
 }
 
 /// One O(n²) sweep of the tracker's kernel over fixed data, for benchmarks: every
-/// root evaluated against all start points, goal points and other roots.
+/// root evaluated against all start points, goal points and other roots. Only with the
+/// `bench-hooks` feature (the benchmark crate's): not part of the API.
+#[cfg(feature = "bench-hooks")]
 pub struct SweepBench {
     ends: kernel::Endpoints,
     roots: kernel::Roots,
     out: Vec<kernel::RootEval>,
 }
 
+#[cfg(feature = "bench-hooks")]
 impl SweepBench {
     /// A sweep of the roots `roots` against start points `start` and goal points `goal`
     /// (all three of the same length).
@@ -920,7 +923,9 @@ impl SweepBench {
 }
 
 /// The per-root tracker's O(n) pass over fixed data, for benchmarks: one root's
-/// evaluation against all start and goal points (a step costs about two).
+/// evaluation against all start and goal points (a step costs about two). Only with
+/// the `bench-hooks` feature (the benchmark crate's): not part of the API.
+#[cfg(feature = "bench-hooks")]
 pub struct RootPassBench {
     ends: kernel::Endpoints,
     points: Vec<C64>,
@@ -928,6 +933,7 @@ pub struct RootPassBench {
     hints: Vec<usize>,
 }
 
+#[cfg(feature = "bench-hooks")]
 impl RootPassBench {
     /// Passes at each of `points` against start points `start` and goal points `goal`
     /// (of the same length).
@@ -980,7 +986,7 @@ mod tests {
         let start = [[0.0, 0.0], [3.0, 0.5], [1.0, 2.0], [-1.0, 2.5], [2.0, -2.0], [4.0, 1.0]];
         let goal = [[5.0, 5.0], [7.0, 5.5], [6.0, 7.5], [4.0, 6.0], [8.0, 7.0], [5.5, 3.0]];
         let problem = Problem::new(&start, &goal);
-        let options = TrackOptions::default();
+        let options = RootTrackingOptions::default();
         let angles: Vec<f64> = (0..8).map(|k| -2.5 + 0.7 * k as f64).collect();
         let track_all = || -> Vec<Trial> {
             angles

@@ -33,8 +33,8 @@
 
 use super::kernel::{root_pass, Endpoints, ScaledComplex};
 use super::tracker::{
-    agent_goals, assign_goals, hermite, mu_window, s_of_mu, AtKnots, Prepared, Reduced, TrackFailure, TrackOptions, TrackStats, Tracked,
-    TrackedRoots, END_FRACTION,
+    agent_goals, assign_goals, hermite, mu_window, s_of_mu, AtKnots, Prepared, Reduced, RootTrackingOptions, TrackFailure, TrackStats,
+    Tracked, TrackedRoots, END_FRACTION,
 };
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
@@ -47,7 +47,7 @@ const SAFETY: f64 = 0.99;
 
 /// Which start or goal point is nearest to an evaluation point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Point {
+pub(crate) enum EndPoint {
     /// Start point `a[k]`.
     Start(usize),
     /// Goal point `b[k]`.
@@ -64,7 +64,7 @@ pub(crate) struct Local {
     /// φ''(z) = Σ 1/(z - a)² - Σ 1/(z - b)².
     pub g2: C64,
     /// The nearest start or goal point.
-    pub nearest: Point,
+    pub nearest: EndPoint,
     /// Its term 1/(z - p) (as it enters Σ 1/(z - ·), without φ's sign).
     pub nearest_inv: C64,
     /// Its distance.
@@ -81,8 +81,8 @@ impl Local {
     /// The nearest point's code for [`root_pass`]: 2k for a_k, 2k + 1 for b_k.
     pub fn code(&self) -> usize {
         match self.nearest {
-            Point::Start(k) => 2 * k,
-            Point::Goal(k) => 2 * k + 1,
+            EndPoint::Start(k) => 2 * k,
+            EndPoint::Goal(k) => 2 * k + 1,
         }
     }
 
@@ -102,9 +102,9 @@ impl Local {
         // Newton's step F/F' and F''/F' for the chosen F(φ).
         let (newton, bend) = match self.nearest {
             // F = e^{-φ} - 1: F/F' = (e^φ - 1)/φ', F''/F' = φ''/φ' - φ'.
-            Point::Start(_) if dominated => ((phi.exp() - 1.0) / self.g1, curvature - self.g1),
+            EndPoint::Start(_) if dominated => ((phi.exp() - 1.0) / self.g1, curvature - self.g1),
             // F = e^φ - 1: F/F' = (1 - e^{-φ})/φ', F''/F' = φ''/φ' + φ'.
-            Point::Goal(_) if dominated => ((1.0 - (-phi).exp()) / self.g1, curvature + self.g1),
+            EndPoint::Goal(_) if dominated => ((1.0 - (-phi).exp()) / self.g1, curvature + self.g1),
             _ => (self.residual / self.g1, curvature),
         };
         let half = 0.5 * newton * bend;
@@ -126,9 +126,9 @@ pub(crate) fn local(ends: &Endpoints, ln_kappa: f64, arg_kappa: f64, z: C64, hin
     let g1 = pass.sb - pass.sa;
     let k = pass.nearest / 2;
     let (nearest, p) = if pass.nearest % 2 == 0 {
-        (Point::Start(k), C64::new(ends.a_re[k], ends.a_im[k]))
+        (EndPoint::Start(k), C64::new(ends.a_re[k], ends.a_im[k]))
     } else {
-        (Point::Goal(k), C64::new(ends.b_re[k], ends.b_im[k]))
+        (EndPoint::Goal(k), C64::new(ends.b_re[k], ends.b_im[k]))
     };
     let finite = |c: C64| c.re.is_finite() && c.im.is_finite();
     if !(finite(residual) && finite(g1) && finite(pass.g2) && pass.nearest_q > 0.0 && pass.s3_rest.is_finite()) {
@@ -215,8 +215,8 @@ fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
     }
     // ln E without the nearest point's factor; c E(z) = (z - p) ω^{±1}, |ω| = e^{Re φ}.
     let (e1, c) = match l.nearest {
-        Point::Start(_) => (l.g1 + l.nearest_inv, d1 * l.residual.re.exp()),
-        Point::Goal(_) => (l.nearest_inv - l.g1, d1 * (-l.residual.re).exp()),
+        EndPoint::Start(_) => (l.g1 + l.nearest_inv, d1 * l.residual.re.exp()),
+        EndPoint::Goal(_) => (l.nearest_inv - l.g1, d1 * (-l.residual.re).exp()),
     };
     let e1 = e1.norm();
     let ok = |rho: f64| {
@@ -382,8 +382,8 @@ impl Tube {
         }
         // φ = σ ln(ζ - p) + ψ: σ = -1 for a start point, +1 for a goal point.
         let rest_slope = match l.nearest {
-            Point::Start(_) => l.g1 + l.nearest_inv,
-            Point::Goal(_) => l.g1 - l.nearest_inv,
+            EndPoint::Start(_) => l.g1 + l.nearest_inv,
+            EndPoint::Goal(_) => l.g1 - l.nearest_inv,
         }
         .norm();
         let ok = |step: f64, margin: f64| {
@@ -622,7 +622,7 @@ pub(crate) fn track_root(
     start: &RootStart,
     goal_gap: &dyn Fn(usize) -> f64,
     goal_residue: &dyn Fn(usize) -> ScaledComplex,
-    options: &TrackOptions,
+    options: &RootTrackingOptions,
     abort: Option<&AtomicBool>,
 ) -> Result<RootPath, RootFailure> {
     let gamma = problem.gamma;
@@ -676,9 +676,9 @@ pub(crate) fn track_root(
                 .fold(f64::INFINITY, f64::min)
                 .sqrt()
     };
-    let point = |p: Point| match p {
-        Point::Start(k) => problem.a[k],
-        Point::Goal(k) => problem.b[k],
+    let point = |p: EndPoint| match p {
+        EndPoint::Start(k) => problem.a[k],
+        EndPoint::Goal(k) => problem.b[k],
     };
     // Newton's method at μ from z; the last pass's data certify the result.
     let correct = |mu: f64, mut z: C64, passes: &mut usize, first_limit: f64| -> Result<Knot, Refusal> {
@@ -909,7 +909,7 @@ pub(crate) fn track_root(
         mu = mu_new;
         // Next to a goal point, where the end expansion is exact enough: the rest of
         // the path is that expansion.
-        if let Some(Point::Goal(k)) = knot.anchor {
+        if let Some(EndPoint::Goal(k)) = knot.anchor {
             if knot.d1 <= ENDS_FRACTION * goal_gap(k) {
                 let r = goal_residue(k);
                 path.end = Some(EndExpansion {
@@ -969,7 +969,7 @@ struct Knot {
     first_correction: f64,
     /// The start or goal point that dominates the neighbourhood (nearer than half
     /// the second-nearest), if one does.
-    anchor: Option<Point>,
+    anchor: Option<EndPoint>,
     /// Distance to the nearest start or goal point.
     d1: f64,
 }
@@ -1003,7 +1003,7 @@ enum Refusal {
 /// knots: the shared knots are chosen so that no piece between two of them spans more
 /// than two of any root's own pieces (each root's cubic pieces are then reproduced
 /// closely by the shared ones, and exactly at the shared knots).
-pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &TrackOptions) -> Result<Tracked, TrackFailure> {
+pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &RootTrackingOptions) -> Result<Tracked, TrackFailure> {
     let m = prepared.a.len();
     let window = mu_window(gamma, prepared, END_FRACTION);
     let problem = RootProblem {
@@ -1332,8 +1332,8 @@ mod tests {
             let centre = root + C64::new(shift.0, shift.1) * 1e-6;
             let Some(l) = local(&ends, mu - gamma.norm().ln(), PI - gamma.arg(), centre, pick % (2 * a.len())) else { return Ok(()) };
             let nearest = match l.nearest {
-                Point::Start(k) => a[k],
-                Point::Goal(k) => b[k],
+                EndPoint::Start(k) => a[k],
+                EndPoint::Goal(k) => b[k],
             };
             let Some(full) = Tube::of(&l, centre, nearest, f64::INFINITY, f64::INFINITY, f64::INFINITY) else { return Ok(()) };
             let enough = fraction * full.reach;
@@ -1374,14 +1374,14 @@ mod tests {
         let b: Vec<C64> = (0..n).map(|k| C64::from_polar(0.9, TAU * k as f64 / n as f64)).collect();
         let gamma = C64::from_polar(1.0, 0.5);
         let ends = Endpoints::new(&a, &b);
-        let disc_move = TrackOptions::default().move_fraction;
+        let disc_move = RootTrackingOptions::default().move_fraction;
         let mut ratios = Vec::new();
         for mu in [-30.0, -15.0, -5.0] {
             for (i, &root) in all_roots(&a, &b, gamma, f64::exp(mu)).iter().enumerate().step_by(9) {
                 let l = local(&ends, mu - gamma.norm().ln(), PI - gamma.arg(), root, 0).expect("off the points");
                 let nearest = match l.nearest {
-                    Point::Start(k) => a[k],
-                    Point::Goal(k) => b[k],
+                    EndPoint::Start(k) => a[k],
+                    EndPoint::Goal(k) => b[k],
                 };
                 let Some(tube) = Tube::of(&l, root, nearest, f64::INFINITY, f64::INFINITY, f64::INFINITY) else {
                     continue;
@@ -1435,7 +1435,7 @@ mod tests {
         ) {
             let reduced = Reduced::new(&a, &b);
             let prepared = Prepared::new(&reduced);
-            let Ok(tracked) = track(&reduced, &prepared, C64::from_polar(1.0, angle), &TrackOptions::default()) else {
+            let Ok(tracked) = track(&reduced, &prepared, C64::from_polar(1.0, angle), &RootTrackingOptions::default()) else {
                 return Ok(());
             };
             let at = tracked.at_knots(&reduced, &prepared);

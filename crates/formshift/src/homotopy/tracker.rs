@@ -1,5 +1,5 @@
 //! Predictor–corrector tracking of all roots of the homotopy together (groups of fewer
-//! than [`TrackOptions::per_root_from`] moving roots, and the fallback of
+//! than [`RootTrackingOptions::per_root_from`] moving roots, and the fallback of
 //! [`super::per_root`]).
 //!
 //! Each step predicts every root by cubic Hermite extrapolation from the last two
@@ -17,11 +17,11 @@ use num_complex::Complex64 as C64;
 
 /// Tuning of the tracker. All lengths are in normalised units (formation radius 1).
 #[derive(Clone, Debug)]
-pub struct TrackOptions {
+pub struct RootTrackingOptions {
     /// Largest step in μ = ln(s / (1 - s)).
     pub max_step: f64,
     /// Largest step in μ of a root tracked on its own under a tube certificate (see
-    /// [`super::per_root`]): there the step is bounded by the certificate and the
+    /// `per_root`): there the step is bounded by the certificate and the
     /// predictor's accuracy, and a root far from every start and goal point moves
     /// through many units of μ in one step.
     pub max_tube_step: f64,
@@ -36,7 +36,7 @@ pub struct TrackOptions {
     pub move_fraction: f64,
     /// Corrector stops when every Aberth correction is below this.
     pub corrector_tolerance: f64,
-    /// The per-root corrector ([`super::per_root`]) stops at a Newton correction below
+    /// The per-root corrector (`per_root`) stops at a Newton correction below
     /// this fraction of the root's scale (its distance to the nearest start or goal
     /// point, at most 1), or a Halley correction below its 2/3 power: the root is then
     /// accurate to about its square, 1e-4 of its scale for 1e-2. The cubic pieces
@@ -57,9 +57,9 @@ pub struct TrackOptions {
     pub per_root_from: usize,
 }
 
-impl Default for TrackOptions {
+impl Default for RootTrackingOptions {
     fn default() -> Self {
-        TrackOptions {
+        RootTrackingOptions {
             max_step: 4.0,
             max_tube_step: 64.0,
             min_step: 1e-9,
@@ -172,7 +172,7 @@ pub struct TrackStats {
     pub sweeps: usize,
     /// Root evaluations in all sweeps (a full sweep is n of them, each O(n)).
     pub root_evaluations: usize,
-    /// Whether each root was tracked on its own, at its own steps ([`TrackOptions::per_root_from`]);
+    /// Whether each root was tracked on its own, at its own steps ([`RootTrackingOptions::per_root_from`]);
     /// then `accepted` and the rejections count root steps, `sweeps` is the passes over
     /// all start and goal points divided by the number of moving roots, and
     /// `worst_disc_ratio` is the largest move of a disc-certified step over its limit
@@ -369,7 +369,7 @@ enum RootState {
 /// Knots are in μ; positions at the two ends of the window are within
 /// [`END_FRACTION`] of a nearest-neighbour distance of the start and goal points.
 /// `prepared` must be [`Prepared::new`] of `reduced`.
-pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &TrackOptions) -> Result<Tracked, TrackFailure> {
+pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &RootTrackingOptions) -> Result<Tracked, TrackFailure> {
     let Prepared {
         a,
         b,
@@ -896,10 +896,10 @@ mod tests {
 
     /// The reference paths: joint tracking with eight times smaller moves.
     fn fine(reduced: &Reduced, prepared: &Prepared, gamma: C64) -> Result<Tracked, TrackFailure> {
-        let options = TrackOptions {
+        let options = RootTrackingOptions {
             move_fraction: 0.1,
             predictor_fraction: 0.05,
-            ..TrackOptions::default()
+            ..RootTrackingOptions::default()
         };
         track(reduced, prepared, gamma, &options)
     }
@@ -926,7 +926,7 @@ mod tests {
         ) {
             prop_assume!(well_separated(&a) && well_separated(&b));
             let (reduced, prepared, gamma) = (Reduced::new(&a, &b), Prepared::new(&Reduced::new(&a, &b)), C64::from_polar(1.0, angle));
-            let coarse = track(&reduced, &prepared, gamma, &TrackOptions::default());
+            let coarse = track(&reduced, &prepared, gamma, &RootTrackingOptions::default());
             let (Ok(coarse), Ok(fine)) = (coarse, fine(&reduced, &prepared, gamma)) else {
                 // A path next to the discriminant variety may fail either way; a
                 // failure is reported, never a silent collision.
@@ -947,7 +947,7 @@ mod tests {
         ) {
             prop_assume!(well_separated(&a) && well_separated(&b));
             let (reduced, prepared, gamma) = (Reduced::new(&a, &b), Prepared::new(&Reduced::new(&a, &b)), C64::from_polar(1.0, angle));
-            let coarse = super::super::per_root::track(&reduced, &prepared, gamma, &TrackOptions::default());
+            let coarse = super::super::per_root::track(&reduced, &prepared, gamma, &RootTrackingOptions::default());
             let (Ok(coarse), Ok(fine)) = (coarse, fine(&reduced, &prepared, gamma)) else {
                 return Ok(());
             };
