@@ -7,6 +7,15 @@
 //! ([`path::HermitePath`]); a [`timing::TimeLaw`] runs it in time; the
 //! independent [`verify`] module certifies separation, goal and motion; the
 //! [`plan`] file and [`trajectory`] CSV carry the result to agents and other tools.
+//! [`pipeline::run`] does all of it in one call (see its example).
+//!
+//! The layers, each using only those below it:
+//! 1. [`geometry`] (crate `formshift-motion`): points, boxes, grids, hulls, small matrices;
+//! 2. motion (crate `formshift-motion`): [`path`], [`affine`], [`timing`], [`trajectory`];
+//! 3. the planners ([`homotopy`], [`continuum`]) and, beside them, the verifier
+//!    ([`verify`], crate `formshift-verify`, which depends on no planner);
+//! 4. the pipeline ([`scenario`], [`pipeline`], [`plan`]) and unicycle tracking ([`track`]);
+//! 5. the command-line program (crate `formshift-cli`), a shell over the pipeline.
 //!
 //! ```
 //! use formshift::homotopy::{plan, HomotopyOptions};
@@ -40,3 +49,14 @@ pub mod track;
 // re-exported here under the names they have always had.
 pub use formshift_motion::{affine, geometry, path, timing, trajectory};
 pub use formshift_verify as verify;
+
+// The main types, by the names a user reaches for first.
+pub use continuum::{ContinuumError, ContinuumOptions, ContinuumPlan};
+pub use homotopy::{GammaChoice, HomotopyError, HomotopyOptions, HomotopyPlan};
+pub use path::{GroupPath, HermitePath, Point};
+pub use pipeline::{run, Outcome, PipelineError, Stage};
+pub use plan::{AnyPlan, ContinuumPlanFile, HomotopyPlanFile, PlanError};
+pub use scenario::{AnyScenario, ContinuumScenario, Format, HomotopyScenario, ScenarioError};
+pub use timing::{LawShape, TimeLaw, TimeLawError};
+pub use trajectory::Sampled;
+pub use verify::{Report, Trajectories, VerifyOptions};
