@@ -125,6 +125,7 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
                         input.display()
                     )));
                 }
+                let plan = plan.into_parts();
                 let options = VerifyOptions {
                     radius: radius.unwrap_or(plan.radius),
                     goal: Some(goal2.unwrap_or_else(|| plan.goal.clone())),
@@ -133,7 +134,7 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
                 verify(
                     &Trajectories::Planned {
                         path: plan.path,
-                        law: plan.time_law.clone(),
+                        law: plan.time_law,
                     },
                     &options,
                 )

@@ -26,7 +26,9 @@
 
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
 use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan};
-use crate::plan::{ContinuumPlanFile, HomotopyPlanFile, HomotopySection, PLAN_FORMAT, PLAN_VERSION};
+use crate::plan::{
+    ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, HomotopySection, PlanError, PLAN_FORMAT, PLAN_VERSION,
+};
 use crate::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, HomotopyScenario};
 use crate::timing::optimal::{self, LawError, TimingReport};
 use crate::timing::TimeLaw;
@@ -56,6 +58,9 @@ pub enum PipelineError {
     /// No law runs the path within the limits (or not in the requested duration).
     #[error("limits: {0}")]
     Limits(#[from] LawError),
+    /// The plan file would not pass its own checks (a planner's figures out of range).
+    #[error("the plan file would not be consistent: {0}")]
+    PlanFile(#[from] PlanError),
 }
 
 /// A homotopy scenario planned, timed and verified.
@@ -184,7 +189,7 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
             goal_tolerance: None,
         },
     );
-    let file = homotopy_plan_file(scenario, &planned, &law, timing.clone(), report.clone());
+    let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), report.clone()))?;
     Ok(HomotopyOutcome {
         planned,
         law,
@@ -239,8 +244,9 @@ pub fn plan_continuum<const D: usize>(
         },
     );
     let agreement = agreement(&planned, &report);
-    let mut file = continuum_plan_file(scenario, setup.start.len(), &planned, report.clone());
-    file.timing = timing.clone();
+    let mut parts = continuum_plan_parts(scenario, setup.start.len(), &planned, report.clone());
+    parts.timing = timing.clone();
+    let file = ContinuumPlanFile::try_new(parts)?;
     Ok(ContinuumOutcome {
         planned,
         timing,
@@ -263,14 +269,14 @@ fn agreement<const D: usize>(planned: &ContinuumPlan<D>, report: &Report) -> Opt
     })
 }
 
-fn homotopy_plan_file(
+fn homotopy_plan_parts(
     scenario: &HomotopyScenario,
     planned: &HomotopyPlan,
     law: &TimeLaw,
     timing: Option<TimingReport>,
     summary: Report,
-) -> HomotopyPlanFile {
-    HomotopyPlanFile {
+) -> HomotopyPlanParts {
+    HomotopyPlanParts {
         format: PLAN_FORMAT.into(),
         version: PLAN_VERSION,
         name: scenario.name.clone(),
@@ -299,13 +305,13 @@ fn homotopy_plan_file(
     }
 }
 
-fn continuum_plan_file<const D: usize>(
+fn continuum_plan_parts<const D: usize>(
     scenario: &ContinuumScenario,
     agents: usize,
     planned: &ContinuumPlan<D>,
     summary: Report,
-) -> ContinuumPlanFile {
-    ContinuumPlanFile {
+) -> ContinuumPlanParts {
+    ContinuumPlanParts {
         format: PLAN_FORMAT.into(),
         version: PLAN_VERSION,
         name: scenario.name.clone(),

@@ -41,10 +41,11 @@ pub struct HomotopySection {
     pub straight_crossings: Option<Vec<CrossingReport>>,
 }
 
-/// A plan file.
+/// The parts of a homotopy plan file as a planner fills them in or a reader finds them,
+/// unchecked: [`HomotopyPlanFile::try_new`] checks them.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-pub struct HomotopyPlanFile {
+pub struct HomotopyPlanParts {
     /// Always [`PLAN_FORMAT`].
     pub format: String,
     /// [`PLAN_VERSION`] when written by this version.
@@ -76,12 +77,11 @@ pub struct HomotopyPlanFile {
     pub summary: Report,
 }
 
-/// A continuum plan: the map's coefficients are the whole plan; it holds no
-/// per-agent data, so its size does not grow with the group. Each agent applies
-/// the map to its own start.
+/// The parts of a continuum plan file, unchecked: [`ContinuumPlanFile::try_new`]
+/// checks them.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-pub struct ContinuumPlanFile {
+pub struct ContinuumPlanParts {
     /// Always [`PLAN_FORMAT`].
     pub format: String,
     /// [`PLAN_VERSION`] when written by this version.
@@ -117,7 +117,73 @@ pub struct ContinuumPlanFile {
     pub summary: Report,
 }
 
+/// A homotopy plan file: a value that exists is consistent (see
+/// [`HomotopyPlanFile::try_new`]). Its parts are read through `Deref`; it cannot be
+/// changed in place.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HomotopyPlanFile(HomotopyPlanParts);
+
+/// A continuum plan: the map's coefficients are the whole plan; it holds no per-agent
+/// data, so its size does not grow with the group. Each agent applies the map to its
+/// own start. A value that exists is consistent (see [`ContinuumPlanFile::try_new`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContinuumPlanFile(ContinuumPlanParts);
+
+impl std::ops::Deref for HomotopyPlanFile {
+    type Target = HomotopyPlanParts;
+    fn deref(&self) -> &HomotopyPlanParts {
+        &self.0
+    }
+}
+
+impl std::ops::Deref for ContinuumPlanFile {
+    type Target = ContinuumPlanParts;
+    fn deref(&self) -> &ContinuumPlanParts {
+        &self.0
+    }
+}
+
+impl Serialize for HomotopyPlanFile {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(serializer)
+    }
+}
+
+impl Serialize for ContinuumPlanFile {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(serializer)
+    }
+}
+
 impl ContinuumPlanFile {
+    /// A continuum plan file, if its parts are consistent: method "continuum", dimension
+    /// 2 or 3, a finite radius ≥ 0, at least one agent, and a map that is valid in its
+    /// dimension (see [`AffineMap::from_spec`]); the time law checks itself.
+    pub fn try_new(parts: ContinuumPlanParts) -> Result<Self, PlanError> {
+        let bad = |key: &str, message: String| PlanError::Inconsistent { key: key.into(), message };
+        if parts.method != "continuum" {
+            return Err(bad("method", format!("\"{}\" is not a continuum plan's method", parts.method)));
+        }
+        check_radius(parts.radius)?;
+        if parts.agents == 0 {
+            return Err(bad("agents", "must be at least 1".into()));
+        }
+        let plan = ContinuumPlanFile(parts);
+        match plan.dimension {
+            2 => plan.affine_map::<2>().map(|_| ()),
+            3 => plan.affine_map::<3>().map(|_| ()),
+            d => Err(bad("dimension", format!("must be 2 or 3, got {d}"))),
+        }?;
+        Ok(plan)
+    }
+
+    /// The parts, to change and check again with [`ContinuumPlanFile::try_new`].
+    pub fn into_parts(self) -> ContinuumPlanParts {
+        self.0
+    }
+}
+
+impl ContinuumPlanParts {
     /// The map in `D` dimensions; an error if the file's dimension differs or the map is malformed.
     pub fn affine_map<const D: usize>(&self) -> Result<AffineMap<D>, PlanError> {
         if self.dimension != D {
@@ -161,25 +227,8 @@ impl AnyPlan {
                 })
             }
         }
-        let plan: ContinuumPlanFile = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
-        check_radius(plan.radius)?;
-        if plan.agents == 0 {
-            return Err(PlanError::Inconsistent {
-                key: "agents".into(),
-                message: "must be at least 1".into(),
-            });
-        }
-
-        if plan.dimension != 2 && plan.dimension != 3 {
-            return Err(PlanError::Inconsistent {
-                key: "dimension".into(),
-                message: format!("must be 2 or 3, got {}", plan.dimension),
-            });
-        }
-        match plan.dimension {
-            2 => plan.affine_map::<2>().map(|_| ()),
-            _ => plan.affine_map::<3>().map(|_| ()),
-        }?;
+        let parts: ContinuumPlanParts = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        let plan = ContinuumPlanFile::try_new(parts)?;
         Ok(AnyPlan::Continuum(plan))
     }
 }
@@ -256,11 +305,27 @@ impl HomotopyPlanFile {
 
     /// [`HomotopyPlanFile::from_json`] once the header has been checked.
     fn from_checked_header(text: &str) -> Result<HomotopyPlanFile, PlanError> {
-        let plan: HomotopyPlanFile = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
-        plan.check()?;
-        Ok(plan)
+        let parts: HomotopyPlanParts = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
+        HomotopyPlanFile::try_new(parts)
     }
 
+    /// A homotopy plan file, if its parts are consistent: method "homotopy" in 2-D, a
+    /// finite radius ≥ 0, finite start and goal points within the coordinates' range, an
+    /// assignment that is a permutation, a path of as many agents that starts at the
+    /// start points and ends at each agent's goal point, and a homotopy section that
+    /// matches the path's knots (the path and the time law check themselves).
+    pub fn try_new(parts: HomotopyPlanParts) -> Result<Self, PlanError> {
+        parts.check()?;
+        Ok(HomotopyPlanFile(parts))
+    }
+
+    /// The parts, to change and check again with [`HomotopyPlanFile::try_new`].
+    pub fn into_parts(self) -> HomotopyPlanParts {
+        self.0
+    }
+}
+
+impl HomotopyPlanParts {
     /// Checks what the path and the time law do not check themselves: the method, the
     /// point sets, the assignment and the homotopy section against the path.
     fn check(&self) -> Result<(), PlanError> {
