@@ -1,22 +1,9 @@
 //! The command-line program end to end: exit codes, messages, output files.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{bin, example, scratch};
+
 use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_formshift"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("formshift-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
 
 fn run(cmd: &mut Command) -> (i32, String, String) {
     let Output { status, stdout, stderr } = cmd.output().expect("runs");
@@ -29,7 +16,7 @@ fn run(cmd: &mut Command) -> (i32, String, String) {
 
 #[test]
 fn plan_writes_plan_csv_and_svg_and_they_verify() {
-    let dir = scratch("plan");
+    let dir = scratch("cli", "plan");
     let (plan, csv, svg) = (dir.join("plan.json"), dir.join("traj.csv"), dir.join("pic.svg"));
     let (code, out, err) = run(bin()
         .arg("plan")
@@ -79,7 +66,7 @@ fn plan_writes_plan_csv_and_svg_and_they_verify() {
 
 #[test]
 fn straight_path_through_the_discriminant_is_refused_without_output() {
-    let dir = scratch("refuse");
+    let dir = scratch("cli", "refuse");
     let plan = dir.join("plan.json");
     let (code, out, err) = run(bin()
         .arg("plan")
@@ -95,7 +82,7 @@ fn straight_path_through_the_discriminant_is_refused_without_output() {
 
 #[test]
 fn bad_input_names_file_key_and_agent_and_writes_nothing() {
-    let dir = scratch("bad");
+    let dir = scratch("cli", "bad");
     let cases = [
         (
             "dup.toml",
@@ -154,7 +141,7 @@ fn bad_input_names_file_key_and_agent_and_writes_nothing() {
 
 #[test]
 fn verify_catches_a_collision_between_samples_in_a_foreign_csv() {
-    let dir = scratch("foreign");
+    let dir = scratch("cli", "foreign");
     let csv = dir.join("swap.csv");
     // Two agents swap places through the same point between t = 0 and t = 2.
     std::fs::write(&csv, "t,agent,x,y\n0,0,-1,0\n0,1,1,0\n2,0,1,0\n2,1,-1,0\n").expect("write");
@@ -175,7 +162,7 @@ fn json_summary_is_machine_readable() {
 
 #[test]
 fn agent_csv_uses_the_agents_own_index() {
-    let dir = scratch("agentcsv");
+    let dir = scratch("cli", "agentcsv");
     let plan = dir.join("plan.json");
     let (code, _, err) = run(bin()
         .arg("plan")
@@ -202,7 +189,7 @@ fn agent_csv_uses_the_agents_own_index() {
 
 #[test]
 fn continuum_3d_plan_is_small_verifies_and_serves_agents() {
-    let dir = scratch("continuum");
+    let dir = scratch("cli", "continuum");
     let (plan, csv, svg) = (dir.join("plan.json"), dir.join("traj.csv"), dir.join("pic.svg"));
     let scenario = example("continuum-block-3d.toml");
     let (code, out, err) = run(bin().arg("plan").arg(&scenario).args([
@@ -252,7 +239,7 @@ fn continuum_3d_plan_is_small_verifies_and_serves_agents() {
 
 #[test]
 fn continuum_refusals_exit_1_with_the_reason_and_no_output() {
-    let dir = scratch("continuum-refusals");
+    let dir = scratch("cli", "continuum-refusals");
     let out_file = dir.join("plan.json");
     let (code, _, err) = run(bin()
         .arg("plan")
@@ -295,7 +282,7 @@ fn continuum_refusals_exit_1_with_the_reason_and_no_output() {
 
 #[test]
 fn continuum_bad_input_names_file_key_and_agent() {
-    let dir = scratch("continuum-bad");
+    let dir = scratch("cli", "continuum-bad");
     let cases = [
         ("start = [[0,0,0],[1,0,0],[0,1]]", "agents.start[2]"),
         ("start = [[0,0],[1,0],[0,1]]\ngoal = [[0,0],[1,0]]", "agents.goal"),
@@ -315,7 +302,7 @@ fn continuum_bad_input_names_file_key_and_agent() {
 
 #[test]
 fn limits_give_the_time_optimal_law_or_the_minimum_duration() {
-    let dir = scratch("limits");
+    let dir = scratch("cli", "limits");
     let (code, out, err) = run(bin().arg("plan").arg(example("square-to-circle-limits.toml")).arg("--json"));
     assert_eq!(code, 0, "{out}{err}");
     let v: serde_json::Value = serde_json::from_str(&out).expect("json");
@@ -367,7 +354,7 @@ fn limits_give_the_time_optimal_law_or_the_minimum_duration() {
 
 #[test]
 fn track_recovers_initial_errors_and_writes_csv_and_svg() {
-    let dir = scratch("track");
+    let dir = scratch("cli", "track");
     let plan = dir.join("plan.json");
     let (code, out, err) = run(bin()
         .arg("plan")
@@ -430,7 +417,7 @@ fn track_recovers_initial_errors_and_writes_csv_and_svg() {
 
 #[test]
 fn track_continuum_plans_need_their_scenario_and_collisions_exit_1() {
-    let dir = scratch("track-continuum");
+    let dir = scratch("cli", "track-continuum");
     let scenario = example("unicycles-square-to-rectangle.toml");
     let plan = dir.join("plan.json");
     let (code, out, err) = run(bin().arg("plan").arg(&scenario).args(["--out", plan.to_str().unwrap()]));
@@ -470,7 +457,7 @@ fn track_continuum_plans_need_their_scenario_and_collisions_exit_1() {
 
 #[test]
 fn track_bad_input_exits_2_and_writes_nothing() {
-    let dir = scratch("track-bad");
+    let dir = scratch("cli", "track-bad");
     let plan = dir.join("plan.json");
     let (code, out, err) = run(bin()
         .arg("plan")
@@ -552,7 +539,7 @@ fn a_closed_stdout_ends_quietly() {
 /// are read back exactly).
 #[test]
 fn a_per_root_agent_reproduces_the_plan_file_exactly() {
-    let dir = scratch("perroot");
+    let dir = scratch("cli", "perroot");
     let (scenario, plan) = (dir.join("s.toml"), dir.join("plan.json"));
     let mut state = 99u64;
     let mut next = move || {

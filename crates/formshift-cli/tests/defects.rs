@@ -3,24 +3,12 @@
 //! must end with exit 2 and a message naming the file and the key, never a panic,
 //! never `PASS`, never a file left behind.
 
+mod common;
+use common::{bin, example, scratch};
+
 use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_formshift"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("formshift-defects-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
 
 fn run(cmd: &mut Command) -> (i32, String, String) {
     let out = cmd.output().expect("runs");
@@ -59,7 +47,7 @@ fn refused_by_every_reader(dir: &Path, name: &str, plan: &Value, key: &str) {
 
 #[test]
 fn huge_csv_coordinates_are_bad_input_not_a_panic() {
-    let dir = scratch("huge");
+    let dir = scratch("defects", "huge");
     for (x, key) in [("1e160", "x = 1e160"), ("1e308", "x = 1e308"), ("-1e200", "x = -1e200")] {
         let csv = dir.join("huge.csv");
         std::fs::write(&csv, format!("t,agent,x,y\n0,0,{x},0\n0,1,0,0\n1,0,{x},1\n1,1,0,1\n")).expect("write");
@@ -77,7 +65,7 @@ fn huge_csv_coordinates_are_bad_input_not_a_panic() {
 
 #[test]
 fn malformed_time_laws_are_refused_by_every_reader() {
-    let dir = scratch("laws");
+    let dir = scratch("defects", "laws");
     let plan = square_plan(&dir);
     let mut empty = plan.clone();
     empty["time_law"] = json!({"kind": "tabulated", "s": [], "t": [], "rate": [], "duration": 10.0});
@@ -100,7 +88,7 @@ fn malformed_time_laws_are_refused_by_every_reader() {
 
 #[test]
 fn malformed_plan_sections_are_refused_by_every_reader() {
-    let dir = scratch("sections");
+    let dir = scratch("defects", "sections");
     let plan = square_plan(&dir);
     let mut method = plan.clone();
     method["method"] = json!("teleport");
@@ -124,7 +112,7 @@ fn malformed_plan_sections_are_refused_by_every_reader() {
 
 #[test]
 fn degenerate_scenarios_plan_with_finite_figures_that_every_reader_takes() {
-    let dir = scratch("degenerate");
+    let dir = scratch("defects", "degenerate");
     let cases = [
         ("one.toml", "[[0.0, 0.0]]", "[[5.0, 5.0]]"),
         (
@@ -171,7 +159,7 @@ fn degenerate_scenarios_plan_with_finite_figures_that_every_reader_takes() {
 
 #[test]
 fn outputs_on_one_file_or_on_an_input_are_refused_before_any_work() {
-    let dir = scratch("outputs");
+    let dir = scratch("defects", "outputs");
     let x = dir.join("x.out");
     let scenario = example("square-to-line.toml");
     let x_arg = x.to_str().expect("utf-8");
@@ -219,7 +207,7 @@ fn outputs_on_one_file_or_on_an_input_are_refused_before_any_work() {
 
 #[test]
 fn sizes_that_would_run_for_days_are_refused_up_front_with_an_estimate() {
-    let dir = scratch("sizes");
+    let dir = scratch("defects", "sizes");
     let scenario = example("square-to-line.toml");
     let (code, _, err) = run(bin()
         .arg("plan")
@@ -248,7 +236,7 @@ fn sizes_that_would_run_for_days_are_refused_up_front_with_an_estimate() {
 
 #[test]
 fn start_discs_exactly_touching_are_bad_input() {
-    let dir = scratch("touch");
+    let dir = scratch("defects", "touch");
     let scenario = dir.join("touch.toml");
     std::fs::write(
         &scenario,
@@ -262,7 +250,7 @@ fn start_discs_exactly_touching_are_bad_input() {
 
 #[test]
 fn type_errors_name_their_key() {
-    let dir = scratch("keys");
+    let dir = scratch("defects", "keys");
     let base = std::fs::read_to_string(example("square-to-line.toml")).expect("example");
     let cases = [
         (base.replace("duration = 10.0", "duration = \"10\""), "duration", "invalid type"),
@@ -290,7 +278,7 @@ fn type_errors_name_their_key() {
 
 #[test]
 fn exit_1_refusals_name_the_file() {
-    let dir = scratch("exit1");
+    let dir = scratch("defects", "exit1");
     let plan = dir.join("plan.json");
     let (code, _, err) = run(bin().arg("plan").arg(example("square-to-line.toml")).arg("--out").arg(&plan));
     assert_eq!(code, 0, "{err}");

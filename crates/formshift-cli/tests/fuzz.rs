@@ -12,6 +12,8 @@
 //! The corpus is the repository's own files; failing cases are kept by proptest in
 //! `tests/fuzz.proptest-regressions`.
 
+mod common;
+use common::root;
 use formshift::path::GroupPath;
 use formshift::plan::AnyPlan;
 use proptest::prelude::*;
@@ -23,10 +25,6 @@ use std::time::{Duration, Instant};
 
 /// Longest a single case may run (the slowest shipped example plans in about a second).
 const CASE_SECONDS: u64 = 60;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn scratch() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("formshift-fuzz-{}", std::process::id()));

@@ -6,17 +6,10 @@
 //! references with `FORMSHIFT_BLESS=1 cargo test -p formshift-cli --test reference` and
 //! review the diff.
 
+mod common;
+use common::{bin, root};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_formshift"))
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn blessing() -> bool {
     std::env::var_os("FORMSHIFT_BLESS").is_some_and(|v| v == "1")

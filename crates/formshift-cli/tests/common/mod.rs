@@ -1,0 +1,30 @@
+//! Helpers shared by the command-line tests: the binary, the shipped examples and a
+//! scratch folder per test.
+
+#![allow(dead_code)] // each test file uses its own share of these
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The `formshift` binary under test.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_formshift"))
+}
+
+/// The repository's root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A shipped example by its file name.
+pub fn example(name: &str) -> PathBuf {
+    root().join("examples").join(name)
+}
+
+/// An empty folder of its own for a test: `group` names the test file, `tag` the test.
+pub fn scratch(group: &str, tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("formshift-{group}-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
