@@ -157,15 +157,12 @@ fn numbers(text: &str) -> Vec<(usize, usize)> {
 
 /// Applies a textual mutation: replace a number, drop or duplicate or swap lines,
 /// truncate, or shorten a list.
-fn mutate_text(text: &str, m: &Mutation, json: bool) -> String {
+fn mutate_text(text: &str, m: &Mutation) -> String {
     let lines: Vec<&str> = text.lines().collect();
     let line = m.at % lines.len().max(1);
-    let value = match INJECTED[m.value] {
-        // JSON has no nan or inf: its readers meet them as bare words.
-        v if json => v.to_string(),
-        "\"x\"" => "\"x\"".into(),
-        v => v.to_string(),
-    };
+    // The same words in every format (JSON has no nan or inf: its readers meet them
+    // as bare words, which they must refuse).
+    let value = INJECTED[m.value];
     match m.kind {
         0 | 1 => {
             let spans = numbers(text);
@@ -320,7 +317,7 @@ proptest! {
         let files = corpus("scenario");
         let source = &files[file % files.len()];
         let json = source.extension().is_some_and(|e| e == "json");
-        let text = mutate_text(&read(source), &m, json);
+        let text = mutate_text(&read(source), &m);
         let stem = format!("s{}-{}", std::process::id(), file);
         let scenario = case_file(&format!("{stem}.{}", if json { "json" } else { "toml" }), &text);
         let plan = scratch().join(format!("{stem}.plan.json"));
@@ -344,7 +341,7 @@ proptest! {
             mutate_json(&mut doc, &m);
             serde_json::to_string_pretty(&doc).expect("json")
         } else {
-            mutate_text(&original, &m, true)
+            mutate_text(&original, &m)
         };
         let plan = case_file(&format!("p{}-{file}.json", std::process::id()), &text);
         let scenario = root().join("examples").join(format!(
@@ -368,7 +365,7 @@ proptest! {
     fn mutated_csvs(file in 0usize..64, m in mutation()) {
         let files = corpus("csv");
         let source = &files[file % files.len()];
-        let text = mutate_text(&read(source), &m, false);
+        let text = mutate_text(&read(source), &m);
         let csv = case_file(&format!("c{}-{file}.csv", std::process::id()), &text);
         let (code, out, err) = run(&[Path::new("verify"), &csv], &[])?;
         if code == 2 {

@@ -601,14 +601,17 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
     let (local_start, local_goal) = translation.relative(start, goal);
     let mut planned = plan_in_frame(&local_start, &local_goal, options)?;
     let path = std::mem::replace(&mut planned.path, placeholder_path());
-    // The ends exactly as given (adding the centroids back can round the last bit).
-    let (knots, n, mut positions, derivatives) = translation.apply(path).into_parts();
+    // To world coordinates, with the ends exactly as given (adding the centroids back
+    // can round the last bit), checked once.
+    let (knots, n, mut positions, mut derivatives) = path.into_parts();
+    translation.add_to(&knots, n, &mut positions, &mut derivatives);
     let last = (knots.len() - 1) * n;
     positions[..n].copy_from_slice(start);
     for (j, &g) in planned.goal_of.iter().enumerate() {
         positions[last + j] = goal[g];
     }
-    planned.path = HermitePath::try_new(knots, n, positions, derivatives).expect("the same path with its ends as given");
+    planned.path = HermitePath::try_new(knots, n, positions, derivatives)
+        .expect("the tracked path moved by the centroids, within the coordinates' range");
     planned.shared.start = start.to_vec();
     planned.shared.goal = goal.to_vec();
     planned.shared.translation = Some(translation);
