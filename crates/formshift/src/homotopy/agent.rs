@@ -10,7 +10,8 @@
 use super::kernel::ScaledComplex;
 use super::kernel::{robust_inv, Endpoints, Homotopy};
 use super::per_root::{track_root, RootProblem, RootStart};
-use super::tracker::{end_residue, hermite, nearest_of, nearest_other_distance, start_residue, Reduced, RootTrackingOptions};
+use super::problem::{end_residue, nearest_of, nearest_other_distance, start_residue, Reduced, RootTrackingOptions};
+use super::tracked::hermite;
 use super::Normalisation;
 use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};

@@ -10,7 +10,7 @@
 //! so no coefficient is ever expanded; the degree of W comes from the power sums.
 
 use super::kernel::ScaledComplex;
-use super::tracker::Reduced;
+use super::problem::Reduced;
 use num_complex::Complex64 as C64;
 
 /// Largest group for which the check runs by default (it costs O(n²) per sweep

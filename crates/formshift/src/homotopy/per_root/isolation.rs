@@ -1,0 +1,404 @@
+//! The per-root certificate: one O(n) pass gives φ and its Taylor bounds at a point,
+//! from which an isolating disc (Rouché) and a tube along the path are built.
+
+use super::super::kernel::{root_pass, Endpoints};
+use num_complex::Complex64 as C64;
+use std::f64::consts::{PI, TAU};
+
+/// Inequalities of the certificate must hold with this factor to spare (the sums
+/// behind them are computed in floating point).
+pub(crate) const SAFETY: f64 = 0.99;
+
+/// Which start or goal point is nearest to an evaluation point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum EndPoint {
+    /// Start point `a[k]`.
+    Start(usize),
+    /// Goal point `b[k]`.
+    Goal(usize),
+}
+
+/// What one O(n) pass over the start and goal points gives at z.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Local {
+    /// φ(z) = Log(κ P_b/P_a), principal branch: zero at a root.
+    pub residual: C64,
+    /// φ'(z) = Σ 1/(z - b) - Σ 1/(z - a).
+    pub g1: C64,
+    /// φ''(z) = Σ 1/(z - a)² - Σ 1/(z - b)².
+    pub g2: C64,
+    /// The nearest start or goal point.
+    pub nearest: EndPoint,
+    /// Its term 1/(z - p) (as it enters Σ 1/(z - ·), without φ's sign).
+    pub nearest_inv: C64,
+    /// Its distance.
+    pub d1: f64,
+    /// Distance of the second-nearest start or goal point.
+    pub d2: f64,
+    /// Σ 1/|z - p|² over all start and goal points but the nearest.
+    pub s2_rest: f64,
+    /// An upper bound on Σ 1/|z - p|³ over all start and goal points but the nearest.
+    pub s3_rest: f64,
+}
+
+impl Local {
+    /// The nearest point's code for [`root_pass`]: 2k for a_k, 2k + 1 for b_k.
+    pub fn code(&self) -> usize {
+        match self.nearest {
+            EndPoint::Start(k) => 2 * k,
+            EndPoint::Goal(k) => 2 * k + 1,
+        }
+    }
+
+    /// Halley's correction at z (cubic convergence: the pass gives φ'' anyway, and
+    /// from a predictor error of a tenth of the gap two passes reach 1e-12 where
+    /// Newton's method needs four). It is applied to φ itself away from the start and
+    /// goal points, and next to one of them (κ P_b/P_a = e^φ then grows like
+    /// 1/(z - a) or falls like z - b) to the function that is linear there, `e^{-φ} - 1`
+    /// or `e^φ - 1`, so that an iterate many times too far from, or too close to, the
+    /// point is corrected in one step instead of overshooting. Far from a root, where
+    /// Halley's denominator is not near 1, Newton's step is taken.
+    /// Returns the correction and whether it is Halley's (cubic) step.
+    pub fn correction(&self) -> (C64, bool) {
+        let dominated = self.d1 < 0.5 * self.d2;
+        let phi = C64::new(self.residual.re.clamp(-700.0, 700.0), self.residual.im);
+        let curvature = self.g2 / self.g1;
+        // Newton's step F/F' and F''/F' for the chosen F(φ).
+        let (newton, bend) = match self.nearest {
+            // F = e^{-φ} - 1: F/F' = (e^φ - 1)/φ', F''/F' = φ''/φ' - φ'.
+            EndPoint::Start(_) if dominated => ((phi.exp() - 1.0) / self.g1, curvature - self.g1),
+            // F = e^φ - 1: F/F' = (1 - e^{-φ})/φ', F''/F' = φ''/φ' + φ'.
+            EndPoint::Goal(_) if dominated => ((1.0 - (-phi).exp()) / self.g1, curvature + self.g1),
+            _ => (self.residual / self.g1, curvature),
+        };
+        let half = 0.5 * newton * bend;
+        if half.norm() <= 0.5 {
+            (newton / (1.0 - half), true)
+        } else {
+            (newton, false)
+        }
+    }
+}
+
+/// The O(n) pass at z for `κ = exp(ln_kappa + i arg_kappa)`; `None` if z is exactly
+/// on a start or goal point. `hint` is the code of the point expected nearest
+/// ([`Local::code`] of the last pass).
+pub(crate) fn local(ends: &Endpoints, ln_kappa: f64, arg_kappa: f64, z: C64, hint: usize) -> Option<Local> {
+    let pass = root_pass(ends, z, hint);
+    let arg = pass.ratio.mantissa.arg() + arg_kappa;
+    let residual = C64::new(pass.ratio.ln_abs() + ln_kappa, arg - TAU * (arg / TAU).round());
+    let g1 = pass.sb - pass.sa;
+    let k = pass.nearest / 2;
+    let (nearest, p) = if pass.nearest % 2 == 0 {
+        (EndPoint::Start(k), C64::new(ends.a_re[k], ends.a_im[k]))
+    } else {
+        (EndPoint::Goal(k), C64::new(ends.b_re[k], ends.b_im[k]))
+    };
+    let finite = |c: C64| c.re.is_finite() && c.im.is_finite();
+    if !(finite(residual) && finite(g1) && finite(pass.g2) && pass.nearest_q > 0.0 && pass.s3_rest.is_finite()) {
+        return None;
+    }
+    Some(Local {
+        residual,
+        g1,
+        g2: pass.g2,
+        nearest,
+        nearest_inv: (z - p).inv(),
+        d1: pass.nearest_q.sqrt(),
+        d2: pass.second_q.sqrt(),
+        s2_rest: pass.s2_rest,
+        s3_rest: pass.s3_rest,
+    })
+}
+
+/// The largest radius found (at most `cap`) of a disc about the evaluation point that
+/// holds exactly one root of the homotopy; 0 if none is found.
+///
+/// Two certificates, both by Rouché's theorem:
+/// - a disc free of start and goal points, where φ is analytic: with
+///   `ε = |φ(z)| + ρ²|φ''(z)|/2 + ρ³ M₃/6` (M₃ bounds |φ'''| on the disc by
+///   `2 Σ 1/(|z - p| - ρ)³`), `ε < ρ|φ'(z)|` gives φ exactly one zero in the disc, and
+///   `ρ|φ'(z)| + ε < 2π` keeps φ off every other multiple of 2πi;
+/// - a disc holding only the nearest point p, where the homotopy is, up to a factor
+///   without zeros there, `(ζ - p) - c E(ζ)` with E free of zeros and poles; it has
+///   exactly one zero if `|c E(ζ)| < |ζ - p|` on the circle, bounded through
+///   `|E(ζ)/E(z)| ≤ exp(ρ|(ln E)'(z)| + ρ² M₂/2)`.
+pub(crate) fn isolating_radius(l: &Local, cap: f64) -> f64 {
+    radius_off_points(l, cap).max(radius_around_nearest(l, cap))
+}
+
+/// The largest `ρ` in `(0, hi]` with `ok(ρ)` found by halving then bisection; 0 if none.
+fn largest_where(ok: impl Fn(f64) -> bool, hi: f64, lowest: f64) -> f64 {
+    if !(hi > 0.0) {
+        return 0.0;
+    }
+    if ok(hi) {
+        return hi;
+    }
+    let mut lo = hi;
+    loop {
+        lo *= 0.5;
+        if lo < lowest {
+            return 0.0;
+        }
+        if ok(lo) {
+            break;
+        }
+    }
+    let mut up = 2.0 * lo;
+    for _ in 0..8 {
+        let mid = (lo * up).sqrt();
+        if ok(mid) {
+            lo = mid;
+        } else {
+            up = mid;
+        }
+    }
+    lo
+}
+
+fn radius_off_points(l: &Local, cap: f64) -> f64 {
+    let g1 = l.g1.norm();
+    let g2 = l.g2.norm();
+    let r = l.residual.norm();
+    let d1 = l.d1;
+    let s3 = l.s3_rest + 1.0 / (d1 * d1 * d1);
+    let ok = |rho: f64| {
+        let m3 = 2.0 * s3 / (1.0 - rho / d1).powi(3);
+        let eps = r + 0.5 * rho * rho * g2 + rho * rho * rho * m3 / 6.0;
+        eps < SAFETY * rho * g1 && rho * g1 + eps < SAFETY * TAU
+    };
+    let hi = cap.min(SAFETY * d1).min(PI / g1);
+    largest_where(ok, hi, 1e-6 * hi)
+}
+
+fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
+    let (d1, d2) = (l.d1, l.d2);
+    if !(d1 < 0.5 * d2) {
+        return 0.0;
+    }
+    // ln E without the nearest point's factor; c E(z) = (z - p) ω^{±1}, |ω| = e^{Re φ}.
+    let (e1, c) = match l.nearest {
+        EndPoint::Start(_) => (l.g1 + l.nearest_inv, d1 * l.residual.re.exp()),
+        EndPoint::Goal(_) => (l.nearest_inv - l.g1, d1 * (-l.residual.re).exp()),
+    };
+    let e1 = e1.norm();
+    let ok = |rho: f64| {
+        let m2 = l.s2_rest / (1.0 - rho / d2).powi(2);
+        let bound = c * (rho * e1 + 0.5 * rho * rho * m2).exp();
+        rho > d1 && bound < SAFETY * (rho - d1)
+    };
+    largest_where(ok, cap.min(SAFETY * d2), 2.0 * d1)
+}
+
+/// A certificate for a whole step: the rectangle
+/// `W = [-Δ - m, m] × [-m, m]` in the coordinate `w(ξ) = φ(c) + Φ'(ξ_c)(ξ - ξ_c)` of a
+/// pass at c (at the knot's μ₀) holds exactly one root of the homotopy for every μ in
+/// `[μ₀, μ₀ + Δ]`, for every `Δ ≤ reach`. Here ξ is a conformal coordinate and
+/// `Φ(ξ) = φ(ζ(ξ))`: ζ itself away from the start and goal points, or `ln(ζ - p)` next
+/// to the nearest of them, p, where the root moves as e^{±μ} about p and Φ is nearly
+/// linear in ξ.
+///
+/// Why: at μ = μ₀ + τ the homotopy's zeros are the zeros of `Φ + τ` (mod 2πi). On the
+/// boundary of W, `|w + τ| ≥ m` for τ in `[0, Δ]`, while `|Φ - w| ≤ E(δ) < m`, with
+/// `E(δ) = δ²|Φ''(ξ_c)|/2 + δ³ M₃/6` over the disc of radius δ about ξ_c that holds W
+/// (M₃ bounds |Φ'''| there; W keeps clear of every start and goal point): by Rouché's
+/// theorem `Φ + τ` has exactly one zero in W, none on its boundary, and
+/// `|Im(Φ + τ)| < m + E < 2π` keeps out the other multiples of 2πi. So the root inside
+/// W moves continuously with μ and never leaves W: the root found in W at μ₀ + Δ is the
+/// continuation of the one at μ₀, however far it moved. The neighbours of a root lie
+/// across its path (along the level curve of |P_b/P_a|, 2π/|φ'| away), the path runs
+/// along the real axis of w: W is long where the disc of [`isolating_radius`] is held
+/// to π/|φ'| by the neighbours, and a step can move the root many gaps along its path.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tube {
+    /// The coordinate ξ: `None` for ζ itself, `Some(p)` for `ln(ζ - p)`.
+    pivot: Option<C64>,
+    /// ξ at the pass point c.
+    centre: C64,
+    /// φ(c) at μ₀.
+    residual: C64,
+    /// dΦ/dξ at c.
+    slope: C64,
+    /// The margin m.
+    margin: f64,
+    /// The longest certified step Δ in μ.
+    pub reach: f64,
+    /// |φ'(c)|: the root moves about 1/|φ'| per unit of μ.
+    pub speed: f64,
+}
+
+/// Margins tried for a tube: a wide one where the Taylor remainder limits the length,
+/// narrower ones where the nearest start or goal point does (each needs `m < π`).
+const TUBE_MARGINS: [f64; 4] = [0.98 * PI, 0.5 * PI, 0.25 * PI, 0.125 * PI];
+
+/// The best (margin, reach) over [`TUBE_MARGINS`]: `clear` is the largest distance in w
+/// from φ(c) that W's bounding disc may reach, `r = |φ(c)|`, and `ok(step, margin)` is
+/// the remainder condition (which only fails more as the step grows). A reach of
+/// `enough` is not searched beyond: the widest margin that reaches it is taken.
+fn longest_tube(clear: f64, r: f64, enough: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None;
+    for margin in TUBE_MARGINS {
+        // The step at which W's farthest corner (-Δ - m, ±m), |w| ≤ corner + r from
+        // φ(c), reaches `clear`.
+        let corner = clear - r;
+        let cleared = (corner * corner - margin * margin).max(0.0).sqrt() - margin;
+        // A margin that cannot reach past the best so far is not searched.
+        let best_reach = best.map_or(0.0, |b| b.1);
+        if !(cleared > best_reach) || !ok(best_reach, margin) {
+            continue;
+        }
+        let far = cleared.min(enough);
+        let reach = if ok(far, margin) {
+            if far == enough {
+                return Some((margin, far));
+            }
+            far
+        } else {
+            let (mut lo, mut hi) = (0.0, far);
+            for _ in 0..7 {
+                let mid = 0.5 * (lo + hi);
+                if ok(mid, margin) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        if reach > best_reach {
+            best = Some((margin, reach));
+        }
+    }
+    best
+}
+
+/// Distance in w from φ(c) to the farthest corner of W for a step Δ.
+fn corner(step: f64, margin: f64) -> f64 {
+    ((step + margin) * (step + margin) + margin * margin).sqrt()
+}
+
+impl Tube {
+    /// A tube from the pass `l` at `centre`, keeping a distance `cap` from agents that
+    /// never move; `nearest` is the nearest start or goal point, p. The tube in ζ if it
+    /// reaches `wanted`, else the longer of it and the tube in ln(ζ - p) (which costs
+    /// exponentials to build); `None` if neither reaches forward at all. A reach of
+    /// `enough` (at least `wanted`) is not searched beyond.
+    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64, wanted: f64, enough: f64) -> Option<Tube> {
+        let plain = Self::plain(l, centre, nearest, cap, enough);
+        if plain.is_some_and(|t| t.reach >= wanted) {
+            return plain;
+        }
+        let log = Self::about_nearest(l, centre, nearest, cap, enough);
+        match (plain, log) {
+            (Some(a), Some(b)) => Some(if b.reach > a.reach { b } else { a }),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// The tube in ζ. |φ'''| on W is bounded by `2/dist(p, W)³` for the nearest point p
+    /// (its exact distance from the rectangle, which may pass it by) and by
+    /// `2 Σ 1/(|q - c| - δ)³` for the others (all at least the second-nearest distance
+    /// from c): W is long where φ is nearly linear along it.
+    fn plain(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
+        let (g1, g2, r, d2) = (l.g1.norm(), l.g2.norm(), l.residual.norm(), l.d2);
+        if !(g1 > 0.0 && g1.is_finite() && cap > 0.0) {
+            return None;
+        }
+        // The nearest point in the coordinate w.
+        let wp = l.residual + l.g1 * (nearest - centre);
+        let ok = |step: f64, margin: f64| {
+            let delta = (corner(step, margin) + r) / g1;
+            let dx = (-step - margin - wp.re).max(wp.re - margin).max(0.0);
+            let dy = (wp.im.abs() - margin).max(0.0);
+            let to_nearest2 = (dx * dx + dy * dy) / (g1 * g1);
+            let rest = 1.0 - delta / d2;
+            // |φ(c)| < m puts c inside W, so the Taylor remainder's segments from c stay in W.
+            if !(to_nearest2 > 0.0 && rest > 0.0 && r < margin) {
+                return false;
+            }
+            let m3 = 2.0 / (to_nearest2 * to_nearest2.sqrt()) + 2.0 * l.s3_rest / (rest * rest * rest);
+            0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
+        };
+        let (margin, reach) = longest_tube(SAFETY * d2.min(cap) * g1, r, enough, ok)?;
+        Some(Tube {
+            pivot: None,
+            centre,
+            residual: l.residual,
+            slope: l.g1,
+            margin,
+            reach,
+            speed: g1,
+        })
+    }
+
+    /// The tube in ξ = ln(ζ - p). With φ = ±ln(ζ - p) + ψ(ζ), `Φ''' = qψ' + 3q²ψ'' + q³ψ'''`
+    /// (q = ζ - p), bounded on W through `|q| ≤ |c - p| e^δ`, `|ζ - c| ≤ |c - p|(e^δ - 1)`
+    /// and the other points' sums (ψ'(c) is exact: φ'(c) less the nearest point's term).
+    /// W must keep clear of the other points, and δ < π makes ξ ↦ ζ one-to-one on it.
+    fn about_nearest(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
+        let q = centre - nearest;
+        let q_abs = q.norm();
+        let slope = q * l.g1;
+        let (s1, s2, r, d2) = (slope.norm(), (slope + q * q * l.g2).norm(), l.residual.norm(), l.d2);
+        if !(s1 > 0.0 && s1.is_finite() && q_abs > 0.0 && cap > 0.0) {
+            return None;
+        }
+        // φ = σ ln(ζ - p) + ψ: σ = -1 for a start point, +1 for a goal point.
+        let rest_slope = match l.nearest {
+            EndPoint::Start(_) => l.g1 + l.nearest_inv,
+            EndPoint::Goal(_) => l.g1 - l.nearest_inv,
+        }
+        .norm();
+        let ok = |step: f64, margin: f64| {
+            let delta = (corner(step, margin) + r) / s1;
+            let grown = delta.exp();
+            let reach = q_abs * (grown - 1.0);
+            let rest = 1.0 - reach / d2;
+            if !(delta < SAFETY * PI && reach < SAFETY * cap && rest > 0.0 && r < margin) {
+                return false;
+            }
+            let q_max = q_abs * grown;
+            let b2 = l.s2_rest / (rest * rest);
+            let b3 = 2.0 * l.s3_rest / (rest * rest * rest);
+            let b1 = rest_slope + reach * b2;
+            let m3 = q_max * (b1 + q_max * (3.0 * b2 + q_max * b3));
+            0.5 * delta * delta * s2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
+        };
+        // The bounding disc in ξ may reach ln(1 + min(d2, cap)/|q|) (there ζ reaches
+        // the other points) and π.
+        let clear = (SAFETY * d2.min(cap) / q_abs).ln_1p().min(SAFETY * PI) * s1;
+        let (margin, reach) = longest_tube(clear, r, enough, ok)?;
+        Some(Tube {
+            pivot: Some(nearest),
+            centre: q.ln(),
+            residual: l.residual,
+            slope,
+            margin,
+            reach,
+            speed: l.g1.norm(),
+        })
+    }
+
+    /// Whether the tube is in ln(ζ - p): the root then moves as e^{±μ} about p.
+    pub(crate) fn about_point(&self) -> bool {
+        self.pivot.is_some()
+    }
+
+    /// Whether a point within `error` of z is inside the tube of a step `step ≤ reach`.
+    pub(crate) fn holds(&self, z: C64, step: f64, error: f64) -> bool {
+        let (xi, error) = match self.pivot {
+            None => (z, error),
+            Some(p) => {
+                let q = z - p;
+                let xi = q.ln();
+                // The branch next to the centre's.
+                let turns = ((xi.im - self.centre.im) / TAU).round();
+                (xi - C64::new(0.0, TAU * turns), error / (q.norm() - error).max(0.0))
+            }
+        };
+        let w = self.residual + self.slope * (xi - self.centre);
+        let inner = self.margin - self.slope.norm() * error;
+        step <= self.reach && w.re > -step - inner && w.re < inner && w.im.abs() < inner
+    }
+}
