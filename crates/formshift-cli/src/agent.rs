@@ -4,10 +4,7 @@ use crate::input::*;
 use crate::output::*;
 use crate::summary::*;
 use crate::{bad_input, infeasible, Failure};
-use formshift::continuum::{self, AffineFormation};
-use formshift::homotopy::{self, agent_path};
-use formshift::path::{HermitePath, Point};
-use formshift::plan::{AnyPlan, ContinuumPlanFile, HomotopyPlanFile};
+use formshift::plan::{AgentSpec, AnyPlan, UseError};
 use formshift::trajectory::write_csv_with_ids;
 use std::path::{Path, PathBuf};
 
@@ -50,161 +47,125 @@ fn run_agent(
     check_samples(samples)?;
     let inputs: Vec<&Path> = std::iter::once(plan_path).chain(scenario).collect();
     distinct_outputs(&inputs, &[("--csv", &csv)])?;
-    match load_plan(plan_path)? {
-        AnyPlan::Homotopy(plan) => {
-            let Some(index) = index else {
-                return Err(bad_input(format!("{}: a homotopy plan needs --index", plan_path.display())));
-            };
-            if start.is_some() || scenario.is_some() {
+    let plan = load_plan(plan_path)?;
+    let who = Who { index, start, scenario };
+    match plan.dimension() {
+        2 => run_agent_in::<2>(plan_path, &plan, who, csv, samples),
+        _ => run_agent_in::<3>(plan_path, &plan, who, csv, samples),
+    }
+}
+
+/// How the user named the agent: by index, by its own start, or by index in a scenario.
+struct Who<'a> {
+    index: Option<usize>,
+    start: Option<&'a str>,
+    scenario: Option<&'a Path>,
+}
+
+impl Who<'_> {
+    /// The agent, as the plan needs it named.
+    fn spec<const D: usize>(&self, plan_path: &Path, plan: &AnyPlan) -> Result<AgentSpec<D>, Failure> {
+        let method = plan.method();
+        if plan.holds_start() {
+            if self.start.is_some() || self.scenario.is_some() {
                 return Err(bad_input(format!(
-                    "{}: a homotopy plan holds every start position: give --index only",
+                    "{}: a {method} plan holds every start position: give --index only",
                     plan_path.display()
                 )));
             }
-            run_agent_homotopy(plan_path, &plan, index, csv, samples)
+            let Some(index) = self.index else {
+                return Err(bad_input(format!("{}: a {method} plan needs --index", plan_path.display())));
+            };
+            return Ok(AgentSpec::Index(index));
         }
-        AnyPlan::Continuum(plan) => match plan.dimension {
-            2 => run_agent_continuum::<2>(plan_path, &plan, index, start, scenario, csv, samples),
-            _ => run_agent_continuum::<3>(plan_path, &plan, index, start, scenario, csv, samples),
-        },
-    }
-}
-
-pub(crate) fn run_agent_continuum<const D: usize>(
-    plan_path: &Path,
-    plan: &ContinuumPlanFile,
-    index: Option<usize>,
-    start: Option<&str>,
-    scenario: Option<&Path>,
-    csv: Option<PathBuf>,
-    samples: usize,
-) -> Result<(), Failure> {
-    let map = plan
-        .affine_map::<D>()
-        .map_err(|e| bad_input(format!("{}: {e}", plan_path.display())))?;
-    let (me, id): (Point<D>, usize) = match (start, index, scenario) {
-        (Some(text), None, None) => {
-            let values: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
-            match values {
-                Ok(v) if v.len() == D && v.iter().all(|x| x.is_finite()) => (std::array::from_fn(|i| v[i]), 0),
-                _ => {
-                    return Err(bad_input(format!(
+        match (self.start, self.index, self.scenario) {
+            (Some(text), None, None) => {
+                let values: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
+                match values {
+                    Ok(v) if v.len() == D && v.iter().all(|x| x.is_finite()) => Ok(AgentSpec::At {
+                        start: std::array::from_fn(|i| v[i]),
+                        index: None,
+                    }),
+                    _ => Err(bad_input(format!(
                         "--start: expected {D} finite numbers separated by commas (the plan is {D}-D), got \"{text}\""
-                    )))
+                    ))),
                 }
             }
+            (None, Some(k), Some(path)) => {
+                let formation = scenario_start::<D>(path)?;
+                let Some(&p) = formation.get(k) else {
+                    return Err(bad_input(format!(
+                        "{}: --index: agent {k} does not exist (the scenario has {})",
+                        path.display(),
+                        count(formation.len(), "agent")
+                    )));
+                };
+                Ok(AgentSpec::At { start: p, index: Some(k) })
+            }
+            _ => {
+                let e = UseError::StartNeeded {
+                    method: method.to_string(),
+                };
+                Err(bad_input(format!(
+                    "{}: {e}: give --start x,y[,z], or --index with --scenario",
+                    plan_path.display()
+                )))
+            }
         }
-        (None, Some(k), Some(path)) => {
-            let formation = continuum_start::<D>(path)?;
-            let Some(&p) = formation.get(k) else {
-                return Err(bad_input(format!(
-                    "{}: --index: agent {k} does not exist (the scenario has {})",
-                    path.display(),
-                    count(formation.len(), "agent")
-                )));
-            };
-            (p, k)
-        }
-        _ => {
-            return Err(bad_input(format!(
-                "{}: a continuum plan holds no agent positions (it is the map alone): give --start x,y[,z], or --index with --scenario",
-                plan_path.display()
-            )))
-        }
-    };
+    }
+}
+
+/// One agent's motion from the shared plan and its own start, printed and written.
+fn run_agent_in<const D: usize>(plan_path: &Path, plan: &AnyPlan, who: Who, csv: Option<PathBuf>, samples: usize) -> Result<(), Failure> {
+    let spec = who.spec::<D>(plan_path, plan)?;
+    let name = plan_path.display();
     let started = std::time::Instant::now();
-    let law = plan.time_law.clone();
-    let end = continuum::agent_position(&map, &law, &me, law.duration());
+    let mine = plan.agent_motion::<D>(spec).map_err(|e| match e {
+        UseError::Agent { .. } => infeasible(format!("{name}: {e}")),
+        _ => bad_input(format!("{name}: {e}")),
+    })?;
     let seconds = started.elapsed().as_secs_f64();
+    let law = mine.motion.law();
+    match mine.index {
+        Some(k) if plan.holds_start() => println!(
+            "formshift agent {k} of {}: computed from the shared plan and its own start alone",
+            plan.agents()
+        ),
+        Some(k) => println!("formshift agent {k}: computed from the shared plan and its own start alone"),
+        None => println!("formshift agent: computed from the shared plan and its own start alone"),
+    }
+    println!("  {}, {}", mine.how, time_text(seconds));
+    let goal = mine.goal.map_or(String::new(), |g| format!(" (goal point {g})"));
     println!(
-        "formshift agent: computed from the shared map ({} numbers) and its own start alone",
-        map_size(&plan.map)
+        "  start {} → end {}{goal} at t = {:.4} s",
+        fmt_vec(&mine.start),
+        fmt_vec(&mine.end),
+        law.duration()
     );
-    println!(
-        "  start {} → end {} at t = {:.4} s ({:.3} µs)",
-        fmt_vec(&me),
-        fmt_vec(&end),
-        law.duration(),
-        seconds * 1e6
-    );
+    if let Some(d) = mine.deviation {
+        println!("  largest distance from the centralised plan at the knots: {d:.3e}");
+    }
+    if let (Some(own), Some(planned)) = (mine.goal, mine.planned_goal) {
+        if own != planned {
+            return Err(infeasible(format!(
+                "{name}: agent {} reached goal {own} but the centralised plan has goal {planned}",
+                mine.index.unwrap_or(0)
+            )));
+        }
+    }
     if let Some(path) = csv {
-        let single = [me];
-        let formation = AffineFormation { map: &map, start: &single };
         let mut bytes = Vec::new();
-        write_csv_with_ids(&mut bytes, &formation, &law, samples, &[id]).expect("writing to memory cannot fail");
+        write_csv_with_ids(&mut bytes, &mine.motion, law, samples, &[mine.index.unwrap_or(0)]).expect("writing to memory cannot fail");
         write_all(vec![(path, bytes)])?;
     }
     Ok(())
 }
 
-pub(crate) fn map_size(spec: &formshift::continuum::MapSpec) -> usize {
-    match spec {
-        formshift::continuum::MapSpec::Polar {
-            center,
-            shift,
-            generator,
-            log_stretch,
-        } => center.len() + shift.len() + generator.iter().map(Vec::len).sum::<usize>() + log_stretch.iter().map(Vec::len).sum::<usize>(),
-        formshift::continuum::MapSpec::Polynomial { q, b } => {
-            q.iter().flatten().map(Vec::len).sum::<usize>() + b.iter().map(Vec::len).sum::<usize>()
-        }
+/// A short duration in the unit that reads best.
+fn time_text(seconds: f64) -> String {
+    if seconds < 1e-3 {
+        format!("{:.3} µs", seconds * 1e6)
+    } else {
+        format!("{:.3} ms", seconds * 1e3)
     }
-}
-
-pub(crate) fn run_agent_homotopy(
-    plan_path: &Path,
-    plan: &HomotopyPlanFile,
-    index: usize,
-    csv: Option<PathBuf>,
-    samples: usize,
-) -> Result<(), Failure> {
-    let shared = plan.shared().ok_or_else(|| {
-        bad_input(format!(
-            "{}: the plan has no homotopy section (method \"{}\")",
-            plan_path.display(),
-            plan.method
-        ))
-    })?;
-    let started = std::time::Instant::now();
-    let mine = agent_path(&shared, index).map_err(|e| match e {
-        homotopy::AgentError::NoSuchAgent { .. } => bad_input(format!("{}: --index: {e}", plan_path.display())),
-        _ => infeasible(format!("{}: agent {index}: {e}", plan_path.display())),
-    })?;
-    let seconds = started.elapsed().as_secs_f64();
-    let n = plan.path.agents();
-    let mut deviation: f64 = 0.0;
-    for (i, p) in mine.positions.iter().enumerate() {
-        let q = plan.path.positions()[i * n + index];
-        deviation = deviation.max(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt());
-    }
-    println!("formshift agent {index} of {n}: computed from the shared plan and its own start alone");
-    println!(
-        "  start ({:.6}, {:.6}) → goal {} at ({:.6}, {:.6})",
-        plan.start[index][0], plan.start[index][1], mine.goal, plan.goal[mine.goal][0], plan.goal[mine.goal][1]
-    );
-    let how = match shared.tracking {
-        homotopy::Tracking::PerRoot => "its own root tracked again step by step, as the planner did",
-        homotopy::Tracking::Joint => "its root converged at each knot",
-    };
-    println!(
-        "  {} knots, {} O(n) corrector iterations ({how}), {:.3} ms",
-        mine.knots.len(),
-        mine.newton_iterations,
-        seconds * 1e3
-    );
-    println!("  largest distance from the centralised plan at the knots: {deviation:.3e}");
-    if mine.goal != plan.goal_of[index] {
-        return Err(infeasible(format!(
-            "agent {index} reached goal {} but the centralised plan has goal {}",
-            mine.goal, plan.goal_of[index]
-        )));
-    }
-    if let Some(path) = csv {
-        let single = HermitePath::try_new(mine.knots.clone(), 1, mine.positions.clone(), mine.derivatives.clone())
-            .map_err(|e| infeasible(format!("{}: agent {index}: its own path is not valid: {e}", plan_path.display())))?;
-        let mut bytes = Vec::new();
-        write_csv_with_ids(&mut bytes, &single, &plan.time_law, samples, &[index]).expect("writing to memory cannot fail");
-        write_all(vec![(path, bytes)])?;
-    }
-    Ok(())
 }

@@ -3,7 +3,7 @@
 use crate::{bad_input, Failure};
 use formshift::path::Point;
 use formshift::plan::AnyPlan;
-use formshift::scenario::{AnyScenario, ContinuumProblem, Format};
+use formshift::scenario::{AnyScenario, Format};
 use std::path::Path;
 
 pub(crate) fn read(path: &Path) -> Result<String, Failure> {
@@ -21,21 +21,12 @@ pub(crate) fn load_plan(path: &Path) -> Result<AnyPlan, Failure> {
     AnyPlan::from_json(&text).map_err(|e| bad_input(format!("{}: {e}", path.display())))
 }
 
-/// The start formation of a continuum scenario in `D` dimensions.
-pub(crate) fn continuum_start<const D: usize>(path: &Path) -> Result<Vec<Point<D>>, Failure> {
-    let name = path.display();
-    match load_scenario(path)? {
-        AnyScenario::Continuum(c) => {
-            let start: Option<Vec<Point<D>>> = match &c.problem {
-                ContinuumProblem::Planar(s) => convert(&s.start),
-                ContinuumProblem::Spatial(s) => convert(&s.start),
-            };
-            start.ok_or_else(|| bad_input(format!("{name}: agents.start: the formation is not {D}-D like the plan")))
-        }
-        AnyScenario::Homotopy(_) => Err(bad_input(format!("{name}: method: a continuum plan needs a continuum scenario"))),
-    }
-}
-
-pub(crate) fn convert<const A: usize, const B: usize>(points: &[Point<A>]) -> Option<Vec<Point<B>>> {
-    (A == B).then(|| points.iter().map(|p| std::array::from_fn(|i| p[i])).collect())
+/// The start formation of a scenario in `D` dimensions (for plans that hold none).
+pub(crate) fn scenario_start<const D: usize>(path: &Path) -> Result<Vec<Point<D>>, Failure> {
+    load_scenario(path)?.start_formation::<D>().ok_or_else(|| {
+        bad_input(format!(
+            "{}: agents.start: the formation is not {D}-D like the plan",
+            path.display()
+        ))
+    })
 }

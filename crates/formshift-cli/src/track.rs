@@ -1,11 +1,10 @@
 //! `formshift track`: unicycles follow a plan with Kanayama's law.
 
-use crate::input::{continuum_start, load_plan};
+use crate::input::{load_plan, scenario_start};
 use crate::output::{check_rows, check_samples, distinct_outputs, write_all};
 use crate::{bad_input, infeasible, render, Failure};
-use formshift::continuum::AffineFormation;
 use formshift::path::GroupPath;
-use formshift::plan::AnyPlan;
+use formshift::plan::UseError;
 use formshift::timing::TimeLaw;
 use formshift::track::{self, Gains, Pose, TrackError, TrackOptions, TrackReport, Tracking, UnicycleLimits};
 use formshift::trajectory::write_sampled_csv;
@@ -146,44 +145,43 @@ pub(crate) fn run(args: TrackArgs) -> Result<(), Failure> {
         limits,
         args: &args,
     };
-    match load_plan(&args.plan)? {
-        AnyPlan::Homotopy(plan) => {
-            if args.scenario.is_some() {
-                return Err(bad_input(format!(
-                    "{plan_name}: a homotopy plan holds every start position: --scenario is not needed"
-                )));
-            }
-            let separation = plan.summary.separation.as_ref().map(|s| s.min);
-            setup.run(&plan.name, &plan.path, &plan.time_law, plan.goal.clone(), plan.radius, separation)
+    let plan = load_plan(&args.plan)?;
+    if plan.dimension() != 2 {
+        return Err(bad_input(format!(
+            "{plan_name}: dimension: unicycles drive in the plane, and this plan is {}-D",
+            plan.dimension()
+        )));
+    }
+    let start = match (&args.scenario, plan.holds_start()) {
+        (Some(_), true) => {
+            return Err(bad_input(format!(
+                "{plan_name}: a {} plan holds every start position: --scenario is not needed",
+                plan.method()
+            )))
         }
-        AnyPlan::Continuum(plan) => {
-            if plan.dimension != 2 {
-                return Err(bad_input(format!(
-                    "{plan_name}: dimension: unicycles drive in the plane, and this plan is {}-D",
-                    plan.dimension
-                )));
-            }
-            let Some(scenario) = &args.scenario else {
-                return Err(bad_input(format!(
-                    "{plan_name}: a continuum plan holds no agent positions (it is the map alone): give --scenario with the start formation"
-                )));
+        (None, true) => None,
+        (None, false) => {
+            let e = UseError::StartNeeded {
+                method: plan.method().to_string(),
             };
-            let start = continuum_start::<2>(scenario)?;
-            if start.len() != plan.agents {
+            return Err(bad_input(format!("{plan_name}: {e}: give --scenario with the start formation")));
+        }
+        (Some(scenario), false) => {
+            let start = scenario_start::<2>(scenario)?;
+            if start.len() != plan.agents() {
                 return Err(bad_input(format!(
                     "{}: agents.start: has {} agents but the plan {plan_name} was made for {}",
                     scenario.display(),
                     start.len(),
-                    plan.agents
+                    plan.agents()
                 )));
             }
-            let map = plan.affine_map::<2>().map_err(|e| bad_input(format!("{plan_name}: {e}")))?;
-            let formation = AffineFormation { map: &map, start: &start };
-            let goal: Vec<[f64; 2]> = (0..start.len()).map(|j| formation.position(j, 1.0)).collect();
-            let separation = plan.certificates.min_distance.as_ref().map(|d| d.value);
-            setup.run(&plan.name, &formation, &plan.time_law, goal, plan.radius, separation)
+            Some(start)
         }
-    }
+    };
+    let motion = plan.motion::<2>(start).map_err(|e| bad_input(format!("{plan_name}: {e}")))?;
+    let goal = motion.final_positions();
+    setup.run(plan.name(), &motion, motion.law(), goal, plan.radius(), plan.certified_separation())
 }
 
 struct Setup<'a> {

@@ -4,8 +4,8 @@ use crate::input::*;
 use crate::summary::*;
 use crate::{bad_input, infeasible, Failure};
 use formshift::path::Point;
-use formshift::plan::{AnyPlan, ContinuumPlanFile};
-use formshift::scenario::{AnyScenario, ContinuumProblem};
+use formshift::plan::{AnyPlan, UseError};
+use formshift::scenario::AnyScenario;
 use formshift::trajectory::{read_csv, AnySampled};
 use formshift::verify::{verify, Report, Trajectories, VerifyOptions};
 use std::path::{Path, PathBuf};
@@ -30,27 +30,53 @@ pub(crate) struct VerifyArgs {
     pub json: bool,
 }
 
-pub(crate) fn verify_continuum<const D: usize>(
+/// Verifies a plan file in D dimensions: against the scenario's goal if one is given,
+/// else the plan's own goal set (if it holds one); a plan that holds no start formation
+/// takes the scenario's.
+fn verify_plan<const D: usize>(
     input: &Path,
-    plan: &ContinuumPlanFile,
-    start: Vec<Point<D>>,
-    goal: Option<Vec<Point<D>>>,
-    radius: f64,
+    plan: &AnyPlan,
+    scenario: Option<&(&Path, AnyScenario)>,
+    radius: Option<f64>,
     goal_tolerance: Option<f64>,
 ) -> Result<Report, Failure> {
-    let map = plan.affine_map::<D>().map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
-    Ok(verify(
-        &Trajectories::Affine {
-            map,
-            start,
-            law: plan.time_law.clone(),
-        },
-        &VerifyOptions {
-            radius,
-            goal,
-            goal_tolerance,
-        },
-    ))
+    if let Some((_, s)) = scenario {
+        if s.dimension() != D {
+            return Err(bad_input(format!(
+                "{}: a {D}-D plan cannot be checked against a {}-D scenario",
+                input.display(),
+                s.dimension()
+            )));
+        }
+    }
+    let start = if plan.holds_start() {
+        None
+    } else {
+        let Some((scenario_path, s)) = scenario else {
+            let e = UseError::StartNeeded {
+                method: plan.method().to_string(),
+            };
+            return Err(bad_input(format!(
+                "{}: {e}: give --scenario with the start formation",
+                input.display()
+            )));
+        };
+        Some(s.start_formation::<D>().ok_or_else(|| {
+            bad_input(format!(
+                "{}: agents.start: the formation is not {D}-D like the plan",
+                scenario_path.display()
+            ))
+        })?)
+    };
+    let motion = plan
+        .motion::<D>(start)
+        .map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
+    let options = VerifyOptions {
+        radius: radius.unwrap_or(plan.radius()),
+        goal: scenario.and_then(|(_, s)| s.goal_formation::<D>()).or_else(|| plan.goal_set::<D>()),
+        goal_tolerance,
+    };
+    Ok(verify(&motion.into_trajectories(), &options))
 }
 
 /// Verifies sampled trajectories in D dimensions against the scenario's goal, if any;
@@ -105,62 +131,27 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
         }
     }
     let loaded = scenario.map(|p| load_scenario(p).map(|s| (p, s))).transpose()?;
-    // The goal the final positions must reach, by dimension.
-    let (goal2, goal3): (Option<Vec<Point<2>>>, Option<Vec<Point<3>>>) = match &loaded {
-        None => (None, None),
-        Some((_, AnyScenario::Homotopy(h))) => (Some(h.goal.clone()), None),
-        Some((_, AnyScenario::Continuum(c))) => match &c.problem {
-            ContinuumProblem::Planar(p) => (p.goal_positions(), None),
-            ContinuumProblem::Spatial(p) => (None, p.goal_positions()),
-        },
-    };
     let text = read(input)?;
     let is_plan = text.trim_start().starts_with('{');
     let report = if is_plan {
-        match load_plan(input)? {
-            AnyPlan::Homotopy(plan) => {
-                if goal3.is_some() {
-                    return Err(bad_input(format!(
-                        "{}: a 2-D plan cannot be checked against a 3-D scenario",
-                        input.display()
-                    )));
-                }
-                let plan = plan.into_parts();
-                let options = VerifyOptions {
-                    radius: radius.unwrap_or(plan.radius),
-                    goal: Some(goal2.unwrap_or_else(|| plan.goal.clone())),
-                    goal_tolerance,
-                };
-                verify(
-                    &Trajectories::Planned {
-                        path: plan.path,
-                        law: plan.time_law,
-                    },
-                    &options,
-                )
-            }
-            AnyPlan::Continuum(plan) => {
-                let Some((scenario_path, _)) = &loaded else {
-                    return Err(bad_input(format!(
-                        "{}: a continuum plan holds no agent positions (it is the map alone): give --scenario with the start formation",
-                        input.display()
-                    )));
-                };
-                let r = radius.unwrap_or(plan.radius);
-                if plan.dimension == 2 {
-                    let start = continuum_start::<2>(scenario_path)?;
-                    verify_continuum(input, &plan, start, goal2, r, goal_tolerance)?
-                } else {
-                    let start = continuum_start::<3>(scenario_path)?;
-                    verify_continuum(input, &plan, start, goal3, r, goal_tolerance)?
-                }
-            }
+        let plan = load_plan(input)?;
+        match plan.dimension() {
+            2 => verify_plan::<2>(input, &plan, loaded.as_ref(), radius, goal_tolerance)?,
+            _ => verify_plan::<3>(input, &plan, loaded.as_ref(), radius, goal_tolerance)?,
         }
     } else {
         let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
+        let scenario = loaded.as_ref().map(|(_, s)| s);
+        let other = |d: usize| scenario.is_some_and(|s| s.dimension() != d);
         match sampled {
-            AnySampled::Planar(s) => verify_sampled(input, s, goal2, goal3.is_some(), radius, goal_tolerance)?,
-            AnySampled::Spatial(s) => verify_sampled(input, s, goal3, goal2.is_some(), radius, goal_tolerance)?,
+            AnySampled::Planar(s) => {
+                let goal = scenario.and_then(|s| s.goal_formation::<2>());
+                verify_sampled(input, s, goal, other(2), radius, goal_tolerance)?
+            }
+            AnySampled::Spatial(s) => {
+                let goal = scenario.and_then(|s| s.goal_formation::<3>());
+                verify_sampled(input, s, goal, other(3), radius, goal_tolerance)?
+            }
         }
     };
     if json {

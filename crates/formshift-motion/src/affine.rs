@@ -74,6 +74,23 @@ pub enum MapSpec {
     },
 }
 
+impl MapSpec {
+    /// How many numbers the map holds: the whole shared plan of a continuum plan.
+    pub fn size(&self) -> usize {
+        match self {
+            MapSpec::Polar {
+                center,
+                shift,
+                generator,
+                log_stretch,
+            } => {
+                center.len() + shift.len() + generator.iter().map(Vec::len).sum::<usize>() + log_stretch.iter().map(Vec::len).sum::<usize>()
+            }
+            MapSpec::Polynomial { q, b } => q.iter().flatten().map(Vec::len).sum::<usize>() + b.iter().map(Vec::len).sum::<usize>(),
+        }
+    }
+}
+
 impl<const D: usize> PolarMap<D> {
     /// From its parts; `log_stretch` is symmetrised.
     pub fn new(center: Point<D>, shift: Point<D>, generator: Mat<D>, log_stretch: Mat<D>) -> Self {

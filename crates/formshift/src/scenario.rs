@@ -272,6 +272,41 @@ impl HomotopyScenario {
 }
 
 impl AnyScenario {
+    /// 2 or 3.
+    pub fn dimension(&self) -> usize {
+        match self {
+            AnyScenario::Homotopy(_) => 2,
+            AnyScenario::Continuum(c) => match c.problem {
+                ContinuumProblem::Planar(_) => 2,
+                ContinuumProblem::Spatial(_) => 3,
+            },
+        }
+    }
+
+    /// The start formation in `D` dimensions, in agent order (`None` in another dimension).
+    pub fn start_formation<const D: usize>(&self) -> Option<Vec<[f64; D]>> {
+        match self {
+            AnyScenario::Homotopy(h) => cast(&h.start),
+            AnyScenario::Continuum(c) => match &c.problem {
+                ContinuumProblem::Planar(p) => cast(&p.start),
+                ContinuumProblem::Spatial(p) => cast(&p.start),
+            },
+        }
+    }
+
+    /// Where the agents must end, in `D` dimensions, for the verifier's goal check: the
+    /// goal set, or the goal positions the scenario implies (`None` in another
+    /// dimension, or when the scenario's goal cannot be computed).
+    pub fn goal_formation<const D: usize>(&self) -> Option<Vec<[f64; D]>> {
+        match self {
+            AnyScenario::Homotopy(h) => cast(&h.goal),
+            AnyScenario::Continuum(c) => match &c.problem {
+                ContinuumProblem::Planar(p) => cast(&p.goal_positions()?),
+                ContinuumProblem::Spatial(p) => cast(&p.goal_positions()?),
+            },
+        }
+    }
+
     /// Parses and validates a scenario of any method; `file` is used in error messages.
     pub fn parse(text: &str, format: Format, file: &str) -> Result<AnyScenario, ScenarioError> {
         let err = |key: &str, agent: Option<usize>, message: String| ScenarioError {
@@ -897,6 +932,11 @@ fn box_rotation<const D: usize>(b: &RawBox, err: &ErrFn) -> Result<[[f64; D]; D]
             Ok(std::array::from_fn(|i| std::array::from_fn(|j| r[i][j])))
         }
     }
+}
+
+/// Points of dimension A as dimension B, if A = B.
+fn cast<const A: usize, const B: usize>(points: &[[f64; A]]) -> Option<Vec<[f64; B]>> {
+    (A == B).then(|| points.iter().map(|p| std::array::from_fn(|i| p[i])).collect())
 }
 
 #[cfg(test)]

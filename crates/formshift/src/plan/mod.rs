@@ -444,3 +444,6 @@ impl HomotopyPlanParts {
         })
     }
 }
+
+mod motion;
+pub use motion::{AgentMotion, AgentSpec, PlanMotion, UseError};
