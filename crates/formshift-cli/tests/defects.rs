@@ -286,3 +286,41 @@ fn exit_1_refusals_name_the_file() {
     assert_eq!(code, 1, "{out}{err}");
     assert!(err.contains("plan.json: certified separation"), "{err}");
 }
+
+/// Scenario coordinates near ±1e100 used to pass the reader and then panic the homotopy
+/// planner (its path's derivatives in s exceeded the bound every reader checks). Now
+/// the scenario's bound is the planners' (1e15), and the planners check it themselves.
+#[test]
+fn huge_scenario_coordinates_are_bad_input_not_a_panic() {
+    let dir = scratch("defects", "huge-scenario");
+    for method in ["homotopy", "continuum"] {
+        let scenario = dir.join(format!("{method}.toml"));
+        std::fs::write(
+            &scenario,
+            format!("method = \"{method}\"\nduration = 1.0\n[agents]\nstart = [[0, 0], [9e99, 0], [0, 9e99]]\ngoal = [[-9e99, -9e99], [9e99, 9e99], [-9e99, 9e99]]\n"),
+        )
+        .expect("write");
+        let out_file = dir.join(format!("{method}.json"));
+        let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out_file));
+        assert_eq!(code, 2, "{method}: {out}{err}");
+        assert!(
+            err.contains(&format!("{method}.toml")) && err.contains("agents.start[1]") && err.contains("1e15"),
+            "{err}"
+        );
+        assert!(!out_file.exists(), "{method}: no plan written");
+    }
+    let huge = [[0.0, 0.0], [9e99, 0.0], [0.0, 9e99]];
+    let small = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    let refused = formshift::homotopy::plan(&small, &huge, &Default::default());
+    assert!(
+        matches!(
+            refused,
+            Err(formshift::homotopy::HomotopyError::OutOfRange {
+                formation: "goal",
+                index: 1,
+                ..
+            })
+        ),
+        "{refused:?}"
+    );
+}

@@ -24,7 +24,7 @@ use crate::timing::{LawShape, TimeLaw, TimeLawError, MAX_DURATION, MIN_DURATION}
 use num_complex::Complex64 as C64;
 use serde::Deserialize;
 
-pub use crate::path::MAX_COORDINATE;
+pub use crate::geometry::MAX_PLAN_COORDINATE;
 
 /// Start or goal points closer than this fraction of the formation's diameter are duplicates.
 pub const DUPLICATE_TOLERANCE: f64 = 1e-9;
@@ -584,11 +584,14 @@ fn points(raw: &[Vec<f64>], key: &str, err: &dyn Fn(&str, Option<usize>, String)
             if let Some(c) = p.iter().position(|x| !x.is_finite()) {
                 return Err(err(key, Some(i), format!("coordinate {c} is {}, must be a finite number", p[c])));
             }
-            if let Some(c) = p.iter().position(|x| x.abs() > MAX_COORDINATE) {
+            if let Some(c) = p.iter().position(|x| x.abs() > MAX_PLAN_COORDINATE) {
                 return Err(err(
                     key,
                     Some(i),
-                    format!("coordinate {c} is {:e}, larger than {MAX_COORDINATE:e}: use larger units", p[c]),
+                    format!(
+                        "coordinate {c} is {:e}, larger than {MAX_PLAN_COORDINATE:e}: use larger units",
+                        p[c]
+                    ),
                 ));
             }
             Ok([p[0], p[1]])
@@ -641,11 +644,11 @@ fn finite_values(v: &[f64], key: &str, agent: Option<usize>, err: &ErrFn) -> Res
     if let Some(c) = v.iter().position(|x| !x.is_finite()) {
         return Err(err(key, agent, format!("entry {c} is {}, must be a finite number", v[c])));
     }
-    if let Some(c) = v.iter().position(|x| x.abs() > MAX_COORDINATE) {
+    if let Some(c) = v.iter().position(|x| x.abs() > MAX_PLAN_COORDINATE) {
         return Err(err(
             key,
             agent,
-            format!("entry {c} is {:e}, larger than {MAX_COORDINATE:e}: use larger units", v[c]),
+            format!("entry {c} is {:e}, larger than {MAX_PLAN_COORDINATE:e}: use larger units", v[c]),
         ));
     }
     Ok(())

@@ -8,6 +8,19 @@ pub mod matrix;
 pub use grid::{closest_pair, closest_pair_over, Aabb, Grid};
 pub use hull::hull_vertices;
 
+/// Largest start or goal coordinate a planner accepts (scenarios are checked against
+/// it). A planner's paths stay within a few extents of the formations, and their
+/// derivatives in s grow with the group's total path length (n times the extent at
+/// most, a few times over); from 1e15 they stay far inside
+/// [`crate::path::MAX_COORDINATE`], the bound every reader checks.
+pub const MAX_PLAN_COORDINATE: f64 = 1e15;
+
+/// Whether every coordinate is finite and within [`MAX_PLAN_COORDINATE`]; else the
+/// first point that is not, by index.
+pub fn first_out_of_plan_range<const D: usize>(points: &[Point<D>]) -> Option<usize> {
+    points.iter().position(|p| p.iter().any(|x| !(x.abs() <= MAX_PLAN_COORDINATE)))
+}
+
 /// A point or vector in D dimensions.
 pub type Point<const D: usize> = [f64; D];
 

@@ -206,6 +206,17 @@ pub struct ContinuumPlan<const D: usize> {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ContinuumError {
+    /// A start or goal point is not finite or beyond [`crate::geometry::MAX_PLAN_COORDINATE`].
+    #[error(
+        "{formation} point {index}: coordinates must be finite and within ±{:e}",
+        crate::geometry::MAX_PLAN_COORDINATE
+    )]
+    OutOfRange {
+        /// "start" or "goal".
+        formation: &'static str,
+        /// The point's index.
+        index: usize,
+    },
     /// det Q_T < 0.
     #[error(
         "the goal is a mirror image of the start (det Q_T = {det:.6} < 0): no continuous motion through invertible linear maps reaches it, since det Q(t) would have to pass through 0 (two agents would meet); use the homotopy method, which can reach any arrangement"
@@ -492,6 +503,14 @@ pub fn plan<const D: usize>(
     law: TimeLaw,
     options: &ContinuumOptions,
 ) -> Result<ContinuumPlan<D>, ContinuumError> {
+    if let Some(index) = crate::geometry::first_out_of_plan_range(start) {
+        return Err(ContinuumError::OutOfRange { formation: "start", index });
+    }
+    if let GoalSpec::Positions(p) = goal {
+        if let Some(index) = crate::geometry::first_out_of_plan_range(p) {
+            return Err(ContinuumError::OutOfRange { formation: "goal", index });
+        }
+    }
     let (q_t, b_t, fit_residual) = goal_map(start, goal, options.fit_tolerance)?;
     let d = matrix::det(&q_t);
     let scale = matrix::frobenius(&q_t).powi(D as i32).max(1e-300);

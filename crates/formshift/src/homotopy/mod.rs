@@ -264,6 +264,19 @@ pub enum HomotopyError {
         /// What happened to each.
         candidates: Vec<Candidate>,
     },
+    /// A start or goal point is not finite or beyond [`crate::geometry::MAX_PLAN_COORDINATE`].
+    #[error(
+        "{formation} point {index} is {point:?}: coordinates must be finite and within ±{:e}",
+        crate::geometry::MAX_PLAN_COORDINATE
+    )]
+    OutOfRange {
+        /// "start" or "goal".
+        formation: &'static str,
+        /// The point's index.
+        index: usize,
+        /// The point.
+        point: [f64; 2],
+    },
 }
 
 fn describe_crossings(c: &[CrossingReport]) -> String {
@@ -295,6 +308,15 @@ fn describe_failures(c: &[Candidate]) -> String {
 /// In the [`Frame::Centroid`] frame (the default) crossing and failure locations in
 /// errors are relative to the group's centroid.
 pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) -> Result<HomotopyPlan, HomotopyError> {
+    for (formation, points) in [("start", start), ("goal", goal)] {
+        if let Some(index) = crate::geometry::first_out_of_plan_range(points) {
+            return Err(HomotopyError::OutOfRange {
+                formation,
+                index,
+                point: points[index],
+            });
+        }
+    }
     let translation = match options.frame {
         Frame::Fixed => None,
         Frame::Centroid => Some(GroupTranslation {
