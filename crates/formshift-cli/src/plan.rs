@@ -6,8 +6,9 @@ use crate::summary::*;
 use crate::{infeasible, progress, render, Failure};
 use formshift::continuum::AffineFormation;
 use formshift::homotopy;
+use formshift::path::Point;
 use formshift::pipeline;
-use formshift::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup};
+use formshift::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Formations, LinesScenario};
 use formshift::trajectory::write_csv;
 use std::path::{Path, PathBuf};
 
@@ -50,6 +51,20 @@ fn run_plan(
     distinct_outputs(&[scenario_path], &[("--out", &out), ("--csv", &csv), ("--svg", &svg)])?;
     let scenario = match load_scenario(scenario_path)? {
         AnyScenario::Homotopy(s) => s,
+        AnyScenario::Lines(l) => {
+            let outputs = Outputs {
+                out,
+                csv,
+                samples,
+                svg,
+                json,
+            };
+            check_rows(outputs.csv.as_ref().map_or(0, |_| samples), l.formations.agents())?;
+            return match &l.formations {
+                Formations::Planar { start, goal } => run_plan_lines(scenario_path, &l, start, goal, outputs),
+                Formations::Spatial { start, goal } => run_plan_lines(scenario_path, &l, start, goal, outputs),
+            };
+        }
         AnyScenario::Continuum(c) => {
             let outputs = Outputs {
                 out,
@@ -206,6 +221,76 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         files.push((
             path,
             render::svg(&title, &render::TopView(&formation), &goal, scenario.radius, Some(&planned.law)).into_bytes(),
+        ));
+    }
+    write_all(files)
+}
+
+pub(crate) fn run_plan_lines<const D: usize>(
+    scenario_path: &Path,
+    scenario: &LinesScenario,
+    start: &[Point<D>],
+    goal: &[Point<D>],
+    outputs: Outputs,
+) -> Result<(), Failure> {
+    let progress = progress::Spinner::start(format!("planning {} (straight lines, {D}-D)", count(start.len(), "agent")));
+    let outcome = pipeline::plan_lines(scenario, start, goal, &|stage| progress.on(stage))
+        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
+    progress.finish();
+    let pipeline::LinesOutcome {
+        planned,
+        law,
+        timing,
+        report,
+        agreement,
+        file,
+        planning_seconds,
+    } = outcome;
+    let agreement = agreement.map(|a| agreement_text(&a));
+    if outputs.json {
+        let summary = serde_json::json!({
+            "name": scenario.name,
+            "agents": start.len(),
+            "planning_seconds": planning_seconds,
+            "lines": file.lines,
+            "verification": report,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
+    } else {
+        print_lines_summary(scenario, &planned, D, planning_seconds);
+        if let Some(t) = &timing {
+            print_timing(t);
+        }
+        print_report(&report, "verification (independent of the planner)");
+        if let Some(a) = &agreement {
+            println!("  {a}");
+        }
+    }
+    if !report.passed() {
+        return Err(infeasible(failure_reason(scenario_path, &report)));
+    }
+    if let Some(a) = agreement.as_ref().filter(|a| !a.starts_with("planner and verifier agree")) {
+        return Err(infeasible(a.clone()));
+    }
+    let mut files = Vec::new();
+    if let Some(path) = outputs.out {
+        files.push((path, serde_json::to_vec_pretty(&file).expect("serialisable")));
+    }
+    if let Some(path) = outputs.csv {
+        let mut buf = Vec::new();
+        write_csv(&mut buf, &planned.path, &law, outputs.samples).expect("writing to memory cannot fail");
+        files.push((path, buf));
+    }
+    if let Some(path) = outputs.svg {
+        let goal: Vec<[f64; 2]> = goal.iter().map(|p| [p[0], p[1]]).collect();
+        let title = if D == 3 {
+            format!("{} (seen from above: x, y)", scenario.name)
+        } else {
+            scenario.name.clone()
+        };
+        files.push((
+            path,
+            render::svg(&title, &render::TopView(&planned.path), &goal, scenario.radius, Some(&law)).into_bytes(),
         ));
     }
     write_all(files)

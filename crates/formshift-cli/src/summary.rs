@@ -2,13 +2,63 @@
 
 use formshift::continuum::{self, ContinuumPlan};
 use formshift::homotopy::{self, HomotopyPlan};
-use formshift::scenario::{ContinuumScenario, ContinuumSetup, HomotopyScenario};
+use formshift::lines::{Assignment, LinesPlan};
+use formshift::scenario::{number, ContinuumScenario, ContinuumSetup, HomotopyScenario, LinesScenario};
 use formshift::timing::optimal;
 use formshift::verify::Report;
 use std::path::Path;
 
 pub(crate) fn fmt_vec(v: &[f64]) -> String {
     format!("({})", v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", "))
+}
+
+/// The straight-line planner's summary: the assignment, the CAPT condition and the
+/// exact closest approach.
+pub(crate) fn print_lines_summary<const D: usize>(scenario: &LinesScenario, planned: &LinesPlan<D>, dimension: usize, seconds: f64) {
+    let n = planned.goal_of.len();
+    println!(
+        "formshift plan: {} ({}, straight lines, {dimension}-D, {:.3} s to plan)",
+        scenario.name,
+        count(n, "agent"),
+        seconds
+    );
+    match planned.assignment {
+        Assignment::Optimal => println!(
+            "  assignment: optimal (least Σ‖start − goal‖² = {:.6}); every agent solves it again on board",
+            planned.cost
+        ),
+        Assignment::Labelled => println!("  assignment: labelled (agent i to goal i; Σ‖start − goal‖² = {:.6})", planned.cost),
+    }
+    println!("  total path length {:.6} (every agent on its straight line)", planned.length);
+    let c = &planned.capt;
+    if scenario.radius > 0.0 || c.holds {
+        let verdict = if c.holds {
+            "holds: no two agents can come within 2R"
+        } else if planned.assignment == Assignment::Labelled {
+            "does not apply to a labelled assignment: the exact check below decides"
+        } else {
+            "does not hold: not guaranteed; the exact check below decides"
+        };
+        println!(
+            "  CAPT condition: start and goal points {:.6} apart, 2√2·R = {:.6}: {verdict}",
+            c.spacing, c.needed
+        );
+    }
+    match &planned.closest {
+        Some(x) => println!(
+            "  exact closest approach {:.6} (agents {} and {} at s = {:.4}){}",
+            x.distance,
+            x.agents.0,
+            x.agents.1,
+            x.s,
+            if scenario.radius > 0.0 {
+                format!(", more than 2R = {}", number(2.0 * scenario.radius))
+            } else {
+                String::new()
+            }
+        ),
+        None => println!("  one agent: no pair to keep apart"),
+    }
 }
 
 pub(crate) fn print_continuum_summary<const D: usize>(

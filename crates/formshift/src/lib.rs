@@ -39,6 +39,7 @@
 
 pub mod continuum;
 pub mod homotopy;
+pub mod lines;
 pub mod pipeline;
 pub mod plan;
 pub mod scenario;

@@ -25,11 +25,17 @@
 //! ```
 
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
+use crate::geometry::Point;
 use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan};
+use crate::lines::{self, LinesError, LinesPlan};
+use crate::path::HermitePath;
 use crate::plan::{
     ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, HomotopySection, PlanError, PLAN_FORMAT, PLAN_VERSION,
 };
-use crate::scenario::{AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, HomotopyScenario};
+use crate::plan::{LinesPlanFile, LinesPlanParts, LinesSection};
+use crate::scenario::{
+    AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Formations, HomotopyScenario, LimitSettings, LinesScenario,
+};
 use crate::timing::optimal::{self, LawError, TimingReport};
 use crate::timing::TimeLaw;
 use crate::verify::{affine_motion_bounds, motion_bounds, verify, Report, Trajectories, VerifyOptions};
@@ -58,6 +64,9 @@ pub enum PipelineError {
     /// No law runs the path within the limits (or not in the requested duration).
     #[error("limits: {0}")]
     Limits(#[from] LawError),
+    /// The straight-line planner refused (two agents would come too close).
+    #[error(transparent)]
+    Lines(#[from] LinesError),
     /// The plan file would not pass its own checks (a planner's figures out of range).
     #[error("the plan file would not be consistent: {0}")]
     PlanFile(#[from] PlanError),
@@ -118,6 +127,29 @@ pub enum Outcome {
     Planar(ContinuumOutcome<2>),
     /// A continuum plan in space.
     Spatial(ContinuumOutcome<3>),
+    /// Straight lines in the plane.
+    LinesPlanar(LinesOutcome<2>),
+    /// Straight lines in space.
+    LinesSpatial(LinesOutcome<3>),
+}
+
+/// A straight-line scenario in `D` dimensions planned, timed and verified.
+#[derive(Clone, Debug)]
+pub struct LinesOutcome<const D: usize> {
+    /// The planner's output: the lines, the assignment and its figures.
+    pub planned: LinesPlan<D>,
+    /// The time law the plan runs with.
+    pub law: TimeLaw,
+    /// The time-optimal law's figures, under `[limits]`.
+    pub timing: Option<TimingReport>,
+    /// The verifier's report.
+    pub report: Report,
+    /// The planner's exact closest approach against the verifier's (none for one agent).
+    pub agreement: Option<Agreement>,
+    /// The plan file.
+    pub file: LinesPlanFile,
+    /// Seconds the planner took (without the time law and the verification).
+    pub planning_seconds: f64,
 }
 
 impl Outcome {
@@ -127,7 +159,21 @@ impl Outcome {
             Outcome::Homotopy(h) => &h.report,
             Outcome::Planar(c) => &c.report,
             Outcome::Spatial(c) => &c.report,
+            Outcome::LinesPlanar(l) => &l.report,
+            Outcome::LinesSpatial(l) => &l.report,
         }
+    }
+
+    /// The plan file as JSON, whatever the method.
+    pub fn plan_json(&self) -> String {
+        let json = match self {
+            Outcome::Homotopy(h) => serde_json::to_string_pretty(&h.file),
+            Outcome::Planar(c) => serde_json::to_string_pretty(&c.file),
+            Outcome::Spatial(c) => serde_json::to_string_pretty(&c.file),
+            Outcome::LinesPlanar(l) => serde_json::to_string_pretty(&l.file),
+            Outcome::LinesSpatial(l) => serde_json::to_string_pretty(&l.file),
+        };
+        json.expect("plan files serialise")
     }
 
     /// Verified: the report passes and, for a continuum plan, the planner's exact
@@ -137,6 +183,8 @@ impl Outcome {
             Outcome::Homotopy(_) => None,
             Outcome::Planar(c) => c.agreement,
             Outcome::Spatial(c) => c.agreement,
+            Outcome::LinesPlanar(l) => l.agreement,
+            Outcome::LinesSpatial(l) => l.agreement,
         };
         self.report().passed() && agreement.is_none_or(|a| a.agrees)
     }
@@ -150,7 +198,86 @@ pub fn run(scenario: &AnyScenario, progress: &dyn Fn(Stage)) -> Result<Outcome, 
             ContinuumProblem::Planar(setup) => Outcome::Planar(plan_continuum(c, setup, progress)?),
             ContinuumProblem::Spatial(setup) => Outcome::Spatial(plan_continuum(c, setup, progress)?),
         },
+        AnyScenario::Lines(l) => match &l.formations {
+            Formations::Planar { start, goal } => Outcome::LinesPlanar(plan_lines(l, start, goal, progress)?),
+            Formations::Spatial { start, goal } => Outcome::LinesSpatial(plan_lines(l, start, goal, progress)?),
+        },
     })
+}
+
+/// [`run`] for a straight-line scenario in `D` dimensions.
+pub fn plan_lines<const D: usize>(
+    scenario: &LinesScenario,
+    start: &[Point<D>],
+    goal: &[Point<D>],
+    progress: &dyn Fn(Stage),
+) -> Result<LinesOutcome<D>, PipelineError> {
+    progress(Stage::Planning);
+    let started = std::time::Instant::now();
+    let planned = lines::plan(start, goal, scenario.radius, scenario.assignment)?;
+    let planning_seconds = started.elapsed().as_secs_f64();
+    let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
+    progress(Stage::Verifying);
+    let report = verify(
+        &Trajectories::Planned {
+            path: planned.path.clone(),
+            law: law.clone(),
+        },
+        &VerifyOptions {
+            radius: scenario.radius,
+            goal: Some(goal.to_vec()),
+            goal_tolerance: None,
+        },
+    );
+    let agreement = planned.closest.and_then(|c| agreement_with(c.distance, &report));
+    let file = LinesPlanFile::try_new(LinesPlanParts {
+        format: PLAN_FORMAT.into(),
+        version: PLAN_VERSION,
+        name: scenario.name.clone(),
+        method: "lines".into(),
+        dimension: D,
+        time_law: law.clone(),
+        radius: scenario.radius,
+        start: start.iter().map(|p| p.to_vec()).collect(),
+        goal: goal.iter().map(|p| p.to_vec()).collect(),
+        goal_of: planned.goal_of.clone(),
+        lines: LinesSection {
+            assignment: planned.assignment,
+            cost: planned.cost,
+            length: planned.length,
+            capt: planned.capt,
+            closest: planned.closest,
+        },
+        timing: timing.clone(),
+        summary: report.clone(),
+    })?;
+    Ok(LinesOutcome {
+        planned,
+        law,
+        timing,
+        report,
+        agreement,
+        file,
+        planning_seconds,
+    })
+}
+
+/// The law a path runs with: the scenario's, or under `[limits]` the time-optimal one.
+fn timed<const D: usize>(
+    path: &HermitePath<D>,
+    law: &TimeLaw,
+    limits: Option<&LimitSettings>,
+    progress: &dyn Fn(Stage),
+) -> Result<(TimeLaw, Option<TimingReport>), PipelineError> {
+    let Some(settings) = limits else {
+        return Ok((law.clone(), None));
+    };
+    progress(Stage::TimeLaw);
+    let (law, report) = optimal::plan_law(path, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
+        let (v, a) = motion_bounds(path, law);
+        (v.bound, a.bound)
+    })?;
+    Ok((law, Some(report)))
 }
 
 /// [`run`] for a homotopy scenario.
@@ -165,18 +292,7 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
     };
     let planned = homotopy::plan(&scenario.start, &scenario.goal, &options)?;
     let planning_seconds = started.elapsed().as_secs_f64();
-    let (law, timing) = match &scenario.limits {
-        None => (scenario.time_law.clone(), None),
-        Some(settings) => {
-            progress(Stage::TimeLaw);
-            let path = &planned.path;
-            let (law, report) = optimal::plan_law(path, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
-                let (v, a) = motion_bounds(path, law);
-                (v.bound, a.bound)
-            })?;
-            (law, Some(report))
-        }
-    };
+    let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
     progress(Stage::Verifying);
     let report = verify(
         &Trajectories::Planned {
@@ -259,7 +375,11 @@ pub fn plan_continuum<const D: usize>(
 
 /// The planner's exact closest approach must lie within the verifier's bracket.
 fn agreement<const D: usize>(planned: &ContinuumPlan<D>, report: &Report) -> Option<Agreement> {
-    let exact = planned.certificates.min_distance.as_ref()?.value;
+    agreement_with(planned.certificates.min_distance.as_ref()?.value, report)
+}
+
+/// `exact` against the verifier's bracket of the separation.
+fn agreement_with(exact: f64, report: &Report) -> Option<Agreement> {
     let s = report.separation.as_ref()?;
     let tol = 1e-6 * exact.max(1e-300);
     Some(Agreement {

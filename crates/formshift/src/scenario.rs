@@ -20,6 +20,7 @@
 use crate::continuum::{GoalSpec, MapChoice};
 use crate::geometry::{closest_pair, diameter};
 use crate::homotopy::{Frame, GammaChoice};
+use crate::lines::Assignment;
 use crate::timing::{LawShape, TimeLaw, TimeLawError, MAX_DURATION, MIN_DURATION};
 use num_complex::Complex64 as C64;
 use serde::Deserialize;
@@ -51,10 +52,12 @@ pub enum Method {
     Homotopy,
     /// Homogeneous deformation x = Q(t) X + b(t) (Chapter IV).
     Continuum,
+    /// Straight lines with an optimal assignment ([`crate::lines`]).
+    Lines,
 }
 
 /// Methods accepted in `method`.
-pub const METHODS: &[&str] = &["homotopy", "continuum"];
+pub const METHODS: &[&str] = &["homotopy", "continuum", "lines"];
 
 /// Homotopy planner settings from the scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -103,6 +106,54 @@ pub enum AnyScenario {
     Homotopy(HomotopyScenario),
     /// `method = "continuum"`.
     Continuum(ContinuumScenario),
+    /// `method = "lines"`.
+    Lines(LinesScenario),
+}
+
+/// A validated straight-line scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinesScenario {
+    /// Display name.
+    pub name: String,
+    /// Time law with the duration.
+    pub time_law: TimeLaw,
+    /// Agent radius (0 for points).
+    pub radius: f64,
+    /// Start and goal formations, in 2-D or 3-D.
+    pub formations: Formations,
+    /// How goals are assigned (`lines.assignment`).
+    pub assignment: Assignment,
+    /// Speed and acceleration limits: the time law is then the time-optimal one.
+    pub limits: Option<LimitSettings>,
+}
+
+/// Start formation and goal set, in their dimension.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Formations {
+    /// In the plane.
+    Planar {
+        /// Start positions, in agent order.
+        start: Vec<[f64; 2]>,
+        /// Goal positions.
+        goal: Vec<[f64; 2]>,
+    },
+    /// In space.
+    Spatial {
+        /// Start positions, in agent order.
+        start: Vec<[f64; 3]>,
+        /// Goal positions.
+        goal: Vec<[f64; 3]>,
+    },
+}
+
+impl Formations {
+    /// Number of agents.
+    pub fn agents(&self) -> usize {
+        match self {
+            Formations::Planar { start, .. } => start.len(),
+            Formations::Spatial { start, .. } => start.len(),
+        }
+    }
 }
 
 /// A validated continuum scenario.
@@ -172,6 +223,13 @@ struct RawScenario {
     agents: RawAgents,
     homotopy: Option<RawHomotopy>,
     continuum: Option<RawContinuum>,
+    lines: Option<RawLines>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLines {
+    assignment: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -261,17 +319,26 @@ impl HomotopyScenario {
     pub fn parse(text: &str, format: Format, file: &str) -> Result<HomotopyScenario, ScenarioError> {
         match AnyScenario::parse(text, format, file)? {
             AnyScenario::Homotopy(s) => Ok(s),
-            AnyScenario::Continuum(_) => Err(ScenarioError {
+            other => Err(ScenarioError {
                 file: file.to_string(),
                 key: "method".into(),
                 agent: None,
-                message: "this is a continuum scenario, not a homotopy one".into(),
+                message: format!("this is a {} scenario, not a homotopy one", other.method()),
             }),
         }
     }
 }
 
 impl AnyScenario {
+    /// The `method` it was written for.
+    pub fn method(&self) -> &'static str {
+        match self {
+            AnyScenario::Homotopy(_) => "homotopy",
+            AnyScenario::Continuum(_) => "continuum",
+            AnyScenario::Lines(_) => "lines",
+        }
+    }
+
     /// 2 or 3.
     pub fn dimension(&self) -> usize {
         match self {
@@ -279,6 +346,10 @@ impl AnyScenario {
             AnyScenario::Continuum(c) => match c.problem {
                 ContinuumProblem::Planar(_) => 2,
                 ContinuumProblem::Spatial(_) => 3,
+            },
+            AnyScenario::Lines(l) => match l.formations {
+                Formations::Planar { .. } => 2,
+                Formations::Spatial { .. } => 3,
             },
         }
     }
@@ -290,6 +361,10 @@ impl AnyScenario {
             AnyScenario::Continuum(c) => match &c.problem {
                 ContinuumProblem::Planar(p) => cast(&p.start),
                 ContinuumProblem::Spatial(p) => cast(&p.start),
+            },
+            AnyScenario::Lines(l) => match &l.formations {
+                Formations::Planar { start, .. } => cast(start),
+                Formations::Spatial { start, .. } => cast(start),
             },
         }
     }
@@ -303,6 +378,10 @@ impl AnyScenario {
             AnyScenario::Continuum(c) => match &c.problem {
                 ContinuumProblem::Planar(p) => cast(&p.goal_positions()?),
                 ContinuumProblem::Spatial(p) => cast(&p.goal_positions()?),
+            },
+            AnyScenario::Lines(l) => match &l.formations {
+                Formations::Planar { goal, .. } => cast(goal),
+                Formations::Spatial { goal, .. } => cast(goal),
             },
         }
     }
@@ -320,6 +399,7 @@ impl AnyScenario {
         let method = match raw.method.as_str() {
             "homotopy" => Method::Homotopy,
             "continuum" => Method::Continuum,
+            "lines" => Method::Lines,
             other => {
                 return Err(err(
                     "method",
@@ -407,8 +487,14 @@ impl AnyScenario {
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(err("agents.radius", None, format!("must be a finite number ≥ 0, got {radius}")));
         }
+        if method != Method::Lines && raw.lines.is_some() {
+            return Err(err("lines", None, "only applies to method = \"lines\"".into()));
+        }
         if method == Method::Continuum {
             return continuum_scenario(raw, time_law, radius, limits, file, &err).map(AnyScenario::Continuum);
+        }
+        if method == Method::Lines {
+            return lines_scenario(raw, time_law, radius, limits, file, &err).map(AnyScenario::Lines);
         }
         if raw.continuum.is_some() {
             return Err(err("continuum", None, "only applies to method = \"continuum\"".into()));
@@ -682,6 +768,89 @@ fn vector_of<const D: usize>(v: &[f64], key: &str, err: &ErrFn) -> Result<[f64; 
     }
     finite_values(v, key, None, err)?;
     Ok(std::array::from_fn(|c| v[c]))
+}
+
+fn lines_scenario(
+    raw: RawScenario,
+    time_law: TimeLaw,
+    radius: f64,
+    limits: Option<LimitSettings>,
+    file: &str,
+    err: &ErrFn,
+) -> Result<LinesScenario, ScenarioError> {
+    for (given, key) in [(raw.homotopy.is_some(), "homotopy"), (raw.continuum.is_some(), "continuum")] {
+        if given {
+            return Err(err(key, None, format!("only applies to method = \"{key}\"")));
+        }
+    }
+    let assignment = match raw.lines.as_ref().and_then(|l| l.assignment.as_deref()) {
+        None | Some("optimal") => Assignment::Optimal,
+        Some("labelled") => Assignment::Labelled,
+        Some(other) => {
+            return Err(err(
+                "lines.assignment",
+                None,
+                format!("unknown value \"{other}\"; use \"optimal\" (least Σ‖start − goal‖²) or \"labelled\" (agent i to goal i)"),
+            ))
+        }
+    };
+    let formations = match raw.agents.start.first().map(|p| p.len()).unwrap_or(2) {
+        2 => {
+            let (start, goal) = formations_of::<2>(&raw, radius, err)?;
+            Formations::Planar { start, goal }
+        }
+        3 => {
+            let (start, goal) = formations_of::<3>(&raw, radius, err)?;
+            Formations::Spatial { start, goal }
+        }
+        k => {
+            return Err(err(
+                "agents.start",
+                Some(0),
+                format!("has {k} coordinates, expected 2 ([x, y]) or 3 ([x, y, z])"),
+            ))
+        }
+    };
+    Ok(LinesScenario {
+        name: raw.name.clone().unwrap_or_else(|| file.to_string()),
+        time_law,
+        radius,
+        formations,
+        assignment,
+        limits,
+    })
+}
+
+/// A start formation and a goal set.
+type StartAndGoal<const D: usize> = (Vec<[f64; D]>, Vec<[f64; D]>);
+
+/// Start and goal formations in D dimensions: the same number of points, each
+/// formation's points distinct and, with a radius, more than 2r apart.
+fn formations_of<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) -> Result<StartAndGoal<D>, ScenarioError> {
+    let start: Vec<[f64; D]> = points_of(&raw.agents.start, "agents.start", err)?;
+    if start.is_empty() {
+        return Err(err("agents.start", None, "needs at least one agent".into()));
+    }
+    let Some(raw_goal) = &raw.agents.goal else {
+        return Err(err("agents.goal", None, "is required: the goal positions".into()));
+    };
+    let goal: Vec<[f64; D]> = points_of(raw_goal, "agents.goal", err)?;
+    if goal.len() != start.len() {
+        return Err(err(
+            "agents.goal",
+            None,
+            format!(
+                "has {} points but agents.start has {}: every agent needs one goal point",
+                goal.len(),
+                start.len()
+            ),
+        ));
+    }
+    let all: Vec<[f64; D]> = start.iter().chain(&goal).copied().collect();
+    let diameter = diameter(&all);
+    distinct("agents.start", &start, diameter, radius, err)?;
+    distinct("agents.goal", &goal, diameter, radius, err)?;
+    Ok((start, goal))
 }
 
 fn continuum_scenario(

@@ -207,6 +207,8 @@ pub enum AnyPlan {
     Homotopy(HomotopyPlanFile),
     /// `method = "continuum"`.
     Continuum(ContinuumPlanFile),
+    /// `method = "lines"`.
+    Lines(LinesPlanFile),
 }
 
 impl AnyPlan {
@@ -216,12 +218,16 @@ impl AnyPlan {
         header.check()?;
         match header.method.as_ref().and_then(|m| m.as_str()) {
             Some("homotopy") => return HomotopyPlanFile::from_checked_header(text).map(AnyPlan::Homotopy),
+            Some("lines") => {
+                let parts: LinesPlanParts = serde_json::from_str(text).map_err(|e| PlanError::Malformed(e.to_string()))?;
+                return LinesPlanFile::try_new(parts).map(AnyPlan::Lines);
+            }
             Some("continuum") => {}
             _ => {
                 return Err(PlanError::Inconsistent {
                     key: "method".into(),
                     message: format!(
-                        "must be \"homotopy\" or \"continuum\", got {}",
+                        "must be \"homotopy\", \"continuum\" or \"lines\", got {}",
                         header.method.as_ref().map_or("nothing".to_string(), |m| m.to_string())
                     ),
                 })
@@ -445,5 +451,7 @@ impl HomotopyPlanParts {
     }
 }
 
+mod lines;
 mod motion;
+pub use lines::{LinesPlanFile, LinesPlanParts, LinesSection};
 pub use motion::{AgentMotion, AgentSpec, PlanMotion, UseError};

@@ -182,6 +182,7 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => &p.method,
             AnyPlan::Continuum(p) => &p.method,
+            AnyPlan::Lines(p) => &p.method,
         }
     }
 
@@ -190,6 +191,7 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => &p.name,
             AnyPlan::Continuum(p) => &p.name,
+            AnyPlan::Lines(p) => &p.name,
         }
     }
 
@@ -198,6 +200,7 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => p.dimension,
             AnyPlan::Continuum(p) => p.dimension,
+            AnyPlan::Lines(p) => p.dimension,
         }
     }
 
@@ -206,6 +209,7 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => p.radius,
             AnyPlan::Continuum(p) => p.radius,
+            AnyPlan::Lines(p) => p.radius,
         }
     }
 
@@ -214,12 +218,13 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => &p.time_law,
             AnyPlan::Continuum(p) => &p.time_law,
+            AnyPlan::Lines(p) => &p.time_law,
         }
     }
 
     /// Whether the plan holds its start formation (else the user gives it: a map fits any).
     pub fn holds_start(&self) -> bool {
-        matches!(self, AnyPlan::Homotopy(_))
+        matches!(self, AnyPlan::Homotopy(_) | AnyPlan::Lines(_))
     }
 
     /// The number of agents it was made and verified for.
@@ -227,6 +232,7 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => p.start.len(),
             AnyPlan::Continuum(p) => p.agents,
+            AnyPlan::Lines(p) => p.start.len(),
         }
     }
 
@@ -236,6 +242,7 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => p.summary.separation.as_ref().map(|s| s.min),
             AnyPlan::Continuum(p) => p.certificates.min_distance.as_ref().map(|d| d.value),
+            AnyPlan::Lines(p) => p.summary.separation.as_ref().map(|s| s.min),
         }
     }
 
@@ -244,6 +251,7 @@ impl AnyPlan {
         match self {
             AnyPlan::Homotopy(p) => cast_points(&p.goal),
             AnyPlan::Continuum(_) => None,
+            AnyPlan::Lines(p) => p.goal_points::<D>(),
         }
     }
 
@@ -254,6 +262,13 @@ impl AnyPlan {
         match (self, start) {
             (AnyPlan::Homotopy(p), None) => Ok(PlanMotion::Path {
                 path: cast_path(&p.path).ok_or(UseError::Dimension { plan: 2, asked: D })?,
+                law: p.time_law.clone(),
+            }),
+            (AnyPlan::Lines(p), None) => Ok(PlanMotion::Path {
+                path: p.path::<D>().ok_or(UseError::Dimension {
+                    plan: p.dimension,
+                    asked: D,
+                })?,
                 law: p.time_law.clone(),
             }),
             // Any formation can use a map: the verifier checks the one given.
@@ -330,6 +345,53 @@ impl AnyPlan {
                     planned_goal: Some(plan.goal_of[index]),
                 })
             }
+            (AnyPlan::Lines(plan), AgentSpec::Index(index)) => {
+                let n = plan.start.len();
+                if index >= n {
+                    return Err(UseError::NoSuchAgent { index, agents: n });
+                }
+                let dimension = UseError::Dimension {
+                    plan: plan.dimension,
+                    asked: D,
+                };
+                let (start, goal) = (
+                    plan.start_points::<D>().ok_or(dimension.clone())?,
+                    plan.goal_points::<D>().ok_or(dimension.clone())?,
+                );
+                let assignment = plan.lines.assignment;
+                let (own_goal, path) = crate::lines::agent_line(&start, &goal, assignment, index).map_err(|e| UseError::Agent {
+                    index,
+                    message: e.to_string(),
+                })?;
+                let group = plan.path::<D>().ok_or(dimension)?;
+                let deviation = [0.0, 0.5, 1.0]
+                    .iter()
+                    .map(|&s| {
+                        let (p, q) = (path.position(0, s), group.position(index, s));
+                        p.iter().zip(&q).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
+                    })
+                    .fold(0.0, f64::max);
+                let how = match assignment {
+                    crate::lines::Assignment::Optimal => {
+                        format!("the optimal assignment of {n} agents solved again on board, then its own straight line")
+                    }
+                    crate::lines::Assignment::Labelled => "its own goal by its index, then its own straight line".to_string(),
+                };
+                let motion = PlanMotion::Path {
+                    path,
+                    law: plan.time_law.clone(),
+                };
+                Ok(AgentMotion {
+                    index: Some(index),
+                    start: start[index],
+                    end: motion.position(0, 1.0),
+                    goal: Some(own_goal),
+                    motion,
+                    how,
+                    deviation: Some(deviation),
+                    planned_goal: Some(plan.goal_of[index]),
+                })
+            }
             (AnyPlan::Continuum(plan), AgentSpec::At { start, index }) => {
                 let motion = PlanMotion::Affine {
                     map: plan.affine_map::<D>()?,
@@ -383,17 +445,12 @@ fn cast_path<const A: usize, const B: usize>(path: &HermitePath<A>) -> Option<He
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::{run, Outcome};
+    use crate::pipeline::run;
     use crate::scenario::{AnyScenario, Format};
 
     fn planned(text: &str) -> AnyPlan {
         let scenario = AnyScenario::parse(text, Format::Toml, "test.toml").expect("a valid scenario");
-        let json = match run(&scenario, &|_| {}).expect("plans") {
-            Outcome::Homotopy(h) => serde_json::to_string(&h.file),
-            Outcome::Planar(c) => serde_json::to_string(&c.file),
-            Outcome::Spatial(c) => serde_json::to_string(&c.file),
-        }
-        .expect("serialisable");
+        let json = run(&scenario, &|_| {}).expect("plans").plan_json();
         AnyPlan::from_json(&json).expect("reads back")
     }
 

@@ -1,0 +1,148 @@
+//! The straight-line planner (`method = "lines"`) through every command: plan, verify,
+//! agent and track work with it as with the other methods, in 2-D and 3-D.
+
+mod common;
+use common::{bin, example, scratch};
+
+use std::process::{Command, Output};
+
+fn run(cmd: &mut Command) -> (i32, String, String) {
+    let Output { status, stdout, stderr } = cmd.output().expect("runs");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&stdout).into_owned(),
+        String::from_utf8_lossy(&stderr).into_owned(),
+    );
+    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
+    (status.code().expect("exit code"), stdout, stderr)
+}
+
+#[test]
+fn a_lines_plan_serves_verify_agent_and_track() {
+    let dir = scratch("lines", "serve");
+    let (plan, csv) = (dir.join("plan.json"), dir.join("traj.csv"));
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("lines-grid-to-circle.toml"))
+        .arg("--out")
+        .arg(&plan)
+        .arg("--csv")
+        .arg(&csv));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("CAPT condition") && out.contains("holds") && out.contains("planner and verifier agree"),
+        "{out}"
+    );
+    let (code, out, err) = run(bin().arg("verify").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("PASS"), "{out}");
+    // Every agent rebuilds exactly its own line, and the same goal, on board.
+    for k in [0, 7, 15] {
+        let own = dir.join(format!("agent{k}.csv"));
+        let (code, out, err) = run(bin()
+            .arg("agent")
+            .arg(&plan)
+            .args(["--index", &k.to_string(), "--csv"])
+            .arg(&own)
+            .args(["--samples", "201"]));
+        assert_eq!(code, 0, "{out}{err}");
+        assert!(
+            out.contains("largest distance from the centralised plan at the knots: 0.000e0"),
+            "{out}"
+        );
+        let group = std::fs::read_to_string(&csv).unwrap();
+        let mine: Vec<String> = group
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(1) == Some(&k.to_string()))
+            .map(String::from)
+            .collect();
+        let own_rows: Vec<String> = std::fs::read_to_string(&own).unwrap().lines().skip(1).map(String::from).collect();
+        assert_eq!(own_rows, mine, "agent {k}: the same samples as the plan's CSV");
+    }
+    let (code, _, err) = run(bin().arg("agent").arg(&plan).args(["--index", "16"]));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--index") && err.contains("out of range"), "{err}");
+    let (code, out, err) = run(bin().arg("track").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+}
+
+#[test]
+fn lines_plan_in_3d_and_unicycles_refuse_it() {
+    let dir = scratch("lines", "3d");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin().arg("plan").arg(example("lines-cube-3d.toml")).arg("--out").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("3-D"), "{out}");
+    let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", "3"]));
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, _, err) = run(bin().arg("track").arg(&plan));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("plane"), "{err}");
+}
+
+#[test]
+fn crossing_labelled_lines_and_too_large_radii_are_refused_with_the_figure() {
+    let dir = scratch("lines", "refused");
+    let out_file = dir.join("plan.json");
+    // Agent i to goal i: the two agents swap places through the same point.
+    let swap = dir.join("swap.toml");
+    std::fs::write(
+        &swap,
+        "method = \"lines\"\nduration = 2.0\n[agents]\nstart = [[-1, 0], [1, 0]]\ngoal = [[1, 0], [-1, 0]]\n[lines]\nassignment = \"labelled\"\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(bin().arg("plan").arg(&swap).arg("--out").arg(&out_file));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("swap.toml") && err.contains("agents 0 and 1") && err.contains("s = 0.5000"),
+        "{err}"
+    );
+    assert!(!out_file.exists(), "no plan written");
+    // Optimal, with the points 1 apart but 2√2·R = 1.13: the lines pass within 1/√2 < 2R.
+    let tight = dir.join("tight.toml");
+    std::fs::write(
+        &tight,
+        "method = \"lines\"\nduration = 2.0\n[agents]\nradius = 0.4\nstart = [[0, 0], [1, 0]]\ngoal = [[0.5, 0.5], [0.5, -0.5]]\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(bin().arg("plan").arg(&tight).arg("--out").arg(&out_file));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("tight.toml") && err.contains("come within") && err.contains("0.707107") && err.contains("twice the radius 0.4"),
+        "{err}"
+    );
+    assert!(!out_file.exists(), "no plan written");
+}
+
+#[test]
+fn bad_lines_input_names_the_file_and_key() {
+    let dir = scratch("lines", "bad");
+    for (body, key) in [
+        ("[lines]\nassignment = \"greedy\"\n", "lines.assignment"),
+        ("[homotopy]\ngamma = \"auto\"\n", "homotopy"),
+    ] {
+        let file = dir.join("bad.toml");
+        std::fs::write(
+            &file,
+            format!("method = \"lines\"\nduration = 2.0\n[agents]\nstart = [[0, 0], [1, 0]]\ngoal = [[0, 3], [1, 3]]\n{body}"),
+        )
+        .unwrap();
+        let (code, _, err) = run(bin().arg("plan").arg(&file));
+        assert_eq!(code, 2, "{key}: {err}");
+        assert!(err.contains("bad.toml") && err.contains(key), "{key}: {err}");
+    }
+    let file = dir.join("mixed.toml");
+    std::fs::write(
+        &file,
+        "method = \"lines\"\nduration = 2.0\n[agents]\nstart = [[0, 0, 0], [1, 0]]\ngoal = [[0, 3, 0], [1, 3, 0]]\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(bin().arg("plan").arg(&file));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("agents.start[1]"), "{err}");
+    let file = dir.join("other.toml");
+    std::fs::write(&file, "method = \"homotopy\"\nduration = 2.0\n[agents]\nstart = [[0, 0], [1, 0]]\ngoal = [[0, 3], [1, 3]]\n[lines]\nassignment = \"optimal\"\n").unwrap();
+    let (code, _, err) = run(bin().arg("plan").arg(&file));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("lines"), "{err}");
+}

@@ -1,0 +1,162 @@
+//! The plan file of straight lines with an assignment: the two formations and the
+//! assignment are the whole plan (every agent's line follows from them).
+
+use super::{check_radius, PlanError};
+use crate::geometry::Point;
+use crate::lines::{line_path, Assignment, CaptCondition, LinesClosest};
+use crate::path::{HermitePath, MAX_COORDINATE};
+use crate::timing::TimeLaw;
+use crate::verify::Report;
+use serde::{Deserialize, Serialize};
+
+/// What a straight-line plan adds: how goals were assigned, and its figures.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinesSection {
+    /// How goals were assigned; an agent solves the same assignment on board.
+    pub assignment: Assignment,
+    /// Σ‖start − goal‖² of the assignment.
+    pub cost: f64,
+    /// Σ‖start − goal‖: the group's total path length.
+    pub length: f64,
+    /// The CAPT condition for the plan's radius.
+    pub capt: CaptCondition,
+    /// The planner's exact closest approach (`None` for one agent).
+    pub closest: Option<LinesClosest>,
+}
+
+/// The parts of a straight-line plan file, unchecked: [`LinesPlanFile::try_new`]
+/// checks them.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinesPlanParts {
+    /// Always [`super::PLAN_FORMAT`].
+    pub format: String,
+    /// [`super::PLAN_VERSION`] when written by this version.
+    pub version: u32,
+    /// Scenario name.
+    pub name: String,
+    /// Always "lines".
+    pub method: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Time law with duration.
+    pub time_law: TimeLaw,
+    /// Agent radius the plan was checked for.
+    pub radius: f64,
+    /// Start positions in agent order, `dimension` numbers each.
+    pub start: Vec<Vec<f64>>,
+    /// Goal set.
+    pub goal: Vec<Vec<f64>>,
+    /// Goal index reached by each agent.
+    pub goal_of: Vec<usize>,
+    /// The assignment and the planner's figures.
+    pub lines: LinesSection,
+    /// The time-optimal law's figures, when `[limits]` were given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<crate::timing::optimal::TimingReport>,
+    /// The verifier's report at planning time.
+    pub summary: Report,
+}
+
+/// A straight-line plan file: a value that exists is consistent (see
+/// [`LinesPlanFile::try_new`]); its parts are read through `Deref`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinesPlanFile(LinesPlanParts);
+
+impl std::ops::Deref for LinesPlanFile {
+    type Target = LinesPlanParts;
+    fn deref(&self) -> &LinesPlanParts {
+        &self.0
+    }
+}
+
+impl Serialize for LinesPlanFile {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(serializer)
+    }
+}
+
+impl LinesPlanFile {
+    /// A plan file, if its parts are consistent: method "lines", dimension 2 or 3, as
+    /// many goal points and goal indices as start points (at least one), every point of
+    /// the plan's dimension with finite coordinates within ±5e99 (the chords then stay within ±1e100), `goal_of` a
+    /// permutation (the identity for a labelled plan), a finite radius ≥ 0.
+    pub fn try_new(parts: LinesPlanParts) -> Result<Self, PlanError> {
+        let bad = |key: &str, message: String| PlanError::Inconsistent { key: key.into(), message };
+        if parts.method != "lines" {
+            return Err(bad("method", format!("\"{}\" is not a straight-line plan's method", parts.method)));
+        }
+        if !(parts.dimension == 2 || parts.dimension == 3) {
+            return Err(bad("dimension", format!("must be 2 or 3, got {}", parts.dimension)));
+        }
+        check_radius(parts.radius)?;
+        let n = parts.start.len();
+        if n == 0 {
+            return Err(bad("start", "needs at least one agent".into()));
+        }
+        for (key, len) in [("goal", parts.goal.len()), ("goal_of", parts.goal_of.len())] {
+            if len != n {
+                return Err(bad(key, format!("has {len} entries but start has {n}")));
+            }
+        }
+        for (key, points) in [("start", &parts.start), ("goal", &parts.goal)] {
+            for (j, p) in points.iter().enumerate() {
+                if p.len() != parts.dimension {
+                    return Err(bad(
+                        key,
+                        format!("point {j} has {} coordinates, expected {}", p.len(), parts.dimension),
+                    ));
+                }
+                // Half the readers' bound: the chords between points stay within it.
+                if p.iter().any(|x| !(x.abs() <= 0.5 * MAX_COORDINATE)) {
+                    return Err(bad(
+                        key,
+                        format!("point {j}: {p:?} is not finite numbers within ±{:e}", 0.5 * MAX_COORDINATE),
+                    ));
+                }
+            }
+        }
+        let mut taken = vec![false; n];
+        for (j, &g) in parts.goal_of.iter().enumerate() {
+            if g >= n || taken[g] {
+                return Err(bad("goal_of", format!("agent {j}: goal {g} is out of range or taken twice")));
+            }
+            taken[g] = true;
+            if parts.lines.assignment == Assignment::Labelled && g != j {
+                return Err(bad(
+                    "goal_of",
+                    format!("agent {j}: goal {g} in a labelled plan (agent i goes to goal i)"),
+                ));
+            }
+        }
+        Ok(LinesPlanFile(parts))
+    }
+
+    /// The parts, to change and check again with [`LinesPlanFile::try_new`].
+    pub fn into_parts(self) -> LinesPlanParts {
+        self.0
+    }
+
+    /// The start formation in D dimensions (`None` in another).
+    pub fn start_points<const D: usize>(&self) -> Option<Vec<Point<D>>> {
+        points_in(&self.start, self.dimension)
+    }
+
+    /// The goal set in D dimensions (`None` in another).
+    pub fn goal_points<const D: usize>(&self) -> Option<Vec<Point<D>>> {
+        points_in(&self.goal, self.dimension)
+    }
+
+    /// Every agent's line in D dimensions (`None` in another dimension).
+    pub fn path<const D: usize>(&self) -> Option<HermitePath<D>> {
+        let start = self.start_points::<D>()?;
+        let goal = self.goal_points::<D>()?;
+        let ends: Vec<Point<D>> = self.goal_of.iter().map(|&g| goal[g]).collect();
+        Some(line_path(&start, &ends))
+    }
+}
+
+fn points_in<const D: usize>(points: &[Vec<f64>], dimension: usize) -> Option<Vec<Point<D>>> {
+    (dimension == D).then(|| points.iter().map(|p| std::array::from_fn(|i| p[i])).collect())
+}
