@@ -17,6 +17,7 @@ macro_rules! println {
 }
 
 mod agent;
+mod compare;
 mod input;
 mod output;
 mod plan;
@@ -46,6 +47,8 @@ enum Command {
     Track(track::TrackArgs),
     /// Verify a plan file or a trajectory CSV from any tool.
     Verify(verify::VerifyArgs),
+    /// Run every method on one scenario and print their figures side by side.
+    Compare(compare::CompareArgs),
 }
 
 /// An error with its exit code.
@@ -75,6 +78,7 @@ fn main() -> ExitCode {
         Command::Agent(args) => agent::run(args),
         Command::Track(args) => track::run(args),
         Command::Verify(args) => verify::run(args),
+        Command::Compare(args) => compare::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,7 +12,7 @@ use crate::geometry::Point;
 use crate::homotopy::{self, Tracking};
 use crate::path::{GroupPath, HermitePath};
 use crate::timing::TimeLaw;
-use crate::verify::Trajectories;
+use crate::verify::{Extremum, Trajectories};
 
 /// Why a plan cannot be used as asked.
 #[derive(Clone, Debug, thiserror::Error, PartialEq)]
@@ -91,6 +91,23 @@ impl<const D: usize> PlanMotion<D> {
     /// The positions at s = 1, in agent order.
     pub fn final_positions(&self) -> Vec<Point<D>> {
         (0..self.agent_count()).map(|j| self.position(j, 1.0)).collect()
+    }
+
+    /// The verifier's certified bounds on speed and acceleration under `law` (this
+    /// motion's own law is not used).
+    pub fn motion_bounds(&self, law: &TimeLaw) -> (Extremum, Extremum) {
+        match self {
+            PlanMotion::Path { path, .. } => crate::verify::motion_bounds(path, law),
+            PlanMotion::Affine { map, start, .. } => crate::verify::affine_motion_bounds(map, start, law),
+        }
+    }
+
+    /// The same motion run by another time law.
+    pub fn with_law(self, law: TimeLaw) -> Self {
+        match self {
+            PlanMotion::Path { path, .. } => PlanMotion::Path { path, law },
+            PlanMotion::Affine { map, start, .. } => PlanMotion::Affine { map, start, law },
+        }
     }
 
     /// The motion as the verifier takes it.
