@@ -38,6 +38,40 @@ pub fn random_to_grid(n: usize, seed: u64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
     (start, goal)
 }
 
+/// `n` random points in `[0, span]²` at least `spacing` apart (rejection sampling with
+/// a fixed seed; gives up on a point after 10 000 tries, so it may return fewer).
+pub fn spaced_points(n: usize, span: f64, spacing: f64, seed: u64) -> Vec<[f64; 2]> {
+    let candidates = random_points(10_000 * n.max(1), span, seed);
+    let mut kept: Vec<[f64; 2]> = Vec::with_capacity(n);
+    for p in candidates {
+        if kept.len() == n {
+            break;
+        }
+        if kept
+            .iter()
+            .all(|q| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) >= spacing * spacing)
+        {
+            kept.push(p);
+        }
+    }
+    kept
+}
+
+/// A scenario file's text for these formations (any method; `compare` reads its
+/// formations, radius and limits).
+pub fn scenario_text(start: &[[f64; 2]], goal: &[[f64; 2]], radius: f64, limits: Option<(f64, f64)>) -> String {
+    let list = |p: &[[f64; 2]]| p.iter().map(|x| format!("[{:?}, {:?}]", x[0], x[1])).collect::<Vec<_>>().join(", ");
+    let timing = match limits {
+        Some((v, a)) => format!("[limits]\nmax_speed = {v:?}\nmax_accel = {a:?}\n"),
+        None => "duration = 10.0\n".to_string(),
+    };
+    format!(
+        "method = \"lines\"\n{timing}[agents]\nradius = {radius:?}\nstart = [{}]\ngoal = [{}]\n",
+        list(start),
+        list(goal)
+    )
+}
+
 /// The kernel benchmark's data: random start, goal and root points in the unit square.
 pub fn sweep_bench(n: usize, seed: u64) -> formshift::homotopy::SweepBench {
     let (a, b, z) = (

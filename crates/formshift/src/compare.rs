@@ -131,7 +131,11 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
     };
     if let Some(ordered) = ordered {
         let continuum = continuum_scenario(start, &ordered, &law);
-        runs.push(("continuum".into(), "polar path, goals in the assignment's order".into(), planned(&continuum)));
+        runs.push((
+            "continuum".into(),
+            "polar path, goals in the assignment's order".into(),
+            planned(&continuum),
+        ));
     }
     // The common duration: the scenario's, or the straight-line plan's fastest.
     let fastest = |plan: &AnyPlan| -> Option<f64> {
@@ -393,12 +397,22 @@ mod tests {
         // The time-optimal law is faster than the smooth one within the same limits.
         assert!(t < lines.longest_length * 1.875 / 2.0 || t < (10.0 / 3f64.sqrt() * lines.longest_length).sqrt());
         // Straight lines: the length is the sum of the chords.
-        let planned = crate::lines::plan(&[[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [2.0, 2.0]], &[[6.0, 1.0], [7.0, 3.0], [9.0, 1.0], [8.0, -1.0]], 0.0, Assignment::Optimal).unwrap();
+        let planned = crate::lines::plan(
+            &[[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [2.0, 2.0]],
+            &[[6.0, 1.0], [7.0, 3.0], [9.0, 1.0], [8.0, -1.0]],
+            0.0,
+            Assignment::Optimal,
+        )
+        .unwrap();
         assert!((lines.total_length - planned.length).abs() < 1e-9 * planned.length);
         assert!(lines.safe_for_radius);
         for row in &table.rows {
             if let Some(f) = &row.figures {
-                assert!(f.certified_separation <= f.endpoint_separation * (1.0 + 1e-9), "{}: {f:?}", row.method);
+                assert!(
+                    f.certified_separation <= f.endpoint_separation * (1.0 + 1e-9),
+                    "{}: {f:?}",
+                    row.method
+                );
                 assert!(f.longest_length <= f.total_length);
             }
         }
