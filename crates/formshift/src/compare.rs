@@ -39,6 +39,9 @@ use serde::Serialize;
 /// length by O(1/samples²) for curves).
 const LENGTH_SAMPLES: usize = 2048;
 
+/// A method's outcome and its plan file read back, or why it gave none.
+type Planned = Result<(Outcome, AnyPlan), String>;
+
 /// One method's figures.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Figures {
@@ -118,7 +121,7 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
     // one is known), without limits: the figures below measure it.
     let law = TimeLaw::new(shape.clone(), given_duration.unwrap_or(1.0));
     let lines = lines_scenario(start, goal, &law);
-    let mut runs: Vec<(String, String, Result<(Outcome, AnyPlan), String>)> = Vec::new();
+    let mut runs: Vec<(String, String, Planned)> = Vec::new();
     runs.push(("lines".into(), "straight lines, optimal assignment (CAPT)".into(), planned(&lines)));
     if D == 2 {
         let homotopy = homotopy_scenario(start, goal, &law);
@@ -252,7 +255,7 @@ fn lengths<const D: usize>(motion: &impl GroupPath<D>) -> (f64, f64) {
 
 /// The plan and its file read back (every row is measured from its plan file, as any
 /// reader would), or the refusal.
-fn planned(scenario: &AnyScenario) -> Result<(Outcome, AnyPlan), String> {
+fn planned(scenario: &AnyScenario) -> Planned {
     let outcome = run(scenario, &|_| {}).map_err(|e| e.to_string())?;
     let plan = AnyPlan::from_json(&outcome.plan_json()).map_err(|e| e.to_string())?;
     Ok((outcome, plan))
