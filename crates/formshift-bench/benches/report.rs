@@ -9,6 +9,9 @@ use formshift::scenario::{AnyScenario, Format};
 use formshift_bench::{grid_to_circle, random_to_grid, scenario_text, spaced_points, sweep_bench};
 use std::time::Instant;
 
+/// A named case: its size, start formation and goal set.
+type Case = (String, usize, Vec<[f64; 2]>, Vec<[f64; 2]>);
+
 /// Speed and acceleration limits of every case.
 const LIMITS: (f64, f64) = (2.0, 1.0);
 
@@ -32,7 +35,7 @@ fn main() {
     println!();
     println!("| case | n | method | plan | separation / endpoints | fastest under limits | total length | peak accel at common duration |");
     println!("|---|---|---|---|---|---|---|---|");
-    let mut cases: Vec<(String, usize, Vec<[f64; 2]>, Vec<[f64; 2]>)> = Vec::new();
+    let mut cases: Vec<Case> = Vec::new();
     for &n in &sizes {
         let (s, g) = grid_to_circle(n);
         cases.push(("grid → circle".into(), n, s, g));
