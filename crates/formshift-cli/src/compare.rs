@@ -59,13 +59,13 @@ fn print_table(name: &str, t: &Comparison) {
         t.duration
     );
     println!(
-        "  {:<10} {:>12} {:>9} {:>5} {:>12} {:>10} {:>11} {:>11} {:>10} {:>9} {:>10}",
+        "  {:<18} {:>12} {:>9} {:>5} {:>12} {:>10} {:>11} {:>11} {:>10} {:>9} {:>10}",
         "method", "separation", "sep/ends", "safe", "total len", "longest", "peak speed", "peak accel", "fastest", "plan (s)", "plan size"
     );
     for row in &t.rows {
         match (&row.figures, &row.refused) {
             (Some(f), _) => println!(
-                "  {:<10} {:>12.6} {:>9.4} {:>5} {:>12.4} {:>10.4} {:>11.4} {:>11.4} {:>10} {:>9.3} {:>10}",
+                "  {:<18} {:>12.6} {:>9.4} {:>5} {:>12.4} {:>10.4} {:>11.4} {:>11.4} {:>10} {:>9.3} {:>10}",
                 row.method,
                 f.certified_separation,
                 f.separation_ratio(),
@@ -78,7 +78,7 @@ fn print_table(name: &str, t: &Comparison) {
                 f.planning_seconds,
                 bytes(f.plan_bytes)
             ),
-            (None, reason) => println!("  {:<10} refused: {}", row.method, reason.as_deref().unwrap_or("no plan")),
+            (None, reason) => println!("  {:<18} refused: {}", row.method, reason.as_deref().unwrap_or("no plan")),
         }
     }
     for row in &t.rows {

@@ -233,6 +233,26 @@ pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &Homotopy
         count(n, "agent"),
         seconds
     );
+    if let Some(chain) = &planned.chain {
+        let moves = chain.formations.len() - 2;
+        println!(
+            "  path through {} intermediate formations (the straight-line plan's at equal steps): {} straight homotopies, each tracked root by root",
+            moves,
+            chain.legs.len()
+        );
+        println!(
+            "  chosen path:   separation {}, total length {:.4}, {} knots",
+            separation_text(planned.chosen.separation),
+            planned.chosen.length,
+            planned.chosen.knots
+        );
+        println!(
+            "  {} O(n) passes in all ({:.1} per agent and leg); every agent tracks its own root through the legs on board",
+            planned.stats.root_evaluations,
+            planned.stats.root_evaluations as f64 / (n.max(1) * chain.legs.len()) as f64
+        );
+        return;
+    }
     let c = &planned.chosen;
     println!("  γ = {} (angle {:.4} rad)", fmt_c(c.gamma), c.angle);
     match scenario.homotopy.gamma {

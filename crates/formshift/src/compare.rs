@@ -21,7 +21,7 @@
 
 use crate::continuum::{GoalSpec, MapChoice};
 use crate::geometry::Point;
-use crate::homotopy::{Frame, GammaChoice};
+use crate::homotopy::{Frame, GammaChoice, PathFamily};
 use crate::lines::Assignment;
 use crate::path::GroupPath;
 use crate::pipeline::{run, Outcome};
@@ -77,7 +77,7 @@ impl Figures {
 /// One method's row: its figures, or why it gave none.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Row {
-    /// The method, as in a scenario's `method`.
+    /// The method (and for the homotopy method its path family).
     pub method: String,
     /// How it was run, in a few words.
     pub variant: String,
@@ -124,8 +124,18 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
     let mut runs: Vec<(String, String, Planned)> = Vec::new();
     runs.push(("lines".into(), "straight lines, optimal assignment (CAPT)".into(), planned(&lines)));
     if D == 2 {
-        let homotopy = homotopy_scenario(start, goal, &law);
-        runs.push(("homotopy".into(), "γ chosen from 12 on the circle".into(), planned(&homotopy)));
+        let homotopy = homotopy_scenario(start, goal, &law, PathFamily::Gamma);
+        runs.push((
+            "homotopy γ".into(),
+            "one homotopy, γ chosen from 12 on the circle".into(),
+            planned(&homotopy),
+        ));
+        let chain = homotopy_scenario(start, goal, &law, PathFamily::Waypoints { legs: None });
+        runs.push((
+            "homotopy waypoints".into(),
+            "straight homotopies through the straight-line plan's formations".into(),
+            planned(&chain),
+        ));
     }
     // The continuum method needs labelled goals: give it the assignment's order.
     let ordered: Option<Vec<Point<D>>> = match &runs[0].2 {
@@ -320,7 +330,7 @@ fn lines_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &T
     })
 }
 
-fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw) -> AnyScenario {
+fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw, path: PathFamily) -> AnyScenario {
     let planar = |p: &[Point<D>]| p.iter().map(|x| [x[0], x[1]]).collect();
     AnyScenario::Homotopy(HomotopyScenario {
         name: "compare".into(),
@@ -329,6 +339,7 @@ fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law:
         start: planar(start),
         goal: planar(goal),
         homotopy: HomotopySettings {
+            path,
             gamma: GammaChoice::Auto,
             frame: Frame::Centroid,
             candidates: 12,
@@ -386,7 +397,8 @@ mod tests {
         let scenario = AnyScenario::parse(text, Format::Toml, "t.toml").unwrap();
         let table = compare(&scenario);
         assert_eq!(table.rows[0].method, "lines");
-        assert_eq!(table.rows[1].method, "homotopy");
+        assert_eq!(table.rows[1].method, "homotopy γ");
+        assert_eq!(table.rows[2].method, "homotopy waypoints");
         let lines = table.rows[0].figures.as_ref().expect("lines plan");
         // Without a duration the common one is the straight-line plan's fastest.
         assert_eq!(Some(table.duration), lines.fastest_duration);

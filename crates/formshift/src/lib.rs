@@ -54,7 +54,7 @@ pub use formshift_verify as verify;
 
 // The main types, by the names a user reaches for first.
 pub use continuum::{ContinuumError, ContinuumOptions, ContinuumPlan};
-pub use homotopy::{GammaChoice, HomotopyError, HomotopyOptions, HomotopyPlan};
+pub use homotopy::{GammaChoice, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
 pub use path::{GroupPath, HermitePath, Point};
 pub use pipeline::{run, Outcome, PipelineError, Stage};
 pub use plan::{AnyPlan, ContinuumPlanFile, HomotopyPlanFile, PlanError};

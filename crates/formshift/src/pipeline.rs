@@ -285,6 +285,7 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
     progress(Stage::Planning);
     let started = std::time::Instant::now();
     let options = HomotopyOptions {
+        path: scenario.homotopy.path,
         gamma: scenario.homotopy.gamma,
         frame: scenario.homotopy.frame,
         candidates: scenario.homotopy.candidates,
@@ -407,7 +408,7 @@ fn homotopy_plan_parts(
         start: scenario.start.clone(),
         goal: scenario.goal.clone(),
         goal_of: planned.goal_of.clone(),
-        homotopy: Some(HomotopySection {
+        homotopy: planned.chain.is_none().then(|| HomotopySection {
             gamma: planned.shared.gamma,
             normalisation: planned.shared.normalisation,
             mu_knots: planned.shared.mu_knots.clone(),
@@ -419,6 +420,7 @@ fn homotopy_plan_parts(
             candidates: planned.candidates.clone(),
             straight_crossings: planned.straight_crossings.clone(),
         }),
+        waypoints: planned.chain.clone(),
         path: planned.path.clone(),
         timing,
         summary,

@@ -19,7 +19,7 @@
 
 use crate::continuum::{GoalSpec, MapChoice};
 use crate::geometry::{closest_pair, diameter};
-use crate::homotopy::{Frame, GammaChoice};
+use crate::homotopy::{Frame, GammaChoice, PathFamily};
 use crate::lines::Assignment;
 use crate::timing::{LawShape, TimeLaw, TimeLawError, MAX_DURATION, MIN_DURATION};
 use num_complex::Complex64 as C64;
@@ -62,6 +62,8 @@ pub const METHODS: &[&str] = &["homotopy", "continuum", "lines"];
 /// Homotopy planner settings from the scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HomotopySettings {
+    /// The family of paths (`homotopy.path`, `homotopy.legs`).
+    pub path: PathFamily,
     /// How γ is chosen.
     pub gamma: GammaChoice,
     /// Frame of the polynomial (`homotopy.frame`).
@@ -291,6 +293,8 @@ struct RawHomotopy {
     gamma: Option<serde_json::Value>,
     frame: Option<String>,
     candidates: Option<usize>,
+    path: Option<String>,
+    legs: Option<usize>,
 }
 
 /// File format of a scenario.
@@ -530,7 +534,41 @@ impl AnyScenario {
             gamma: None,
             frame: None,
             candidates: None,
+            path: None,
+            legs: None,
         });
+        let path = match (homotopy.path.as_deref(), homotopy.legs) {
+            (None | Some("gamma"), None) => PathFamily::Gamma,
+            (Some("waypoints"), legs) => {
+                if let Some(k) = legs {
+                    if k == 0 || k > crate::homotopy::MAX_LEGS {
+                        return Err(err(
+                            "homotopy.legs",
+                            None,
+                            format!("must be between 1 and {}, got {k}", crate::homotopy::MAX_LEGS),
+                        ));
+                    }
+                }
+                if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
+                    return Err(err(
+                        if homotopy.gamma.is_some() { "homotopy.gamma" } else { "homotopy.candidates" },
+                        None,
+                        "only applies to path = \"gamma\": every leg of a waypoint path is straight".into(),
+                    ));
+                }
+                PathFamily::Waypoints { legs }
+            }
+            (None | Some("gamma"), Some(_)) => {
+                return Err(err("homotopy.legs", None, "only applies to path = \"waypoints\"".into()))
+            }
+            (Some(other), _) => {
+                return Err(err(
+                    "homotopy.path",
+                    None,
+                    format!("unknown value \"{other}\"; use \"gamma\" (one homotopy bent by γ) or \"waypoints\" (through the straight-line plan's formations)"),
+                ))
+            }
+        };
         let frame = match homotopy.frame.as_deref() {
             None | Some("centroid") => Frame::Centroid,
             Some("fixed") => Frame::Fixed,
@@ -582,7 +620,12 @@ impl AnyScenario {
             radius,
             start,
             goal,
-            homotopy: HomotopySettings { gamma, frame, candidates },
+            homotopy: HomotopySettings {
+                path,
+                gamma,
+                frame,
+                candidates,
+            },
             limits,
         }))
     }

@@ -20,6 +20,7 @@
 
 mod agent;
 mod candidates;
+mod chain;
 mod discriminant;
 mod joint;
 mod kernel;
@@ -29,6 +30,7 @@ mod reparam;
 mod tracked;
 
 pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan, Tracking};
+pub use chain::{chain_agent_path, plan_chain, ChainLeg, ChainPlan, SharedChain, MAX_LEGS, SAMPLES_PER_LEG};
 pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
 pub use problem::{s_of_mu, RootTrackingOptions, TrackFailure};
 pub use tracked::TrackStats;
@@ -72,9 +74,25 @@ pub enum Frame {
     Fixed,
 }
 
+/// The family of paths in polynomial space.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PathFamily {
+    /// One homotopy from the start to the goal polynomial, bent by γ (the text's).
+    #[default]
+    Gamma,
+    /// A chain of straight homotopies through the straight-line plan's formations
+    /// ([`plan_chain`]); `legs` overrides the automatic number of legs.
+    Waypoints {
+        /// The number of legs, if not automatic.
+        legs: Option<usize>,
+    },
+}
+
 /// Options of the homotopy planner.
 #[derive(Clone, Debug)]
 pub struct HomotopyOptions {
+    /// The family of paths.
+    pub path: PathFamily,
     /// How γ is chosen.
     pub gamma: GammaChoice,
     /// The frame of the polynomial.
@@ -100,6 +118,7 @@ pub struct HomotopyOptions {
 impl Default for HomotopyOptions {
     fn default() -> Self {
         HomotopyOptions {
+            path: PathFamily::Gamma,
             gamma: GammaChoice::Auto,
             frame: Frame::Centroid,
             track: RootTrackingOptions::default(),
@@ -234,6 +253,9 @@ pub struct HomotopyPlan {
     /// Candidates tracked a second time because their paths had been dropped to bound
     /// memory (see [`HomotopyOptions::keep_paths_below`]).
     pub retracked: usize,
+    /// The shared formations of a path through intermediate formations
+    /// ([`PathFamily::Waypoints`]); then `shared` only names the start and goal.
+    pub chain: Option<SharedChain>,
 }
 
 /// Why no plan came out.
@@ -264,6 +286,9 @@ pub enum HomotopyError {
         /// What happened to each.
         candidates: Vec<Candidate>,
     },
+    /// A chain of homotopies through intermediate formations failed.
+    #[error("the path through intermediate formations failed: {0}")]
+    Chain(String),
     /// A start or goal point is not finite or beyond [`crate::geometry::MAX_PLAN_COORDINATE`].
     #[error(
         "{formation} point {index} is {point:?}: coordinates must be finite and within ±{:e}",
@@ -317,6 +342,9 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
             });
         }
     }
+    if let PathFamily::Waypoints { legs } = options.path {
+        return plan_waypoints(start, goal, legs);
+    }
     let translation = match options.frame {
         Frame::Fixed => None,
         Frame::Centroid => Some(GroupTranslation {
@@ -345,6 +373,51 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
     planned.shared.goal = goal.to_vec();
     planned.shared.translation = Some(translation);
     Ok(planned)
+}
+
+/// [`plan`] through intermediate formations ([`plan_chain`]), certified as one candidate.
+fn plan_waypoints(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) -> Result<HomotopyPlan, HomotopyError> {
+    let chain = plan_chain(start, goal, legs)?;
+    let separation = crate::verify::path_separation(&chain.path).map_or(f64::INFINITY, |s| s.min);
+    if !(separation > 0.0) {
+        return Err(HomotopyError::Chain("the certified separation is zero".into()));
+    }
+    let chosen = Candidate {
+        angle: 0.0,
+        gamma: [1.0, 0.0],
+        separation: Some(separation),
+        knot_separation: separation,
+        length: chain.path.total_arc_length(),
+        knots: chain.path.knots().len(),
+        failure: None,
+    };
+    let stats = TrackStats {
+        per_root: true,
+        root_evaluations: chain.passes,
+        ..TrackStats::default()
+    };
+    Ok(HomotopyPlan {
+        shared: SharedPlan {
+            gamma: [1.0, 0.0],
+            normalisation: Normalisation::of(start.iter().chain(goal).copied()),
+            mu_knots: Vec::new(),
+            speed_factors: Vec::new(),
+            sigma_knots: chain.path.knots().to_vec(),
+            start: start.to_vec(),
+            goal: goal.to_vec(),
+            translation: None,
+            tracking: Tracking::PerRoot,
+        },
+        path: chain.path,
+        goal_of: chain.goal_of,
+        candidates: vec![chosen.clone()],
+        chosen,
+        straight: None,
+        straight_crossings: None,
+        stats,
+        retracked: 0,
+        chain: Some(chain.shared),
+    })
 }
 
 /// A one-agent path at rest, to stand in while a plan's path is rebuilt.
@@ -464,6 +537,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
         straight_crossings,
         stats,
         retracked: retracked.get(),
+        chain: None,
     })
 }
 

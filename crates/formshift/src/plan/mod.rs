@@ -1,7 +1,7 @@
 //! The plan file: what a planner hands to agents, the verifier and exporters (JSON, versioned).
 
 use crate::continuum::{AffineMap, Certificates, MapSpec, QuadraticReport};
-use crate::homotopy::{Candidate, CrossingReport, GroupTranslation, Normalisation, SharedPlan, Tracking};
+use crate::homotopy::{Candidate, CrossingReport, GroupTranslation, Normalisation, SharedChain, SharedPlan, Tracking};
 use crate::path::{HermitePath, MAX_COORDINATE};
 use crate::timing::TimeLaw;
 use crate::verify::Report;
@@ -66,8 +66,12 @@ pub struct HomotopyPlanParts {
     pub goal: Vec<[f64; 2]>,
     /// Goal index reached by each agent.
     pub goal_of: Vec<usize>,
-    /// Homotopy data (method = "homotopy").
+    /// Homotopy data of a path bent by γ (method = "homotopy").
     pub homotopy: Option<HomotopySection>,
+    /// The shared formations of a path through intermediate formations (instead of
+    /// `homotopy`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<SharedChain>,
     /// Every agent's path in s.
     pub path: HermitePath<2>,
     /// The time-optimal law's figures, when `[limits]` were given.
@@ -389,6 +393,59 @@ impl HomotopyPlanParts {
                         self.goal_of[j]
                     ),
                 ));
+            }
+        }
+        if let Some(c) = &self.waypoints {
+            if self.homotopy.is_some() {
+                return Err(bad(
+                    "waypoints",
+                    "a plan has either a homotopy section or waypoints, not both".into(),
+                ));
+            }
+            let k = c.legs.len();
+            if k == 0 || k > crate::homotopy::MAX_LEGS || c.formations.len() != k + 1 {
+                return Err(bad(
+                    "waypoints.formations",
+                    format!(
+                        "{} formations for {k} legs: needs one more than the legs, 1 to {} legs",
+                        c.formations.len(),
+                        crate::homotopy::MAX_LEGS
+                    ),
+                ));
+            }
+            if c.samples_per_leg == 0 || c.samples_per_leg > 64 || p.knots().len() != k * c.samples_per_leg + 1 {
+                return Err(bad(
+                    "waypoints.samples_per_leg",
+                    format!(
+                        "is {}: 1 to 64, and the path's {} knots must be legs × samples + 1",
+                        c.samples_per_leg,
+                        p.knots().len()
+                    ),
+                ));
+            }
+            if c.formations[0] != self.start || c.formations[k] != self.goal {
+                return Err(bad(
+                    "waypoints.formations",
+                    "must begin with the start formation and end with the goal set".into(),
+                ));
+            }
+            for (i, f) in c.formations.iter().enumerate() {
+                if f.len() != n || f.iter().any(|p| p.iter().any(|x| !(x.abs() <= MAX_COORDINATE))) {
+                    return Err(bad(
+                        &format!("waypoints.formations[{i}]"),
+                        format!("needs {n} points of finite coordinates within ±{MAX_COORDINATE:e}"),
+                    ));
+                }
+            }
+            for (i, leg) in c.legs.iter().enumerate() {
+                let finite = leg.window.iter().all(|x| x.is_finite()) && leg.window[1] > leg.window[0];
+                let norm = leg.normalisation;
+                if !(finite && norm.scale > 0.0 && norm.scale.is_finite()) || norm.center.iter().any(|x| !x.is_finite()) {
+                    return Err(bad(
+                        &format!("waypoints.legs[{i}]"),
+                        "needs a finite increasing window and a finite positive scale".into(),
+                    ));
+                }
             }
         }
         if let Some(h) = &self.homotopy {

@@ -309,6 +309,47 @@ impl AnyPlan {
     pub fn agent_motion<const D: usize>(&self, who: AgentSpec<D>) -> Result<AgentMotion<D>, UseError> {
         self.check_dimension(D)?;
         match (self, who) {
+            (AnyPlan::Homotopy(plan), AgentSpec::Index(index)) if plan.waypoints.is_some() => {
+                let chain = plan.waypoints.as_ref().expect("checked by the guard");
+                let n = plan.path.agents();
+                let mine = homotopy::chain_agent_path(chain, index).map_err(|e| match e {
+                    homotopy::AgentError::NoSuchAgent { .. } => UseError::NoSuchAgent { index, agents: n },
+                    _ => UseError::Agent {
+                        index,
+                        message: e.to_string(),
+                    },
+                })?;
+                let path = HermitePath::try_new(mine.knots, 1, mine.positions, mine.derivatives).map_err(|e| UseError::Agent {
+                    index,
+                    message: format!("its own path is not valid: {e}"),
+                })?;
+                let deviation = (0..path.knots().len())
+                    .map(|i| {
+                        let (p, q) = (path.positions()[i], plan.path.positions()[i * n + index]);
+                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+                    })
+                    .fold(0.0, f64::max);
+                let how = format!(
+                    "its own root tracked through {} legs between the {} shared formations, {} O(n) passes",
+                    chain.legs.len(),
+                    chain.formations.len(),
+                    mine.newton_iterations
+                );
+                let motion = PlanMotion::Path {
+                    path: cast_path(&path).ok_or(UseError::Dimension { plan: 2, asked: D })?,
+                    law: plan.time_law.clone(),
+                };
+                Ok(AgentMotion {
+                    index: Some(index),
+                    start: motion.position(0, 0.0),
+                    end: motion.position(0, 1.0),
+                    goal: Some(mine.goal),
+                    motion,
+                    how,
+                    deviation: Some(deviation),
+                    planned_goal: Some(plan.goal_of[index]),
+                })
+            }
             (AnyPlan::Homotopy(plan), AgentSpec::Index(index)) => {
                 let shared = plan.shared().ok_or_else(|| {
                     UseError::Plan(PlanError::Inconsistent {

@@ -1,0 +1,128 @@
+//! The homotopy method through intermediate formations (`homotopy.path = "waypoints"`):
+//! planned, verified, rebuilt by every agent on its own, and refused when malformed.
+
+mod common;
+use common::{bin, example, scratch};
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn run(cmd: &mut Command) -> (i32, String, String) {
+    let Output { status, stdout, stderr } = cmd.output().expect("runs");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&stdout).into_owned(),
+        String::from_utf8_lossy(&stderr).into_owned(),
+    );
+    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
+    (status.code().expect("exit code"), stdout, stderr)
+}
+
+#[test]
+fn a_waypoint_plan_keeps_the_straight_line_separation_and_every_agent_rebuilds_it() {
+    let dir = scratch("waypoints", "plan");
+    let (plan, csv) = (dir.join("plan.json"), dir.join("traj.csv"));
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("waypoints-grid-to-circle.toml"))
+        .arg("--out")
+        .arg(&plan)
+        .arg("--csv")
+        .arg(&csv));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("intermediate formations") && out.contains("PASS"), "{out}");
+    // The straight-line plan of the same formations, in the same run of the comparison.
+    let (code, table, err) = run(bin().arg("compare").arg(example("waypoints-grid-to-circle.toml")).arg("--json"));
+    assert_eq!(code, 0, "{err}");
+    let table: Value = serde_json::from_str(&table).unwrap();
+    let figure = |method: &str, key: &str| -> f64 {
+        let rows = table["rows"].as_array().unwrap();
+        let row = rows.iter().find(|r| r["method"] == method).unwrap();
+        row["figures"][key].as_f64().unwrap()
+    };
+    let (lines, chain) = (
+        figure("lines", "certified_separation"),
+        figure("homotopy waypoints", "certified_separation"),
+    );
+    assert!(chain > 0.95 * lines, "waypoints {chain} vs straight lines {lines}");
+    assert!(chain > 0.4, "more than twice the radius 0.2: {chain}");
+    assert!(figure("homotopy waypoints", "total_length") < 1.01 * figure("lines", "total_length"));
+    // Each agent tracks its own root through every leg: the plan's samples exactly.
+    for k in [0, 12, 24] {
+        let own = dir.join(format!("agent{k}.csv"));
+        let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", &k.to_string(), "--csv"]).arg(&own));
+        assert_eq!(code, 0, "{out}{err}");
+        assert!(
+            out.contains("largest distance from the centralised plan at the knots: 0.000e0"),
+            "{out}"
+        );
+        let group = std::fs::read_to_string(&csv).unwrap();
+        let mine: Vec<&str> = group
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(1) == Some(&k.to_string()))
+            .collect();
+        let own_text = std::fs::read_to_string(&own).unwrap();
+        let own_rows: Vec<&str> = own_text.lines().skip(1).collect();
+        assert_eq!(own_rows, mine, "agent {k}");
+    }
+    let (code, out, err) = run(bin().arg("verify").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+}
+
+#[test]
+fn malformed_waypoints_are_refused_by_every_reader() {
+    let dir = scratch("waypoints", "malformed");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("waypoints-grid-to-circle.toml"))
+        .arg("--out")
+        .arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    let good: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let mut cases: Vec<(&str, Value)> = Vec::new();
+    let mut v = good.clone();
+    v["waypoints"]["formations"].as_array_mut().unwrap().pop();
+    cases.push(("waypoints.formations", v));
+    let mut v = good.clone();
+    v["waypoints"]["legs"][0]["window"] = serde_json::json!([3.0, -3.0]);
+    cases.push(("waypoints.legs[0]", v));
+    let mut v = good.clone();
+    v["waypoints"]["formations"][1][3] = serde_json::json!([1e300, 0.0]);
+    cases.push(("waypoints.formations[1]", v));
+    let mut v = good.clone();
+    v["waypoints"]["samples_per_leg"] = serde_json::json!(7);
+    cases.push(("waypoints.samples_per_leg", v));
+    for (key, value) in cases {
+        let file = dir.join("bad.json");
+        std::fs::write(&file, serde_json::to_string(&value).unwrap()).unwrap();
+        for args in [vec!["verify"], vec!["agent", "--index", "0"]] {
+            let (code, out, err) = run(bin().args(&args[..1]).arg(&file).args(&args[1..]));
+            assert_eq!(code, 2, "{key}, {}: {out}{err}", args[0]);
+            assert!(err.contains("bad.json") && err.contains(key), "{key}: {err}");
+        }
+    }
+}
+
+#[test]
+fn bad_waypoint_settings_name_their_key() {
+    let dir = scratch("waypoints", "bad");
+    for (body, key) in [
+        ("path = \"zigzag\"\n", "homotopy.path"),
+        ("path = \"waypoints\"\nlegs = 0\n", "homotopy.legs"),
+        ("legs = 4\n", "homotopy.legs"),
+        ("path = \"waypoints\"\ngamma = \"auto\"\n", "homotopy.gamma"),
+    ] {
+        let file = dir.join("bad.toml");
+        std::fs::write(
+            &file,
+            format!(
+                "method = \"homotopy\"\nduration = 2.0\n[agents]\nstart = [[0, 0], [1, 0]]\ngoal = [[0, 3], [1, 3]]\n[homotopy]\n{body}"
+            ),
+        )
+        .unwrap();
+        let (code, _, err) = run(bin().arg("plan").arg(&file));
+        assert_eq!(code, 2, "{key}: {err}");
+        assert!(err.contains("bad.toml") && err.contains(key), "{key}: {err}");
+    }
+}
