@@ -104,6 +104,7 @@ fn run_plan(
         report,
         file: plan,
         planning_seconds,
+        families,
     } = outcome;
     if json {
         let summary = serde_json::json!({
@@ -111,18 +112,28 @@ fn run_plan(
             "agents": scenario.start.len(),
             "planning_seconds": planning_seconds,
             "homotopy": plan.homotopy,
+            "waypoints": plan.waypoints.as_ref().map(|w| serde_json::json!({"legs": w.legs.len()})),
+            "families": families,
             "verification": report,
         });
         println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
     } else {
         print_plan_summary(&scenario, &planned, planning_seconds);
+        print_families(&families, scenario.limits.is_some());
         if let Some(t) = &timing {
             print_timing(t);
         }
         print_report(&report, "verification (independent of the planner)");
     }
     if !report.passed() {
-        return Err(infeasible(failure_reason(scenario_path, &report)));
+        let best = families.iter().find(|f| f.chosen).map_or(String::new(), |f| {
+            format!(
+                "; the best path family was {} (separation {})",
+                f.family,
+                separation_text(f.separation)
+            )
+        });
+        return Err(infeasible(format!("{}{best}", failure_reason(scenario_path, &report))));
     }
     let mut outputs = Vec::new();
     if let Some(path) = out {

@@ -12,6 +12,33 @@ pub(crate) fn fmt_vec(v: &[f64]) -> String {
     format!("({})", v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", "))
 }
 
+/// The path families compared by `path = "auto"`, and the one chosen.
+pub(crate) fn print_families(families: &[formshift::pipeline::FamilyFigures], limits: bool) {
+    if families.is_empty() {
+        return;
+    }
+    let speed = if limits {
+        "fastest duration under the limits"
+    } else {
+        "peak acceleration"
+    };
+    println!("  path families (auto: safe for the radius first, then the {speed}, then the shorter path):");
+    for f in families {
+        match &f.failure {
+            Some(reason) => println!("    {:<10} failed: {reason}", f.family),
+            None => println!(
+                "    {:<10} separation {}{}, {speed} {}, length {:.4}{}",
+                f.family,
+                separation_text(f.separation),
+                if f.safe { "" } else { " (not safe for the radius)" },
+                f.speed_figure.map_or("n/a".into(), |v| format!("{v:.4}")),
+                f.length.unwrap_or(f64::NAN),
+                if f.chosen { "  ← chosen" } else { "" }
+            ),
+        }
+    }
+}
+
 /// The straight-line planner's summary: the assignment, the CAPT condition and the
 /// exact closest approach.
 pub(crate) fn print_lines_summary<const D: usize>(scenario: &LinesScenario, planned: &LinesPlan<D>, dimension: usize, seconds: f64) {

@@ -126,3 +126,33 @@ fn bad_waypoint_settings_name_their_key() {
         assert!(err.contains("bad.toml") && err.contains(key), "{key}: {err}");
     }
 }
+
+#[test]
+fn auto_takes_the_safe_family_and_a_radius_no_family_reaches_is_refused_with_the_best_figure() {
+    let dir = scratch("waypoints", "auto");
+    // The shipped example leaves the family to `auto`: one homotopy bent by γ comes
+    // within 0.18 of another agent, too close for radius 0.2; the waypoints do not.
+    let (code, out, err) = run(bin().arg("plan").arg(example("waypoints-grid-to-circle.toml")));
+    assert_eq!(code, 0, "{out}{err}");
+    let chosen = out.lines().find(|l| l.contains("← chosen")).unwrap_or_default();
+    assert!(chosen.trim_start().starts_with("waypoints"), "{out}");
+    assert!(
+        out.lines()
+            .any(|l| l.trim_start().starts_with("gamma") && l.contains("not safe for the radius")),
+        "{out}"
+    );
+    // Radius 0.36: more than either family's separation (0.708 at best) allows.
+    let text = std::fs::read_to_string(example("waypoints-grid-to-circle.toml"))
+        .unwrap()
+        .replace("radius = 0.2", "radius = 0.36");
+    let tight = dir.join("tight.toml");
+    std::fs::write(&tight, text).unwrap();
+    let out_file = dir.join("plan.json");
+    let (code, _, err) = run(bin().arg("plan").arg(&tight).arg("--out").arg(&out_file));
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("tight.toml") && err.contains("the best path family was waypoints (separation 0.708"),
+        "{err}"
+    );
+    assert!(!out_file.exists(), "no plan written");
+}

@@ -26,7 +26,7 @@
 
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
 use crate::geometry::Point;
-use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan};
+use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
 use crate::lines::{self, LinesError, LinesPlan};
 use crate::path::HermitePath;
 use crate::plan::{
@@ -87,6 +87,28 @@ pub struct HomotopyOutcome {
     pub file: HomotopyPlanFile,
     /// Seconds the planner took (without the time law and the verification).
     pub planning_seconds: f64,
+    /// With `path = "auto"`: each family's figures, and which was chosen.
+    pub families: Vec<FamilyFigures>,
+}
+
+/// One path family's figures in the choice of `path = "auto"`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FamilyFigures {
+    /// `"gamma"` or `"waypoints"`.
+    pub family: &'static str,
+    /// The certified separation (`None` if the family gave no path).
+    pub separation: Option<f64>,
+    /// Whether it exceeds twice the radius.
+    pub safe: bool,
+    /// Under `[limits]`: the fastest duration; else the certified peak acceleration
+    /// under the scenario's law.
+    pub speed_figure: Option<f64>,
+    /// Total path length.
+    pub length: Option<f64>,
+    /// Why the family gave no path.
+    pub failure: Option<String>,
+    /// Whether it was chosen.
+    pub chosen: bool,
 }
 
 /// The planner's exact closest approach against the verifier's certified bracket.
@@ -291,7 +313,10 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         candidates: scenario.homotopy.candidates,
         ..Default::default()
     };
-    let planned = homotopy::plan(&scenario.start, &scenario.goal, &options)?;
+    let (planned, families) = match options.path {
+        PathFamily::Auto => choose_family(scenario, &options, progress)?,
+        _ => (homotopy::plan(&scenario.start, &scenario.goal, &options)?, Vec::new()),
+    };
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
     progress(Stage::Verifying);
@@ -314,7 +339,85 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         report,
         file,
         planning_seconds,
+        families,
     })
+}
+
+/// `path = "auto"`: both families planned, the choice by safety first (certified
+/// separation more than twice the radius), then speed (the fastest duration under
+/// `[limits]`, else the lowest certified peak acceleration under the scenario's law,
+/// ties within 1%), then the shorter path. With no safe family, the larger separation
+/// (the verification then refuses it with the figure).
+fn choose_family(
+    scenario: &HomotopyScenario,
+    options: &HomotopyOptions,
+    progress: &dyn Fn(Stage),
+) -> Result<(HomotopyPlan, Vec<FamilyFigures>), PipelineError> {
+    let families = [("gamma", PathFamily::Gamma), ("waypoints", PathFamily::Waypoints { legs: None })];
+    let mut planned: Vec<(HomotopyPlan, FamilyFigures)> = Vec::new();
+    let mut figures: Vec<FamilyFigures> = Vec::new();
+    let mut first_error = None;
+    for (name, path) in families {
+        match homotopy::plan(&scenario.start, &scenario.goal, &HomotopyOptions { path, ..options.clone() }) {
+            Ok(p) => {
+                let separation = p.chosen.separation.unwrap_or(0.0);
+                let speed_figure = match &scenario.limits {
+                    Some(_) => timed(&p.path, &scenario.time_law, scenario.limits.as_ref(), progress)
+                        .ok()
+                        .map(|(law, _)| law.duration()),
+                    None => Some(motion_bounds(&p.path, &scenario.time_law).1.bound),
+                };
+                let f = FamilyFigures {
+                    family: name,
+                    separation: Some(separation),
+                    safe: separation > 2.0 * scenario.radius && separation > 0.0,
+                    speed_figure,
+                    length: Some(p.chosen.length),
+                    failure: None,
+                    chosen: false,
+                };
+                planned.push((p, f));
+            }
+            Err(e) => {
+                figures.push(FamilyFigures {
+                    family: name,
+                    separation: None,
+                    safe: false,
+                    speed_figure: None,
+                    length: None,
+                    failure: Some(e.to_string()),
+                    chosen: false,
+                });
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    let better = |a: &FamilyFigures, b: &FamilyFigures| -> bool {
+        if a.safe != b.safe {
+            return a.safe;
+        }
+        if !a.safe {
+            return a.separation > b.separation;
+        }
+        let (x, y) = (a.speed_figure.unwrap_or(f64::INFINITY), b.speed_figure.unwrap_or(f64::INFINITY));
+        if (x - y).abs() > 0.01 * x.min(y) {
+            return x < y;
+        }
+        a.length < b.length
+    };
+    let Some(best) = (0..planned.len()).reduce(|i, j| if better(&planned[j].1, &planned[i].1) { j } else { i }) else {
+        return Err(first_error.expect("a family failed").into());
+    };
+    let mut chosen = None;
+    for (i, (p, mut f)) in planned.into_iter().enumerate() {
+        f.chosen = i == best;
+        if i == best {
+            chosen = Some(p);
+        }
+        figures.push(f);
+    }
+    figures.sort_by_key(|f| if f.family == "gamma" { 0 } else { 1 });
+    Ok((chosen.expect("the best exists"), figures))
 }
 
 /// [`run`] for a continuum scenario in `D` dimensions.

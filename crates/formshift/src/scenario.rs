@@ -538,6 +538,9 @@ impl AnyScenario {
             legs: None,
         });
         let path = match (homotopy.path.as_deref(), homotopy.legs) {
+            // Without γ settings the families are compared; with them, γ's family.
+            (None, None) if homotopy.gamma.is_none() && homotopy.candidates.is_none() => PathFamily::Auto,
+            (Some("auto"), None) => PathFamily::Auto,
             (None | Some("gamma"), None) => PathFamily::Gamma,
             (Some("waypoints"), legs) => {
                 if let Some(k) = legs {
@@ -558,14 +561,14 @@ impl AnyScenario {
                 }
                 PathFamily::Waypoints { legs }
             }
-            (None | Some("gamma"), Some(_)) => {
+            (None | Some("gamma") | Some("auto"), Some(_)) => {
                 return Err(err("homotopy.legs", None, "only applies to path = \"waypoints\"".into()))
             }
             (Some(other), _) => {
                 return Err(err(
                     "homotopy.path",
                     None,
-                    format!("unknown value \"{other}\"; use \"gamma\" (one homotopy bent by γ) or \"waypoints\" (through the straight-line plan's formations)"),
+                    format!("unknown value \"{other}\"; use \"auto\" (both families compared), \"gamma\" (one homotopy bent by γ) or \"waypoints\" (through the straight-line plan's formations)"),
                 ))
             }
         };

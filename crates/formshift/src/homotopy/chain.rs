@@ -169,6 +169,12 @@ pub fn plan_chain(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) ->
         );
         let prepared = Prepared::new(&data_for_window.reduced);
         let (mu0, mu1) = mu_window(C64::new(1.0, 0.0), &prepared, END_FRACTION);
+        // A leg on which nobody moves has no window (none is tracked): any will do.
+        let (mu0, mu1) = if mu0.is_finite() && mu1.is_finite() {
+            (mu0, mu1)
+        } else {
+            (-1.0, 1.0)
+        };
         let leg = ChainLeg {
             normalisation,
             window: [mu0, mu1],

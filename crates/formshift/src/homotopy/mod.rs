@@ -86,6 +86,9 @@ pub enum PathFamily {
         /// The number of legs, if not automatic.
         legs: Option<usize>,
     },
+    /// Both families, the better taken: here the larger certified separation, then the
+    /// shorter path ([`crate::pipeline`] chooses by the scenario's radius and limits).
+    Auto,
 }
 
 /// Options of the homotopy planner.
@@ -342,8 +345,29 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
             });
         }
     }
-    if let PathFamily::Waypoints { legs } = options.path {
-        return plan_waypoints(start, goal, legs);
+    match options.path {
+        PathFamily::Waypoints { legs } => return plan_waypoints(start, goal, legs),
+        PathFamily::Auto => {
+            let gamma = plan(
+                start,
+                goal,
+                &HomotopyOptions {
+                    path: PathFamily::Gamma,
+                    ..options.clone()
+                },
+            );
+            let chain = plan_waypoints(start, goal, None);
+            return match (gamma, chain) {
+                (Ok(g), Ok(c)) => {
+                    let key = |p: &HomotopyPlan| (p.chosen.separation.unwrap_or(0.0), -p.chosen.length);
+                    Ok(if key(&c) > key(&g) { c } else { g })
+                }
+                (Ok(g), Err(_)) => Ok(g),
+                (Err(_), Ok(c)) => Ok(c),
+                (Err(e), Err(_)) => Err(e),
+            };
+        }
+        PathFamily::Gamma => {}
     }
     let translation = match options.frame {
         Frame::Fixed => None,
