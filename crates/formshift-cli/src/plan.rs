@@ -178,63 +178,40 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         file,
         planning_seconds,
     } = outcome;
-    let agreement = agreement.map(|a| agreement_text(&a));
-    if outputs.json {
-        let summary = serde_json::json!({
-            "name": scenario.name,
-            "agents": setup.start.len(),
-            "planning_seconds": planning_seconds,
-            "continuum": {
-                "map": file.map,
-                "certificates": file.certificates,
-                "quadratic": file.quadratic,
-                "fit_residual": file.fit_residual,
-            },
-            "verification": report,
-        });
-        println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
-    } else {
-        print_continuum_summary(scenario, setup, &planned, planning_seconds);
-        if let Some(t) = &timing {
-            print_timing(t);
-        }
-        print_report(&report, "verification (independent of the planner)");
-        if let Some(a) = &agreement {
-            println!("  {a}");
-        }
-    }
-    if !report.passed() {
-        return Err(infeasible(failure_reason(scenario_path, &report)));
-    }
-    if let Some(a) = agreement.as_ref().filter(|a| !a.starts_with("planner and verifier agree")) {
-        return Err(infeasible(a.clone()));
-    }
+    let summary = serde_json::json!({
+        "name": scenario.name,
+        "agents": setup.start.len(),
+        "planning_seconds": planning_seconds,
+        "continuum": {
+            "map": file.map,
+            "certificates": file.certificates,
+            "quadratic": file.quadratic,
+            "fit_residual": file.fit_residual,
+        },
+        "verification": report,
+    });
     let formation = AffineFormation {
         map: &planned.map,
         start: &setup.start,
     };
-    let mut files = Vec::new();
-    if let Some(path) = outputs.out {
-        files.push((path, serde_json::to_vec_pretty(&file).expect("serialisable")));
-    }
-    if let Some(path) = outputs.csv {
-        let mut buf = Vec::new();
-        write_csv(&mut buf, &formation, &planned.law, outputs.samples).expect("writing to memory cannot fail");
-        files.push((path, buf));
-    }
-    if let Some(path) = outputs.svg {
-        let goal: Vec<[f64; 2]> = setup.goal_positions().unwrap_or_default().iter().map(|p| [p[0], p[1]]).collect();
-        let title = if D == 3 {
-            format!("{} (seen from above: x, y)", scenario.name)
-        } else {
-            scenario.name.clone()
-        };
-        files.push((
-            path,
-            render::svg(&title, &render::TopView(&formation), &goal, scenario.radius, Some(&planned.law)).into_bytes(),
-        ));
-    }
-    write_all(files)
+    let goal: Vec<[f64; 2]> = setup.goal_positions().unwrap_or_default().iter().map(|p| [p[0], p[1]]).collect();
+    let finished = Finished {
+        scenario_path,
+        name: &scenario.name,
+        summary,
+        timing: timing.as_ref(),
+        report: &report,
+        agreement: agreement.map(|a| agreement_text(&a)),
+        plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
+    };
+    finished.finish(
+        || print_continuum_summary(scenario, setup, &planned, planning_seconds),
+        &formation,
+        &planned.law,
+        &goal,
+        scenario.radius,
+        outputs,
+    )
 }
 
 pub(crate) fn run_plan_lines<const D: usize>(
@@ -257,54 +234,97 @@ pub(crate) fn run_plan_lines<const D: usize>(
         file,
         planning_seconds,
     } = outcome;
-    let agreement = agreement.map(|a| agreement_text(&a));
-    if outputs.json {
-        let summary = serde_json::json!({
-            "name": scenario.name,
-            "agents": start.len(),
-            "planning_seconds": planning_seconds,
-            "lines": file.lines,
-            "verification": report,
-        });
-        println!("{}", serde_json::to_string_pretty(&summary).expect("serialisable"));
-    } else {
-        print_lines_summary(scenario, &planned, D, planning_seconds);
-        if let Some(t) = &timing {
-            print_timing(t);
-        }
-        print_report(&report, "verification (independent of the planner)");
-        if let Some(a) = &agreement {
-            println!("  {a}");
-        }
-    }
-    if !report.passed() {
-        return Err(infeasible(failure_reason(scenario_path, &report)));
-    }
-    if let Some(a) = agreement.as_ref().filter(|a| !a.starts_with("planner and verifier agree")) {
-        return Err(infeasible(a.clone()));
-    }
-    let mut files = Vec::new();
-    if let Some(path) = outputs.out {
-        files.push((path, serde_json::to_vec_pretty(&file).expect("serialisable")));
-    }
-    if let Some(path) = outputs.csv {
-        let mut buf = Vec::new();
-        write_csv(&mut buf, &planned.path, &law, outputs.samples).expect("writing to memory cannot fail");
-        files.push((path, buf));
-    }
-    if let Some(path) = outputs.svg {
-        let goal: Vec<[f64; 2]> = goal.iter().map(|p| [p[0], p[1]]).collect();
-        let title = if D == 3 {
-            format!("{} (seen from above: x, y)", scenario.name)
+    let summary = serde_json::json!({
+        "name": scenario.name,
+        "agents": start.len(),
+        "planning_seconds": planning_seconds,
+        "lines": file.lines,
+        "verification": report,
+    });
+    let goal: Vec<[f64; 2]> = goal.iter().map(|p| [p[0], p[1]]).collect();
+    let finished = Finished {
+        scenario_path,
+        name: &scenario.name,
+        summary,
+        timing: timing.as_ref(),
+        report: &report,
+        agreement: agreement.map(|a| agreement_text(&a)),
+        plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
+    };
+    finished.finish(
+        || print_lines_summary(scenario, &planned, D, planning_seconds),
+        &planned.path,
+        &law,
+        &goal,
+        scenario.radius,
+        outputs,
+    )
+}
+
+/// What a planner's run ends with: its summary (text or JSON), the verdict, the outputs.
+struct Finished<'a> {
+    scenario_path: &'a Path,
+    name: &'a str,
+    summary: serde_json::Value,
+    timing: Option<&'a formshift::timing::optimal::TimingReport>,
+    report: &'a formshift::verify::Report,
+    agreement: Option<String>,
+    plan: Vec<u8>,
+}
+
+impl Finished<'_> {
+    /// Prints the summary (`print_summary` for text), refuses a failed verification or a
+    /// disagreement (exit 1, nothing written), and writes the plan, the CSV of `motion`
+    /// and its picture (seen from above in 3-D).
+    fn finish<const D: usize>(
+        self,
+        print_summary: impl FnOnce(),
+        motion: &(impl formshift::path::GroupPath<D> + Sync),
+        law: &formshift::timing::TimeLaw,
+        goal: &[[f64; 2]],
+        radius: f64,
+        outputs: Outputs,
+    ) -> Result<(), Failure> {
+        if outputs.json {
+            println!("{}", serde_json::to_string_pretty(&self.summary).expect("serialisable"));
         } else {
-            scenario.name.clone()
-        };
-        files.push((
-            path,
-            render::svg(&title, &render::TopView(&planned.path), &goal, scenario.radius, Some(&law)).into_bytes(),
-        ));
+            print_summary();
+            if let Some(t) = self.timing {
+                print_timing(t);
+            }
+            print_report(self.report, "verification (independent of the planner)");
+            if let Some(a) = &self.agreement {
+                println!("  {a}");
+            }
+        }
+        if !self.report.passed() {
+            return Err(infeasible(failure_reason(self.scenario_path, self.report)));
+        }
+        if let Some(a) = self.agreement.as_ref().filter(|a| !a.starts_with("planner and verifier agree")) {
+            return Err(infeasible(a.clone()));
+        }
+        let mut files = Vec::new();
+        if let Some(path) = outputs.out {
+            files.push((path, self.plan));
+        }
+        if let Some(path) = outputs.csv {
+            let mut buf = Vec::new();
+            write_csv(&mut buf, motion, law, outputs.samples).expect("writing to memory cannot fail");
+            files.push((path, buf));
+        }
+        if let Some(path) = outputs.svg {
+            let title = if D == 3 {
+                format!("{} (seen from above: x, y)", self.name)
+            } else {
+                self.name.to_string()
+            };
+            files.push((
+                path,
+                render::svg(&title, &render::TopView(motion), goal, radius, Some(law)).into_bytes(),
+            ));
+        }
+        write_all(files)
     }
-    write_all(files)
 }
 
 /// The planner's exact closest approach against the verifier's bracket, in words.

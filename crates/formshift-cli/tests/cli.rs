@@ -1,18 +1,7 @@
 //! The command-line program end to end: exit codes, messages, output files.
 
 mod common;
-use common::{bin, example, scratch};
-
-use std::process::{Command, Output};
-
-fn run(cmd: &mut Command) -> (i32, String, String) {
-    let Output { status, stdout, stderr } = cmd.output().expect("runs");
-    (
-        status.code().expect("exit code"),
-        String::from_utf8_lossy(&stdout).into_owned(),
-        String::from_utf8_lossy(&stderr).into_owned(),
-    )
-}
+use common::{bin, example, run, scratch};
 
 #[test]
 fn plan_writes_plan_csv_and_svg_and_they_verify() {

@@ -4,21 +4,10 @@
 //! never `PASS`, never a file left behind.
 
 mod common;
-use common::{bin, example, scratch};
+use common::{bin, example, run, scratch};
 
 use serde_json::{json, Value};
 use std::path::Path;
-use std::process::Command;
-
-fn run(cmd: &mut Command) -> (i32, String, String) {
-    let out = cmd.output().expect("runs");
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    );
-    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
-    (out.status.code().expect("exit code"), stdout, stderr)
-}
 
 /// A plan of the text's square → line example, as JSON.
 fn square_plan(dir: &Path) -> Value {

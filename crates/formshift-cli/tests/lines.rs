@@ -2,19 +2,7 @@
 //! agent and track work with it as with the other methods, in 2-D and 3-D.
 
 mod common;
-use common::{bin, example, scratch};
-
-use std::process::{Command, Output};
-
-fn run(cmd: &mut Command) -> (i32, String, String) {
-    let Output { status, stdout, stderr } = cmd.output().expect("runs");
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&stdout).into_owned(),
-        String::from_utf8_lossy(&stderr).into_owned(),
-    );
-    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
-    (status.code().expect("exit code"), stdout, stderr)
-}
+use common::{bin, example, run, scratch};
 
 #[test]
 fn a_lines_plan_serves_verify_agent_and_track() {

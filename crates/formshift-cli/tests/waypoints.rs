@@ -2,20 +2,9 @@
 //! planned, verified, rebuilt by every agent on its own, and refused when malformed.
 
 mod common;
-use common::{bin, example, scratch};
+use common::{bin, example, run, scratch};
 
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn run(cmd: &mut Command) -> (i32, String, String) {
-    let Output { status, stdout, stderr } = cmd.output().expect("runs");
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&stdout).into_owned(),
-        String::from_utf8_lossy(&stderr).into_owned(),
-    );
-    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
-    (status.code().expect("exit code"), stdout, stderr)
-}
 
 #[test]
 fn a_waypoint_plan_keeps_the_straight_line_separation_and_every_agent_rebuilds_it() {

@@ -28,3 +28,14 @@ pub fn scratch(group: &str, tag: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("scratch dir");
     dir
 }
+
+/// Runs a command: its exit code, stdout and stderr; a panic fails the test.
+pub fn run(cmd: &mut Command) -> (i32, String, String) {
+    let out = cmd.output().expect("runs");
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert!(!stderr.contains("panicked"), "no panic: {stderr}");
+    (out.status.code().expect("exit code"), stdout, stderr)
+}

@@ -309,62 +309,46 @@ impl AnyPlan {
     pub fn agent_motion<const D: usize>(&self, who: AgentSpec<D>) -> Result<AgentMotion<D>, UseError> {
         self.check_dimension(D)?;
         match (self, who) {
-            (AnyPlan::Homotopy(plan), AgentSpec::Index(index)) if plan.waypoints.is_some() => {
-                let chain = plan.waypoints.as_ref().expect("checked by the guard");
-                let n = plan.path.agents();
-                let mine = homotopy::chain_agent_path(chain, index).map_err(|e| match e {
-                    homotopy::AgentError::NoSuchAgent { .. } => UseError::NoSuchAgent { index, agents: n },
-                    _ => UseError::Agent {
-                        index,
-                        message: e.to_string(),
-                    },
-                })?;
-                let path = HermitePath::try_new(mine.knots, 1, mine.positions, mine.derivatives).map_err(|e| UseError::Agent {
-                    index,
-                    message: format!("its own path is not valid: {e}"),
-                })?;
-                let deviation = (0..path.knots().len())
-                    .map(|i| {
-                        let (p, q) = (path.positions()[i], plan.path.positions()[i * n + index]);
-                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
-                    })
-                    .fold(0.0, f64::max);
-                let how = format!(
-                    "its own root tracked through {} legs between the {} shared formations, {} O(n) passes",
-                    chain.legs.len(),
-                    chain.formations.len(),
-                    mine.newton_iterations
-                );
-                let motion = PlanMotion::Path {
-                    path: cast_path(&path).ok_or(UseError::Dimension { plan: 2, asked: D })?,
-                    law: plan.time_law.clone(),
-                };
-                Ok(AgentMotion {
-                    index: Some(index),
-                    start: motion.position(0, 0.0),
-                    end: motion.position(0, 1.0),
-                    goal: Some(mine.goal),
-                    motion,
-                    how,
-                    deviation: Some(deviation),
-                    planned_goal: Some(plan.goal_of[index]),
-                })
-            }
             (AnyPlan::Homotopy(plan), AgentSpec::Index(index)) => {
-                let shared = plan.shared().ok_or_else(|| {
-                    UseError::Plan(PlanError::Inconsistent {
-                        key: "homotopy".into(),
-                        message: format!("missing: a \"{}\" plan needs its homotopy section", plan.method),
-                    })
-                })?;
                 let n = plan.path.agents();
-                let mine = homotopy::agent_path(&shared, index).map_err(|e| match e {
+                let own_error = |e: homotopy::AgentError| match e {
                     homotopy::AgentError::NoSuchAgent { .. } => UseError::NoSuchAgent { index, agents: n },
                     _ => UseError::Agent {
                         index,
                         message: e.to_string(),
                     },
-                })?;
+                };
+                let (mine, how) = match &plan.waypoints {
+                    Some(chain) => {
+                        let mine = homotopy::chain_agent_path(chain, index).map_err(own_error)?;
+                        let how = format!(
+                            "its own root tracked through {} legs between the {} shared formations, {} O(n) passes",
+                            chain.legs.len(),
+                            chain.formations.len(),
+                            mine.newton_iterations
+                        );
+                        (mine, how)
+                    }
+                    None => {
+                        let shared = plan.shared().ok_or_else(|| {
+                            UseError::Plan(PlanError::Inconsistent {
+                                key: "homotopy".into(),
+                                message: format!("missing: a \"{}\" plan needs its homotopy section", plan.method),
+                            })
+                        })?;
+                        let mine = homotopy::agent_path(&shared, index).map_err(own_error)?;
+                        let how = match shared.tracking {
+                            Tracking::PerRoot => "its own root tracked again step by step, as the planner did",
+                            Tracking::Joint => "its root converged at each knot",
+                        };
+                        let how = format!(
+                            "{} knots, {} O(n) corrector iterations ({how})",
+                            mine.knots.len(),
+                            mine.newton_iterations
+                        );
+                        (mine, how)
+                    }
+                };
                 let deviation = mine
                     .positions
                     .iter()
@@ -374,15 +358,7 @@ impl AnyPlan {
                         ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
                     })
                     .fold(0.0, f64::max);
-                let how = match shared.tracking {
-                    Tracking::PerRoot => "its own root tracked again step by step, as the planner did",
-                    Tracking::Joint => "its root converged at each knot",
-                };
-                let how = format!(
-                    "{} knots, {} O(n) corrector iterations ({how})",
-                    mine.knots.len(),
-                    mine.newton_iterations
-                );
+                let goal = mine.goal;
                 let path = HermitePath::try_new(mine.knots, 1, mine.positions, mine.derivatives).map_err(|e| UseError::Agent {
                     index,
                     message: format!("its own path is not valid: {e}"),
@@ -396,7 +372,7 @@ impl AnyPlan {
                     index: Some(index),
                     start: motion.position(0, 0.0),
                     end: motion.position(0, 1.0),
-                    goal: Some(mine.goal),
+                    goal: Some(goal),
                     motion,
                     how,
                     deviation: Some(deviation),
