@@ -134,3 +134,34 @@ fn bad_lines_input_names_the_file_and_key() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("lines"), "{err}");
 }
+
+#[test]
+fn compare_prints_every_method_beside_the_straight_line_plan() {
+    let (code, out, err) = run(bin().arg("compare").arg(example("lines-grid-to-circle.toml")));
+    assert_eq!(code, 0, "{out}{err}");
+    for method in ["lines", "homotopy γ", "homotopy waypoints", "continuum"] {
+        assert!(out.lines().any(|l| l.trim_start().starts_with(method)), "{method}: {out}");
+    }
+    assert!(out.contains("limits: speed 2, acceleration 1"), "{out}");
+    let (code, json, err) = run(bin().arg("compare").arg(example("lines-grid-to-circle.toml")).arg("--json"));
+    assert_eq!(code, 0, "{err}");
+    let table: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+    assert_eq!(table["agents"], 16);
+    assert_eq!(table["radius"], 0.3);
+    let rows = table["rows"].as_array().unwrap();
+    let lines = rows.iter().find(|r| r["method"] == "lines").unwrap();
+    let f = &lines["figures"];
+    // Without a duration in the scenario, the common duration is the straight-line
+    // plan's fastest under the limits.
+    assert_eq!(f["fastest_duration"], table["duration"]);
+    assert_eq!(f["safe_for_radius"], true);
+    let continuum = rows.iter().find(|r| r["method"] == "continuum").unwrap();
+    assert!(continuum["refused"].as_str().unwrap().contains("affine"), "{continuum}");
+    // A 3-D scenario has no homotopy rows (the homotopy method is planar).
+    let (code, out, err) = run(bin().arg("compare").arg(example("lines-cube-3d.toml")));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(!out.contains("homotopy γ"), "{out}");
+    // Bad input is bad input here too.
+    let (code, _, err) = run(bin().arg("compare").arg("no-such-file.toml"));
+    assert_eq!(code, 2, "{err}");
+}
