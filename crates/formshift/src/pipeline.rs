@@ -91,6 +91,13 @@ pub struct HomotopyOutcome {
     pub families: Vec<FamilyFigures>,
 }
 
+/// A law and, under `[limits]`, the time-optimal law's report.
+type TimedLaw = (TimeLaw, Option<TimingReport>);
+
+/// The chosen family's plan, every family's figures, and the chosen plan's law if it was
+/// computed for the choice.
+type ChosenFamily = (HomotopyPlan, Vec<FamilyFigures>, Option<TimedLaw>);
+
 /// One path family's figures in the choice of `path = "auto"`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct FamilyFigures {
@@ -313,12 +320,15 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         candidates: scenario.homotopy.candidates,
         ..Default::default()
     };
-    let (planned, families) = match options.path {
+    let (planned, families, law) = match options.path {
         PathFamily::Auto => choose_family(scenario, &options, progress)?,
-        _ => (homotopy::plan(&scenario.start, &scenario.goal, &options)?, Vec::new()),
+        _ => (homotopy::plan(&scenario.start, &scenario.goal, &options)?, Vec::new(), None),
     };
     let planning_seconds = started.elapsed().as_secs_f64();
-    let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
+    let (law, timing) = match law {
+        Some(timed_law) => timed_law,
+        None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
+    };
     progress(Stage::Verifying);
     let report = verify(
         &Trajectories::Planned {
@@ -347,24 +357,24 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
 /// separation more than twice the radius), then speed (the fastest duration under
 /// `[limits]`, else the lowest certified peak acceleration under the scenario's law,
 /// ties within 1%), then the shorter path. With no safe family, the larger separation
-/// (the verification then refuses it with the figure).
-fn choose_family(
-    scenario: &HomotopyScenario,
-    options: &HomotopyOptions,
-    progress: &dyn Fn(Stage),
-) -> Result<(HomotopyPlan, Vec<FamilyFigures>), PipelineError> {
+/// (the verification then refuses it with the figure). Under `[limits]` the chosen
+/// family's law comes back too (it was computed for the choice).
+fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progress: &dyn Fn(Stage)) -> Result<ChosenFamily, PipelineError> {
     let families = [("gamma", PathFamily::Gamma), ("waypoints", PathFamily::Waypoints { legs: None })];
-    let mut planned: Vec<(HomotopyPlan, FamilyFigures)> = Vec::new();
+    let mut planned: Vec<(HomotopyPlan, FamilyFigures, Option<TimedLaw>)> = Vec::new();
     let mut figures: Vec<FamilyFigures> = Vec::new();
     let mut first_error = None;
     for (name, path) in families {
         match homotopy::plan(&scenario.start, &scenario.goal, &HomotopyOptions { path, ..options.clone() }) {
             Ok(p) => {
                 let separation = p.chosen.separation.unwrap_or(0.0);
-                let speed_figure = match &scenario.limits {
-                    Some(_) => timed(&p.path, &scenario.time_law, scenario.limits.as_ref(), progress)
-                        .ok()
-                        .map(|(law, _)| law.duration()),
+                let law = match &scenario.limits {
+                    Some(_) => timed(&p.path, &scenario.time_law, scenario.limits.as_ref(), progress).ok(),
+                    None => None,
+                };
+                let speed_figure = match &law {
+                    Some((law, _)) => Some(law.duration()),
+                    None if scenario.limits.is_some() => None,
                     None => Some(motion_bounds(&p.path, &scenario.time_law).1.bound),
                 };
                 let f = FamilyFigures {
@@ -376,7 +386,7 @@ fn choose_family(
                     failure: None,
                     chosen: false,
                 };
-                planned.push((p, f));
+                planned.push((p, f, law));
             }
             Err(e) => {
                 figures.push(FamilyFigures {
@@ -393,6 +403,7 @@ fn choose_family(
         }
     }
     let better = |a: &FamilyFigures, b: &FamilyFigures| -> bool {
+        // Safety, then speed, then length.
         if a.safe != b.safe {
             return a.safe;
         }
@@ -409,15 +420,16 @@ fn choose_family(
         return Err(first_error.expect("a family failed").into());
     };
     let mut chosen = None;
-    for (i, (p, mut f)) in planned.into_iter().enumerate() {
+    for (i, (p, mut f, law)) in planned.into_iter().enumerate() {
         f.chosen = i == best;
         if i == best {
-            chosen = Some(p);
+            chosen = Some((p, law));
         }
         figures.push(f);
     }
     figures.sort_by_key(|f| if f.family == "gamma" { 0 } else { 1 });
-    Ok((chosen.expect("the best exists"), figures))
+    let (plan, law) = chosen.expect("the best exists");
+    Ok((plan, figures, law))
 }
 
 /// [`run`] for a continuum scenario in `D` dimensions.
