@@ -247,17 +247,7 @@ pub fn plan_lines<const D: usize>(
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
     progress(Stage::Verifying);
-    let report = verify(
-        &Trajectories::Planned {
-            path: planned.path.clone(),
-            law: law.clone(),
-        },
-        &VerifyOptions {
-            radius: scenario.radius,
-            goal: Some(goal.to_vec()),
-            goal_tolerance: None,
-        },
-    );
+    let report = verify_planned(&planned.path, &law, scenario.radius, goal);
     let agreement = planned.closest.and_then(|c| agreement_with(c.distance, &report));
     let file = LinesPlanFile::try_new(LinesPlanParts {
         format: PLAN_FORMAT.into(),
@@ -289,6 +279,21 @@ pub fn plan_lines<const D: usize>(
         file,
         planning_seconds,
     })
+}
+
+/// The independent verifier on a planned path run by `law`, against its goal set.
+fn verify_planned<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, radius: f64, goal: &[Point<D>]) -> Report {
+    verify(
+        &Trajectories::Planned {
+            path: path.clone(),
+            law: law.clone(),
+        },
+        &VerifyOptions {
+            radius,
+            goal: Some(goal.to_vec()),
+            goal_tolerance: None,
+        },
+    )
 }
 
 /// The law a path runs with: the scenario's, or under `[limits]` the time-optimal one.
@@ -330,17 +335,7 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
     };
     progress(Stage::Verifying);
-    let report = verify(
-        &Trajectories::Planned {
-            path: planned.path.clone(),
-            law: law.clone(),
-        },
-        &VerifyOptions {
-            radius: scenario.radius,
-            goal: Some(scenario.goal.clone()),
-            goal_tolerance: None,
-        },
-    );
+    let report = verify_planned(&planned.path, &law, scenario.radius, &scenario.goal);
     let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), report.clone()))?;
     Ok(HomotopyOutcome {
         planned,

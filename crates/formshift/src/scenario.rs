@@ -512,24 +512,7 @@ impl AnyScenario {
         };
         let start = points(&raw.agents.start, "agents.start", &err)?;
         let goal = points(raw_goal, "agents.goal", &err)?;
-        if start.is_empty() {
-            return Err(err("agents.start", None, "needs at least one agent".into()));
-        }
-        if start.len() != goal.len() {
-            return Err(err(
-                "agents.goal",
-                None,
-                format!(
-                    "has {} points but agents.start has {}: every agent needs one goal point",
-                    goal.len(),
-                    start.len()
-                ),
-            ));
-        }
-        let all: Vec<[f64; 2]> = start.iter().chain(&goal).copied().collect();
-        let diameter = diameter(&all);
-        distinct("agents.start", &start, diameter, radius, &err)?;
-        distinct("agents.goal", &goal, diameter, radius, &err)?;
+        check_pair(&start, &goal, radius, &err)?;
         let homotopy = raw.homotopy.unwrap_or(RawHomotopy {
             gamma: None,
             frame: None,
@@ -867,6 +850,29 @@ fn lines_scenario(
     })
 }
 
+/// A start formation and a goal set that pair up: at least one agent, one goal point
+/// each, and within each formation points distinct and, with a radius, more than 2r apart.
+fn check_pair<const D: usize>(start: &[[f64; D]], goal: &[[f64; D]], radius: f64, err: &ErrFn) -> Result<(), ScenarioError> {
+    if start.is_empty() {
+        return Err(err("agents.start", None, "needs at least one agent".into()));
+    }
+    if start.len() != goal.len() {
+        return Err(err(
+            "agents.goal",
+            None,
+            format!(
+                "has {} points but agents.start has {}: every agent needs one goal point",
+                goal.len(),
+                start.len()
+            ),
+        ));
+    }
+    let all: Vec<[f64; D]> = start.iter().chain(goal).copied().collect();
+    let diameter = diameter(&all);
+    distinct("agents.start", start, diameter, radius, err)?;
+    distinct("agents.goal", goal, diameter, radius, err)
+}
+
 /// A start formation and a goal set.
 type StartAndGoal<const D: usize> = (Vec<[f64; D]>, Vec<[f64; D]>);
 
@@ -881,21 +887,7 @@ fn formations_of<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) ->
         return Err(err("agents.goal", None, "is required: the goal positions".into()));
     };
     let goal: Vec<[f64; D]> = points_of(raw_goal, "agents.goal", err)?;
-    if goal.len() != start.len() {
-        return Err(err(
-            "agents.goal",
-            None,
-            format!(
-                "has {} points but agents.start has {}: every agent needs one goal point",
-                goal.len(),
-                start.len()
-            ),
-        ));
-    }
-    let all: Vec<[f64; D]> = start.iter().chain(&goal).copied().collect();
-    let diameter = diameter(&all);
-    distinct("agents.start", &start, diameter, radius, err)?;
-    distinct("agents.goal", &goal, diameter, radius, err)?;
+    check_pair(&start, &goal, radius, err)?;
     Ok((start, goal))
 }
 
