@@ -1,9 +1,11 @@
 //! Criterion benchmarks: the joint tracker's O(n²) sweep, the per-root tracker's O(n)
-//! pass, and whole plans for small groups.
+//! pass, whole plans for small groups, and every path family beside the straight-line
+//! planner (grid → circle, fixed points).
 //! Run by hand: `cargo bench -p formshift-bench --bench homotopy`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use formshift::homotopy::{plan, HomotopyOptions};
+use formshift::homotopy::{plan, HomotopyOptions, PathFamily, PotentialSettings};
+use formshift::lines::{self, Assignment};
 use formshift_bench::{grid_to_circle, random_to_grid, root_pass_bench, sweep_bench};
 use std::hint::black_box;
 
@@ -42,5 +44,36 @@ fn plans(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, sweep, root_pass, plans);
+/// Planning time of each family on grid → circle: straight lines (up to n = 1000),
+/// waypoints (up to 100) and the potential path (n = 9, within its 16-agent limit).
+fn families(c: &mut Criterion) {
+    let mut group = c.benchmark_group("plan_family");
+    group.sample_size(10);
+    for n in [10usize, 100, 1000] {
+        let (start, goal) = grid_to_circle(n);
+        group.bench_with_input(BenchmarkId::new("lines", n), &n, |b, _| {
+            b.iter(|| black_box(lines::plan(&start, &goal, 0.0, Assignment::Optimal).expect("plans")))
+        });
+        if n <= 100 {
+            let options = HomotopyOptions {
+                path: PathFamily::Waypoints { legs: None },
+                ..Default::default()
+            };
+            group.bench_with_input(BenchmarkId::new("waypoints", n), &n, |b, _| {
+                b.iter(|| black_box(plan(&start, &goal, &options).expect("plans")))
+            });
+        }
+    }
+    let (start, goal) = grid_to_circle(9);
+    let options = HomotopyOptions {
+        path: PathFamily::Potential(PotentialSettings::default()),
+        ..Default::default()
+    };
+    group.bench_function(BenchmarkId::new("potential", 9), |b| {
+        b.iter(|| black_box(plan(&start, &goal, &options).expect("plans")))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, sweep, root_pass, plans, families);
 criterion_main!(benches);

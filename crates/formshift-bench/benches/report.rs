@@ -50,7 +50,7 @@ fn main() {
     for (name, n, start, goal) in &cases {
         let t = table(start, goal, 0.0, Some(LIMITS));
         let lines = row(&t, "lines").cloned();
-        for method in ["lines", "homotopy γ", "homotopy waypoints"] {
+        for method in ["lines", "homotopy γ", "homotopy waypoints", "homotopy potential"] {
             let Some(f) = row(&t, method) else {
                 let reason = t
                     .rows
@@ -92,7 +92,10 @@ fn main() {
         let fraction = 0.05 + 0.4 * (k as f64 / (cases - 1) as f64);
         let t = table(&start, &goal, fraction, None);
         let safe = |m: &str| row(&t, m).is_some_and(|f| f.safe_for_radius);
-        let (l, h) = (safe("lines"), safe("homotopy γ") || safe("homotopy waypoints"));
+        let (l, h) = (
+            safe("lines"),
+            safe("homotopy γ") || safe("homotopy waypoints") || safe("homotopy potential"),
+        );
         lines_ok += l as usize;
         homotopy_ok += h as usize;
         both += (l && h) as usize;

@@ -3,7 +3,7 @@
 use crate::input::*;
 use crate::output::*;
 use crate::summary::*;
-use crate::{infeasible, progress, render, Failure};
+use crate::{bad_input, infeasible, progress, render, Failure};
 use formshift::continuum::AffineFormation;
 use formshift::homotopy;
 use formshift::path::Point;
@@ -29,6 +29,10 @@ pub(crate) struct PlanArgs {
     /// Draw the trajectories (SVG) here.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Draw the potential flow's coefficient curves a_j(τ) here (SVG, the text's Fig. 7):
+    /// homotopy scenarios with path = "potential" and at most 12 agents.
+    #[arg(long)]
+    pub coefficients: Option<PathBuf>,
     /// Print the summary as JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -36,20 +40,53 @@ pub(crate) struct PlanArgs {
 
 /// Runs `formshift plan`.
 pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
-    run_plan(&a.scenario, a.out, a.csv, a.samples, a.svg, a.json)
+    check_samples(a.samples)?;
+    distinct_outputs(
+        &[&a.scenario],
+        &[
+            ("--out", &a.out),
+            ("--csv", &a.csv),
+            ("--svg", &a.svg),
+            ("--coefficients", &a.coefficients),
+        ],
+    )?;
+    let coefficients = a.coefficients;
+    let scenario = load_scenario(&a.scenario)?;
+    if coefficients.is_some() {
+        match &scenario {
+            AnyScenario::Homotopy(h) if matches!(h.homotopy.path, homotopy::PathFamily::Potential(_)) => {
+                let n = h.start.len();
+                if n > homotopy::COEFFICIENT_CURVES_MAX_AGENTS {
+                    return Err(bad_input(format!(
+                        "--coefficients draws at most {} agents' coefficient curves; {} has {n}",
+                        homotopy::COEFFICIENT_CURVES_MAX_AGENTS,
+                        a.scenario.display()
+                    )));
+                }
+            }
+            _ => {
+                return Err(bad_input(format!(
+                    "--coefficients draws the potential flow: {} is not a homotopy scenario with [homotopy] path = \"potential\"",
+                    a.scenario.display()
+                )))
+            }
+        }
+    }
+    run_plan(&a.scenario, scenario, a.out, a.csv, a.samples, a.svg, coefficients, a.json)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_plan(
     scenario_path: &Path,
+    scenario: AnyScenario,
     out: Option<PathBuf>,
     csv: Option<PathBuf>,
     samples: usize,
     svg: Option<PathBuf>,
+    coefficients: Option<PathBuf>,
     json: bool,
 ) -> Result<(), Failure> {
-    check_samples(samples)?;
-    distinct_outputs(&[scenario_path], &[("--out", &out), ("--csv", &csv), ("--svg", &svg)])?;
-    let scenario = match load_scenario(scenario_path)? {
+    let scenario = match scenario {
         AnyScenario::Homotopy(s) => s,
         AnyScenario::Lines(l) => {
             let outputs = Outputs {
@@ -113,6 +150,7 @@ fn run_plan(
             "planning_seconds": planning_seconds,
             "homotopy": plan.homotopy,
             "waypoints": plan.waypoints.as_ref().map(|w| serde_json::json!({"legs": w.legs.len()})),
+            "potential": planned.potential,
             "families": families,
             "verification": report,
         });
@@ -147,6 +185,9 @@ fn run_plan(
             path,
             render::svg(&scenario.name, &planned.path, &scenario.goal, scenario.radius, Some(&law)).into_bytes(),
         ));
+    }
+    if let (Some(path), Some(p)) = (coefficients, &planned.potential) {
+        outputs.push((path, render::coefficients_svg(&scenario.name, &p.coefficient_curves).into_bytes()));
     }
     write_all(outputs)
 }

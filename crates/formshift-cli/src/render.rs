@@ -302,3 +302,99 @@ pub fn track_svg(title: &str, path: &impl GroupPath<2>, law: &TimeLaw, tracked: 
     s.push_str("</svg>\n");
     s
 }
+
+/// The potential flow's coefficient curves (the text's Fig. 7): the real part of every
+/// coefficient a_0 … a_{n−1} of the monic polynomial against the pseudo-time τ, solid,
+/// and the imaginary part dashed where it is not zero.
+pub fn coefficients_svg(title: &str, curves: &[(f64, Vec<num_complex::Complex64>)]) -> String {
+    let n = curves.first().map_or(0, |c| c.1.len());
+    let tau_end = curves.last().map_or(1.0, |c| c.0).max(1e-12);
+    let complex: Vec<bool> = (0..n).map(|j| curves.iter().any(|c| c.1[j].im.abs() > 1e-9)).collect();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, a) in curves {
+        for (j, x) in a.iter().enumerate() {
+            lo = lo.min(x.re);
+            hi = hi.max(x.re);
+            if complex[j] {
+                lo = lo.min(x.im);
+                hi = hi.max(x.im);
+            }
+        }
+    }
+    if hi.is_nan() || lo.is_nan() || hi <= lo {
+        (lo, hi) = (lo - 1.0, hi + 1.0);
+    }
+    let pad = 0.05 * (hi - lo);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let (width, height) = (WIDTH, 520.0);
+    let (left, right, top, bottom) = (70.0, 130.0, 40.0, 50.0);
+    let x = |t: f64| left + (width - left - right) * t / tau_end;
+    let y = |v: f64| height - bottom - (height - top - bottom) * (v - lo) / (hi - lo);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{left}" y="22" font-size="16">{} — coefficients of the potential path (Fig. 7)</text>"#,
+        escape(title)
+    );
+    // Axes with five ticks each.
+    let _ = writeln!(
+        s,
+        r##"<path d="M{left},{top} L{left},{:.1} L{:.1},{:.1}" stroke="#444" fill="none"/>"##,
+        height - bottom,
+        width - right,
+        height - bottom
+    );
+    for i in 0..=5 {
+        let t = tau_end * i as f64 / 5.0;
+        let v = lo + (hi - lo) * i as f64 / 5.0;
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="{:.1}" font-size="11" text-anchor="middle" fill="#444">{t:.2}</text>"##,
+            x(t),
+            height - bottom + 16.0
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="{:.1}" font-size="11" text-anchor="end" fill="#444">{v:.2}</text>"##,
+            left - 6.0,
+            y(v) + 4.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle" fill="#444">pseudo-time τ</text>"##,
+        0.5 * (left + width - right),
+        height - 12.0
+    );
+    for j in 0..n {
+        for (part, dashed) in [(0, false), (1, true)] {
+            if dashed && !complex[j] {
+                continue;
+            }
+            let mut d = String::new();
+            for (i, (t, a)) in curves.iter().enumerate() {
+                let v = if part == 0 { a[j].re } else { a[j].im };
+                let _ = write!(d, "{}{:.2},{:.2}", if i == 0 { "M" } else { " L" }, x(*t), y(v));
+            }
+            let dash = if dashed { r#" stroke-dasharray="6 4""# } else { "" };
+            let _ = writeln!(s, r#"<path d="{d}" stroke="{}" stroke-width="2" fill="none"{dash}/>"#, colour(j));
+        }
+        let last = curves.last().map_or(0.0, |c| c.1[j].re);
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" font-size="12" fill="{}">a{}{}</text>"#,
+            width - right + 8.0,
+            y(last) + 4.0,
+            colour(j),
+            j,
+            if complex[j] { " (Im dashed)" } else { "" }
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}

@@ -262,11 +262,44 @@ pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &Homotopy
     );
     if let Some(chain) = &planned.chain {
         let moves = chain.formations.len() - 2;
+        let whose = match &planned.potential {
+            Some(_) => "the potential flow's, at equal steps of the largest distance travelled",
+            None => "the straight-line plan's at equal steps",
+        };
         println!(
-            "  path through {} intermediate formations (the straight-line plan's at equal steps): {} straight homotopies, each tracked root by root",
+            "  path through {} intermediate formations ({whose}): {} straight homotopies, each tracked root by root",
             moves,
             chain.legs.len()
         );
+        if let Some(p) = &planned.potential {
+            println!(
+                "  potential flow (Sec. III.B.5): ξ = {}, {} = {}, influence ρ₀ = {:.6} ({}{}); converged at τ = {:.3} in {} steps ({} rejected)",
+                p.xi,
+                if p.log_delta0.is_some() { "η/Δ₀²" } else { "η" },
+                p.eta,
+                p.influence,
+                match p.log_delta0 {
+                    Some(l) => format!("the discriminant |Δ|, ln Δ₀ = {l:.4}"),
+                    None => "the pairs within ρ₀, measured from contact".into(),
+                },
+                if p.attempts > 1 { format!("; the best of {} distances", p.attempts) } else { String::new() },
+                p.tau,
+                p.steps[0],
+                p.steps[1]
+            );
+            println!(
+                "  the flow's closest pair {:.6}; {}",
+                p.flow_closest,
+                if p.least_log_ratio < 0.0 {
+                    format!(
+                        "the repulsion acted (down to e^{:.3} of its threshold, up to {:.3} times the attraction)",
+                        p.least_log_ratio, p.peak_repulsion
+                    )
+                } else {
+                    "the repulsion never acted: the flow is the straight homotopy".to_string()
+                }
+            );
+        }
         println!(
             "  chosen path:   separation {}, total length {:.4}, {} knots",
             separation_text(planned.chosen.separation),

@@ -136,6 +136,12 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
             "straight homotopies through the straight-line plan's formations".into(),
             planned(&chain),
         ));
+        let potential = homotopy_scenario(start, goal, &law, PathFamily::Potential(Default::default()));
+        runs.push((
+            "homotopy potential".into(),
+            "the potential-field flow (Sec. III.B.5) as straight homotopies".into(),
+            planned(&potential),
+        ));
     }
     // The continuum method needs labelled goals: give it the assignment's order.
     let ordered: Option<Vec<Point<D>>> = match &runs[0].2 {

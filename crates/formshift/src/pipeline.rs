@@ -101,7 +101,7 @@ type ChosenFamily = (HomotopyPlan, Vec<FamilyFigures>, Option<TimedLaw>);
 /// One path family's figures in the choice of `path = "auto"`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct FamilyFigures {
-    /// `"gamma"` or `"waypoints"`.
+    /// `"gamma"`, `"waypoints"` or `"potential"`.
     pub family: &'static str,
     /// The certified separation (`None` if the family gave no path).
     pub separation: Option<f64>,
@@ -348,14 +348,22 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
     })
 }
 
-/// `path = "auto"`: both families planned, the choice by safety first (certified
+/// `path = "auto"`: every family planned (the potential path up to its size limit), the choice by safety first (certified
 /// separation more than twice the radius), then speed (the fastest duration under
 /// `[limits]`, else the lowest certified peak acceleration under the scenario's law,
 /// ties within 1%), then the shorter path. With no safe family, the larger separation
 /// (the verification then refuses it with the figure). Under `[limits]` the chosen
 /// family's law comes back too (it was computed for the choice).
 fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progress: &dyn Fn(Stage)) -> Result<ChosenFamily, PipelineError> {
-    let families = [("gamma", PathFamily::Gamma), ("waypoints", PathFamily::Waypoints { legs: None })];
+    let potential = PathFamily::Potential(homotopy::PotentialSettings {
+        radius: scenario.radius,
+        ..Default::default()
+    });
+    let mut families = vec![("gamma", PathFamily::Gamma), ("waypoints", PathFamily::Waypoints { legs: None })];
+    // The potential flow is tried where it works (see homotopy::POTENTIAL_MAX_AGENTS).
+    if scenario.start.len() <= homotopy::POTENTIAL_MAX_AGENTS {
+        families.push(("potential", potential));
+    }
     let mut planned: Vec<(HomotopyPlan, FamilyFigures, Option<TimedLaw>)> = Vec::new();
     let mut figures: Vec<FamilyFigures> = Vec::new();
     let mut first_error = None;
@@ -422,7 +430,7 @@ fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progres
         }
         figures.push(f);
     }
-    figures.sort_by_key(|f| if f.family == "gamma" { 0 } else { 1 });
+    figures.sort_by_key(|f| ["gamma", "waypoints", "potential"].iter().position(|&n| n == f.family));
     let (plan, law) = chosen.expect("the best exists");
     Ok((plan, figures, law))
 }

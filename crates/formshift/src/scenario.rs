@@ -295,6 +295,10 @@ struct RawHomotopy {
     candidates: Option<usize>,
     path: Option<String>,
     legs: Option<usize>,
+    xi: Option<f64>,
+    eta: Option<f64>,
+    influence: Option<f64>,
+    repulsion: Option<String>,
 }
 
 /// File format of a scenario.
@@ -519,7 +523,23 @@ impl AnyScenario {
             candidates: None,
             path: None,
             legs: None,
+            xi: None,
+            eta: None,
+            influence: None,
+            repulsion: None,
         });
+        let potential_key = [
+            ("homotopy.xi", homotopy.xi.is_some()),
+            ("homotopy.eta", homotopy.eta.is_some()),
+            ("homotopy.influence", homotopy.influence.is_some()),
+            ("homotopy.repulsion", homotopy.repulsion.is_some()),
+        ]
+        .into_iter()
+        .find(|(_, given)| *given)
+        .map(|(k, _)| k);
+        if let (Some(key), false) = (potential_key, homotopy.path.as_deref() == Some("potential")) {
+            return Err(err(key, None, "only applies to path = \"potential\"".into()));
+        }
         let path = match (homotopy.path.as_deref(), homotopy.legs) {
             // Without γ settings the families are compared; with them, γ's family.
             (None, None) if homotopy.gamma.is_none() && homotopy.candidates.is_none() => PathFamily::Auto,
@@ -544,14 +564,65 @@ impl AnyScenario {
                 }
                 PathFamily::Waypoints { legs }
             }
-            (None | Some("gamma") | Some("auto"), Some(_)) => {
+            (Some("potential"), None) => {
+                if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
+                    return Err(err(
+                        if homotopy.gamma.is_some() { "homotopy.gamma" } else { "homotopy.candidates" },
+                        None,
+                        "only applies to path = \"gamma\": the potential path is a chain of straight legs".into(),
+                    ));
+                }
+                let positive = |key: &str, v: Option<f64>, default: f64| match v {
+                    None => Ok(default),
+                    Some(x) if x.is_finite() && x > 0.0 && x <= 1e6 => Ok(x),
+                    Some(x) => Err(err(key, None, format!("must be a positive number up to 1e6, got {x}"))),
+                };
+                let xi = positive("homotopy.xi", homotopy.xi, 1.0)?;
+                let eta = match homotopy.eta {
+                    Some(0.0) => 0.0,
+                    v => positive("homotopy.eta", v, 1.0)?,
+                };
+                let closest = |f: &[[f64; 2]]| crate::geometry::closest_pair(f).map_or(f64::INFINITY, |(_, _, d)| d);
+                let end_closest = closest(&start).min(closest(&goal));
+                if let Some(rho) = homotopy.influence {
+                    if !(rho.is_finite() && rho > 2.0 * radius && rho < end_closest) {
+                        return Err(err(
+                            "homotopy.influence",
+                            None,
+                            format!(
+                                "must lie above twice the radius ({:.6}) and below the start's and the goal's closest distance ({end_closest:.6}), got {rho}",
+                                2.0 * radius
+                            ),
+                        ));
+                    }
+                }
+                let measure = match homotopy.repulsion.as_deref() {
+                    None | Some("local") => crate::homotopy::Measure::Local,
+                    Some("discriminant") => crate::homotopy::Measure::Discriminant,
+                    Some(other) => {
+                        return Err(err(
+                            "homotopy.repulsion",
+                            None,
+                            format!("unknown value \"{other}\"; use \"local\" (the pairs within the influence, from contact) or \"discriminant\" (the text's |Δ|)"),
+                        ))
+                    }
+                };
+                PathFamily::Potential(crate::homotopy::PotentialSettings {
+                    xi,
+                    eta,
+                    influence: homotopy.influence,
+                    radius,
+                    measure,
+                })
+            }
+            (None | Some("gamma") | Some("auto") | Some("potential"), Some(_)) => {
                 return Err(err("homotopy.legs", None, "only applies to path = \"waypoints\"".into()))
             }
             (Some(other), _) => {
                 return Err(err(
                     "homotopy.path",
                     None,
-                    format!("unknown value \"{other}\"; use \"auto\" (both families compared), \"gamma\" (one homotopy bent by γ) or \"waypoints\" (through the straight-line plan's formations)"),
+                    format!("unknown value \"{other}\"; use \"auto\" (every family compared), \"gamma\" (one homotopy bent by γ), \"waypoints\" (through the straight-line plan's formations) or \"potential\" (the potential-field flow, Sec. III.B.5)"),
                 ))
             }
         };

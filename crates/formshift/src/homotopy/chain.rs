@@ -124,7 +124,7 @@ fn affordable_legs(n: usize) -> usize {
 /// root's directions differ, by an angle proportional to the move) cost an
 /// acceleration that falls as 1/K: grid → circle, n = 100, 65 legs gave 4.8 times the
 /// straight-line plan's peak acceleration, 256 legs 1.3 times.
-const LEG_FRACTION: f64 = 1.0 / 16.0;
+pub(crate) const LEG_FRACTION: f64 = 1.0 / 16.0;
 
 /// Plans a chain through the straight-line plan's formations; `legs` overrides the
 /// automatic count.
@@ -153,6 +153,22 @@ pub fn plan_chain(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) ->
         );
     }
     formations.push(goal.to_vec());
+    plan_chain_through(formations)
+}
+
+/// Plans a chain through the given formations: the first is the start (agent order),
+/// the last the goal set, each a set of the same number of distinct points. Every leg
+/// is tracked root by root and the group path is assembled as the agents assemble it.
+pub fn plan_chain_through(formations: Vec<Vec<[f64; 2]>>) -> Result<ChainPlan, HomotopyError> {
+    let n = formations.first().map_or(0, Vec::len);
+    let k = formations.len().saturating_sub(1);
+    if k == 0 || k > MAX_LEGS || formations.iter().any(|f| f.len() != n) {
+        return Err(HomotopyError::Chain(format!(
+            "a chain needs 2 to {} formations of the same size, got {}",
+            MAX_LEGS + 1,
+            formations.len()
+        )));
+    }
     // Leg by leg, every root tracked once, by the functions an agent runs on board.
     let mut legs: Vec<ChainLeg> = Vec::with_capacity(k);
     let mut tracks: Vec<Vec<LegTrack>> = Vec::with_capacity(k);

@@ -25,13 +25,18 @@ mod discriminant;
 mod joint;
 mod kernel;
 mod per_root;
+mod potential;
 mod problem;
 mod reparam;
 mod tracked;
 
 pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan, Tracking};
-pub use chain::{chain_agent_path, plan_chain, ChainLeg, ChainPlan, SharedChain, MAX_LEGS, SAMPLES_PER_LEG};
+pub use chain::{chain_agent_path, plan_chain, plan_chain_through, ChainLeg, ChainPlan, SharedChain, MAX_LEGS, SAMPLES_PER_LEG};
 pub use discriminant::{Crossing, EXACT_CHECK_MAX_AGENTS};
+pub use potential::{
+    coefficients, flow, log_delta0_for, log_discriminant, plan_potential, Flow, FlowFailure, FlowParameters, FlowState, Measure,
+    PotentialChain, PotentialReport, PotentialSettings, Repulsion, COEFFICIENT_CURVES_MAX_AGENTS, POTENTIAL_MAX_AGENTS,
+};
 pub use problem::{s_of_mu, RootTrackingOptions, TrackFailure};
 pub use tracked::TrackStats;
 
@@ -75,7 +80,7 @@ pub enum Frame {
 }
 
 /// The family of paths in polynomial space.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum PathFamily {
     /// One homotopy from the start to the goal polynomial, bent by γ (the text's).
     #[default]
@@ -86,7 +91,10 @@ pub enum PathFamily {
         /// The number of legs, if not automatic.
         legs: Option<usize>,
     },
-    /// Both families, the better taken: here the larger certified separation, then the
+    /// The potential-field path (Sec. III.B.5, [`plan_potential`]), as a chain through
+    /// the flow's formations.
+    Potential(PotentialSettings),
+    /// Every family, the best taken: here the larger certified separation, then the
     /// shorter path ([`crate::pipeline`] chooses by the scenario's radius and limits).
     Auto,
 }
@@ -257,8 +265,11 @@ pub struct HomotopyPlan {
     /// memory (see [`HomotopyOptions::keep_paths_below`]).
     pub retracked: usize,
     /// The shared formations of a path through intermediate formations
-    /// ([`PathFamily::Waypoints`]); then `shared` only names the start and goal.
+    /// ([`PathFamily::Waypoints`], [`PathFamily::Potential`]); then `shared` only
+    /// names the start and goal.
     pub chain: Option<SharedChain>,
+    /// The potential flow's figures ([`PathFamily::Potential`]).
+    pub potential: Option<PotentialReport>,
 }
 
 /// Why no plan came out.
@@ -292,6 +303,9 @@ pub enum HomotopyError {
     /// A chain of homotopies through intermediate formations failed.
     #[error("the path through intermediate formations failed: {0}")]
     Chain(String),
+    /// The potential-field path failed (a local minimum, a stall, or a leg of its chain).
+    #[error("the potential-field path failed: {0}")]
+    Potential(String),
     /// A start or goal point is not finite or beyond [`crate::geometry::MAX_PLAN_COORDINATE`].
     #[error(
         "{formation} point {index} is {point:?}: coordinates must be finite and within ±{:e}",
@@ -346,7 +360,11 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
         }
     }
     match options.path {
-        PathFamily::Waypoints { legs } => return plan_waypoints(start, goal, legs),
+        PathFamily::Waypoints { legs } => return chain_into_plan(start, goal, plan_chain(start, goal, legs)?, None),
+        PathFamily::Potential(settings) => {
+            let p = plan_potential(start, goal, &settings, options.frame)?;
+            return chain_into_plan(start, goal, p.chain, Some(p.report));
+        }
         PathFamily::Auto => {
             let gamma = plan(
                 start,
@@ -356,16 +374,22 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
                     ..options.clone()
                 },
             );
-            let chain = plan_waypoints(start, goal, None);
-            return match (gamma, chain) {
-                (Ok(g), Ok(c)) => {
-                    let key = |p: &HomotopyPlan| (p.chosen.separation.unwrap_or(0.0), -p.chosen.length);
-                    Ok(if key(&c) > key(&g) { c } else { g })
-                }
-                (Ok(g), Err(_)) => Ok(g),
-                (Err(_), Ok(c)) => Ok(c),
-                (Err(e), Err(_)) => Err(e),
-            };
+            let chain = plan_chain(start, goal, None).and_then(|c| chain_into_plan(start, goal, c, None));
+            let potential = (start.len() <= POTENTIAL_MAX_AGENTS).then(|| {
+                plan_potential(start, goal, &PotentialSettings::default(), options.frame)
+                    .and_then(|p| chain_into_plan(start, goal, p.chain, Some(p.report)))
+            });
+            let key = |p: &HomotopyPlan| (p.chosen.separation.unwrap_or(0.0), -p.chosen.length);
+            let mut best = gamma;
+            for other in [Some(chain), potential].into_iter().flatten() {
+                best = match (best, other) {
+                    (Ok(b), Ok(o)) => Ok(if key(&o) > key(&b) { o } else { b }),
+                    (Ok(b), Err(_)) => Ok(b),
+                    (Err(_), Ok(o)) => Ok(o),
+                    (Err(e), Err(_)) => Err(e),
+                };
+            }
+            return best;
         }
         PathFamily::Gamma => {}
     }
@@ -399,9 +423,13 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
     Ok(planned)
 }
 
-/// [`plan`] through intermediate formations ([`plan_chain`]), certified as one candidate.
-fn plan_waypoints(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) -> Result<HomotopyPlan, HomotopyError> {
-    let chain = plan_chain(start, goal, legs)?;
+/// A plan through intermediate formations (a chain), certified as one candidate.
+fn chain_into_plan(
+    start: &[[f64; 2]],
+    goal: &[[f64; 2]],
+    chain: ChainPlan,
+    potential: Option<PotentialReport>,
+) -> Result<HomotopyPlan, HomotopyError> {
     let separation = crate::verify::path_separation(&chain.path).map_or(f64::INFINITY, |s| s.min);
     if !(separation > 0.0) {
         return Err(HomotopyError::Chain("the certified separation is zero".into()));
@@ -441,6 +469,7 @@ fn plan_waypoints(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) ->
         stats,
         retracked: 0,
         chain: Some(chain.shared),
+        potential,
     })
 }
 
@@ -562,6 +591,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
         stats,
         retracked: retracked.get(),
         chain: None,
+        potential: None,
     })
 }
 
