@@ -484,7 +484,7 @@ pub(crate) fn print_report(r: &Report, title: &str) {
             if r.radius > 0.0 {
                 println!(
                     "  agent radius {}: clearance {:.6} {}",
-                    r.radius,
+                    short(r.radius),
                     Num(s.min - 2.0 * r.radius),
                     if r.separation_ok() { "ok" } else { "TOO SMALL" }
                 );
@@ -519,4 +519,11 @@ pub(crate) fn print_report(r: &Report, title: &str) {
         r.acceleration.at_t
     );
     println!("  result: {}", if r.passed() { "PASS" } else { "FAIL" });
+}
+
+/// A figure to six decimals without trailing zeros (0.30000000000000004 prints 0.3).
+fn short(x: f64) -> String {
+    let text = format!("{x:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    text.to_string()
 }

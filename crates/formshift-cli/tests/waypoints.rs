@@ -145,3 +145,32 @@ fn auto_takes_the_safe_family_and_a_radius_no_family_reaches_is_refused_with_the
     );
     assert!(!out_file.exists(), "no plan written");
 }
+
+#[test]
+fn a_margin_is_kept_beyond_twice_the_radius() {
+    let dir = scratch("waypoints", "margin");
+    let with_margin = |margin: &str| {
+        let text = std::fs::read_to_string(example("waypoints-grid-to-circle.toml"))
+            .unwrap()
+            .replace("radius = 0.2", &format!("radius = 0.2\nmargin = {margin}"));
+        let file = dir.join("margin.toml");
+        std::fs::write(&file, text).unwrap();
+        let out_file = dir.join("plan.json");
+        let _ = std::fs::remove_file(&out_file);
+        let (code, out, err) = run(bin().arg("plan").arg(&file).arg("--out").arg(&out_file));
+        (code, out, err, out_file.exists())
+    };
+    // 2 × 0.2 + 0.2 = 0.6 < 0.708: planned, checked for discs of radius 0.3.
+    let (code, out, err, written) = with_margin("0.2");
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("agent radius 0.3: clearance 0.108") && written, "{out}");
+    // 2 × 0.2 + 0.4 = 0.8 > 0.708: refused with the best figure, nothing written.
+    let (code, _, err, written) = with_margin("0.4");
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("separation 0.708") && !written, "{err}");
+    for bad in ["-0.1", "nan", "inf"] {
+        let (code, _, err, written) = with_margin(bad);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("margin.toml") && err.contains("agents.margin") && !written, "{err}");
+    }
+}

@@ -281,6 +281,7 @@ struct RawTimeLaw {
 #[serde(deny_unknown_fields)]
 struct RawAgents {
     radius: Option<f64>,
+    margin: Option<f64>,
     start: Vec<Vec<f64>>,
     goal: Option<Vec<Vec<f64>>>,
 }
@@ -495,6 +496,13 @@ impl AnyScenario {
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(err("agents.radius", None, format!("must be a finite number ≥ 0, got {radius}")));
         }
+        let margin = raw.agents.margin.unwrap_or(0.0);
+        if !(margin.is_finite() && margin >= 0.0) {
+            return Err(err("agents.margin", None, format!("must be a finite number ≥ 0, got {margin}")));
+        }
+        // Every pair keeps 2 × radius + margin: the planners and the verifier work with
+        // discs of radius + margin / 2.
+        let radius = radius + 0.5 * margin;
         if method != Method::Lines && raw.lines.is_some() {
             return Err(err("lines", None, "only applies to method = \"lines\"".into()));
         }
