@@ -37,9 +37,10 @@
 //! - η is scaled by Δ₀²: the constant given is η/Δ₀², dimensionless against the
 //!   attraction (see [`FlowParameters::eta`]).
 //!
-//! The flow weighs roots by 1/|P′(z_k)|, which spreads over e^{O(n)} across a
-//! formation: for more than [`POTENTIAL_MAX_AGENTS`] agents it moves a few roots and
-//! freezes the rest, so it is refused there.
+//! The attraction moves root k at P_goal(z_k)/P′(z_k), a ratio of products over the
+//! whole formation that spreads over e^{O(n)} across it: for more than
+//! [`POTENTIAL_MAX_AGENTS`] agents the flow throws some roots far out (grid → circle,
+//! 25 agents: to 10⁷ within τ = 10⁻⁴) while others barely move, so it is refused there.
 
 use num_complex::Complex64 as C64;
 
@@ -88,10 +89,10 @@ pub enum Repulsion {
     /// text's future work asks for), and the potential is infinite at d_min = c: the
     /// exact flow keeps every pair more than c apart.
     ///
-    /// Its gradient is taken in the agents' plane, not in coefficient space: the
-    /// coefficient metric weighs root k by |z_k|^{2j}/|P′(z_k)|², and with 25 agents
-    /// (grid → circle) it threw roots outside the unit disc to 10⁸ within τ = 10⁻⁵.
-    /// The repulsive velocity of root k is η ξ (ρ₀ − c)² (1/Δ_ρ − 1)/Δ_ρ ∇_{z_k} ln Δ_ρ:
+    /// Its gradient is taken in the agents' plane, not in coefficient space: there it
+    /// pushes the two close agents apart along the line between them, where the
+    /// coefficient metric would spread the push over every root (weights
+    /// z_k^j/P′(z_k)). The repulsive velocity of root k is η ξ (ρ₀ − c)² (1/Δ_ρ − 1)/Δ_ρ ∇_{z_k} ln Δ_ρ:
     /// for one pair halfway into the band (Δ_ρ = 1/2) that is 4√2 η ξ (ρ₀ − c), the
     /// attraction's speed at a distance of 4√2 (ρ₀ − c) from the goal.
     Local {
@@ -650,7 +651,7 @@ pub fn plan_potential(
     let n = start.len();
     if n > POTENTIAL_MAX_AGENTS {
         return Err(Chain(format!(
-            "the potential path plans for at most {POTENTIAL_MAX_AGENTS} agents, got {n} (its coefficient metric weighs agents by 1/|P′(z_k)|, which spreads exponentially with n)"
+            "the potential path plans for at most {POTENTIAL_MAX_AGENTS} agents, got {n} (its attraction moves agent k at P_goal(z_k)/P′(z_k), which spreads exponentially with n across a formation)"
         )));
     }
     let (c_start, c_goal, norm) = match frame {
