@@ -264,7 +264,7 @@ pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &Homotopy
         let moves = chain.formations.len() - 2;
         let whose = match &planned.potential {
             Some(_) => "the potential flow's, at equal steps of the largest distance travelled",
-            None => "the straight-line plan's at equal steps",
+            None => "the straight-line plan's at equal steps, bent apart where two come closer than the ends' spacing",
         };
         println!(
             "  path through {} intermediate formations ({whose}): {} straight homotopies, each tracked root by root",

@@ -130,17 +130,17 @@ fn auto_takes_the_safe_family_and_a_radius_no_family_reaches_is_refused_with_the
             .any(|l| l.trim_start().starts_with("gamma") && l.contains("not safe for the radius")),
         "{out}"
     );
-    // Radius 0.36: more than either family's separation (0.708 at best) allows.
+    // Radius 0.495: more than any family's separation (0.980 at best) allows.
     let text = std::fs::read_to_string(example("waypoints-grid-to-circle.toml"))
         .unwrap()
-        .replace("radius = 0.2", "radius = 0.36");
+        .replace("radius = 0.2", "radius = 0.495");
     let tight = dir.join("tight.toml");
     std::fs::write(&tight, text).unwrap();
     let out_file = dir.join("plan.json");
     let (code, _, err) = run(bin().arg("plan").arg(&tight).arg("--out").arg(&out_file));
     assert_eq!(code, 1, "{err}");
     assert!(
-        err.contains("tight.toml") && err.contains("the best path family was waypoints (separation 0.708"),
+        err.contains("tight.toml") && err.contains("the best path family was waypoints (separation 0.979"),
         "{err}"
     );
     assert!(!out_file.exists(), "no plan written");
@@ -160,14 +160,14 @@ fn a_margin_is_kept_beyond_twice_the_radius() {
         let (code, out, err) = run(bin().arg("plan").arg(&file).arg("--out").arg(&out_file));
         (code, out, err, out_file.exists())
     };
-    // 2 × 0.2 + 0.2 = 0.6 < 0.708: planned, checked for discs of radius 0.3.
-    let (code, out, err, written) = with_margin("0.2");
+    // 2 × 0.2 + 0.5 = 0.9 < 0.9796: planned, checked for discs of radius 0.45.
+    let (code, out, err, written) = with_margin("0.5");
     assert_eq!(code, 0, "{out}{err}");
-    assert!(out.contains("agent radius 0.3: clearance 0.108") && written, "{out}");
-    // 2 × 0.2 + 0.4 = 0.8 > 0.708: refused with the best figure, nothing written.
-    let (code, _, err, written) = with_margin("0.4");
+    assert!(out.contains("agent radius 0.45: clearance 0.079") && written, "{out}");
+    // 2 × 0.2 + 0.58 = 0.98 > 0.9796: refused with the best figure, nothing written.
+    let (code, _, err, written) = with_margin("0.58");
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("separation 0.708") && !written, "{err}");
+    assert!(err.contains("separation 0.979") && !written, "{err}");
     for bad in ["-0.1", "nan", "inf"] {
         let (code, _, err, written) = with_margin(bad);
         assert_eq!(code, 2, "{bad}: {err}");

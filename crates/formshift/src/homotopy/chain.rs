@@ -3,7 +3,9 @@
 //! formations (Chapter I's A C₁ C₂ … B).
 //!
 //! The intermediate formations are the straight-line plan's positions at s = i/K
-//! (minimum Σ‖start − goal‖² assignment, [`crate::lines`]). Between two formations
+//! (minimum Σ‖start − goal‖² assignment, [`crate::lines`]), each line bent apart by
+//! 4s(1 − s) u where it comes closer to another than the endpoints' spacing
+//! ([`bend_apart`]). Between two formations
 //! whose agents move a small fraction of their spacing, the homotopy's roots move
 //! almost on the chords and almost linearly in the text's s (to first order
 //! z_j(s) = a_j + s δ_j), so the chain keeps nearly the straight-line plan's
@@ -141,19 +143,132 @@ pub fn plan_chain(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) ->
     let k = legs
         .unwrap_or_else(|| legs_for(longest, reference).min(affordable_legs(n)))
         .clamp(1, MAX_LEGS);
+    let bend = bend_apart(start, &ends, lines.capt.spacing);
     let mut formations: Vec<Vec<[f64; 2]>> = vec![start.to_vec()];
     for i in 1..k {
         let s = i as f64 / k as f64;
-        formations.push(
-            start
-                .iter()
-                .zip(&ends)
-                .map(|(a, b)| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])])
-                .collect(),
-        );
+        formations.push(bent_formation(start, &ends, &bend, s));
     }
     formations.push(goal.to_vec());
     plan_chain_through(formations)
+}
+
+/// The point at s of each agent's bent line: (1 − s) a + s b + 4 s (1 − s) u.
+fn bent_formation(start: &[[f64; 2]], ends: &[[f64; 2]], bend: &[[f64; 2]], s: f64) -> Vec<[f64; 2]> {
+    let w = 4.0 * s * (1.0 - s);
+    start
+        .iter()
+        .zip(ends)
+        .zip(bend)
+        .map(|((a, b), u)| [a[0] + s * (b[0] - a[0]) + w * u[0], a[1] + s * (b[1] - a[1]) + w * u[1]])
+        .collect()
+}
+
+/// Rounds of the bending descent, and the s samples it checks.
+const BEND_ROUNDS: usize = 300;
+const BEND_SAMPLES: usize = 64;
+
+/// Offsets u that bend the straight lines apart where they come closer than `target`
+/// (the endpoints' spacing): gradient descent on Σ over samples s and close pairs of
+/// (target − d)², each offset entering with the weight 4s(1 − s), which vanishes at both
+/// ends. The offsets are kept only if the sampled closest distance grows, and each is at
+/// most a quarter of `target` (the paths stay near the lines, and so does their length).
+/// Grid → circle: separation / endpoints 0.708 → 0.980 with 25 agents and 0.905 →
+/// 0.980 with 100, path length +0.3% and +0.04%.
+fn bend_apart(start: &[[f64; 2]], ends: &[[f64; 2]], target: f64) -> Vec<[f64; 2]> {
+    let n = start.len();
+    let zero = vec![[0.0; 2]; n];
+    if n < 2 || !(target > 0.0 && target.is_finite()) {
+        return zero;
+    }
+    let samples: Vec<f64> = (1..BEND_SAMPLES).map(|i| i as f64 / BEND_SAMPLES as f64).collect();
+    let closest = |u: &[[f64; 2]]| -> f64 {
+        samples
+            .iter()
+            .map(|&s| crate::geometry::closest_pair(&bent_formation(start, ends, u, s)).map_or(f64::INFINITY, |c| c.2))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let before = closest(&zero);
+    if before >= target {
+        return zero;
+    }
+    let cap = 0.25 * target;
+    // Offsets of at most `cap` per coordinate change a distance by at most 2√2 cap:
+    // only pairs this close on the lines can come within `target`.
+    let reach = target + 2.0 * std::f64::consts::SQRT_2 * cap;
+    let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
+    for &s in &samples {
+        for_close_pairs(&bent_formation(start, ends, &zero, s), reach, |j, k, _, _| {
+            candidates.push((s, j, k))
+        });
+    }
+    let at = |u: &[[f64; 2]], j: usize, s: f64| -> [f64; 2] {
+        let w = 4.0 * s * (1.0 - s);
+        let (a, b) = (start[j], ends[j]);
+        [a[0] + s * (b[0] - a[0]) + w * u[j][0], a[1] + s * (b[1] - a[1]) + w * u[j][1]]
+    };
+    let mut u = zero.clone();
+    let mut grad = vec![[0.0; 2]; n];
+    for _ in 0..BEND_ROUNDS {
+        grad.iter_mut().for_each(|g| *g = [0.0; 2]);
+        let mut any = false;
+        for &(s, j, k) in &candidates {
+            let (xj, xk) = (at(&u, j, s), at(&u, k, s));
+            let diff = [xj[0] - xk[0], xj[1] - xk[1]];
+            let d = (diff[0] * diff[0] + diff[1] * diff[1]).sqrt();
+            if d >= target {
+                continue;
+            }
+            any = true;
+            // d/dx_j of (target − d)² is −2 (target − d) (x_j − x_k)/d.
+            let f = 2.0 * (target - d) / d.max(1e-12) * 4.0 * s * (1.0 - s);
+            grad[j][0] -= f * diff[0];
+            grad[j][1] -= f * diff[1];
+            grad[k][0] += f * diff[0];
+            grad[k][1] += f * diff[1];
+        }
+        if !any {
+            break;
+        }
+        let step = 0.05 * 64.0 / BEND_SAMPLES as f64;
+        for (u, g) in u.iter_mut().zip(&grad) {
+            for c in 0..2 {
+                u[c] = (u[c] - step * g[c]).clamp(-cap, cap);
+            }
+        }
+    }
+    if closest(&u) > before {
+        u
+    } else {
+        zero
+    }
+}
+
+/// Calls `f(j, k, d, x_j − x_k)` for every pair closer than `reach` (a grid of cells of
+/// that size: O(n) for spaced points).
+fn for_close_pairs(x: &[[f64; 2]], reach: f64, mut f: impl FnMut(usize, usize, f64, [f64; 2])) {
+    let cell = |p: [f64; 2]| ((p[0] / reach).floor() as i64, (p[1] / reach).floor() as i64);
+    let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+    for (j, &p) in x.iter().enumerate() {
+        cells.entry(cell(p)).or_default().push(j);
+    }
+    for (j, &p) in x.iter().enumerate() {
+        let (cx, cy) = cell(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let Some(others) = cells.get(&(cx + dx, cy + dy)) else {
+                    continue;
+                };
+                for &k in others.iter().filter(|&&k| k > j) {
+                    let diff = [p[0] - x[k][0], p[1] - x[k][1]];
+                    let d = (diff[0] * diff[0] + diff[1] * diff[1]).sqrt();
+                    if d < reach {
+                        f(j, k, d, diff);
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Plans a chain through the given formations: the first is the start (agent order),
@@ -533,7 +648,8 @@ mod tests {
         let ends = report.start_separation.unwrap().min(report.end_separation.unwrap());
         let ratio = report.separation.as_ref().unwrap().min / ends;
         let lines_ratio = lines.closest.unwrap().distance / ends;
-        assert!(ratio > 0.8 * lines_ratio, "chain {ratio} vs lines {lines_ratio}");
+        // The lines bent apart: more than the straight-line plan keeps.
+        assert!(ratio > lines_ratio + 0.2, "chain {ratio} vs lines {lines_ratio}");
         // Every agent rebuilds its own path, bit for bit, and reaches the goal it is given.
         for j in [0, 7, 24] {
             let own = chain_agent_path(&chain.shared, j).unwrap();
@@ -543,6 +659,69 @@ mod tests {
                 let own_path = HermitePath::try_new(own.knots.clone(), 1, own.positions.clone(), own.derivatives.clone()).unwrap();
                 assert_eq!(own_path.position(0, s), q, "agent {j} at σ = {s}");
             }
+        }
+    }
+
+    /// The closest distance over the bending's samples (a brute-force oracle).
+    fn sampled_closest(start: &[[f64; 2]], ends: &[[f64; 2]], bend: &[[f64; 2]]) -> f64 {
+        let mut best = f64::INFINITY;
+        for i in 1..BEND_SAMPLES {
+            let x = bent_formation(start, ends, bend, i as f64 / BEND_SAMPLES as f64);
+            for j in 0..x.len() {
+                for k in j + 1..x.len() {
+                    best = best.min(((x[j][0] - x[k][0]).powi(2) + (x[j][1] - x[k][1]).powi(2)).sqrt());
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn close_pairs_are_every_pair_within_reach() {
+        let x: Vec<[f64; 2]> = (0..60)
+            .map(|k| [((k * 37) % 17) as f64 * 0.31, ((k * 11) % 13) as f64 * 0.27 - 2.0])
+            .collect();
+        let mut found = Vec::new();
+        for_close_pairs(&x, 0.5, |j, k, d, _| found.push((j, k, d)));
+        let mut want = Vec::new();
+        for j in 0..x.len() {
+            for k in j + 1..x.len() {
+                let d = ((x[j][0] - x[k][0]).powi(2) + (x[j][1] - x[k][1]).powi(2)).sqrt();
+                if d < 0.5 {
+                    want.push((j, k, d));
+                }
+            }
+        }
+        found.sort_by_key(|a| (a.0, a.1));
+        assert_eq!(found, want);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+        /// Bending never brings the sampled paths closer, keeps the ends, and stays
+        /// within a quarter of the target.
+        #[test]
+        fn bending_never_brings_agents_closer(seed in 0u64..1_000_000, n in 3usize..24) {
+            let mut state = seed | 1;
+            let mut next = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64 * 6.0
+            };
+            let start: Vec<[f64; 2]> = (0..n).map(|_| [next(), next()]).collect();
+            let goal: Vec<[f64; 2]> = (0..n).map(|_| [next(), next()]).collect();
+            let lines = crate::lines::plan(&start, &goal, 0.0, Assignment::Optimal).unwrap();
+            let ends: Vec<[f64; 2]> = lines.goal_of.iter().map(|&g| goal[g]).collect();
+            let target = lines.capt.spacing;
+            let bend = bend_apart(&start, &ends, target);
+            let zero = vec![[0.0; 2]; n];
+            proptest::prop_assert!(sampled_closest(&start, &ends, &bend) >= sampled_closest(&start, &ends, &zero));
+            proptest::prop_assert!(bend.iter().all(|u| u[0].abs() <= 0.25 * target && u[1].abs() <= 0.25 * target));
+            proptest::prop_assert_eq!(bent_formation(&start, &ends, &bend, 0.0), start.clone());
+            // At s = 1 to rounding (the chain takes the goal points themselves).
+            let last = bent_formation(&start, &ends, &bend, 1.0);
+            proptest::prop_assert!(last.iter().zip(&ends).all(|(p, q)| (p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12));
         }
     }
 }
