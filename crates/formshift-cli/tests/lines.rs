@@ -2,7 +2,7 @@
 //! agent and track work with it as with the other methods, in 2-D and 3-D.
 
 mod common;
-use common::{bin, example, run, scratch};
+use common::{assert_agent_rebuilds, bin, example, run, scratch};
 
 #[test]
 fn a_lines_plan_serves_verify_agent_and_track() {
@@ -25,27 +25,7 @@ fn a_lines_plan_serves_verify_agent_and_track() {
     assert!(out.contains("PASS"), "{out}");
     // Every agent rebuilds exactly its own line, and the same goal, on board.
     for k in [0, 7, 15] {
-        let own = dir.join(format!("agent{k}.csv"));
-        let (code, out, err) = run(bin()
-            .arg("agent")
-            .arg(&plan)
-            .args(["--index", &k.to_string(), "--csv"])
-            .arg(&own)
-            .args(["--samples", "201"]));
-        assert_eq!(code, 0, "{out}{err}");
-        assert!(
-            out.contains("largest distance from the centralised plan at the knots: 0.000e0"),
-            "{out}"
-        );
-        let group = std::fs::read_to_string(&csv).unwrap();
-        let mine: Vec<String> = group
-            .lines()
-            .skip(1)
-            .filter(|l| l.split(',').nth(1) == Some(&k.to_string()))
-            .map(String::from)
-            .collect();
-        let own_rows: Vec<String> = std::fs::read_to_string(&own).unwrap().lines().skip(1).map(String::from).collect();
-        assert_eq!(own_rows, mine, "agent {k}: the same samples as the plan's CSV");
+        assert_agent_rebuilds(&plan, &csv, &dir, k);
     }
     let (code, _, err) = run(bin().arg("agent").arg(&plan).args(["--index", "16"]));
     assert_eq!(code, 2, "{err}");

@@ -3,7 +3,7 @@
 //! rebuilding its path, a local minimum refused, and bad settings.
 
 mod common;
-use common::{bin, example, run, scratch};
+use common::{assert_agent_rebuilds, bin, example, run, scratch};
 
 const SQUARE_TO_CIRCLE: &str = "method = \"homotopy\"\nduration = 10.0\n[agents]\n\
 start = [[-10.0, -10.0], [0.0, -10.0], [10.0, -10.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [-10.0, 10.0], [-10.0, 0.0]]\n\
@@ -55,21 +55,7 @@ fn the_repulsion_bends_the_flow_and_every_agent_rebuilds_its_path() {
     let certified = report["separation"]["min"].as_f64().unwrap();
     assert!(certified > 4.0, "certified separation {certified} for robots of radius 2");
     for k in [0, 3, 7] {
-        let own = dir.join(format!("agent{k}.csv"));
-        let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", &k.to_string(), "--csv"]).arg(&own));
-        assert_eq!(code, 0, "{out}{err}");
-        assert!(
-            out.contains("largest distance from the centralised plan at the knots: 0.000e0"),
-            "{out}"
-        );
-        let group = std::fs::read_to_string(&csv).unwrap();
-        let mine: Vec<&str> = group
-            .lines()
-            .skip(1)
-            .filter(|l| l.split(',').nth(1) == Some(&k.to_string()))
-            .collect();
-        let own_text = std::fs::read_to_string(&own).unwrap();
-        assert_eq!(own_text.lines().skip(1).collect::<Vec<_>>(), mine, "agent {k}");
+        assert_agent_rebuilds(&plan, &csv, &dir, k);
     }
 }
 

@@ -2,7 +2,7 @@
 //! planned, verified, rebuilt by every agent on its own, and refused when malformed.
 
 mod common;
-use common::{bin, example, run, scratch};
+use common::{assert_agent_rebuilds, bin, example, run, scratch};
 
 use serde_json::Value;
 
@@ -37,22 +37,7 @@ fn a_waypoint_plan_keeps_the_straight_line_separation_and_every_agent_rebuilds_i
     assert!(figure("homotopy waypoints", "total_length") < 1.01 * figure("lines", "total_length"));
     // Each agent tracks its own root through every leg: the plan's samples exactly.
     for k in [0, 12, 24] {
-        let own = dir.join(format!("agent{k}.csv"));
-        let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", &k.to_string(), "--csv"]).arg(&own));
-        assert_eq!(code, 0, "{out}{err}");
-        assert!(
-            out.contains("largest distance from the centralised plan at the knots: 0.000e0"),
-            "{out}"
-        );
-        let group = std::fs::read_to_string(&csv).unwrap();
-        let mine: Vec<&str> = group
-            .lines()
-            .skip(1)
-            .filter(|l| l.split(',').nth(1) == Some(&k.to_string()))
-            .collect();
-        let own_text = std::fs::read_to_string(&own).unwrap();
-        let own_rows: Vec<&str> = own_text.lines().skip(1).collect();
-        assert_eq!(own_rows, mine, "agent {k}");
+        assert_agent_rebuilds(&plan, &csv, &dir, k);
     }
     let (code, out, err) = run(bin().arg("verify").arg(&plan));
     assert_eq!(code, 0, "{out}{err}");

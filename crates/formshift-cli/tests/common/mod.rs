@@ -39,3 +39,28 @@ pub fn run(cmd: &mut Command) -> (i32, String, String) {
     assert!(!stderr.contains("panicked"), "no panic: {stderr}");
     (out.status.code().expect("exit code"), stdout, stderr)
 }
+
+/// `formshift agent` on `plan` for agent `k`: exit 0, no distance from the centralised
+/// plan at the knots, and its CSV rows exactly the agent's rows of the plan's `csv`
+/// (written with the default samples).
+pub fn assert_agent_rebuilds(plan: &Path, csv: &Path, dir: &Path, k: usize) {
+    let own = dir.join(format!("agent{k}.csv"));
+    let (code, out, err) = run(bin().arg("agent").arg(plan).args(["--index", &k.to_string(), "--csv"]).arg(&own));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("largest distance from the centralised plan at the knots: 0.000e0"),
+        "{out}"
+    );
+    let group = std::fs::read_to_string(csv).expect("the plan's CSV");
+    let mine: Vec<&str> = group
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(1) == Some(&k.to_string()))
+        .collect();
+    let own_text = std::fs::read_to_string(&own).expect("the agent's CSV");
+    assert_eq!(
+        own_text.lines().skip(1).collect::<Vec<_>>(),
+        mine,
+        "agent {k}: the same samples as the plan's CSV"
+    );
+}
