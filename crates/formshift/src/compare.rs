@@ -136,7 +136,12 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
             "straight homotopies through the straight-line plan's formations".into(),
             planned(&chain),
         ));
-        let potential = homotopy_scenario(start, goal, &law, PathFamily::Potential(Default::default()));
+        // The potential's barrier sits at contact: it needs the radius it is judged for.
+        let settings = crate::homotopy::PotentialSettings {
+            radius,
+            ..Default::default()
+        };
+        let potential = homotopy_scenario(start, goal, &law, PathFamily::Potential(settings));
         runs.push((
             "homotopy potential".into(),
             "the potential-field flow (Sec. III.B.5) as straight homotopies".into(),
