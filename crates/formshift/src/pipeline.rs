@@ -348,8 +348,9 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
     })
 }
 
-/// `path = "auto"`: every family planned (the potential path up to its size limit), the choice by safety first (certified
-/// separation more than twice the radius), then speed (the fastest duration under
+/// `path = "auto"`: every family planned (the potential path up to its size limit),
+/// the choice by safety first (certified separation more than twice the radius, the
+/// margin included), then speed (the fastest duration under
 /// `[limits]`, else the lowest certified peak acceleration under the scenario's law,
 /// ties within 1%), then the shorter path. With no safe family, the larger separation
 /// (the verification then refuses it with the figure). Under `[limits]` the chosen
