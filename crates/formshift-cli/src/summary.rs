@@ -191,6 +191,27 @@ pub(crate) fn failure_reason(file: &Path, report: &Report) -> String {
             ));
         }
     }
+    if !report.clearance_ok() {
+        if let Some(c) = &report.clearance {
+            reasons.push(format!(
+                "certified obstacle clearance {:.6} is {} (agent {} and obstacles[{}] at t = {:.4} s: {})",
+                Num(c.min),
+                if report.required_clearance > 0.0 {
+                    format!("below planning.clearance = {}", short(report.required_clearance))
+                } else {
+                    "not positive".to_string()
+                },
+                c.agent,
+                c.obstacle,
+                c.at_t,
+                if c.attained <= 0.0 {
+                    "the agent's disc touches or enters the obstacle"
+                } else {
+                    "the agent passes too close"
+                }
+            ));
+        }
+    }
     if let Some(g) = &report.goal {
         if !g.reached {
             reasons.push(format!(
@@ -491,6 +512,18 @@ pub(crate) fn print_report(r: &Report, title: &str) {
             }
         }
         None => println!("  min separation   n/a (one agent)"),
+    }
+    if let Some(c) = &r.clearance {
+        println!(
+            "  obstacle clearance {:.6} (certified ≥ {:.6}) at t = {:.4} s, agent {} and obstacles[{}]; required {}: {}",
+            Num(c.attained),
+            Num(c.min),
+            c.at_t,
+            c.agent,
+            c.obstacle,
+            short(r.required_clearance),
+            if r.clearance_ok() { "ok" } else { "TOO SMALL" }
+        );
     }
     if let Some(g) = &r.goal {
         println!(

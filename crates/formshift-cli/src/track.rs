@@ -234,8 +234,7 @@ impl Setup<'_> {
             record_every: steps / recorded,
             check: VerifyOptions {
                 radius,
-                goal: None,
-                goal_tolerance: None,
+                ..Default::default()
             },
         };
         let tracked = track::track(path, law, &options).map_err(|e| match e {

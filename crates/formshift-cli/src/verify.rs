@@ -75,6 +75,8 @@ fn verify_plan<const D: usize>(
         radius: radius.unwrap_or(plan.radius()),
         goal: scenario.and_then(|(_, s)| s.goal_formation::<D>()).or_else(|| plan.goal_set::<D>()),
         goal_tolerance,
+        obstacles: scenario.map(|(_, s)| s.obstacles().0.to_vec()).unwrap_or_default(),
+        clearance: scenario.map_or(0.0, |(_, s)| s.obstacles().1),
     };
     Ok(verify(&motion.into_trajectories(), &options))
 }
@@ -85,6 +87,7 @@ pub(crate) fn verify_sampled<const D: usize>(
     input: &Path,
     sampled: formshift::verify::Sampled<D>,
     goal: Option<Vec<Point<D>>>,
+    world: (Vec<formshift::geometry::Obstacle>, f64),
     other_dimension_goal: bool,
     radius: Option<f64>,
     goal_tolerance: Option<f64>,
@@ -110,6 +113,8 @@ pub(crate) fn verify_sampled<const D: usize>(
         radius: radius.unwrap_or(0.0),
         goal,
         goal_tolerance,
+        obstacles: world.0,
+        clearance: world.1,
     };
     Ok(verify(&Trajectories::Sampled(sampled), &options))
 }
@@ -143,14 +148,15 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
         let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
         let scenario = loaded.as_ref().map(|(_, s)| s);
         let other = |d: usize| scenario.is_some_and(|s| s.dimension() != d);
+        let world = || scenario.map_or((Vec::new(), 0.0), |s| (s.obstacles().0.to_vec(), s.obstacles().1));
         match sampled {
             AnySampled::Planar(s) => {
                 let goal = scenario.and_then(|s| s.goal_formation::<2>());
-                verify_sampled(input, s, goal, other(2), radius, goal_tolerance)?
+                verify_sampled(input, s, goal, world(), other(2), radius, goal_tolerance)?
             }
             AnySampled::Spatial(s) => {
                 let goal = scenario.and_then(|s| s.goal_formation::<3>());
-                verify_sampled(input, s, goal, other(3), radius, goal_tolerance)?
+                verify_sampled(input, s, goal, world(), other(3), radius, goal_tolerance)?
             }
         }
     };

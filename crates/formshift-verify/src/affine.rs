@@ -20,6 +20,8 @@ pub fn verify_affine<const D: usize>(
     map.positions_into(1.0, start, &mut end);
     let separation = affine_separation(map, start, law, accuracy);
     let (speed, acceleration) = affine_motion(map, start, law, 1e-5);
+    let tol = accuracy * (formshift_motion::geometry::diameter(start).max(formshift_motion::geometry::diameter(&end))).max(options.radius);
+    let clearance = super::clearance::affine_clearance(map, start, law, &options.obstacles, options.radius, tol);
     Report {
         agents: n,
         duration: law.duration(),
@@ -31,6 +33,8 @@ pub fn verify_affine<const D: usize>(
         motion_basis: MotionBasis::Certified,
         goal: options.goal.as_ref().map(|g| goal_check(&end, g, options.goal_tolerance)),
         radius: options.radius,
+        clearance,
+        required_clearance: options.clearance,
     }
 }
 

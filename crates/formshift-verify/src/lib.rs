@@ -7,7 +7,8 @@
 //!   bound on Bézier control-point boxes; candidate pairs from a uniform grid, so
 //!   the cost is near-linear in the number of agents),
 //! - that the final positions are the goal set (agents are anonymous),
-//! - the maximum speed and acceleration.
+//! - the maximum speed and acceleration,
+//! - the minimum clearance between every agent and every stationary obstacle.
 //!
 //! It is a crate of its own so that Cargo enforces the independence: it depends on
 //! `formshift-motion` (geometry, paths, time laws, affine maps) and on no planner.
@@ -16,8 +17,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod affine;
+mod clearance;
 
-use formshift_motion::geometry::{closest_pair, closest_pair_over, diameter, norm, Aabb, Grid, Point};
+use formshift_motion::geometry::{closest_pair, closest_pair_over, diameter, norm, Aabb, Grid, Obstacle, Point};
 use formshift_motion::path::{bezier_point, HermitePath};
 use formshift_motion::timing::TimeLaw;
 use rayon::prelude::*;
@@ -58,6 +60,27 @@ pub struct VerifyOptions<const D: usize> {
     /// Largest distance of a final position from its goal point; `None` picks 1e-9
     /// of the goal set's diameter.
     pub goal_tolerance: Option<f64>,
+    /// Stationary obstacles no agent may touch.
+    pub obstacles: Vec<Obstacle>,
+    /// Gap every agent must keep from every obstacle beyond its radius.
+    pub clearance: f64,
+}
+
+/// Certified minimum clearance between the agents and the obstacles over continuous
+/// time: the gap between an agent's disc (or ball) and the nearest obstacle, that is
+/// the distance from its centre minus the radius (negative when they overlap).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Clearance {
+    /// Certified lower bound.
+    pub min: f64,
+    /// A gap actually attained (an upper bound on the minimum).
+    pub attained: f64,
+    /// Time at which `attained` occurs.
+    pub at_t: f64,
+    /// The agent.
+    pub agent: usize,
+    /// The obstacle, by its index in the scenario.
+    pub obstacle: usize,
 }
 
 /// Certified minimum pairwise distance over continuous time.
@@ -133,12 +156,27 @@ pub struct Report {
     pub goal: Option<GoalCheck>,
     /// Agent radius checked against.
     pub radius: f64,
+    /// Clearance from the obstacles; `None` without obstacles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<Clearance>,
+    /// The gap required between an agent and an obstacle.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub required_clearance: f64,
 }
 
 impl Report {
-    /// Certified: no two agents (discs of `radius`) ever touch, and the goal (if given) is reached.
+    /// Certified: no two agents (discs of `radius`) ever touch, no agent comes closer to
+    /// an obstacle than the required clearance (nor touches one), and the goal (if
+    /// given) is reached.
     pub fn passed(&self) -> bool {
-        self.separation_ok() && self.goal.as_ref().is_none_or(|g| g.reached)
+        self.separation_ok() && self.clearance_ok() && self.goal.as_ref().is_none_or(|g| g.reached)
+    }
+
+    /// The certified clearance is at least the required one, and positive.
+    pub fn clearance_ok(&self) -> bool {
+        self.clearance
+            .as_ref()
+            .is_none_or(|c| c.min >= self.required_clearance && c.min > 0.0)
     }
 
     /// The certified separation exceeds twice the radius (and is positive).
@@ -152,6 +190,10 @@ impl Report {
         let ends = self.start_separation?.min(self.end_separation?);
         Some(s.min / ends)
     }
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Relative accuracy of the branch-and-bound searches.
@@ -731,6 +773,12 @@ pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>
         Trajectories::Affine { .. } => unreachable!("handled above"),
     };
     let sep = separation(src.as_ref(), accuracy);
+    let clearance = {
+        let (first, last): (Vec<Point<D>>, Vec<Point<D>>) =
+            (0..src.agents()).map(|j| (src.knot(0, j), src.knot(src.segments(), j))).unzip();
+        let tol = accuracy * separation_scale(&first, &last).max(options.radius);
+        clearance::segments_clearance(src.as_ref(), &options.obstacles, options.radius, tol)
+    };
     let ((speed, acceleration), motion_basis) = match traj {
         Trajectories::Planned { path, law } => (planned_motion(path, law, 1e-6), MotionBasis::Certified),
         Trajectories::Sampled(s) => (sampled_motion(s), MotionBasis::PiecewiseLinear),
@@ -751,6 +799,8 @@ pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>
         motion_basis,
         goal,
         radius: options.radius,
+        clearance,
+        required_clearance: options.clearance,
     }
 }
 
@@ -826,6 +876,115 @@ mod tests {
             // The verifier's accuracy is 1e-9 of the formation's diameter (≤ 12 here).
             prop_assert!(brute - sep.min <= 2e-8, "bound {} far below brute {}", sep.min, brute);
         }
+    }
+
+    fn obstacle_field() -> Vec<Obstacle> {
+        vec![
+            Obstacle::polygon(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]).expect("an L"),
+            Obstacle::circle([-3.0, 2.5], 1.0).expect("a disc"),
+        ]
+    }
+
+    /// Brute force: the smallest signed distance over dense samples of s.
+    fn brute_clearance(path: &HermitePath<2>, obstacles: &[Obstacle]) -> f64 {
+        use formshift_motion::path::GroupPath;
+        let mut best = f64::INFINITY;
+        for j in 0..path.agents() {
+            for k in 0..=20000 {
+                let p = path.position(j, k as f64 / 20000.0);
+                for o in obstacles {
+                    best = best.min(o.signed_distance(&p));
+                }
+            }
+        }
+        best
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn certified_clearance_brackets_brute_force(seed in any::<u64>(), agents in 1usize..5, knots in 2usize..5) {
+            let path = random_path(seed, agents, knots);
+            let obstacles = obstacle_field();
+            let options = VerifyOptions { obstacles: obstacles.clone(), radius: 0.1, ..Default::default() };
+            let report = verify(&Trajectories::Planned { path: path.clone(), law: TimeLaw::new(LawShape::Smooth, 3.0) }, &options);
+            let c = report.clearance.clone().expect("obstacles given");
+            let brute = brute_clearance(&path, &obstacles) - 0.1;
+            prop_assert!(c.min <= brute + 1e-12, "lower bound {} above brute {}", c.min, brute);
+            prop_assert!(c.attained >= c.min, "attained below bound");
+            // Outside the obstacles the search is tight; once an agent is found inside one
+            // the motion fails, and how deep it goes is not searched further.
+            if brute > 0.0 {
+                prop_assert!(c.attained <= brute + 1e-9, "attained {} worse than brute {}", c.attained, brute);
+                prop_assert!(brute - c.min <= 1e-6, "bound {} far below brute {}", c.min, brute);
+            } else {
+                prop_assert!(c.attained <= 0.0, "a touch or an overlap is found: {c:?}");
+                prop_assert!(!report.clearance_ok() && !report.passed(), "an agent inside an obstacle fails");
+            }
+        }
+    }
+
+    #[test]
+    fn clearance_of_a_line_beside_a_square_is_exact() {
+        // One agent along y = 3 past the square [0, 4] × [0, 2]: the gap is 1 − radius at x ∈ [0, 4].
+        let s = Sampled::try_new(vec![0.0, 2.0], 1, vec![[-5.0, 3.0], [9.0, 3.0]]).expect("a valid test path");
+        let square = Obstacle::polygon(&[[0.0, 0.0], [4.0, 0.0], [4.0, 2.0], [0.0, 2.0]]).expect("a square");
+        let options = VerifyOptions {
+            obstacles: vec![Obstacle::circle([20.0, 0.0], 1.0).expect("a far disc"), square],
+            radius: 0.25,
+            clearance: 0.5,
+            ..Default::default()
+        };
+        let report = verify(&Trajectories::Sampled(s.clone()), &options);
+        let c = report.clearance.clone().expect("obstacles given");
+        assert!((c.min - 0.75).abs() < 1e-12 && (c.attained - 0.75).abs() < 1e-12, "{c:?}");
+        assert_eq!((c.agent, c.obstacle), (0, 1), "{c:?}");
+        assert!((0.0..=2.0).contains(&c.at_t), "{c:?}");
+        assert!(report.passed(), "0.75 ≥ 0.5 required");
+        let strict = VerifyOptions { clearance: 0.8, ..options };
+        assert!(!verify(&Trajectories::Sampled(s), &strict).passed(), "0.75 < 0.8 required");
+    }
+
+    #[test]
+    fn affine_clearance_brackets_brute_force() {
+        use formshift_motion::affine::{AffineMap, PolarMap};
+        // A square turning a quarter turn and sliding past a disc.
+        let map = AffineMap::Polar(PolarMap::new(
+            [0.0, 0.0],
+            [6.0, 0.0],
+            [[0.0, -1.5], [1.5, 0.0]],
+            [[0.2, 0.0], [0.0, -0.1]],
+        ));
+        let start = vec![[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
+        let disc = Obstacle::circle([3.0, 2.6], 0.7).expect("a disc");
+        let law = TimeLaw::new(LawShape::Smooth, 4.0);
+        let options = VerifyOptions {
+            obstacles: vec![disc.clone()],
+            ..Default::default()
+        };
+        let report = verify(
+            &Trajectories::Affine {
+                map: map.clone(),
+                start: start.clone(),
+                law,
+            },
+            &options,
+        );
+        let c = report.clearance.expect("an obstacle given");
+        let mut brute = f64::INFINITY;
+        let mut out = vec![[0.0; 2]; 4];
+        for k in 0..=200000 {
+            map.positions_into(k as f64 / 200000.0, &start, &mut out);
+            for p in &out {
+                brute = brute.min(disc.signed_distance(p));
+            }
+        }
+        assert!(
+            c.min <= brute + 1e-12 && brute - c.min < 1e-6,
+            "bound {} against brute {brute}",
+            c.min
+        );
+        assert!(c.attained <= brute + 1e-9, "attained {} against {brute}", c.attained);
     }
 
     #[test]

@@ -20,7 +20,7 @@
 //! ```
 
 use crate::continuum::{GoalSpec, MapChoice};
-use crate::geometry::Point;
+use crate::geometry::{Obstacle, Point};
 use crate::homotopy::{Frame, GammaChoice, PathFamily};
 use crate::lines::Assignment;
 use crate::path::GroupPath;
@@ -49,8 +49,12 @@ pub struct Figures {
     pub certified_separation: f64,
     /// The smaller closest-pair distance of the start and the goal formation.
     pub endpoint_separation: f64,
-    /// Whether the certified separation exceeds twice the radius.
+    /// Whether the certified separation exceeds twice the radius (and, with obstacles,
+    /// the certified clearance is at least the required one).
     pub safe_for_radius: bool,
+    /// With obstacles: the certified smallest gap between an agent's disc and an obstacle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacle_clearance: Option<f64>,
     /// Σ over agents of each path's length.
     pub total_length: f64,
     /// The longest agent's path.
@@ -120,17 +124,18 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
     // Each method plans for points, at the scenario's duration (or 1 s until the common
     // one is known), without limits: the figures below measure it.
     let law = TimeLaw::new(shape.clone(), given_duration.unwrap_or(1.0));
-    let lines = lines_scenario(start, goal, &law);
+    let world = scenario.obstacles();
+    let lines = lines_scenario(start, goal, &law, world);
     let mut runs: Vec<(String, String, Planned)> = Vec::new();
     runs.push(("lines".into(), "straight lines, optimal assignment (CAPT)".into(), planned(&lines)));
     if D == 2 {
-        let homotopy = homotopy_scenario(start, goal, &law, PathFamily::Gamma);
+        let homotopy = homotopy_scenario(start, goal, &law, PathFamily::Gamma, world);
         runs.push((
             "homotopy γ".into(),
             "one homotopy, γ chosen from 12 on the circle".into(),
             planned(&homotopy),
         ));
-        let chain = homotopy_scenario(start, goal, &law, PathFamily::Waypoints { legs: None });
+        let chain = homotopy_scenario(start, goal, &law, PathFamily::Waypoints { legs: None }, world);
         runs.push((
             "homotopy waypoints".into(),
             "straight homotopies through the straight-line plan's formations".into(),
@@ -141,7 +146,7 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
             radius,
             ..Default::default()
         };
-        let potential = homotopy_scenario(start, goal, &law, PathFamily::Potential(settings));
+        let potential = homotopy_scenario(start, goal, &law, PathFamily::Potential(settings), world);
         runs.push((
             "homotopy potential".into(),
             "the potential-field flow (Sec. III.B.5) as straight homotopies".into(),
@@ -154,7 +159,7 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
         _ => None,
     };
     if let Some(ordered) = ordered {
-        let continuum = continuum_scenario(start, &ordered, &law);
+        let continuum = continuum_scenario(start, &ordered, &law, world);
         runs.push((
             "continuum".into(),
             "polar path, goals in the assignment's order".into(),
@@ -185,7 +190,7 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
                 figures: None,
                 refused: Some(reason),
             },
-            Ok((outcome, plan)) => match figures(&outcome, &plan, start, &common, radius, fastest(&plan)) {
+            Ok((outcome, plan)) => match figures(&outcome, &plan, start, &common, radius, world, fastest(&plan)) {
                 Ok(figures) => Row {
                     method,
                     variant,
@@ -219,11 +224,19 @@ fn figures<const D: usize>(
     start: &[Point<D>],
     common: &TimeLaw,
     radius: f64,
+    world: World,
     fastest_duration: Option<f64>,
 ) -> Result<Figures, String> {
     let motion = motion_of::<D>(plan, start)?.with_law(common.clone());
     let (speed, accel) = motion.motion_bounds(common);
-    let report = verify(&motion.clone().into_trajectories(), &VerifyOptions::default());
+    let options = VerifyOptions {
+        radius,
+        obstacles: world.0.to_vec(),
+        clearance: world.1,
+        ..Default::default()
+    };
+    let report = verify(&motion.clone().into_trajectories(), &options);
+    let obstacle_clearance = report.clearance.as_ref().map(|c| c.min);
     let certified_separation = report.separation.as_ref().map_or(f64::INFINITY, |s| s.min);
     let endpoint_separation = report
         .start_separation
@@ -240,7 +253,8 @@ fn figures<const D: usize>(
     Ok(Figures {
         certified_separation,
         endpoint_separation,
-        safe_for_radius: certified_separation > 2.0 * radius && certified_separation > 0.0,
+        safe_for_radius: certified_separation > 2.0 * radius && certified_separation > 0.0 && report.clearance_ok(),
+        obstacle_clearance,
         total_length,
         longest_length,
         peak_speed: speed.bound,
@@ -330,8 +344,10 @@ fn law_shape(scenario: &AnyScenario) -> LawShape {
     }
 }
 
-fn lines_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw) -> AnyScenario {
+fn lines_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw, world: World) -> AnyScenario {
     AnyScenario::Lines(LinesScenario {
+        obstacles: world.0.to_vec(),
+        clearance: world.1,
         name: "compare".into(),
         time_law: law.clone(),
         radius: 0.0,
@@ -341,9 +357,11 @@ fn lines_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &T
     })
 }
 
-fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw, path: PathFamily) -> AnyScenario {
+fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw, path: PathFamily, world: World) -> AnyScenario {
     let planar = |p: &[Point<D>]| p.iter().map(|x| [x[0], x[1]]).collect();
     AnyScenario::Homotopy(HomotopyScenario {
+        obstacles: world.0.to_vec(),
+        clearance: world.1,
         name: "compare".into(),
         time_law: law.clone(),
         radius: 0.0,
@@ -359,7 +377,7 @@ fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law:
     })
 }
 
-fn continuum_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw) -> AnyScenario {
+fn continuum_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw, world: World) -> AnyScenario {
     let problem = match formations_of(start, goal) {
         Formations::Planar { start, goal } => ContinuumProblem::Planar(ContinuumSetup {
             start,
@@ -373,6 +391,8 @@ fn continuum_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law
         }),
     };
     AnyScenario::Continuum(ContinuumScenario {
+        obstacles: world.0.to_vec(),
+        clearance: world.1,
         name: "compare".into(),
         time_law: law.clone(),
         radius: 0.0,
@@ -380,6 +400,9 @@ fn continuum_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law
         limits: None,
     })
 }
+
+/// The obstacles and the clearance kept from them.
+type World<'a> = (&'a [Obstacle], f64);
 
 fn formations_of<const D: usize>(start: &[Point<D>], goal: &[Point<D>]) -> Formations {
     let cast2 = |p: &[Point<D>]| p.iter().map(|x| [x[0], x[1]]).collect();

@@ -25,7 +25,7 @@
 //! ```
 
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
-use crate::geometry::Point;
+use crate::geometry::{Obstacle, Point};
 use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
 use crate::lines::{self, LinesError, LinesPlan};
 use crate::path::HermitePath;
@@ -247,7 +247,13 @@ pub fn plan_lines<const D: usize>(
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
     progress(Stage::Verifying);
-    let report = verify_planned(&planned.path, &law, scenario.radius, goal);
+    let report = verify_planned(
+        &planned.path,
+        &law,
+        scenario.radius,
+        goal,
+        (&scenario.obstacles, scenario.clearance),
+    );
     let agreement = planned.closest.and_then(|c| agreement_with(c.distance, &report));
     let file = LinesPlanFile::try_new(LinesPlanParts {
         format: PLAN_FORMAT.into(),
@@ -282,7 +288,13 @@ pub fn plan_lines<const D: usize>(
 }
 
 /// The independent verifier on a planned path run by `law`, against its goal set.
-fn verify_planned<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, radius: f64, goal: &[Point<D>]) -> Report {
+fn verify_planned<const D: usize>(
+    path: &HermitePath<D>,
+    law: &TimeLaw,
+    radius: f64,
+    goal: &[Point<D>],
+    world: (&[Obstacle], f64),
+) -> Report {
     verify(
         &Trajectories::Planned {
             path: path.clone(),
@@ -292,6 +304,8 @@ fn verify_planned<const D: usize>(path: &HermitePath<D>, law: &TimeLaw, radius: 
             radius,
             goal: Some(goal.to_vec()),
             goal_tolerance: None,
+            obstacles: world.0.to_vec(),
+            clearance: world.1,
         },
     )
 }
@@ -335,7 +349,13 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
     };
     progress(Stage::Verifying);
-    let report = verify_planned(&planned.path, &law, scenario.radius, &scenario.goal);
+    let report = verify_planned(
+        &planned.path,
+        &law,
+        scenario.radius,
+        &scenario.goal,
+        (&scenario.obstacles, scenario.clearance),
+    );
     let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), report.clone()))?;
     Ok(HomotopyOutcome {
         planned,
@@ -477,6 +497,8 @@ pub fn plan_continuum<const D: usize>(
             radius: scenario.radius,
             goal: setup.goal_positions(),
             goal_tolerance: None,
+            obstacles: scenario.obstacles.clone(),
+            clearance: scenario.clearance,
         },
     );
     let agreement = agreement(&planned, &report);

@@ -18,7 +18,7 @@
 //! Every error names the file, the key and (where there is one) the agent index.
 
 use crate::continuum::{GoalSpec, MapChoice};
-use crate::geometry::{closest_pair, diameter};
+use crate::geometry::{closest_pair, diameter, Obstacle, ObstacleError};
 use crate::homotopy::{Frame, GammaChoice, PathFamily};
 use crate::lines::Assignment;
 use crate::timing::{LawShape, TimeLaw, TimeLawError, MAX_DURATION, MIN_DURATION};
@@ -89,6 +89,12 @@ pub struct HomotopyScenario {
     pub homotopy: HomotopySettings,
     /// Speed and acceleration limits: the time law is then the time-optimal one.
     pub limits: Option<LimitSettings>,
+    /// Stationary obstacles, in the scenario's dimension, clear of every start and goal
+    /// agent by more than radius + clearance (`[[obstacles]]`).
+    pub obstacles: Vec<Obstacle>,
+    /// The gap every agent keeps from every obstacle beyond its radius
+    /// (`planning.clearance`, default 0).
+    pub clearance: f64,
 }
 
 /// `[limits]`: the time law becomes the fastest one within them.
@@ -127,6 +133,12 @@ pub struct LinesScenario {
     pub assignment: Assignment,
     /// Speed and acceleration limits: the time law is then the time-optimal one.
     pub limits: Option<LimitSettings>,
+    /// Stationary obstacles, in the scenario's dimension, clear of every start and goal
+    /// agent by more than radius + clearance (`[[obstacles]]`).
+    pub obstacles: Vec<Obstacle>,
+    /// The gap every agent keeps from every obstacle beyond its radius
+    /// (`planning.clearance`, default 0).
+    pub clearance: f64,
 }
 
 /// Start formation and goal set, in their dimension.
@@ -171,6 +183,12 @@ pub struct ContinuumScenario {
     pub problem: ContinuumProblem,
     /// Speed and acceleration limits (polar path only).
     pub limits: Option<LimitSettings>,
+    /// Stationary obstacles, in the scenario's dimension, clear of every start and goal
+    /// agent by more than radius + clearance (`[[obstacles]]`).
+    pub obstacles: Vec<Obstacle>,
+    /// The gap every agent keeps from every obstacle beyond its radius
+    /// (`planning.clearance`, default 0).
+    pub clearance: f64,
 }
 
 /// A continuum problem in its dimension.
@@ -226,6 +244,39 @@ struct RawScenario {
     homotopy: Option<RawHomotopy>,
     continuum: Option<RawContinuum>,
     lines: Option<RawLines>,
+    obstacles: Option<Vec<RawObstacle>>,
+    planning: Option<RawPlanning>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlanning {
+    clearance: Option<f64>,
+}
+
+/// One `[[obstacles]]` entry: exactly one of its shapes.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    polygon: Option<Vec<Vec<f64>>>,
+    circle: Option<RawBall>,
+    sphere: Option<RawBall>,
+    #[serde(rename = "box")]
+    cuboid: Option<RawCuboid>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBall {
+    center: Vec<f64>,
+    radius: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCuboid {
+    min: Vec<f64>,
+    max: Vec<f64>,
 }
 
 #[derive(Deserialize)]
@@ -363,6 +414,24 @@ impl AnyScenario {
         }
     }
 
+    /// The agents' effective radius (the margin included).
+    pub fn radius(&self) -> f64 {
+        match self {
+            AnyScenario::Homotopy(h) => h.radius,
+            AnyScenario::Continuum(c) => c.radius,
+            AnyScenario::Lines(l) => l.radius,
+        }
+    }
+
+    /// The stationary obstacles and the clearance kept from them.
+    pub fn obstacles(&self) -> (&[Obstacle], f64) {
+        match self {
+            AnyScenario::Homotopy(h) => (&h.obstacles, h.clearance),
+            AnyScenario::Continuum(c) => (&c.obstacles, c.clearance),
+            AnyScenario::Lines(l) => (&l.obstacles, l.clearance),
+        }
+    }
+
     /// The start formation in `D` dimensions, in agent order (`None` in another dimension).
     pub fn start_formation<const D: usize>(&self) -> Option<Vec<[f64; D]>> {
         match self {
@@ -403,8 +472,15 @@ impl AnyScenario {
             agent,
             message,
         };
-        let raw: RawScenario = read_raw(text, format, &err)?;
+        let mut raw: RawScenario = read_raw(text, format, &err)?;
+        let (raw_obstacles, raw_planning) = (raw.obstacles.take(), raw.planning.take());
+        let mut scenario = Self::parse_method(raw, file, &err)?;
+        attach_obstacles(&mut scenario, raw_obstacles.as_deref().unwrap_or(&[]), raw_planning, &err)?;
+        Ok(scenario)
+    }
 
+    /// Everything but the obstacles.
+    fn parse_method(raw: RawScenario, file: &str, err: &ErrFn) -> Result<AnyScenario, ScenarioError> {
         let method = match raw.method.as_str() {
             "homotopy" => Method::Homotopy,
             "continuum" => Method::Continuum,
@@ -680,6 +756,8 @@ impl AnyScenario {
             ));
         }
         Ok(AnyScenario::Homotopy(HomotopyScenario {
+            obstacles: Vec::new(),
+            clearance: 0.0,
             name: raw.name.unwrap_or_else(|| file.to_string()),
             time_law,
             radius,
@@ -694,6 +772,182 @@ impl AnyScenario {
             limits,
         }))
     }
+}
+
+/// Reads `[[obstacles]]` and `planning.clearance` into the scenario: every obstacle in
+/// the scenario's dimension and valid, and every start and goal agent farther than
+/// radius + clearance from every obstacle.
+fn attach_obstacles(
+    scenario: &mut AnyScenario,
+    raw: &[RawObstacle],
+    planning: Option<RawPlanning>,
+    err: &ErrFn,
+) -> Result<(), ScenarioError> {
+    let clearance = planning.and_then(|p| p.clearance).unwrap_or(0.0);
+    if !(clearance.is_finite() && clearance >= 0.0) {
+        return Err(err(
+            "planning.clearance",
+            None,
+            format!("must be a finite number ≥ 0, got {clearance}"),
+        ));
+    }
+    let dimension = scenario.dimension();
+    let obstacles = raw
+        .iter()
+        .enumerate()
+        .map(|(k, o)| obstacle_of(k, o, dimension, err))
+        .collect::<Result<Vec<Obstacle>, ScenarioError>>()?;
+    if dimension == 2 {
+        agents_clear_of::<2>(scenario, &obstacles, clearance, err)?;
+    } else {
+        agents_clear_of::<3>(scenario, &obstacles, clearance, err)?;
+    }
+    let (list, gap) = match scenario {
+        AnyScenario::Homotopy(h) => (&mut h.obstacles, &mut h.clearance),
+        AnyScenario::Continuum(c) => (&mut c.obstacles, &mut c.clearance),
+        AnyScenario::Lines(l) => (&mut l.obstacles, &mut l.clearance),
+    };
+    *list = obstacles;
+    *gap = clearance;
+    Ok(())
+}
+
+/// The shape names an obstacle entry may have, with their dimension.
+const OBSTACLE_SHAPES: [(&str, usize); 4] = [("polygon", 2), ("circle", 2), ("sphere", 3), ("box", 3)];
+
+fn obstacle_of(k: usize, raw: &RawObstacle, dimension: usize, err: &ErrFn) -> Result<Obstacle, ScenarioError> {
+    let key = format!("obstacles[{k}]");
+    let given: Vec<&str> = [
+        raw.polygon.is_some(),
+        raw.circle.is_some(),
+        raw.sphere.is_some(),
+        raw.cuboid.is_some(),
+    ]
+    .iter()
+    .zip(OBSTACLE_SHAPES)
+    .filter(|(g, _)| **g)
+    .map(|(_, (name, _))| name)
+    .collect();
+    let shape = match given.as_slice() {
+        [one] => *one,
+        [] => {
+            return Err(err(
+                &key,
+                None,
+                "needs one shape: polygon = [[x, y], …], circle = { center, radius } (2-D), sphere = { center, radius } or box = { min, max } (3-D)".into(),
+            ))
+        }
+        many => return Err(err(&key, None, format!("has {} shapes ({}): give one per [[obstacles]] entry", many.len(), many.join(", ")))),
+    };
+    let shape_dimension = OBSTACLE_SHAPES.iter().find(|(n, _)| *n == shape).map_or(2, |(_, d)| *d);
+    let shape_key = format!("{key}.{shape}");
+    if shape_dimension != dimension {
+        return Err(err(
+            &shape_key,
+            None,
+            format!(
+                "is a {shape_dimension}-D obstacle in a {dimension}-D scenario; use {}",
+                if dimension == 2 { "polygon or circle" } else { "sphere or box" }
+            ),
+        ));
+    }
+    let wrapped = |e: ObstacleError| err(&shape_key, None, e.to_string());
+    let fixed = |v: &[f64], name: &str| -> Result<Vec<f64>, ScenarioError> {
+        let sub = format!("{shape_key}.{name}");
+        if v.len() != dimension {
+            return Err(err(&sub, None, format!("must have {dimension} entries, got {}", v.len())));
+        }
+        finite_values(v, &sub, None, err)?;
+        Ok(v.to_vec())
+    };
+    match shape {
+        "polygon" => {
+            let vertices = raw.polygon.as_deref().unwrap_or(&[]);
+            let mut points = Vec::with_capacity(vertices.len());
+            for (i, v) in vertices.iter().enumerate() {
+                if v.len() != 2 {
+                    return Err(err(
+                        &shape_key,
+                        None,
+                        format!("vertex {i} has {} coordinates, expected 2 ([x, y])", v.len()),
+                    ));
+                }
+                if let Some(c) = v.iter().position(|x| !x.is_finite() || x.abs() > MAX_PLAN_COORDINATE) {
+                    return Err(err(
+                        &shape_key,
+                        None,
+                        format!(
+                            "vertex {i}: coordinate {c} is {}, must be a finite number up to {MAX_PLAN_COORDINATE:e}",
+                            number(v[c])
+                        ),
+                    ));
+                }
+                points.push([v[0], v[1]]);
+            }
+            Obstacle::polygon(&points).map_err(wrapped)
+        }
+        "circle" | "sphere" => {
+            let ball = raw.circle.as_ref().or(raw.sphere.as_ref()).expect("the shape was given");
+            let center = fixed(&ball.center, "center")?;
+            if !(ball.radius.is_finite() && ball.radius > 0.0 && ball.radius <= MAX_PLAN_COORDINATE) {
+                return Err(err(
+                    &format!("{shape_key}.radius"),
+                    None,
+                    format!("must be a positive number, got {}", number(ball.radius)),
+                ));
+            }
+            if shape == "circle" {
+                Obstacle::circle([center[0], center[1]], ball.radius).map_err(wrapped)
+            } else {
+                Obstacle::sphere([center[0], center[1], center[2]], ball.radius).map_err(wrapped)
+            }
+        }
+        _ => {
+            let b = raw.cuboid.as_ref().expect("the shape was given");
+            let (min, max) = (fixed(&b.min, "min")?, fixed(&b.max, "max")?);
+            Obstacle::cuboid([min[0], min[1], min[2]], [max[0], max[1], max[2]]).map_err(wrapped)
+        }
+    }
+}
+
+/// Every start and goal agent farther than radius + clearance from every obstacle.
+fn agents_clear_of<const D: usize>(
+    scenario: &AnyScenario,
+    obstacles: &[Obstacle],
+    clearance: f64,
+    err: &ErrFn,
+) -> Result<(), ScenarioError> {
+    if obstacles.is_empty() {
+        return Ok(());
+    }
+    let radius = scenario.radius();
+    let need = radius + clearance;
+    for (key, points) in [
+        ("agents.start", scenario.start_formation::<D>()),
+        ("agents.goal", scenario.goal_formation::<D>()),
+    ] {
+        for (i, p) in points.unwrap_or_default().iter().enumerate() {
+            for (k, o) in obstacles.iter().enumerate() {
+                let d = o.signed_distance(p);
+                if !(d > need) {
+                    let place = if d <= 0.0 {
+                        "inside".to_string()
+                    } else {
+                        format!("{} from", number(d))
+                    };
+                    return Err(err(
+                        key,
+                        Some(i),
+                        format!(
+                            "is {place} obstacles[{k}]; every agent must start and end more than radius + planning.clearance = {} from every obstacle",
+                            number(need)
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Reads the document into its raw structure; a type error names the key's full path
@@ -920,6 +1174,8 @@ fn lines_scenario(
         }
     };
     Ok(LinesScenario {
+        obstacles: Vec::new(),
+        clearance: 0.0,
         name: raw.name.clone().unwrap_or_else(|| file.to_string()),
         time_law,
         radius,
@@ -1024,6 +1280,8 @@ fn continuum_scenario(
         ));
     }
     Ok(ContinuumScenario {
+        obstacles: Vec::new(),
+        clearance: 0.0,
         name: raw.name.clone().unwrap_or_else(|| file.to_string()),
         time_law,
         radius,

@@ -424,6 +424,8 @@ impl BlockVerifier {
             radius: check.radius,
             goal: if last { check.goal.clone() } else { None },
             goal_tolerance: check.goal_tolerance,
+            obstacles: check.obstacles.clone(),
+            clearance: check.clearance,
         };
         let sampled = Sampled::try_new(std::mem::take(&mut self.times), self.agents, std::mem::take(&mut self.positions))
             .expect("RK4 steps are increasing times, and diverged robots are refused before");
@@ -886,7 +888,7 @@ mod tests {
         let check = VerifyOptions {
             radius: 0.0,
             goal: Some(positions[(count - 1) * n..].to_vec()),
-            goal_tolerance: None,
+            ..Default::default()
         };
         let whole = verify(
             &Trajectories::Sampled(Sampled::try_new(times.clone(), n, positions.clone()).expect("a valid test path")),

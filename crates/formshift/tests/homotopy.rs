@@ -58,7 +58,7 @@ fn the_texts_examples_are_collision_free_and_reach_the_goal() {
             &VerifyOptions {
                 radius: s.radius,
                 goal: Some(s.goal.clone()),
-                goal_tolerance: None,
+                ..Default::default()
             },
         );
         assert!(report.passed(), "{name}: {report:?}");

@@ -38,6 +38,7 @@ fn run(path: &impl GroupPath<2>, law: &TimeLaw, error: Pose, goal: &[[f64; 2]]) 
             radius: 0.0,
             goal: Some(goal.to_vec()),
             goal_tolerance: Some(1.0),
+            ..Default::default()
         },
         ..Default::default()
     };

@@ -1,12 +1,14 @@
 //! The bottom layer: points, norms, boxes, the closest-pair grid, convex hulls,
-//! diameters and small matrices. It knows nothing of paths, time or planners.
+//! diameters, small matrices and stationary obstacles. It knows nothing of paths, time or planners.
 
 pub mod grid;
 pub mod hull;
 pub mod matrix;
+pub mod obstacle;
 
 pub use grid::{closest_pair, closest_pair_over, Aabb, Grid};
 pub use hull::hull_vertices;
+pub use obstacle::{Obstacle, ObstacleError, Shape};
 
 /// Largest start or goal coordinate a planner accepts (scenarios are checked against
 /// it). A planner's paths stay within a few extents of the formations, and their

@@ -1,0 +1,554 @@
+//! Stationary obstacles: simple polygons and discs in the plane, balls and axis-aligned
+//! boxes in space. Each answers the signed distance of a point (negative inside) and a
+//! lower bound on it over a segment, exact when the segment stays outside: what a
+//! certified clearance search needs.
+//!
+//! An obstacle is valid once it exists ([`Obstacle::polygon`] checks that a polygon is
+//! simple). A planar obstacle seen in space is its infinite prism along z; a spatial one
+//! seen in the plane is its slice at z = 0 (scenarios never mix them: they are checked).
+
+use super::{Aabb, Point};
+
+/// What is wrong with an obstacle's description.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ObstacleError {
+    /// A coordinate or a radius is NaN or infinite.
+    #[error("vertex {0} is not finite")]
+    VertexNotFinite(usize),
+    /// A polygon with fewer than three distinct vertices.
+    #[error("a polygon needs at least 3 distinct vertices; this one has {0}")]
+    TooFewVertices(usize),
+    /// All vertices on one line.
+    #[error("the vertices lie on one line: the polygon has no area")]
+    NoArea,
+    /// Two edges cross or overlap (edge k joins vertex k to vertex k + 1).
+    #[error("edges {0} and {1} intersect: a polygon must be simple (edge k joins vertex k to vertex k + 1)")]
+    SelfIntersecting(usize, usize),
+    /// A disc or ball radius that is not positive and finite.
+    #[error("the radius must be positive and finite, not {0}")]
+    Radius(f64),
+    /// A centre that is not finite.
+    #[error("the center is not finite")]
+    CenterNotFinite,
+    /// A box whose `min` is not below its `max` in some coordinate, or not finite.
+    #[error("min must be finite and below max in every coordinate (coordinate {0} is not)")]
+    EmptyBox(usize),
+}
+
+/// The shape of an obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A simple polygon in the plane.
+    Polygon(Polygon),
+    /// A disc in the plane.
+    Circle {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius (positive).
+        radius: f64,
+    },
+    /// A ball in space.
+    Sphere {
+        /// Centre.
+        center: [f64; 3],
+        /// Radius (positive).
+        radius: f64,
+    },
+    /// An axis-aligned box in space.
+    Box {
+        /// Smallest corner.
+        min: [f64; 3],
+        /// Largest corner.
+        max: [f64; 3],
+    },
+}
+
+/// A simple polygon (no two edges cross), either orientation, convex or not.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polygon {
+    vertices: Vec<[f64; 2]>,
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+impl Polygon {
+    /// The vertices in the given order (a repeated closing vertex and repeated
+    /// neighbours removed).
+    pub fn vertices(&self) -> &[[f64; 2]] {
+        &self.vertices
+    }
+
+    /// Twice the signed area (positive when counter-clockwise).
+    pub fn doubled_area(&self) -> f64 {
+        let n = self.vertices.len();
+        (0..n)
+            .map(|i| {
+                let (p, q) = (self.vertices[i], self.vertices[(i + 1) % n]);
+                p[0] * q[1] - q[0] * p[1]
+            })
+            .sum()
+    }
+
+    /// Whether the vertex is convex (the interior angle is below π).
+    pub fn is_convex_vertex(&self, k: usize) -> bool {
+        let n = self.vertices.len();
+        let (a, b, c) = (self.vertices[(k + n - 1) % n], self.vertices[k], self.vertices[(k + 1) % n]);
+        let turn = robust::orient2d(coord(a), coord(b), coord(c));
+        // orient2d is positive for a counter-clockwise (left) turn.
+        (turn > 0.0) == (self.doubled_area() > 0.0)
+    }
+
+    fn edges(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+        let n = self.vertices.len();
+        (0..n).map(move |i| (self.vertices[i], self.vertices[(i + 1) % n]))
+    }
+
+    /// Even–odd test (a point on the boundary may go either way: its distance is 0).
+    fn contains(&self, p: [f64; 2]) -> bool {
+        let mut inside = false;
+        for (a, b) in self.edges() {
+            if (a[1] > p[1]) != (b[1] > p[1]) {
+                let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+                if p[0] < x {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+
+    fn boundary_distance(&self, p: [f64; 2]) -> f64 {
+        self.edges()
+            .map(|(a, b)| point_segment_distance(p, a, b))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Half the smaller side of the bounding box: no point is deeper inside than this.
+    fn depth_bound(&self) -> f64 {
+        0.5 * (self.hi[0] - self.lo[0]).min(self.hi[1] - self.lo[1])
+    }
+}
+
+fn coord(p: [f64; 2]) -> robust::Coord<f64> {
+    robust::Coord { x: p[0], y: p[1] }
+}
+
+/// A stationary obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    shape: Shape,
+}
+
+impl Obstacle {
+    /// A simple polygon from its vertices, in either orientation. A closing vertex equal
+    /// to the first and repeated neighbours are dropped.
+    pub fn polygon(vertices: &[[f64; 2]]) -> Result<Obstacle, ObstacleError> {
+        if let Some(k) = vertices.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
+            return Err(ObstacleError::VertexNotFinite(k));
+        }
+        let mut kept: Vec<[f64; 2]> = Vec::with_capacity(vertices.len());
+        for &v in vertices {
+            if kept.last() != Some(&v) {
+                kept.push(v);
+            }
+        }
+        while kept.len() > 1 && kept.first() == kept.last() {
+            kept.pop();
+        }
+        let n = kept.len();
+        if n < 3 {
+            return Err(ObstacleError::TooFewVertices(n));
+        }
+        if (0..n).all(|k| robust::orient2d(coord(kept[0]), coord(kept[1.max(k)]), coord(kept[(k + 1) % n])) == 0.0) {
+            return Err(ObstacleError::NoArea);
+        }
+        if let Some((i, j)) = first_crossing(&kept) {
+            return Err(ObstacleError::SelfIntersecting(i, j));
+        }
+        let lo = [0, 1].map(|c| kept.iter().map(|v| v[c]).fold(f64::INFINITY, f64::min));
+        let hi = [0, 1].map(|c| kept.iter().map(|v| v[c]).fold(f64::NEG_INFINITY, f64::max));
+        Ok(Obstacle {
+            shape: Shape::Polygon(Polygon { vertices: kept, lo, hi }),
+        })
+    }
+
+    /// A disc in the plane.
+    pub fn circle(center: [f64; 2], radius: f64) -> Result<Obstacle, ObstacleError> {
+        check_ball(&center, radius)?;
+        Ok(Obstacle {
+            shape: Shape::Circle { center, radius },
+        })
+    }
+
+    /// A ball in space.
+    pub fn sphere(center: [f64; 3], radius: f64) -> Result<Obstacle, ObstacleError> {
+        check_ball(&center, radius)?;
+        Ok(Obstacle {
+            shape: Shape::Sphere { center, radius },
+        })
+    }
+
+    /// An axis-aligned box in space.
+    pub fn cuboid(min: [f64; 3], max: [f64; 3]) -> Result<Obstacle, ObstacleError> {
+        if let Some(c) = (0..3).find(|&c| !(min[c].is_finite() && max[c].is_finite() && min[c] < max[c])) {
+            return Err(ObstacleError::EmptyBox(c));
+        }
+        Ok(Obstacle {
+            shape: Shape::Box { min, max },
+        })
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// 2 for polygons and discs, 3 for balls and boxes.
+    pub fn dimension(&self) -> usize {
+        match self.shape {
+            Shape::Polygon(_) | Shape::Circle { .. } => 2,
+            Shape::Sphere { .. } | Shape::Box { .. } => 3,
+        }
+    }
+
+    /// Bounding box in D dimensions (a planar obstacle is unbounded along z in space).
+    pub fn aabb<const D: usize>(&self) -> Aabb<D> {
+        let (lo, hi): ([f64; 3], [f64; 3]) = match &self.shape {
+            Shape::Polygon(p) => ([p.lo[0], p.lo[1], f64::NEG_INFINITY], [p.hi[0], p.hi[1], f64::INFINITY]),
+            Shape::Circle { center, radius } => (
+                [center[0] - radius, center[1] - radius, f64::NEG_INFINITY],
+                [center[0] + radius, center[1] + radius, f64::INFINITY],
+            ),
+            Shape::Sphere { center, radius } => (center.map(|x| x - radius), center.map(|x| x + radius)),
+            Shape::Box { min, max } => (*min, *max),
+        };
+        Aabb {
+            lo: std::array::from_fn(|c| lo[c.min(2)]),
+            hi: std::array::from_fn(|c| hi[c.min(2)]),
+        }
+    }
+
+    /// Signed distance from `p` to the obstacle: positive outside, negative inside.
+    pub fn signed_distance<const D: usize>(&self, p: &Point<D>) -> f64 {
+        let p3 = lift(p);
+        match &self.shape {
+            Shape::Polygon(poly) => {
+                let q = [p3[0], p3[1]];
+                let d = poly.boundary_distance(q);
+                if poly.contains(q) {
+                    -d
+                } else {
+                    d
+                }
+            }
+            Shape::Circle { center, radius } => ((p3[0] - center[0]).hypot(p3[1] - center[1])) - radius,
+            Shape::Sphere { center, radius } => norm3(sub3(p3, *center)) - radius,
+            Shape::Box { min, max } => box_signed_distance(p3, min, max),
+        }
+    }
+
+    /// A lower bound on the signed distance over the segment from `a` to `b`, exact
+    /// when the segment stays outside the obstacle (and for discs and balls always).
+    pub fn segment_lower_bound<const D: usize>(&self, a: &Point<D>, b: &Point<D>) -> f64 {
+        let (a3, b3) = (lift(a), lift(b));
+        match &self.shape {
+            Shape::Polygon(poly) => {
+                let (a2, b2) = ([a3[0], a3[1]], [b3[0], b3[1]]);
+                let crosses = poly.contains(a2) || poly.contains(b2) || poly.edges().any(|(p, q)| segments_intersect(a2, b2, p, q));
+                if crosses {
+                    -poly.depth_bound()
+                } else {
+                    poly.edges()
+                        .map(|(p, q)| segment_segment_distance(a2, b2, p, q))
+                        .fold(f64::INFINITY, f64::min)
+                }
+            }
+            Shape::Circle { center, radius } => point_segment_distance(*center, [a3[0], a3[1]], [b3[0], b3[1]]) - radius,
+            Shape::Sphere { center, radius } => point_segment_distance3(*center, a3, b3) - radius,
+            Shape::Box { min, max } => {
+                let d2 = segment_box_distance_2(a3, b3, min, max);
+                if d2 > 0.0 {
+                    d2.sqrt()
+                } else {
+                    -0.5 * (0..3).map(|c| max[c] - min[c]).fold(f64::INFINITY, f64::min)
+                }
+            }
+        }
+    }
+}
+
+fn check_ball<const D: usize>(center: &[f64; D], radius: f64) -> Result<(), ObstacleError> {
+    if !center.iter().all(|x| x.is_finite()) {
+        return Err(ObstacleError::CenterNotFinite);
+    }
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(ObstacleError::Radius(radius));
+    }
+    Ok(())
+}
+
+fn lift<const D: usize>(p: &Point<D>) -> [f64; 3] {
+    std::array::from_fn(|c| if c < D { p[c] } else { 0.0 })
+}
+
+fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn norm3(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn box_signed_distance(p: [f64; 3], min: &[f64; 3], max: &[f64; 3]) -> f64 {
+    let outside: [f64; 3] = std::array::from_fn(|c| (min[c] - p[c]).max(p[c] - max[c]).max(0.0));
+    let o = norm3(outside);
+    if o > 0.0 {
+        return o;
+    }
+    -(0..3).map(|c| (p[c] - min[c]).min(max[c] - p[c])).fold(f64::INFINITY, f64::min)
+}
+
+/// Distance from `p` to the segment from `a` to `b`.
+pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+}
+
+fn point_segment_distance3(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = sub3(b, a);
+    let len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let w = sub3(p, a);
+    let t = if len2 > 0.0 {
+        ((w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    norm3([w[0] - t * d[0], w[1] - t * d[1], w[2] - t * d[2]])
+}
+
+/// Whether two closed segments share a point (exact orientation predicates).
+pub fn segments_intersect(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let o1 = robust::orient2d(coord(a), coord(b), coord(c));
+    let o2 = robust::orient2d(coord(a), coord(b), coord(d));
+    let o3 = robust::orient2d(coord(c), coord(d), coord(a));
+    let o4 = robust::orient2d(coord(c), coord(d), coord(b));
+    if ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)) {
+        return true;
+    }
+    let on = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+        r[0] >= p[0].min(q[0]) && r[0] <= p[0].max(q[0]) && r[1] >= p[1].min(q[1]) && r[1] <= p[1].max(q[1])
+    };
+    (o1 == 0.0 && on(a, b, c)) || (o2 == 0.0 && on(a, b, d)) || (o3 == 0.0 && on(c, d, a)) || (o4 == 0.0 && on(c, d, b))
+}
+
+/// Distance between two segments in the plane (0 when they meet).
+pub fn segment_segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    if segments_intersect(a, b, c, d) {
+        return 0.0;
+    }
+    point_segment_distance(a, c, d)
+        .min(point_segment_distance(b, c, d))
+        .min(point_segment_distance(c, a, b))
+        .min(point_segment_distance(d, a, b))
+}
+
+/// Squared distance from the segment a–b to the box: the squared distance from a point
+/// to a box is a convex piecewise quadratic along the segment, with breaks where a
+/// coordinate crosses a face plane; its minimum on each piece is in closed form.
+fn segment_box_distance_2(a: [f64; 3], b: [f64; 3], min: &[f64; 3], max: &[f64; 3]) -> f64 {
+    let d = sub3(b, a);
+    let mut breaks = vec![0.0, 1.0];
+    for c in 0..3 {
+        if d[c] != 0.0 {
+            for plane in [min[c], max[c]] {
+                let t = (plane - a[c]) / d[c];
+                if t > 0.0 && t < 1.0 {
+                    breaks.push(t);
+                }
+            }
+        }
+    }
+    breaks.sort_by(f64::total_cmp);
+    let at = |t: f64| -> f64 {
+        (0..3)
+            .map(|c| {
+                let x = a[c] + t * d[c];
+                let e = (min[c] - x).max(x - max[c]).max(0.0);
+                e * e
+            })
+            .sum()
+    };
+    let mut best = breaks.iter().map(|&t| at(t)).fold(f64::INFINITY, f64::min);
+    for w in breaks.windows(2) {
+        let mid = 0.5 * (w[0] + w[1]);
+        // On this piece each coordinate is below min, inside, or above max throughout:
+        // the squared distance is Σ (a_c + t d_c − face_c)² over the outside coordinates.
+        let (mut quad, mut lin) = (0.0, 0.0);
+        for c in 0..3 {
+            let x = a[c] + mid * d[c];
+            let face = if x < min[c] {
+                min[c]
+            } else if x > max[c] {
+                max[c]
+            } else {
+                continue;
+            };
+            quad += d[c] * d[c];
+            lin += d[c] * (a[c] - face);
+        }
+        if quad > 0.0 {
+            let t = (-lin / quad).clamp(w[0], w[1]);
+            best = best.min(at(t));
+        }
+    }
+    best
+}
+
+/// The first pair of edges (i < j) that intersect other than at a shared vertex of
+/// neighbours; edges are swept in x so that far-apart edges are never compared.
+fn first_crossing(v: &[[f64; 2]]) -> Option<(usize, usize)> {
+    let n = v.len();
+    let edge = |k: usize| (v[k], v[(k + 1) % n]);
+    let mut order: Vec<usize> = (0..n).collect();
+    let x_lo = |k: usize| edge(k).0[0].min(edge(k).1[0]);
+    let x_hi = |k: usize| edge(k).0[0].max(edge(k).1[0]);
+    order.sort_by(|&i, &j| x_lo(i).total_cmp(&x_lo(j)));
+    let mut found: Option<(usize, usize)> = None;
+    for (pos, &i) in order.iter().enumerate() {
+        for &j in &order[pos + 1..] {
+            if x_lo(j) > x_hi(i) {
+                break;
+            }
+            let (a, b) = (i.min(j), i.max(j));
+            let neighbours = b == a + 1 || (a == 0 && b == n - 1);
+            let (p, q) = edge(a);
+            let (r, s) = edge(b);
+            let meet = if neighbours {
+                // Neighbours share a vertex; they fail only by folding back along each other.
+                let (shared, other_a, other_b) = if b == a + 1 { (q, p, s) } else { (p, q, r) };
+                robust::orient2d(coord(other_a), coord(shared), coord(other_b)) == 0.0
+                    && (other_a[0] - shared[0]) * (other_b[0] - shared[0]) + (other_a[1] - shared[1]) * (other_b[1] - shared[1]) > 0.0
+            } else {
+                segments_intersect(p, q, r, s)
+            };
+            if meet && found.is_none_or(|f| (a, b) < f) {
+                found = Some((a, b));
+            }
+        }
+    }
+    found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn square() -> Obstacle {
+        Obstacle::polygon(&[[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]).expect("a valid square")
+    }
+
+    #[test]
+    fn polygon_distances_are_the_closed_forms() {
+        let s = square();
+        assert!((s.signed_distance(&[6.0, 1.0]) - 2.0).abs() < 1e-15, "beside an edge");
+        assert!((s.signed_distance(&[7.0, 7.0]) - 5.0).abs() < 1e-15, "off a corner (3-4-5)");
+        assert!((s.signed_distance(&[1.0, 1.5]) + 1.0).abs() < 1e-15, "inside: minus the depth");
+        let clockwise = Obstacle::polygon(&[[0.0, 3.0], [4.0, 3.0], [4.0, 0.0], [0.0, 0.0], [0.0, 3.0]]).expect("closed ring");
+        assert_eq!(
+            clockwise.signed_distance(&[1.0, 1.5]),
+            s.signed_distance(&[1.0, 1.5]),
+            "orientation does not matter"
+        );
+        // A segment passing beside the square: exact.
+        assert!(
+            (s.segment_lower_bound(&[-1.0, 5.0], &[5.0, 5.0]) - 2.0).abs() < 1e-15,
+            "a segment above the square"
+        );
+        assert!(s.segment_lower_bound(&[-1.0, 1.0], &[5.0, 1.0]) < 0.0, "a segment through it");
+    }
+
+    #[test]
+    fn bad_polygons_are_refused() {
+        assert_eq!(Obstacle::polygon(&[[0.0, 0.0], [1.0, 0.0]]), Err(ObstacleError::TooFewVertices(2)));
+        assert_eq!(
+            Obstacle::polygon(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]),
+            Err(ObstacleError::TooFewVertices(2))
+        );
+        assert_eq!(Obstacle::polygon(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]), Err(ObstacleError::NoArea));
+        assert_eq!(
+            Obstacle::polygon(&[[0.0, 0.0], [f64::NAN, 0.0], [2.0, 1.0]]),
+            Err(ObstacleError::VertexNotFinite(1))
+        );
+        // A bow tie: edges 0 (v0 → v1) and 2 (v2 → v3) cross.
+        let bow = Obstacle::polygon(&[[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0]]);
+        assert_eq!(bow, Err(ObstacleError::SelfIntersecting(0, 2)));
+        // A spike folding back on itself.
+        let spike = Obstacle::polygon(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]);
+        assert!(matches!(spike, Err(ObstacleError::SelfIntersecting(..))), "{spike:?}");
+        // A non-convex (L-shaped) polygon is fine, and its reflex vertex is found.
+        let l = Obstacle::polygon(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]).expect("an L");
+        let Shape::Polygon(p) = l.shape() else { panic!("a polygon") };
+        let convex: Vec<bool> = (0..6).map(|k| p.is_convex_vertex(k)).collect();
+        assert_eq!(convex, vec![true, true, true, false, true, true], "vertex 3 is reflex");
+        assert!(Obstacle::circle([0.0, 0.0], 0.0).is_err(), "zero radius");
+        assert!(Obstacle::cuboid([0.0, 0.0, 0.0], [1.0, 0.0, 1.0]).is_err(), "flat box");
+    }
+
+    #[test]
+    fn box_and_ball_distances() {
+        let b = Obstacle::cuboid([0.0, 0.0, 0.0], [1.0, 2.0, 3.0]).expect("a box");
+        assert!((b.signed_distance(&[2.0, 3.0, 1.0]) - 2f64.sqrt()).abs() < 1e-15, "off an edge");
+        assert!((b.signed_distance(&[0.5, 1.0, 1.0]) + 0.5).abs() < 1e-15, "inside");
+        // A segment skew to the box: from (2, −1, 4) to (2, 3, 4) passes at (1, y, 3) distance √2.
+        let lb = b.segment_lower_bound(&[2.0, -1.0, 4.0], &[2.0, 3.0, 4.0]);
+        assert!((lb - 2f64.sqrt()).abs() < 1e-12, "{lb}");
+        let ball = Obstacle::sphere([0.0, 0.0, 5.0], 1.5).expect("a ball");
+        assert!(
+            (ball.segment_lower_bound(&[-3.0, 0.0, 7.0], &[3.0, 0.0, 7.0]) - 0.5).abs() < 1e-15,
+            "a chord above"
+        );
+        let disc = Obstacle::circle([10.0, 5.0], 2.0).expect("a disc");
+        assert!((disc.signed_distance(&[13.0, 9.0]) - 3.0).abs() < 1e-15, "3-4-5 again");
+    }
+
+    fn brute_segment_min(o: &Obstacle, a: [f64; 3], b: [f64; 3]) -> f64 {
+        (0..=4000)
+            .map(|k| {
+                let t = k as f64 / 4000.0;
+                o.signed_distance(&std::array::from_fn::<f64, 3, _>(|c| a[c] + t * (b[c] - a[c])))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn segment_bounds_are_below_every_point_and_tight_outside(
+            a in prop::array::uniform3(-6.0f64..6.0), b in prop::array::uniform3(-6.0f64..6.0), which in 0usize..4,
+        ) {
+            let o = match which {
+                0 => Obstacle::polygon(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]).expect("an L"),
+                1 => Obstacle::circle([1.0, -1.0], 1.5).expect("a disc"),
+                2 => Obstacle::sphere([0.5, 0.0, 1.0], 2.0).expect("a ball"),
+                _ => Obstacle::cuboid([-1.0, 0.0, -2.0], [1.0, 3.0, 0.5]).expect("a box"),
+            };
+            let (a, b) = if o.dimension() == 2 { ([a[0], a[1], 0.0], [b[0], b[1], 0.0]) } else { (a, b) };
+            let lb = o.segment_lower_bound(&a, &b);
+            let brute = brute_segment_min(&o, a, b);
+            prop_assert!(lb <= brute + 1e-12, "bound {lb} above sampled minimum {brute}");
+            if brute > 0.0 {
+                // Outside: exact up to the sampling (points 1/4000 of the segment apart).
+                let step = norm3(sub3(b, a)) / 4000.0;
+                prop_assert!(brute - lb <= step + 1e-12, "bound {lb} loose against {brute}");
+            }
+        }
+    }
+}
