@@ -183,7 +183,15 @@ fn run_plan(
     if let Some(path) = svg {
         outputs.push((
             path,
-            render::svg(&scenario.name, &planned.path, &scenario.goal, scenario.radius, Some(&law)).into_bytes(),
+            render::svg_among(
+                &scenario.name,
+                &planned.path,
+                &scenario.goal,
+                scenario.radius,
+                Some(&law),
+                &scenario.obstacles,
+            )
+            .into_bytes(),
         ));
     }
     if let (Some(path), Some(p)) = (coefficients, &planned.potential) {

@@ -107,6 +107,19 @@ impl Canvas {
 /// With a time law, small dots mark every agent's position at equal time steps, so the
 /// picture shows where agents move fast (sparse dots) and slow (dense).
 pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64, law: Option<&TimeLaw>) -> String {
+    svg_among(title, path, goal, radius, law, &[])
+}
+
+/// [`svg`] with the stationary obstacles drawn under the paths (seen from above in 3-D).
+pub fn svg_among(
+    title: &str,
+    path: &impl GroupPath<2>,
+    goal: &[[f64; 2]],
+    radius: f64,
+    law: Option<&TimeLaw>,
+    obstacles: &[formshift::geometry::Obstacle],
+) -> String {
+    use formshift::geometry::Shape;
     let n = path.agent_count();
     // A picture of more than a few thousand curves is unreadable (and huge): draw an
     // evenly spread subset and say so in the title.
@@ -119,7 +132,16 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
                 .collect()
         })
         .collect();
-    let canvas = Canvas::around(samples.iter().flatten().chain(goal), radius);
+    // The obstacles' corners are in the picture too.
+    let corners: Vec<[f64; 2]> = obstacles
+        .iter()
+        .flat_map(|o| {
+            let b = o.aabb::<2>();
+            let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
+            [[finite(b.lo[0]), finite(b.lo[1])], [finite(b.hi[0]), finite(b.hi[1])]]
+        })
+        .collect();
+    let canvas = Canvas::around(samples.iter().flatten().chain(goal).chain(&corners), radius);
     let (lo, hi, scale) = (canvas.lo, canvas.hi, canvas.scale);
     let x = |p: [f64; 2]| canvas.x(p);
     let y = |p: [f64; 2]| canvas.y(p);
@@ -134,6 +156,47 @@ pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64
         (hi[0] - lo[0]) * scale,
         (hi[1] - lo[1]) * scale
     );
+    for o in obstacles {
+        match o.shape() {
+            Shape::Polygon(p) => {
+                let mut ring = p.vertices().to_vec();
+                ring.push(ring[0]);
+                let _ = writeln!(
+                    s,
+                    r##"<path d="{}Z" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
+                    canvas.polyline(&ring)
+                );
+            }
+            Shape::Circle { .. } | Shape::Sphere { .. } => {
+                let (center, radius) = match o.shape() {
+                    Shape::Circle { center, radius } => (*center, *radius),
+                    Shape::Sphere { center, radius } => ([center[0], center[1]], *radius),
+                    _ => unreachable!("matched above"),
+                };
+                let _ = writeln!(
+                    s,
+                    r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
+                    x(center),
+                    y(center),
+                    radius * scale
+                );
+            }
+            Shape::Box { min, max } => {
+                let ring = [
+                    [min[0], min[1]],
+                    [max[0], min[1]],
+                    [max[0], max[1]],
+                    [min[0], max[1]],
+                    [min[0], min[1]],
+                ];
+                let _ = writeln!(
+                    s,
+                    r##"<path d="{}Z" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
+                    canvas.polyline(&ring)
+                );
+            }
+        }
+    }
     for (j, curve) in samples.iter().enumerate() {
         let _ = writeln!(
             s,

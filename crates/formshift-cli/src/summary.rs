@@ -281,6 +281,31 @@ pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &Homotopy
         count(n, "agent"),
         seconds
     );
+    if let Some(o) = &planned.obstacles {
+        println!(
+            "  obstacles: {} (clearance {}); the group's bounding disc about its frame: tight radius {:.6} (certified; {:.6} attained){}",
+            scenario.obstacles.len(),
+            short(scenario.clearance),
+            Num(o.tight_radius),
+            Num(o.tight_radius_attained),
+            o.fujiwara_radius
+                .map_or(String::new(), |f| format!(", the text's Fujiwara bound {:.6}", Num(f)))
+        );
+        if planned.detour.is_some() {
+            println!(
+                "  the disc (radius {:.6} with the agents' size and the clearance) travels round the obstacles: route {:.6} long through {} turning points, the straight line {:.6}",
+                Num(o.disc_radius),
+                Num(o.route_length),
+                o.waypoints.len().saturating_sub(2),
+                Num(o.straight_length)
+            );
+        } else {
+            println!(
+                "  the disc (radius {:.6} with the agents' size and the clearance) passes every obstacle on the straight line",
+                Num(o.disc_radius)
+            );
+        }
+    }
     if let Some(chain) = &planned.chain {
         let moves = chain.formations.len() - 2;
         let whose = match &planned.potential {

@@ -141,3 +141,88 @@ fn obstacles_beside_the_lines_are_cleared_and_the_verifier_checks_any_trajectory
     assert_eq!(code, 1, "{stdout}{err}");
     assert!(err.contains("below planning.clearance = 0.35"), "{err}");
 }
+
+#[test]
+fn the_homotopy_group_travels_round_the_obstacles_and_every_agent_rebuilds_its_path() {
+    let dir = scratch("obstacles", "homotopy");
+    let (plan, csv, svg) = (dir.join("plan.json"), dir.join("traj.csv"), dir.join("fig.svg"));
+    let scenario = common::example("obstacles-square-to-triangle.toml");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&plan)
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--svg")
+        .arg(&svg));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("travels round the obstacles") && out.contains("Fujiwara bound"),
+        "{out}"
+    );
+    assert!(
+        out.contains("obstacle clearance") && out.contains("required 0.5: ok") && out.contains("PASS"),
+        "{out}"
+    );
+    let picture = std::fs::read_to_string(&svg).expect("the picture");
+    assert_eq!(picture.matches("fill=\"#9aa0a6\"").count(), 3, "the three obstacles are drawn");
+    // The verifier on the plan file and on the samples, against the scenario's obstacles.
+    let (code, out, err) = run(bin().arg("verify").arg(&plan).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("required 0.5: ok"), "{out}");
+    let (code, out, err) = run(bin()
+        .arg("verify")
+        .arg(&csv)
+        .arg("--scenario")
+        .arg(&scenario)
+        .args(["--radius", "0.5"]));
+    assert_eq!(code, 0, "{out}{err}");
+    // Every agent adds the shared route to its own root's path, on board.
+    for k in 0..4 {
+        let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", &k.to_string()]));
+        assert_eq!(code, 0, "{out}{err}");
+        let deviation: f64 = out
+            .lines()
+            .find_map(|l| l.split("largest distance from the centralised plan at the knots: ").nth(1))
+            .and_then(|v| v.trim().parse().ok())
+            .expect("the deviation is printed");
+        assert!(deviation < 1e-6, "agent {k}: {deviation}");
+    }
+}
+
+#[test]
+fn a_group_too_wide_for_every_door_is_refused_with_the_widest_disc_that_passes() {
+    let dir = scratch("obstacles", "room");
+    // The group starts in a closed room whose only door is 2 wide; its disc is wider.
+    let room = r#"method = "homotopy"
+duration = 20.0
+[agents]
+radius = 0.3
+start = [[-2.0, -2.0], [2.0, -2.0], [2.0, 2.0], [-2.0, 2.0]]
+goal = [[28.0, -2.0], [32.0, -2.0], [32.0, 2.0], [28.0, 2.0]]
+[[obstacles]]
+polygon = [[-11.0, -11.0], [11.0, -11.0], [11.0, -10.0], [-11.0, -10.0]]
+[[obstacles]]
+polygon = [[-11.0, 10.0], [11.0, 10.0], [11.0, 11.0], [-11.0, 11.0]]
+[[obstacles]]
+polygon = [[-11.0, -10.0], [-10.0, -10.0], [-10.0, 10.0], [-11.0, 10.0]]
+[[obstacles]]
+polygon = [[10.0, 1.0], [11.0, 1.0], [11.0, 10.0], [10.0, 10.0]]
+[[obstacles]]
+polygon = [[10.0, -10.0], [11.0, -10.0], [11.0, -1.0], [10.0, -1.0]]
+"#;
+    let scenario = write(&dir, "room.toml", room);
+    let out = dir.join("plan.json");
+    let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out));
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(err.contains("no route for a disc of radius 3.12"), "{err}");
+    // The door is 2 wide: the widest disc through it has radius 1 (to the bisection's 0.1%).
+    let widest: f64 = err
+        .split("the widest disc with a route has radius ")
+        .nth(1)
+        .and_then(|v| v.trim().parse().ok())
+        .expect("the widest disc is given");
+    assert!((0.995..=1.0).contains(&widest), "{widest}");
+    assert!(!out.exists(), "no plan file");
+}

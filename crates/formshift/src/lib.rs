@@ -43,6 +43,7 @@ pub mod homotopy;
 pub mod lines;
 pub mod pipeline;
 pub mod plan;
+pub mod route;
 pub mod scenario;
 pub mod track;
 

@@ -339,10 +339,24 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         candidates: scenario.homotopy.candidates,
         ..Default::default()
     };
-    let (planned, families, law) = match options.path {
+    let (mut planned, families, mut law) = match options.path {
         PathFamily::Auto => choose_family(scenario, &options, progress)?,
         _ => (homotopy::plan(&scenario.start, &scenario.goal, &options)?, Vec::new(), None),
     };
+    if !scenario.obstacles.is_empty() {
+        // The deformation is planned apart from the obstacles; its bounding disc then
+        // travels among them and the group follows (its law is found again).
+        homotopy::obstacles::route_around(
+            &mut planned,
+            &scenario.start,
+            &scenario.goal,
+            scenario.homotopy.frame,
+            &scenario.obstacles,
+            scenario.radius,
+            scenario.clearance,
+        )?;
+        law = None;
+    }
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = match law {
         Some(timed_law) => timed_law,
@@ -562,6 +576,8 @@ fn homotopy_plan_parts(
             straight_crossings: planned.straight_crossings.clone(),
         }),
         waypoints: planned.chain.clone(),
+        detour: planned.detour.clone(),
+        obstacles: planned.obstacles.clone(),
         path: planned.path.clone(),
         timing,
         summary,

@@ -24,6 +24,7 @@ mod chain;
 mod discriminant;
 mod joint;
 mod kernel;
+pub mod obstacles;
 mod per_root;
 mod potential;
 mod problem;
@@ -270,12 +271,31 @@ pub struct HomotopyPlan {
     pub chain: Option<SharedChain>,
     /// The potential flow's figures ([`PathFamily::Potential`]).
     pub potential: Option<PotentialReport>,
+    /// The group's route among obstacles, when it is not the straight line
+    /// ([`obstacles::route_around`]); `path` follows it.
+    pub detour: Option<crate::route::Detour>,
+    /// The bounding disc and its route, when there are obstacles.
+    pub obstacles: Option<obstacles::ObstacleReport>,
 }
 
 /// Why no plan came out.
 #[derive(Clone, Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum HomotopyError {
+    /// The group's bounding disc has no route among the obstacles.
+    #[error("{}", obstacles::describe(.reason, *.disc, *.tight, *.fujiwara, *.widest))]
+    Obstacles {
+        /// Why the route planner found none.
+        reason: crate::route::RouteError,
+        /// The disc's radius.
+        disc: f64,
+        /// The deformation's tight radius.
+        tight: f64,
+        /// The text's Fujiwara radius.
+        fujiwara: Option<f64>,
+        /// The widest disc that has a route.
+        widest: f64,
+    },
     /// The requested path meets the discriminant variety.
     #[error("the path with γ = {gamma:?} meets the discriminant variety: {}", describe_crossings(.crossings))]
     Crosses {
@@ -470,6 +490,8 @@ fn chain_into_plan(
         retracked: 0,
         chain: Some(chain.shared),
         potential,
+        detour: None,
+        obstacles: None,
     })
 }
 
@@ -592,6 +614,8 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
         retracked: retracked.get(),
         chain: None,
         potential: None,
+        detour: None,
+        obstacles: None,
     })
 }
 

@@ -72,6 +72,13 @@ pub struct HomotopyPlanParts {
     /// `homotopy`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub waypoints: Option<SharedChain>,
+    /// The group's route among obstacles: every agent adds it to its own path (absent:
+    /// the straight line between the frame's ends).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detour: Option<crate::route::Detour>,
+    /// The bounding disc and its route, when the scenario has obstacles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<crate::homotopy::obstacles::ObstacleReport>,
     /// Every agent's path in s.
     pub path: HermitePath<2>,
     /// The time-optimal law's figures, when `[limits]` were given.
@@ -395,6 +402,15 @@ impl HomotopyPlanParts {
                 ));
             }
         }
+        if let Some(d) = &self.detour {
+            d.check().map_err(|m| bad("detour", m))?;
+            if d.knots() != p.knots() {
+                return Err(bad(
+                    "detour.path_knots",
+                    "with the route's knots they must give the path's knots".into(),
+                ));
+            }
+        }
         if let Some(c) = &self.waypoints {
             if self.homotopy.is_some() {
                 return Err(bad(
@@ -456,10 +472,11 @@ impl HomotopyPlanParts {
                     format!("has {} entries; needs one per μ knot ({k})", h.speed_factors.len()),
                 ));
             }
-            if k < 1 || (p.knots().len() != k + 2 && p.knots().len() != 2) {
+            let own = self.deformation_knots().len();
+            if k < 1 || (own != k + 2 && own != 2) {
                 return Err(bad(
                     "homotopy.mu_knots",
-                    format!("has {k} knots; the path's {} σ knots are 0, one per μ knot, 1", p.knots().len()),
+                    format!("has {k} knots; the path's {own} σ knots are 0, one per μ knot, 1"),
                 ));
             }
             let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
@@ -492,6 +509,11 @@ impl HomotopyPlanParts {
         Ok(())
     }
 
+    /// The knots of the deformation: the path's, without those a detour added.
+    pub fn deformation_knots(&self) -> &[f64] {
+        self.detour.as_ref().map_or(self.path.knots(), |d| &d.path_knots)
+    }
+
     /// The data an agent needs (homotopy plans).
     pub fn shared(&self) -> Option<SharedPlan> {
         self.homotopy.as_ref().map(|h| SharedPlan {
@@ -499,7 +521,7 @@ impl HomotopyPlanParts {
             normalisation: h.normalisation,
             mu_knots: h.mu_knots.clone(),
             speed_factors: h.speed_factors.clone(),
-            sigma_knots: self.path.knots().to_vec(),
+            sigma_knots: self.deformation_knots().to_vec(),
             start: self.start.clone(),
             goal: self.goal.clone(),
             translation: h.translation,

@@ -349,6 +349,17 @@ impl AnyPlan {
                         (mine, how)
                     }
                 };
+                let mut mine = mine;
+                if let Some(detour) = &plan.detour {
+                    let (knots, positions, derivatives) =
+                        detour
+                            .apply_at(&mine.knots, &mine.positions, &mine.derivatives)
+                            .ok_or_else(|| UseError::Agent {
+                                index,
+                                message: "its own path's knots are not the detour's path_knots".into(),
+                            })?;
+                    (mine.knots, mine.positions, mine.derivatives) = (knots, positions, derivatives);
+                }
                 let deviation = mine
                     .positions
                     .iter()

@@ -1,0 +1,719 @@
+//! The group's route among stationary obstacles (Sec. III.C): the disc that holds the
+//! group at every instant travels as one agent, on the shortest path for its centre
+//! among the obstacles grown by the disc's radius.
+//!
+//! The obstacles are grown exactly: a polygon grown by ρ is bounded by its edges moved
+//! out by ρ and arcs of radius ρ about its convex vertices, a disc by a disc ρ larger.
+//! The shortest path is then made of segments tangent to those circles and arcs along
+//! them (a tangent visibility graph: the convex vertices' circles, the grown discs, and
+//! the two ends), found by Dijkstra's algorithm. The route is C¹ (segments meet arcs
+//! tangentially), so the group's speed along it is continuous.
+//!
+//! A [`Detour`] moves a group path onto a route: every agent adds route(σ) minus the
+//! straight line between the route's ends, at the path's knots and at knots the route
+//! adds (its junctions and its arcs cut into short pieces). Hermite cubics reproduce
+//! the group path at added knots exactly, and agents compute the same detour on board
+//! from the route alone.
+
+use crate::geometry::obstacle::point_segment_distance;
+use crate::geometry::{Obstacle, Shape};
+use serde::{Deserialize, Serialize};
+use std::collections::BinaryHeap;
+
+/// Largest angle of an arc between two knots of a detour (a Hermite cubic departs from
+/// an arc of angle θ by about 4·10⁻⁴ θ⁴ of its radius: 2·10⁻⁷ here).
+pub const MAX_ARC_STEP: f64 = std::f64::consts::PI / 16.0;
+
+/// One piece of a route.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RoutePiece {
+    /// A segment.
+    Line {
+        /// Start.
+        from: [f64; 2],
+        /// End.
+        to: [f64; 2],
+    },
+    /// An arc of a circle, from angle `start` through the signed angle `sweep`
+    /// (positive: counter-clockwise).
+    Arc {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+        /// Angle of the arc's first point.
+        start: f64,
+        /// Signed angle swept.
+        sweep: f64,
+    },
+}
+
+impl RoutePiece {
+    /// Length.
+    pub fn length(&self) -> f64 {
+        match *self {
+            RoutePiece::Line { from, to } => (to[0] - from[0]).hypot(to[1] - from[1]),
+            RoutePiece::Arc { radius, sweep, .. } => radius * sweep.abs(),
+        }
+    }
+
+    /// Point and unit tangent at the fraction `u` of the piece.
+    fn at(&self, u: f64) -> ([f64; 2], [f64; 2]) {
+        match *self {
+            RoutePiece::Line { from, to } => {
+                let l = self.length().max(f64::MIN_POSITIVE);
+                let t = [(to[0] - from[0]) / l, (to[1] - from[1]) / l];
+                ([from[0] + u * (to[0] - from[0]), from[1] + u * (to[1] - from[1])], t)
+            }
+            RoutePiece::Arc {
+                center,
+                radius,
+                start,
+                sweep,
+            } => {
+                let a = start + u * sweep;
+                let (s, c) = a.sin_cos();
+                let turn = sweep.signum();
+                ([center[0] + radius * c, center[1] + radius * s], [-turn * s, turn * c])
+            }
+        }
+    }
+}
+
+/// A C¹ route from one point to another, parameterised by σ ∈ [0, 1] in proportion
+/// to its length.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Route {
+    /// The pieces in order.
+    pub pieces: Vec<RoutePiece>,
+}
+
+impl Route {
+    /// The straight route.
+    pub fn straight(from: [f64; 2], to: [f64; 2]) -> Route {
+        Route {
+            pieces: vec![RoutePiece::Line { from, to }],
+        }
+    }
+
+    /// Total length.
+    pub fn length(&self) -> f64 {
+        self.pieces.iter().map(RoutePiece::length).sum()
+    }
+
+    /// The first point.
+    pub fn from(&self) -> [f64; 2] {
+        self.pieces.first().map_or([0.0; 2], |p| p.at(0.0).0)
+    }
+
+    /// The last point.
+    pub fn to(&self) -> [f64; 2] {
+        self.pieces.last().map_or([0.0; 2], |p| p.at(1.0).0)
+    }
+
+    /// Position and d/dσ at σ.
+    pub fn at(&self, sigma: f64) -> ([f64; 2], [f64; 2]) {
+        let total = self.length();
+        let mut left = sigma.clamp(0.0, 1.0) * total;
+        for (i, p) in self.pieces.iter().enumerate() {
+            let l = p.length();
+            if left <= l || i + 1 == self.pieces.len() {
+                let (x, t) = p.at(if l > 0.0 { (left / l).clamp(0.0, 1.0) } else { 0.0 });
+                return (x, [t[0] * total, t[1] * total]);
+            }
+            left -= l;
+        }
+        (self.from(), [0.0; 2])
+    }
+
+    /// The σ at which pieces meet and arcs are cut into steps of at most
+    /// [`MAX_ARC_STEP`], the ends excluded.
+    pub fn knots(&self) -> Vec<f64> {
+        let total = self.length();
+        if !(total > 0.0) {
+            return Vec::new();
+        }
+        let mut knots = Vec::new();
+        let mut at = 0.0;
+        for p in &self.pieces {
+            let l = p.length();
+            let steps = match p {
+                RoutePiece::Arc { sweep, .. } => (sweep.abs() / MAX_ARC_STEP).ceil().max(1.0) as usize,
+                RoutePiece::Line { .. } => 1,
+            };
+            for k in 1..=steps {
+                knots.push((at + l * k as f64 / steps as f64) / total);
+            }
+            at += l;
+        }
+        knots.pop();
+        knots.retain(|&s| s > 0.0 && s < 1.0);
+        knots
+    }
+
+    /// The turning points (arc centres are not on the route; their arcs' ends are).
+    pub fn waypoints(&self) -> Vec<[f64; 2]> {
+        let mut points = vec![self.from()];
+        for p in &self.pieces {
+            points.push(p.at(1.0).0);
+        }
+        points
+    }
+}
+
+/// One agent's path: knots, positions and d/dσ at them.
+pub type AgentRows = (Vec<f64>, Vec<[f64; 2]>, Vec<[f64; 2]>);
+
+/// A group path moved onto a route: see the module's documentation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Detour {
+    /// The route of the disc's centre.
+    pub route: Route,
+    /// The group path's own knots, before the route's were added.
+    pub path_knots: Vec<f64>,
+}
+
+/// Cubic Hermite value and d/ds on [s0, s1] at s.
+fn hermite_at(s0: f64, s1: f64, p0: [f64; 2], d0: [f64; 2], p1: [f64; 2], d1: [f64; 2], s: f64) -> ([f64; 2], [f64; 2]) {
+    let h = s1 - s0;
+    let u = (s - s0) / h;
+    let (u2, u3) = (u * u, u * u * u);
+    let (h00, h10, h01, h11) = (2.0 * u3 - 3.0 * u2 + 1.0, u3 - 2.0 * u2 + u, -2.0 * u3 + 3.0 * u2, u3 - u2);
+    let (g00, g10, g01, g11) = (
+        6.0 * u2 - 6.0 * u,
+        3.0 * u2 - 4.0 * u + 1.0,
+        -6.0 * u2 + 6.0 * u,
+        3.0 * u2 - 2.0 * u,
+    );
+    (
+        std::array::from_fn(|c| h00 * p0[c] + h10 * h * d0[c] + h01 * p1[c] + h11 * h * d1[c]),
+        std::array::from_fn(|c| (g00 * p0[c] + g01 * p1[c]) / h + g10 * d0[c] + g11 * d1[c]),
+    )
+}
+
+impl Detour {
+    /// What a reader checks: knots from 0 to 1, increasing; a route of finite pieces
+    /// with positive length.
+    pub fn check(&self) -> Result<(), String> {
+        let k = &self.path_knots;
+        if k.len() < 2 || k[0] != 0.0 || k[k.len() - 1] != 1.0 || k.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err("path_knots must increase strictly from 0 to 1".into());
+        }
+        let finite = |p: &[f64; 2]| p.iter().all(|x| x.is_finite() && x.abs() <= crate::path::MAX_COORDINATE);
+        for (i, piece) in self.route.pieces.iter().enumerate() {
+            let ok = match piece {
+                RoutePiece::Line { from, to } => finite(from) && finite(to),
+                RoutePiece::Arc {
+                    center,
+                    radius,
+                    start,
+                    sweep,
+                } => {
+                    finite(center)
+                        && radius.is_finite()
+                        && *radius > 0.0
+                        && start.is_finite()
+                        && sweep.is_finite()
+                        && sweep.abs() <= 2.0 * std::f64::consts::PI
+                }
+            };
+            if !ok {
+                return Err(format!(
+                    "route piece {i} is not finite (or an arc's radius is not positive, or it turns more than once)"
+                ));
+            }
+        }
+        let length = self.route.length();
+        if self.route.pieces.is_empty() || !(length > 0.0 && length.is_finite()) {
+            return Err("the route needs pieces of positive, finite length".into());
+        }
+        Ok(())
+    }
+
+    /// The knots of a detoured path: the path's and the route's, merged (a route knot
+    /// within 1e-9 of a path knot is dropped).
+    pub fn knots(&self) -> Vec<f64> {
+        let mut knots = self.path_knots.clone();
+        for s in self.route.knots() {
+            let i = knots.partition_point(|&k| k < s);
+            let near = |j: usize| knots.get(j).is_some_and(|&k| (k - s).abs() < 1e-9);
+            if !(near(i) || (i > 0 && near(i - 1))) {
+                knots.insert(i, s);
+            }
+        }
+        knots
+    }
+
+    /// One agent's path (positions and d/dσ at [`Detour::path_knots`]) moved onto the
+    /// route, at [`Detour::knots`]: the same arithmetic on board as in the planner.
+    ///
+    /// # Panics
+    /// If `positions` and `derivatives` are not one per path knot ([`Detour::apply_at`]
+    /// checks the knots).
+    pub fn apply(&self, positions: &[[f64; 2]], derivatives: &[[f64; 2]]) -> AgentRows {
+        assert!(
+            positions.len() == self.path_knots.len() && derivatives.len() == self.path_knots.len(),
+            "one position and one derivative per path knot"
+        );
+        let knots = self.knots();
+        let (from, to) = (self.route.from(), self.route.to());
+        let rate = [to[0] - from[0], to[1] - from[1]];
+        let own = &self.path_knots;
+        let mut out_p = Vec::with_capacity(knots.len());
+        let mut out_d = Vec::with_capacity(knots.len());
+        for &s in &knots {
+            let i = own.partition_point(|&k| k < s);
+            let (p, d) = if own.get(i) == Some(&s) {
+                (positions[i], derivatives[i])
+            } else {
+                let j = i.clamp(1, own.len() - 1);
+                hermite_at(
+                    own[j - 1],
+                    own[j],
+                    positions[j - 1],
+                    derivatives[j - 1],
+                    positions[j],
+                    derivatives[j],
+                    s,
+                )
+            };
+            let (r, dr) = self.route.at(s);
+            let line = [from[0] + s * rate[0], from[1] + s * rate[1]];
+            // The route and the line share their ends: there the offset is exactly 0,
+            // and the path keeps its start and goal to the last bit.
+            let offset = if s == 0.0 || s == 1.0 {
+                [0.0; 2]
+            } else {
+                [r[0] - line[0], r[1] - line[1]]
+            };
+            out_p.push([p[0] + offset[0], p[1] + offset[1]]);
+            out_d.push([d[0] + dr[0] - rate[0], d[1] + dr[1] - rate[1]]);
+        }
+        (knots, out_p, out_d)
+    }
+
+    /// [`Detour::apply`] to an agent's path at `knots`, which must be the path knots.
+    pub fn apply_at(&self, knots: &[f64], positions: &[[f64; 2]], derivatives: &[[f64; 2]]) -> Option<AgentRows> {
+        (knots == self.path_knots.as_slice() && positions.len() == knots.len() && derivatives.len() == knots.len())
+            .then(|| self.apply(positions, derivatives))
+    }
+
+    /// The whole group path moved onto the route.
+    pub fn apply_to_path(&self, path: &crate::path::HermitePath<2>) -> crate::path::HermitePath<2> {
+        let n = path.agents();
+        let k = path.knots().len();
+        let rows: Vec<AgentRows> = (0..n)
+            .map(|j| {
+                let p: Vec<[f64; 2]> = (0..k).map(|i| path.positions()[i * n + j]).collect();
+                let d: Vec<[f64; 2]> = (0..k).map(|i| path.derivatives()[i * n + j]).collect();
+                self.apply(&p, &d)
+            })
+            .collect();
+        let knots = self.knots();
+        let mut positions = Vec::with_capacity(knots.len() * n);
+        let mut derivatives = Vec::with_capacity(knots.len() * n);
+        for i in 0..knots.len() {
+            for row in &rows {
+                positions.push(row.1[i]);
+                derivatives.push(row.2[i]);
+            }
+        }
+        crate::path::HermitePath::try_new(knots, n, positions, derivatives)
+            .expect("a detoured path keeps increasing knots and finite values")
+    }
+}
+
+/// Why no route was found.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RouteError {
+    /// The disc about one end already overlaps an obstacle.
+    #[error("the disc of radius {radius:.6} about the {end} ({at:?}) comes within {distance:.6} of obstacles[{obstacle}]: there is no room for it there")]
+    EndBlocked {
+        /// "start" or "goal".
+        end: &'static str,
+        /// The end point.
+        at: [f64; 2],
+        /// The disc's radius.
+        radius: f64,
+        /// The obstacle.
+        obstacle: usize,
+        /// Its distance from the end point.
+        distance: f64,
+    },
+    /// The ends are not connected for a disc of this radius.
+    #[error("no route for a disc of radius {radius:.6}: the obstacles close every passage")]
+    NoRoute {
+        /// The disc's radius.
+        radius: f64,
+    },
+}
+
+/// A circle of the tangent graph.
+#[derive(Clone, Copy, Debug)]
+struct Circle {
+    center: [f64; 2],
+    radius: f64,
+    /// Polygon vertex circles: (obstacle, vertex), for the cheap tangency test.
+    vertex: Option<(usize, usize)>,
+}
+
+/// The shortest route for the centre of a disc of radius `rho` from `from` to `to` among
+/// the obstacles, keeping at least `rho − slack` from every one.
+pub fn plan_route(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], rho: f64, slack: f64) -> Result<Route, RouteError> {
+    let keep = rho - slack;
+    for (end, at) in [("start", from), ("goal", to)] {
+        for (k, o) in obstacles.iter().enumerate() {
+            let d = o.signed_distance(&at);
+            if !(d >= keep) {
+                return Err(RouteError::EndBlocked {
+                    end,
+                    at,
+                    radius: rho,
+                    obstacle: k,
+                    distance: d,
+                });
+            }
+        }
+    }
+    let boxes: Vec<crate::geometry::Aabb<2>> = obstacles.iter().map(|o| o.aabb::<2>()).collect();
+    let segment_free = |a: [f64; 2], b: [f64; 2]| -> bool {
+        let seg = crate::geometry::Aabb::of_points(&[a, b]);
+        obstacles
+            .iter()
+            .zip(&boxes)
+            .all(|(o, bx)| bx.distance_2(&seg).sqrt() >= keep || o.segment_lower_bound(&a, &b) >= keep)
+    };
+    if segment_free(from, to) {
+        return Ok(Route::straight(from, to));
+    }
+    let mut circles = vec![
+        Circle {
+            center: from,
+            radius: 0.0,
+            vertex: None,
+        },
+        Circle {
+            center: to,
+            radius: 0.0,
+            vertex: None,
+        },
+    ];
+    for (k, o) in obstacles.iter().enumerate() {
+        match o.shape() {
+            Shape::Polygon(p) => {
+                for (v, &c) in p.vertices().iter().enumerate() {
+                    if p.is_convex_vertex(v) {
+                        circles.push(Circle {
+                            center: c,
+                            radius: rho,
+                            vertex: Some((k, v)),
+                        });
+                    }
+                }
+            }
+            Shape::Circle { center, radius } => circles.push(Circle {
+                center: *center,
+                radius: radius + rho,
+                vertex: None,
+            }),
+            _ => {}
+        }
+    }
+    // A tangent point on a vertex circle must lie outside the polygon's grown edges
+    // next to that vertex (else the route would cut into the grown polygon).
+    let tangent_ok = |c: &Circle, p: [f64; 2]| -> bool {
+        let Some((k, v)) = c.vertex else { return true };
+        let Shape::Polygon(poly) = obstacles[k].shape() else { return true };
+        let vs = poly.vertices();
+        let n = vs.len();
+        let (prev, next) = (vs[(v + n - 1) % n], vs[(v + 1) % n]);
+        point_segment_distance(p, prev, vs[v]) >= keep && point_segment_distance(p, vs[v], next) >= keep
+    };
+    // Nodes: (circle, angle, orientation ±1); start and goal are nodes 0 and 1.
+    let mut nodes: Vec<(usize, f64, f64)> = vec![(0, 0.0, 0.0), (1, 0.0, 0.0)];
+    let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(), Vec::new()];
+    let add_node = |nodes: &mut Vec<(usize, f64, f64)>, edges: &mut Vec<Vec<(usize, f64)>>, c: usize, angle: f64, o: f64| -> usize {
+        if c < 2 {
+            return c;
+        }
+        nodes.push((c, angle, o));
+        edges.push(Vec::new());
+        nodes.len() - 1
+    };
+    let angle_of = |c: &Circle, p: [f64; 2]| (p[1] - c.center[1]).atan2(p[0] - c.center[0]);
+    let orientation = |c: &Circle, p: [f64; 2], dir: [f64; 2]| -> f64 {
+        // +1 when the centre lies to the left of the direction of travel (turning left).
+        let to_center = [c.center[0] - p[0], c.center[1] - p[1]];
+        (dir[0] * to_center[1] - dir[1] * to_center[0]).signum()
+    };
+    for i in 0..circles.len() {
+        for j in i + 1..circles.len() {
+            let (a, b) = (circles[i], circles[j]);
+            let d = [b.center[0] - a.center[0], b.center[1] - a.center[1]];
+            let dist = d[0].hypot(d[1]);
+            if !(dist > 0.0) {
+                continue;
+            }
+            let u = [d[0] / dist, d[1] / dist];
+            let perp = [-u[1], u[0]];
+            for s in [1.0, -1.0] {
+                let k = (a.radius - s * b.radius) / dist;
+                if !(k.abs() < 1.0) {
+                    continue;
+                }
+                let h = (1.0 - k * k).sqrt();
+                let sides: &[f64] = if a.radius == 0.0 && b.radius == 0.0 { &[1.0] } else { &[1.0, -1.0] };
+                for &e in sides {
+                    let nrm = [k * u[0] + e * h * perp[0], k * u[1] + e * h * perp[1]];
+                    let p = [a.center[0] + a.radius * nrm[0], a.center[1] + a.radius * nrm[1]];
+                    let q = [b.center[0] + s * b.radius * nrm[0], b.center[1] + s * b.radius * nrm[1]];
+                    if !(tangent_ok(&a, p) && tangent_ok(&b, q) && segment_free(p, q)) {
+                        continue;
+                    }
+                    let len = (q[0] - p[0]).hypot(q[1] - p[1]);
+                    let dir = [
+                        (q[0] - p[0]) / len.max(f64::MIN_POSITIVE),
+                        (q[1] - p[1]) / len.max(f64::MIN_POSITIVE),
+                    ];
+                    let (oa, ob) = (orientation(&a, p, dir), orientation(&b, q, dir));
+                    let na = add_node(&mut nodes, &mut edges, i, angle_of(&a, p), oa);
+                    let nb = add_node(&mut nodes, &mut edges, j, angle_of(&b, q), ob);
+                    edges[na].push((nb, len));
+                    // The reverse traversal turns the other way round both circles.
+                    let ra = add_node(&mut nodes, &mut edges, i, angle_of(&a, p), -oa);
+                    let rb = add_node(&mut nodes, &mut edges, j, angle_of(&b, q), -ob);
+                    edges[rb].push((ra, len));
+                }
+            }
+        }
+    }
+    // Arcs: along each circle, in each orientation, from a tangent point to the next.
+    let mut by_circle: std::collections::HashMap<(usize, i8), Vec<usize>> = std::collections::HashMap::new();
+    for (id, &(c, _, o)) in nodes.iter().enumerate().skip(2) {
+        by_circle.entry((c, o as i8)).or_default().push(id);
+    }
+    let arc_free = |c: &Circle, a0: f64, sweep: f64| -> bool {
+        let steps = ((sweep.abs() * c.radius / (0.25 * slack).max(1e-300)).ceil() as usize).clamp(8, 4096);
+        (0..=steps).all(|k| {
+            let a = a0 + sweep * k as f64 / steps as f64;
+            let p = [c.center[0] + c.radius * a.cos(), c.center[1] + c.radius * a.sin()];
+            obstacles.iter().zip(&boxes).all(|(o, bx)| {
+                bx.distance_2(&crate::geometry::Aabb::point(p)).sqrt() >= keep || o.signed_distance(&p) >= keep - 0.25 * slack
+            })
+        })
+    };
+    let mut arc_edges: Vec<(usize, usize, f64)> = Vec::new();
+    for ((c, o), mut ids) in by_circle {
+        let circle = circles[c];
+        ids.sort_by(|&x, &y| nodes[x].1.total_cmp(&nodes[y].1));
+        let m = ids.len();
+        for (pos, &id) in ids.iter().enumerate() {
+            // Counter-clockwise (o = +1) to the next angle up, clockwise to the next down.
+            let next = if o > 0 { ids[(pos + 1) % m] } else { ids[(pos + m - 1) % m] };
+            if next == id {
+                continue;
+            }
+            let (a0, a1) = (nodes[id].1, nodes[next].1);
+            let mut sweep = if o > 0 { a1 - a0 } else { a0 - a1 };
+            if sweep <= 0.0 {
+                sweep += 2.0 * std::f64::consts::PI;
+            }
+            let signed = if o > 0 { sweep } else { -sweep };
+            if arc_free(&circle, a0, signed) {
+                arc_edges.push((id, next, circle.radius * sweep));
+            }
+        }
+    }
+    for (a, b, w) in arc_edges {
+        edges[a].push((b, w));
+    }
+    // Dijkstra from node 0 to node 1.
+    #[derive(PartialEq)]
+    struct Item(f64, usize);
+    impl Eq for Item {}
+    impl PartialOrd for Item {
+        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(other))
+        }
+    }
+    impl Ord for Item {
+        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+            other.0.total_cmp(&self.0)
+        }
+    }
+    let mut dist = vec![f64::INFINITY; nodes.len()];
+    let mut prev = vec![usize::MAX; nodes.len()];
+    dist[0] = 0.0;
+    let mut heap = BinaryHeap::from([Item(0.0, 0)]);
+    while let Some(Item(d, v)) = heap.pop() {
+        if d > dist[v] {
+            continue;
+        }
+        if v == 1 {
+            break;
+        }
+        for &(w, len) in &edges[v] {
+            if d + len < dist[w] {
+                dist[w] = d + len;
+                prev[w] = v;
+                heap.push(Item(d + len, w));
+            }
+        }
+    }
+    if !dist[1].is_finite() {
+        return Err(RouteError::NoRoute { radius: rho });
+    }
+    let mut chain = vec![1];
+    while *chain.last().expect("not empty") != 0 {
+        chain.push(prev[*chain.last().expect("not empty")]);
+    }
+    chain.reverse();
+    let point_of = |id: usize| -> [f64; 2] {
+        let (c, a, _) = nodes[id];
+        let circle = circles[c];
+        [
+            circle.center[0] + circle.radius * a.cos(),
+            circle.center[1] + circle.radius * a.sin(),
+        ]
+    };
+    let mut pieces = Vec::new();
+    for w in chain.windows(2) {
+        let (x, y) = (w[0], w[1]);
+        let same_circle = x >= 2 && y >= 2 && nodes[x].0 == nodes[y].0;
+        if same_circle {
+            let (c, a0, o) = nodes[x];
+            let a1 = nodes[y].1;
+            let mut sweep = if o > 0.0 { a1 - a0 } else { a0 - a1 };
+            if sweep <= 0.0 {
+                sweep += 2.0 * std::f64::consts::PI;
+            }
+            let circle = circles[c];
+            // Consecutive arcs on one circle merge.
+            if let Some(RoutePiece::Arc { center, sweep: s, .. }) = pieces.last_mut() {
+                if *center == circle.center && s.signum() == o {
+                    *s += o * sweep;
+                    continue;
+                }
+            }
+            pieces.push(RoutePiece::Arc {
+                center: circle.center,
+                radius: circle.radius,
+                start: a0,
+                sweep: o * sweep,
+            });
+        } else {
+            let (p, q) = (point_of(x), point_of(y));
+            if p != q {
+                pieces.push(RoutePiece::Line { from: p, to: q });
+            }
+        }
+    }
+    Ok(Route { pieces })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Obstacle {
+        Obstacle::polygon(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1]]).expect("a square")
+    }
+
+    #[test]
+    fn around_a_disc_the_route_is_the_closed_form() {
+        // From (−5, 0) to (5, 0) round a disc of radius 1 at the origin, for a disc of
+        // radius 1: the grown disc has radius 2; the shortest path is two tangents of
+        // length √(25 − 4) and the arc between them.
+        let o = [Obstacle::circle([0.0, 0.0], 1.0).expect("a disc")];
+        let route = plan_route([-5.0, 0.0], [5.0, 0.0], &o, 1.0, 1e-6).expect("a route");
+        let tangent = (25.0f64 - 4.0).sqrt();
+        let half_arc = std::f64::consts::FRAC_PI_2 - (2.0f64 / 5.0).acos();
+        let expected = 2.0 * tangent + 2.0 * 2.0 * half_arc;
+        assert!((route.length() - expected).abs() < 1e-9, "{} against {expected}", route.length());
+        // C¹: d/dσ is continuous across the pieces.
+        for &s in &route.knots() {
+            let (a, b) = (route.at(s - 1e-9).1, route.at(s + 1e-9).1);
+            assert!((a[0] - b[0]).hypot(a[1] - b[1]) < 1e-5 * route.length(), "a kink at σ = {s}");
+        }
+        // Every point keeps the disc's radius from the obstacle.
+        for k in 0..=1000 {
+            let (p, _) = route.at(k as f64 / 1000.0);
+            assert!(o[0].signed_distance(&p) >= 1.0 - 1e-9, "too close at {p:?}");
+        }
+    }
+
+    #[test]
+    fn a_free_straight_line_is_kept_and_blocked_passages_are_refused() {
+        let wall = [square(4.0, -10.0, 5.0, 10.0)];
+        let route = plan_route([0.0, 0.0], [3.0, 0.0], &wall, 0.5, 1e-6).expect("a route");
+        assert_eq!(route, Route::straight([0.0, 0.0], [3.0, 0.0]), "nothing in the way");
+        // A room with a door of width 2 in its right wall: a disc of radius 0.9 leaves
+        // through it, one of 1.1 cannot leave at all.
+        let room = [
+            square(-11.0, -11.0, 11.0, -10.0),
+            square(-11.0, 10.0, 11.0, 11.0),
+            square(-11.0, -10.0, -10.0, 10.0),
+            square(10.0, 1.0, 11.0, 10.0),
+            square(10.0, -10.0, 11.0, -1.0),
+        ];
+        let route = plan_route([0.0, 3.0], [15.0, 3.0], &room, 0.9, 1e-6).expect("through the door");
+        assert!(
+            route.length() > 15.0 && route.length() < 16.5,
+            "it dips to the door: {}",
+            route.length()
+        );
+        for k in 0..=2000 {
+            let (p, _) = route.at(k as f64 / 2000.0);
+            for o in &room {
+                assert!(o.signed_distance(&p) >= 0.9 - 1e-6, "too close at {p:?}");
+            }
+        }
+        assert_eq!(
+            plan_route([0.0, 3.0], [15.0, 3.0], &room, 1.1, 1e-6),
+            Err(RouteError::NoRoute { radius: 1.1 }),
+            "too wide for the door"
+        );
+        assert!(matches!(
+            plan_route([0.0, 0.0], [9.0, 0.0], &wall, 4.5, 1e-6),
+            Err(RouteError::EndBlocked { end: "start", .. })
+        ));
+    }
+
+    #[test]
+    fn a_detour_keeps_the_path_at_its_knots_and_adds_the_route() {
+        // Two agents side by side, a straight group path from x = 0 to x = 10.
+        let path = crate::path::HermitePath::try_new(
+            vec![0.0, 0.5, 1.0],
+            2,
+            vec![[0.0, 0.0], [0.0, 1.0], [5.0, 0.0], [5.0, 1.0], [10.0, 0.0], [10.0, 1.0]],
+            vec![[10.0, 0.0]; 6],
+        )
+        .expect("a valid path");
+        let o = [Obstacle::circle([5.0, 0.5], 1.0).expect("a disc")];
+        let route = plan_route([0.0, 0.5], [10.0, 0.5], &o, 1.0, 1e-6).expect("a route");
+        let detour = Detour {
+            route: route.clone(),
+            path_knots: path.knots().to_vec(),
+        };
+        let moved = detour.apply_to_path(&path);
+        use crate::path::GroupPath;
+        for k in 0..=100 {
+            let s = k as f64 / 100.0;
+            let (c, _) = route.at(s);
+            // The two agents stay 0.5 either side of the route's point (to the Hermite
+            // cubics' accuracy on the arcs).
+            for (j, dy) in [(0, -0.5), (1, 0.5)] {
+                let p = moved.position(j, s);
+                assert!(
+                    (p[0] - c[0]).abs() < 1e-4 && (p[1] - (c[1] + dy)).abs() < 1e-4,
+                    "agent {j} at σ = {s}: {p:?} against {c:?}"
+                );
+            }
+        }
+        assert_eq!(moved.positions()[0], [0.0, 0.0], "the start is kept");
+    }
+}
