@@ -252,6 +252,7 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         report: &report,
         agreement: agreement.map(|a| agreement_text(&a)),
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
+        obstacles: &scenario.obstacles,
     };
     finished.finish(
         || print_continuum_summary(scenario, setup, &planned, planning_seconds),
@@ -299,9 +300,10 @@ pub(crate) fn run_plan_lines<const D: usize>(
         report: &report,
         agreement: agreement.map(|a| agreement_text(&a)),
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
+        obstacles: &scenario.obstacles,
     };
     finished.finish(
-        || print_lines_summary(scenario, &planned, D, planning_seconds),
+        || print_lines_summary(scenario, &planned, D, planning_seconds, file.lines.route.as_ref()),
         &planned.path,
         &law,
         &goal,
@@ -319,6 +321,7 @@ struct Finished<'a> {
     report: &'a formshift::verify::Report,
     agreement: Option<String>,
     plan: Vec<u8>,
+    obstacles: &'a [formshift::geometry::Obstacle],
 }
 
 impl Finished<'_> {
@@ -369,7 +372,7 @@ impl Finished<'_> {
             };
             files.push((
                 path,
-                render::svg(&title, &render::TopView(motion), goal, radius, Some(law)).into_bytes(),
+                render::svg_among(&title, &render::TopView(motion), goal, radius, Some(law), self.obstacles).into_bytes(),
             ));
         }
         write_all(files)

@@ -106,11 +106,8 @@ impl Canvas {
 /// Renders trajectories (sampled along the path) with start (○) and goal (■) marks.
 /// With a time law, small dots mark every agent's position at equal time steps, so the
 /// picture shows where agents move fast (sparse dots) and slow (dense).
-pub fn svg(title: &str, path: &impl GroupPath<2>, goal: &[[f64; 2]], radius: f64, law: Option<&TimeLaw>) -> String {
-    svg_among(title, path, goal, radius, law, &[])
-}
-
-/// [`svg`] with the stationary obstacles drawn under the paths (seen from above in 3-D).
+///
+/// The stationary obstacles are drawn under the paths (seen from above in 3-D).
 pub fn svg_among(
     title: &str,
     path: &impl GroupPath<2>,

@@ -41,7 +41,13 @@ pub(crate) fn print_families(families: &[formshift::pipeline::FamilyFigures], li
 
 /// The straight-line planner's summary: the assignment, the CAPT condition and the
 /// exact closest approach.
-pub(crate) fn print_lines_summary<const D: usize>(scenario: &LinesScenario, planned: &LinesPlan<D>, dimension: usize, seconds: f64) {
+pub(crate) fn print_lines_summary<const D: usize>(
+    scenario: &LinesScenario,
+    planned: &LinesPlan<D>,
+    dimension: usize,
+    seconds: f64,
+    route: Option<&formshift::route::RouteReport>,
+) {
     let n = planned.goal_of.len();
     println!(
         "formshift plan: {} ({}, straight lines, {dimension}-D, {:.3} s to plan)",
@@ -56,7 +62,33 @@ pub(crate) fn print_lines_summary<const D: usize>(scenario: &LinesScenario, plan
         ),
         Assignment::Labelled => println!("  assignment: labelled (agent i to goal i; Σ‖start − goal‖² = {:.6})", planned.cost),
     }
-    println!("  total path length {:.6} (every agent on its straight line)", planned.length);
+    match route {
+        Some(r) if r.route_length > r.straight_length => println!(
+            "  {} obstacles, clearance {}: the disc about the group's centroid (radius {:.6} with the agents' size and the clearance) travels round them: route {:.6} long through {} turning points, the straight line {:.6}; every agent adds it to its own line",
+            scenario.obstacles.len(),
+            short(scenario.clearance),
+            Num(r.disc_radius),
+            Num(r.route_length),
+            r.waypoints.len().saturating_sub(2),
+            Num(r.straight_length)
+        ),
+        Some(r) => println!(
+            "  {} obstacles, clearance {}: the disc about the group's centroid (radius {:.6}) passes them on the straight line",
+            scenario.obstacles.len(),
+            short(scenario.clearance),
+            Num(r.disc_radius)
+        ),
+        None => {}
+    }
+    let frame = if route.is_some_and(|r| r.route_length > r.straight_length) {
+        " in the group's moving frame"
+    } else {
+        ""
+    };
+    println!(
+        "  total path length {:.6} (every agent on its straight line{frame})",
+        planned.length
+    );
     let c = &planned.capt;
     if scenario.radius > 0.0 || c.holds {
         let verdict = if c.holds {
@@ -281,29 +313,31 @@ pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &Homotopy
         count(n, "agent"),
         seconds
     );
-    if let Some(o) = &planned.obstacles {
+    if let Some(d) = &planned.disc {
         println!(
-            "  obstacles: {} (clearance {}); the group's bounding disc about its frame: tight radius {:.6} (certified; {:.6} attained){}",
-            scenario.obstacles.len(),
-            short(scenario.clearance),
-            Num(o.tight_radius),
-            Num(o.tight_radius_attained),
-            o.fujiwara_radius
-                .map_or(String::new(), |f| format!(", the text's Fujiwara bound {:.6}", Num(f)))
+            "  bounding disc about the group's frame: tight radius {:.6} (certified; {:.6} attained){}",
+            Num(d.tight_radius),
+            Num(d.tight_radius_attained),
+            d.fujiwara_radius
+                .map_or(String::new(), |f| format!("; the text's Fujiwara bound {:.6}", Num(f)))
         );
-        if planned.detour.is_some() {
-            println!(
-                "  the disc (radius {:.6} with the agents' size and the clearance) travels round the obstacles: route {:.6} long through {} turning points, the straight line {:.6}",
-                Num(o.disc_radius),
-                Num(o.route_length),
-                o.waypoints.len().saturating_sub(2),
-                Num(o.straight_length)
+        if let Some(r) = &d.route {
+            let size = format!(
+                "{} obstacles, clearance {}: the disc (radius {:.6} with the agents' size and the clearance)",
+                scenario.obstacles.len(),
+                short(scenario.clearance),
+                Num(r.disc_radius)
             );
-        } else {
-            println!(
-                "  the disc (radius {:.6} with the agents' size and the clearance) passes every obstacle on the straight line",
-                Num(o.disc_radius)
-            );
+            if planned.detour.is_some() {
+                println!(
+                    "  {size} travels round them: route {:.6} long through {} turning points, the straight line {:.6}",
+                    Num(r.route_length),
+                    r.waypoints.len().saturating_sub(2),
+                    Num(r.straight_length)
+                );
+            } else {
+                println!("  {size} passes them on the straight line");
+            }
         }
     }
     if let Some(chain) = &planned.chain {

@@ -90,13 +90,23 @@ circle = { center = [5.0, 5.0], radius = 1.0 }
 
 #[test]
 fn a_plan_through_an_obstacle_is_refused_with_the_figures() {
+    // In 3-D the lines are not routed: a ball in the way refuses them.
     let dir = scratch("obstacles", "through");
-    let wall = "[[obstacles]]\ncircle = { center = [20.0, 20.0], radius = 1.0 }\n[[obstacles]]\npolygon = [[5.0, -3.0], [6.0, -3.0], [6.0, 0.5], [5.0, 0.5]]\n";
-    let scenario = write(&dir, "wall.toml", &format!("{LINES}{wall}"));
+    let spatial = r#"method = "lines"
+duration = 5.0
+[agents]
+radius = 0.2
+start = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+goal = [[0.0, 0.0, 10.0], [1.0, 0.0, 10.0]]
+[[obstacles]]
+box = { min = [20.0, 20.0, 20.0], max = [21.0, 21.0, 21.0] }
+[[obstacles]]
+sphere = { center = [0.0, 0.0, 5.0], radius = 1.0 }
+"#;
+    let scenario = write(&dir, "ball.toml", spatial);
     let out = dir.join("plan.json");
     let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out));
     assert_eq!(code, 1, "{stdout}{err}");
-    // Agent 0 runs along y = 0 through the wall [5, 6] × [−3, 0.5].
     assert!(
         err.contains("certified obstacle clearance") && err.contains("obstacles[1]") && err.contains("enters the obstacle"),
         "{err}"
@@ -106,16 +116,41 @@ fn a_plan_through_an_obstacle_is_refused_with_the_figures() {
 }
 
 #[test]
+fn straight_lines_travel_round_a_wall_and_every_agent_rebuilds_its_line() {
+    let dir = scratch("obstacles", "lines-round");
+    // Agents 0 and 1 would run along y = 0 through the wall [5, 6] × [−3, 0.5].
+    let wall = "[planning]\nclearance = 0.1\n[[obstacles]]\npolygon = [[5.0, -3.0], [6.0, -3.0], [6.0, 0.5], [5.0, 0.5]]\n";
+    let scenario = write(&dir, "wall.toml", &format!("{LINES}{wall}"));
+    let (plan, csv) = (dir.join("plan.json"), dir.join("traj.csv"));
+    let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan).arg("--csv").arg(&csv));
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(
+        stdout.contains("travels round them") && stdout.contains("required 0.1: ok"),
+        "{stdout}"
+    );
+    // The lines' guarantee stands: the shared translation moves no agent closer to another.
+    assert!(stdout.contains("min separation   1.000000"), "{stdout}");
+    for k in 0..4 {
+        common::assert_agent_rebuilds(&plan, &csv, &dir, k);
+    }
+    let (code, stdout, err) = run(bin().arg("verify").arg(&plan).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 0, "{stdout}{err}");
+}
+
+#[test]
 fn obstacles_beside_the_lines_are_cleared_and_the_verifier_checks_any_trajectory() {
     let dir = scratch("obstacles", "beside");
-    // The wall ends at y = −0.5: agent 0 (y = 0, radius 0.2) passes 0.3 above it.
-    let wall = "[planning]\nclearance = 0.25\n[[obstacles]]\npolygon = [[5.0, -3.0], [6.0, -3.0], [6.0, -0.5], [5.0, -0.5]]\n";
+    // The wall ends at y = −1: agent 0 (y = 0, radius 0.2) passes 0.8 above it, and the
+    // group's disc (radius 0.707 + 0.2 + 0.25 about y = 0.5) passes it too.
+    let wall = "[planning]\nclearance = 0.25\n[[obstacles]]\npolygon = [[5.0, -3.0], [6.0, -3.0], [6.0, -1.0], [5.0, -1.0]]\n";
     let scenario = write(&dir, "beside.toml", &format!("{LINES}{wall}"));
     let (plan, csv) = (dir.join("plan.json"), dir.join("traj.csv"));
     let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan).arg("--csv").arg(&csv));
     assert_eq!(code, 0, "{stdout}{err}");
     assert!(
-        stdout.contains("obstacle clearance 0.300000 (certified ≥ 0.300000)") && stdout.contains("agent 0 and obstacles[0]"),
+        stdout.contains("passes them on the straight line")
+            && stdout.contains("obstacle clearance 0.800000 (certified ≥ 0.800000)")
+            && stdout.contains("agent 0 and obstacles[0]"),
         "{stdout}"
     );
     // The trajectory file against the same scenario: the same clearance, from samples.
@@ -127,11 +162,11 @@ fn obstacles_beside_the_lines_are_cleared_and_the_verifier_checks_any_trajectory
         .args(["--radius", "0.2"]));
     assert_eq!(code, 0, "{stdout}{err}");
     assert!(
-        stdout.contains("obstacle clearance 0.300000") && stdout.contains("PASS"),
+        stdout.contains("obstacle clearance 0.800000") && stdout.contains("PASS"),
         "{stdout}"
     );
     // A stricter clearance fails the same file, with the reason.
-    let strict = write(&dir, "strict.toml", &format!("{LINES}{}", wall.replace("0.25", "0.35")));
+    let strict = write(&dir, "strict.toml", &format!("{LINES}{}", wall.replace("0.25", "0.85")));
     let (code, stdout, err) = run(bin()
         .arg("verify")
         .arg(&csv)
@@ -139,7 +174,7 @@ fn obstacles_beside_the_lines_are_cleared_and_the_verifier_checks_any_trajectory
         .arg(&strict)
         .args(["--radius", "0.2"]));
     assert_eq!(code, 1, "{stdout}{err}");
-    assert!(err.contains("below planning.clearance = 0.35"), "{err}");
+    assert!(err.contains("below planning.clearance = 0.85"), "{err}");
 }
 
 #[test]
@@ -157,10 +192,7 @@ fn the_homotopy_group_travels_round_the_obstacles_and_every_agent_rebuilds_its_p
         .arg("--svg")
         .arg(&svg));
     assert_eq!(code, 0, "{out}{err}");
-    assert!(
-        out.contains("travels round the obstacles") && out.contains("Fujiwara bound"),
-        "{out}"
-    );
+    assert!(out.contains("travels round them") && out.contains("Fujiwara bound"), "{out}");
     assert!(
         out.contains("obstacle clearance") && out.contains("required 0.5: ok") && out.contains("PASS"),
         "{out}"
@@ -225,4 +257,20 @@ polygon = [[10.0, -10.0], [11.0, -10.0], [11.0, -1.0], [10.0, -1.0]]
         .expect("the widest disc is given");
     assert!((0.995..=1.0).contains(&widest), "{widest}");
     assert!(!out.exists(), "no plan file");
+}
+
+#[test]
+fn the_texts_eight_agents_report_the_fujiwara_bound_beside_the_tight_disc() {
+    // Sec. III.C.1: Fujiwara's bound gives 26.32; the roots never leave a disc of about 14
+    // (the goal square's corners are 10√2 = 14.142 from its centre).
+    let (code, out, err) = run(bin().arg("plan").arg(common::example("eight-agents-bounding-disc.toml")));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("the text's Fujiwara bound 26.32148"), "{out}");
+    let tight: f64 = out
+        .split("tight radius ")
+        .nth(1)
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("the tight radius is printed");
+    assert!((tight - 200f64.sqrt()).abs() < 1e-5, "{tight}");
 }

@@ -67,6 +67,9 @@ pub enum PipelineError {
     /// The straight-line planner refused (two agents would come too close).
     #[error(transparent)]
     Lines(#[from] LinesError),
+    /// The group has no route among the obstacles.
+    #[error(transparent)]
+    Route(#[from] crate::route::NoGroupRoute),
     /// The plan file would not pass its own checks (a planner's figures out of range).
     #[error("the plan file would not be consistent: {0}")]
     PlanFile(#[from] PlanError),
@@ -243,7 +246,41 @@ pub fn plan_lines<const D: usize>(
 ) -> Result<LinesOutcome<D>, PipelineError> {
     progress(Stage::Planning);
     let started = std::time::Instant::now();
-    let planned = lines::plan(start, goal, scenario.radius, scenario.assignment)?;
+    let mut planned = lines::plan(start, goal, scenario.radius, scenario.assignment)?;
+    // In the plane the group's lines can travel round obstacles as one disc: a common
+    // translation moves no agent closer to another, so the lines' guarantees stand.
+    let mut detour = None;
+    let mut route = None;
+    if D == 2 && !scenario.obstacles.is_empty() {
+        let centroid = |p: &[Point<D>]| -> [f64; 2] {
+            let n = p.len() as f64;
+            [p.iter().map(|x| x[0]).sum::<f64>() / n, p.iter().map(|x| x[1]).sum::<f64>() / n]
+        };
+        let ends: Vec<Point<D>> = planned.goal_of.iter().map(|&g| goal[g]).collect();
+        let (from, to) = (centroid(start), centroid(&ends));
+        let planar = crate::path::HermitePath::<2>::try_new(
+            planned.path.knots().to_vec(),
+            planned.path.agents(),
+            planned.path.positions().iter().map(|p| [p[0], p[1]]).collect(),
+            planned.path.derivatives().iter().map(|p| [p[0], p[1]]).collect(),
+        )
+        .expect("the same path in the plane");
+        let (tight, _) = crate::route::tight_radius(&planar, from, to);
+        let routed = crate::route::route_group(
+            &planar,
+            from,
+            to,
+            &scenario.obstacles,
+            scenario.radius + scenario.clearance,
+            tight,
+            None,
+        )?;
+        if let Some(d) = &routed.detour {
+            planned.path = d.apply_in(&planned.path).expect("a planar path");
+        }
+        detour = routed.detour;
+        route = Some(routed.report);
+    }
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
     progress(Stage::Verifying);
@@ -272,7 +309,9 @@ pub fn plan_lines<const D: usize>(
             length: planned.length,
             capt: planned.capt,
             closest: planned.closest,
+            route,
         },
+        detour,
         timing: timing.clone(),
         summary: report.clone(),
     })?;
@@ -343,9 +382,10 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         PathFamily::Auto => choose_family(scenario, &options, progress)?,
         _ => (homotopy::plan(&scenario.start, &scenario.goal, &options)?, Vec::new(), None),
     };
-    if !scenario.obstacles.is_empty() {
-        // The deformation is planned apart from the obstacles; its bounding disc then
-        // travels among them and the group follows (its law is found again).
+    // The deformation is planned apart from the obstacles; its bounding disc then
+    // travels among them and the group follows (its law is found again).
+    let had_obstacles = !scenario.obstacles.is_empty();
+    {
         homotopy::obstacles::route_around(
             &mut planned,
             &scenario.start,
@@ -355,7 +395,9 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
             scenario.radius,
             scenario.clearance,
         )?;
-        law = None;
+        if had_obstacles {
+            law = None;
+        }
     }
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = match law {
@@ -577,7 +619,7 @@ fn homotopy_plan_parts(
         }),
         waypoints: planned.chain.clone(),
         detour: planned.detour.clone(),
-        obstacles: planned.obstacles.clone(),
+        disc: planned.disc.clone(),
         path: planned.path.clone(),
         timing,
         summary,

@@ -17,6 +17,7 @@
 
 use crate::geometry::obstacle::point_segment_distance;
 use crate::geometry::{Obstacle, Shape};
+use crate::path::HermitePath;
 use serde::{Deserialize, Serialize};
 use std::collections::BinaryHeap;
 
@@ -324,6 +325,19 @@ impl Detour {
         crate::path::HermitePath::try_new(knots, n, positions, derivatives)
             .expect("a detoured path keeps increasing knots and finite values")
     }
+
+    /// [`Detour::apply_to_path`] for a path in D dimensions: `None` unless D is 2.
+    pub fn apply_in<const D: usize>(&self, path: &HermitePath<D>) -> Option<HermitePath<D>> {
+        if D != 2 {
+            return None;
+        }
+        let (knots, n, p, d) = path.clone().into_parts();
+        let two = |v: Vec<[f64; D]>| -> Vec<[f64; 2]> { v.into_iter().map(|x| [x[0], x[1]]).collect() };
+        let planar = HermitePath::<2>::try_new(knots, n, two(p), two(d)).ok()?;
+        let (knots, n, p, d) = self.apply_to_path(&planar).into_parts();
+        let back = |v: Vec<[f64; 2]>| -> Vec<[f64; D]> { v.into_iter().map(|x| std::array::from_fn(|i| x[i])).collect() };
+        HermitePath::try_new(knots, n, back(p), back(d)).ok()
+    }
 }
 
 /// Why no route was found.
@@ -613,6 +627,153 @@ pub fn plan_route(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], rho: f64
         }
     }
     Ok(Route { pieces })
+}
+
+/// The travelling disc's route among the obstacles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RouteReport {
+    /// The disc that travels: the tight radius plus the agent radius, the clearance
+    /// and a small slack for the Hermite cubics on the route's arcs.
+    pub disc_radius: f64,
+    /// Length of the frame's route.
+    pub route_length: f64,
+    /// Length of the straight line between the frame's ends.
+    pub straight_length: f64,
+    /// The route's turning points, its ends included.
+    pub waypoints: Vec<[f64; 2]>,
+}
+
+/// A group's route: the report, and the detour when the route is not the straight line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroupRoute {
+    /// Figures.
+    pub report: RouteReport,
+    /// The detour of the group path (`None`: the straight line is clear).
+    pub detour: Option<Detour>,
+}
+
+/// The group has no route among the obstacles.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{reason}. The group's disc has radius {disc:.6} (its tight radius {tight:.6} plus the agent radius and the clearance{}); the widest disc with a route has radius {widest:.6}", fujiwara.map_or(String::new(), |f| format!("; the text's Fujiwara bound would be {f:.6}")))]
+pub struct NoGroupRoute {
+    /// Why the route planner found none.
+    pub reason: RouteError,
+    /// The disc's radius.
+    pub disc: f64,
+    /// The group's tight radius about its frame.
+    pub tight: f64,
+    /// The text's Fujiwara radius, for the homotopy method.
+    pub fujiwara: Option<f64>,
+    /// The widest disc that has a route.
+    pub widest: f64,
+}
+
+/// Routes a planar group path whose frame moves straight from `from` to `to` (in σ),
+/// holding every agent within `tight` of it: the disc of radius tight + `keep` (the
+/// agents' radius and clearance) plus a small slack travels among the obstacles.
+pub fn route_group(
+    path: &crate::path::HermitePath<2>,
+    from: [f64; 2],
+    to: [f64; 2],
+    obstacles: &[Obstacle],
+    keep: f64,
+    tight: f64,
+    fujiwara: Option<f64>,
+) -> Result<GroupRoute, NoGroupRoute> {
+    let base = tight + keep;
+    // Room for the Hermite cubics on the arcs (2·10⁻⁷ of the radius) and the
+    // verifier's accuracy, many times over.
+    let slack = 1e-4 * base.max(1e-300);
+    let disc = base + slack;
+    let route = plan_route(from, to, obstacles, disc, 0.5 * slack).map_err(|reason| NoGroupRoute {
+        reason,
+        disc,
+        tight,
+        fujiwara,
+        widest: widest_passing(from, to, obstacles, slack, disc),
+    })?;
+    let straight = Route::straight(from, to);
+    let report = RouteReport {
+        disc_radius: disc,
+        route_length: route.length(),
+        straight_length: straight.length(),
+        waypoints: route.waypoints(),
+    };
+    let detour = (route != straight).then(|| Detour {
+        route,
+        path_knots: path.knots().to_vec(),
+    });
+    Ok(GroupRoute { report, detour })
+}
+
+/// The widest disc that has a route (bisection to 0.1% of `disc`), for the refusal.
+fn widest_passing(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], slack: f64, disc: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, disc);
+    if plan_route(from, to, obstacles, slack, 0.5 * slack).is_err() {
+        return 0.0;
+    }
+    while hi - lo > 1e-3 * disc {
+        let mid = 0.5 * (lo + hi);
+        if plan_route(from, to, obstacles, mid.max(slack), 0.5 * slack).is_ok() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// Certified largest distance of an agent from the line from `from` to `to` (in σ)
+/// over the path, and the largest distance actually attained.
+pub fn tight_radius(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2]) -> (f64, f64) {
+    let n = path.agents();
+    let knots = path.knots();
+    let line = |s: f64| [from[0] + s * (to[0] - from[0]), from[1] + s * (to[1] - from[1])];
+    let mut attained: f64 = 0.0;
+    for (i, &s) in knots.iter().enumerate() {
+        let c = line(s);
+        for j in 0..n {
+            let p = path.positions()[i * n + j];
+            attained = attained.max((p[0] - c[0]).hypot(p[1] - c[1]));
+        }
+    }
+    let tol = 1e-9 * attained.max(1e-300);
+    let mut bound = attained;
+    for seg in 0..path.segment_count() {
+        let (s0, s1) = (knots[seg], knots[seg + 1]);
+        let (c0, c1) = (line(s0), line(s1));
+        for j in 0..n {
+            let cp = path.control_points(seg, j);
+            // The line is a cubic too: its control points are at thirds.
+            let rel: [[f64; 2]; 4] = std::array::from_fn(|k| {
+                let f = k as f64 / 3.0;
+                [cp[k][0] - (c0[0] + f * (c1[0] - c0[0])), cp[k][1] - (c0[1] + f * (c1[1] - c0[1]))]
+            });
+            let mut stack = vec![(rel, 0u32)];
+            while let Some((piece, depth)) = stack.pop() {
+                let upper = piece.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
+                let mid = crate::path::bezier_point(&piece, 0.5);
+                attained = attained.max(mid[0].hypot(mid[1]));
+                if upper <= attained + tol || depth >= 40 {
+                    bound = bound.max(upper);
+                    continue;
+                }
+                let (l, r) = split(&piece);
+                stack.push((l, depth + 1));
+                stack.push((r, depth + 1));
+            }
+        }
+    }
+    (bound.max(attained), attained)
+}
+
+fn split(cp: &[[f64; 2]; 4]) -> ([[f64; 2]; 4], [[f64; 2]; 4]) {
+    let mid = |p: [f64; 2], q: [f64; 2]| [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+    let (p01, p12, p23) = (mid(cp[0], cp[1]), mid(cp[1], cp[2]), mid(cp[2], cp[3]));
+    let (p012, p123) = (mid(p01, p12), mid(p12, p23));
+    let m = mid(p012, p123);
+    ([cp[0], p01, p012, m], [m, p123, p23, cp[3]])
 }
 
 #[cfg(test)]

@@ -274,8 +274,8 @@ pub struct HomotopyPlan {
     /// The group's route among obstacles, when it is not the straight line
     /// ([`obstacles::route_around`]); `path` follows it.
     pub detour: Option<crate::route::Detour>,
-    /// The bounding disc and its route, when there are obstacles.
-    pub obstacles: Option<obstacles::ObstacleReport>,
+    /// The bounding disc about the group's frame (and, with obstacles, its route).
+    pub disc: Option<obstacles::BoundingDisc>,
 }
 
 /// Why no plan came out.
@@ -283,19 +283,8 @@ pub struct HomotopyPlan {
 #[non_exhaustive]
 pub enum HomotopyError {
     /// The group's bounding disc has no route among the obstacles.
-    #[error("{}", obstacles::describe(.reason, *.disc, *.tight, *.fujiwara, *.widest))]
-    Obstacles {
-        /// Why the route planner found none.
-        reason: crate::route::RouteError,
-        /// The disc's radius.
-        disc: f64,
-        /// The deformation's tight radius.
-        tight: f64,
-        /// The text's Fujiwara radius.
-        fujiwara: Option<f64>,
-        /// The widest disc that has a route.
-        widest: f64,
-    },
+    #[error(transparent)]
+    Obstacles(#[from] crate::route::NoGroupRoute),
     /// The requested path meets the discriminant variety.
     #[error("the path with γ = {gamma:?} meets the discriminant variety: {}", describe_crossings(.crossings))]
     Crosses {
@@ -491,7 +480,7 @@ fn chain_into_plan(
         chain: Some(chain.shared),
         potential,
         detour: None,
-        obstacles: None,
+        disc: None,
     })
 }
 
@@ -615,7 +604,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
         chain: None,
         potential: None,
         detour: None,
-        obstacles: None,
+        disc: None,
     })
 }
 

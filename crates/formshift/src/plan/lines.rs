@@ -23,6 +23,10 @@ pub struct LinesSection {
     pub capt: CaptCondition,
     /// The planner's exact closest approach (`None` for one agent).
     pub closest: Option<LinesClosest>,
+    /// With obstacles in the plane: the disc about the group's centroid that holds every
+    /// agent, and its route among them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub route: Option<crate::route::RouteReport>,
 }
 
 /// The parts of a straight-line plan file, unchecked: [`LinesPlanFile::try_new`]
@@ -52,6 +56,10 @@ pub struct LinesPlanParts {
     pub goal_of: Vec<usize>,
     /// The assignment and the planner's figures.
     pub lines: LinesSection,
+    /// The group's route among obstacles (2-D): every agent adds it to its own line
+    /// (absent: the lines are straight).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detour: Option<crate::route::Detour>,
     /// The time-optimal law's figures, when `[limits]` were given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timing: Option<crate::timing::optimal::TimingReport>,
@@ -130,6 +138,12 @@ impl LinesPlanFile {
                 ));
             }
         }
+        if let Some(d) = &parts.detour {
+            d.check().map_err(|m| bad("detour", m))?;
+            if parts.dimension != 2 || d.path_knots != [0.0, 1.0] {
+                return Err(bad("detour", "routes a planar plan whose lines run from s = 0 to s = 1".into()));
+            }
+        }
         Ok(LinesPlanFile(parts))
     }
 
@@ -153,7 +167,15 @@ impl LinesPlanFile {
         let start = self.start_points::<D>()?;
         let goal = self.goal_points::<D>()?;
         let ends: Vec<Point<D>> = self.goal_of.iter().map(|&g| goal[g]).collect();
-        Some(line_path(&start, &ends))
+        self.detoured(line_path(&start, &ends))
+    }
+
+    /// Lines moved onto the plan's route, if it has one.
+    pub fn detoured<const D: usize>(&self, lines: HermitePath<D>) -> Option<HermitePath<D>> {
+        match &self.detour {
+            None => Some(lines),
+            Some(d) => d.apply_in(&lines),
+        }
     }
 }
 

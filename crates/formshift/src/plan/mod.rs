@@ -76,9 +76,9 @@ pub struct HomotopyPlanParts {
     /// the straight line between the frame's ends).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub detour: Option<crate::route::Detour>,
-    /// The bounding disc and its route, when the scenario has obstacles.
+    /// The bounding disc about the group's frame (and, with obstacles, its route).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub obstacles: Option<crate::homotopy::obstacles::ObstacleReport>,
+    pub disc: Option<crate::homotopy::obstacles::BoundingDisc>,
     /// Every agent's path in s.
     pub path: HermitePath<2>,
     /// The time-optimal law's figures, when `[limits]` were given.

@@ -408,8 +408,11 @@ impl AnyPlan {
                     index,
                     message: e.to_string(),
                 })?;
+                // Its own line moved onto the shared route, as the group's.
+                let path = plan.detoured(path).ok_or(dimension.clone())?;
                 let group = plan.path::<D>().ok_or(dimension)?;
-                let deviation = [0.0, 0.5, 1.0]
+                let deviation = path
+                    .knots()
                     .iter()
                     .map(|&s| {
                         let (p, q) = (path.position(0, s), group.position(index, s));
