@@ -129,3 +129,46 @@ pub fn random_hermite_path(n: usize, knots: usize, seed: u64) -> formshift::path
     )
     .expect("a valid path: finite points, knots from 0 to 1")
 }
+
+/// A scenario of 9 agents (a 3 × 3 grid at the origin to a circle at (60, 0)) through
+/// `polygons` regular polygons of `vertices` vertices each, scattered over
+/// [10, 50] × [−20, 20] (fixed seed), for `method` ("homotopy" with γ's family, or
+/// "lines"), in TOML.
+pub fn obstacle_field_scenario(method: &str, polygons: usize, vertices: usize, seed: u64) -> String {
+    let mut state = seed | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let point = |p: [f64; 2]| format!("[{}, {}]", p[0], p[1]);
+    let start: Vec<String> = (0..9)
+        .map(|k| point([2.0 * (k % 3) as f64 - 2.0, 2.0 * (k / 3) as f64 - 2.0]))
+        .collect();
+    let goal: Vec<String> = (0..9)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 9.0;
+            point([60.0 + 3.0 * a.cos(), 3.0 * a.sin()])
+        })
+        .collect();
+    let mut text = format!(
+        "method = \"{method}\"\nduration = 40.0\n[agents]\nradius = 0.2\nstart = [{}]\ngoal = [{}]\n",
+        start.join(", "),
+        goal.join(", ")
+    );
+    if method == "homotopy" {
+        text += "[homotopy]\npath = \"gamma\"\n";
+    }
+    for _ in 0..polygons {
+        let (cx, cy, size, turn) = (10.0 + 40.0 * next(), -20.0 + 40.0 * next(), 0.5 + next(), next());
+        let ring: Vec<String> = (0..vertices)
+            .map(|i| {
+                let a = std::f64::consts::TAU * (i as f64 + turn) / vertices as f64;
+                point([cx + size * a.cos(), cy + size * a.sin()])
+            })
+            .collect();
+        text += &format!("[[obstacles]]\npolygon = [{}]\n", ring.join(", "));
+    }
+    text
+}
