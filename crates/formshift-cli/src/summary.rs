@@ -321,6 +321,16 @@ pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &Homotopy
             d.fujiwara_radius
                 .map_or(String::new(), |f| format!("; the text's Fujiwara bound {:.6}", Num(f)))
         );
+        if let Some(t) = &d.travel {
+            println!("  {}", t.forced_by);
+            println!(
+                "  so the group gathers into a compact travel formation (a hexagonal lattice of spacing {:.6}, radius {:.6}) about the start's centroid (disc {:.6}), travels, and spreads into the goal about its centroid (disc {:.6})",
+                Num(t.spacing),
+                Num(t.radius),
+                Num(t.start_radius),
+                Num(t.goal_radius)
+            );
+        }
         if let Some(r) = &d.route {
             let size = format!(
                 "{} obstacles, clearance {}: the disc (radius {:.6} with the agents' size and the clearance)",

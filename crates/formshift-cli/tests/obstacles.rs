@@ -248,7 +248,12 @@ polygon = [[10.0, -10.0], [11.0, -10.0], [11.0, -1.0], [10.0, -1.0]]
     let out = dir.join("plan.json");
     let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out));
     assert_eq!(code, 1, "{stdout}{err}");
-    assert!(err.contains("no route for a disc of radius 3.12"), "{err}");
+    // Neither the whole deformation's disc nor the compact travel formation's passes.
+    assert!(
+        err.contains("The group's disc has radius 3.12")
+            && err.contains("gathered into a compact travel formation it needs a disc of radius"),
+        "{err}"
+    );
     // The door is 2 wide: the widest disc through it has radius 1 (to the bisection's 0.1%).
     let widest: f64 = err
         .split("the widest disc with a route has radius ")
@@ -273,4 +278,29 @@ fn the_texts_eight_agents_report_the_fujiwara_bound_beside_the_tight_disc() {
         .and_then(|v| v.parse().ok())
         .expect("the tight radius is printed");
     assert!((tight - 200f64.sqrt()).abs() < 1e-5, "{tight}");
+}
+
+#[test]
+fn a_group_too_wide_for_the_door_gathers_passes_and_spreads() {
+    let dir = scratch("obstacles", "door");
+    let (plan, csv) = (dir.join("plan.json"), dir.join("traj.csv"));
+    let scenario = common::example("obstacles-through-a-door.toml");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan).arg("--csv").arg(&csv));
+    assert_eq!(code, 0, "{out}{err}");
+    // The whole deformation's disc (radius 4.87) would go 800 units round the wall; the
+    // compact formation's (1.82) passes the door, 4 wide, on the straight line.
+    assert!(
+        out.contains("goes the long way round") && out.contains("gathers into a compact travel formation"),
+        "{out}"
+    );
+    assert!(
+        out.contains("route 34.000000 long") && out.contains("required 0.2: ok") && out.contains("PASS"),
+        "{out}"
+    );
+    // Every agent rebuilds its own path exactly: its root through the legs, then the route.
+    for k in [0, 2, 5] {
+        common::assert_agent_rebuilds(&plan, &csv, &dir, k);
+    }
+    let (code, out, err) = run(bin().arg("verify").arg(&plan).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 0, "{out}{err}");
 }

@@ -40,6 +40,11 @@ use crate::timing::optimal::{self, LawError, TimingReport};
 use crate::timing::TimeLaw;
 use crate::verify::{affine_motion_bounds, motion_bounds, verify, Report, Trajectories, VerifyOptions};
 
+/// A homotopy group whose disc's route is more than this times the straight line tries
+/// a compact travel formation through a straighter passage too, and takes it if its
+/// route is shorter by this factor again.
+pub const TRAVEL_DETOUR_RATIO: f64 = 1.25;
+
 /// What the pipeline is doing, for progress displays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
@@ -385,19 +390,76 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
     // The deformation is planned apart from the obstacles; its bounding disc then
     // travels among them and the group follows (its law is found again).
     let had_obstacles = !scenario.obstacles.is_empty();
-    {
-        homotopy::obstacles::route_around(
-            &mut planned,
-            &scenario.start,
-            &scenario.goal,
-            scenario.homotopy.frame,
-            &scenario.obstacles,
-            scenario.radius,
-            scenario.clearance,
-        )?;
-        if had_obstacles {
-            law = None;
+    match homotopy::obstacles::route_around(
+        &mut planned,
+        &scenario.start,
+        &scenario.goal,
+        scenario.homotopy.frame,
+        &scenario.obstacles,
+        scenario.radius,
+        scenario.clearance,
+    ) {
+        Ok(()) => {
+            // A long way round for the whole deformation's disc: a compact formation
+            // through the straighter passage may be shorter; the shorter route is kept.
+            let route = planned.disc.as_ref().and_then(|d| d.route.clone());
+            if let Some(r) = route.filter(|r| r.route_length > TRAVEL_DETOUR_RATIO * r.straight_length) {
+                let forced_by = crate::route::NoGroupRoute {
+                    reason: crate::route::RouteError::Longer {
+                        length: r.route_length,
+                        straight: r.straight_length,
+                    },
+                    disc: r.disc_radius,
+                    tight: planned.disc.as_ref().map_or(0.0, |d| d.tight_radius),
+                    fujiwara: planned.disc.as_ref().and_then(|d| d.fujiwara_radius),
+                    widest: r.disc_radius,
+                    compact: None,
+                };
+                if let Ok(travel) = homotopy::obstacles::plan_travel(
+                    &scenario.start,
+                    &scenario.goal,
+                    &scenario.obstacles,
+                    scenario.radius,
+                    scenario.clearance,
+                    &forced_by,
+                ) {
+                    let length = |p: &HomotopyPlan| {
+                        p.disc
+                            .as_ref()
+                            .and_then(|d| d.route.as_ref())
+                            .map_or(f64::INFINITY, |r| r.route_length)
+                    };
+                    // Only a much shorter way is worth gathering the group for.
+                    if length(&travel) * TRAVEL_DETOUR_RATIO < length(&planned) {
+                        planned = travel;
+                    }
+                }
+            }
         }
+        // The whole deformation's disc is too wide for every passage: the group
+        // gathers into a compact formation, travels, and spreads into the goal.
+        Err(HomotopyError::Obstacles(forced_by)) => {
+            planned = homotopy::obstacles::plan_travel(
+                &scenario.start,
+                &scenario.goal,
+                &scenario.obstacles,
+                scenario.radius,
+                scenario.clearance,
+                &forced_by,
+            )
+            .map_err(|e| match e {
+                HomotopyError::Obstacles(travel) => HomotopyError::Obstacles(crate::route::NoGroupRoute {
+                    reason: travel.reason,
+                    compact: Some(travel.disc),
+                    ..forced_by
+                }),
+                other => other,
+            })?;
+        }
+        Err(e) => return Err(e.into()),
+    }
+    if had_obstacles {
+        law = None;
     }
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = match law {

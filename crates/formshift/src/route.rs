@@ -164,6 +164,9 @@ impl Route {
     }
 }
 
+/// Every agent's first and last position, in agent order.
+pub type Ends<'a> = (&'a [[f64; 2]], &'a [[f64; 2]]);
+
 /// One agent's path: knots, positions and d/dσ at them.
 pub type AgentRows = (Vec<f64>, Vec<[f64; 2]>, Vec<[f64; 2]>);
 
@@ -175,7 +178,32 @@ pub struct Detour {
     pub route: Route,
     /// The group path's own knots, before the route's were added.
     pub path_knots: Vec<f64>,
+    /// The σ interval in which the frame travels the route, at rest at both ends (a
+    /// smoothstep in σ); absent: all of [0, 1], in proportion to length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+    /// The group path is relative to the frame's origin (a travel formation's chain):
+    /// every agent adds the frame's position, not its departure from the straight line.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub relative: bool,
 }
+
+/// u with 3u² − 2u³ = v on [0, 1] (bisection: the same bits on board).
+fn inverse_smoothstep(v: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if mid * mid * (3.0 - 2.0 * mid) < v {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Knots a travel window adds besides the route's: this many equal steps.
+const WINDOW_STEPS: usize = 16;
 
 /// Cubic Hermite value and d/ds on [s0, s1] at s.
 fn hermite_at(s0: f64, s1: f64, p0: [f64; 2], d0: [f64; 2], p1: [f64; 2], d1: [f64; 2], s: f64) -> ([f64; 2], [f64; 2]) {
@@ -227,6 +255,11 @@ impl Detour {
                 ));
             }
         }
+        if let Some([a, b]) = self.window {
+            if !(0.0 <= a && a < b && b <= 1.0) {
+                return Err("window must be [a, b] with 0 ≤ a < b ≤ 1".into());
+            }
+        }
         let length = self.route.length();
         if self.route.pieces.is_empty() || !(length > 0.0 && length.is_finite()) {
             return Err("the route needs pieces of positive, finite length".into());
@@ -238,7 +271,22 @@ impl Detour {
     /// within 1e-9 of a path knot is dropped).
     pub fn knots(&self) -> Vec<f64> {
         let mut knots = self.path_knots.clone();
-        for s in self.route.knots() {
+        let added: Vec<f64> = match self.window {
+            None => self.route.knots(),
+            Some([a, b]) => {
+                let mut v: Vec<f64> = self
+                    .route
+                    .knots()
+                    .into_iter()
+                    .map(|r| a + (b - a) * inverse_smoothstep(r))
+                    .collect();
+                v.extend((0..=WINDOW_STEPS).map(|k| a + (b - a) * k as f64 / WINDOW_STEPS as f64));
+                v.sort_by(f64::total_cmp);
+                v.retain(|&x| x > 0.0 && x < 1.0);
+                v
+            }
+        };
+        for s in added {
             let i = knots.partition_point(|&k| k < s);
             let near = |j: usize| knots.get(j).is_some_and(|&k| (k - s).abs() < 1e-9);
             if !(near(i) || (i > 0 && near(i - 1))) {
@@ -246,6 +294,19 @@ impl Detour {
             }
         }
         knots
+    }
+
+    /// The frame's position and d/dσ at σ.
+    pub fn frame_at(&self, sigma: f64) -> ([f64; 2], [f64; 2]) {
+        match self.window {
+            None => self.route.at(sigma),
+            Some([a, b]) => {
+                let u = ((sigma - a) / (b - a)).clamp(0.0, 1.0);
+                let (r, dr) = self.route.at(u * u * (3.0 - 2.0 * u));
+                let rate = 6.0 * u * (1.0 - u) / (b - a);
+                (r, [dr[0] * rate, dr[1] * rate])
+            }
+        }
     }
 
     /// One agent's path (positions and d/dσ at [`Detour::path_knots`]) moved onto the
@@ -281,7 +342,12 @@ impl Detour {
                     s,
                 )
             };
-            let (r, dr) = self.route.at(s);
+            let (r, dr) = self.frame_at(s);
+            if self.relative {
+                out_p.push([p[0] + r[0], p[1] + r[1]]);
+                out_d.push([d[0] + dr[0], d[1] + dr[1]]);
+                continue;
+            }
             let line = [from[0] + s * rate[0], from[1] + s * rate[1]];
             // The route and the line share their ends: there the offset is exactly 0,
             // and the path keeps its start and goal to the last bit.
@@ -296,6 +362,15 @@ impl Detour {
         (knots, out_p, out_d)
     }
 
+    /// [`Detour::apply`], then the first and last positions set to `start` and `end`
+    /// (a relative path plus the frame rounds the ends; the agent knows them exactly).
+    pub fn apply_snapped(&self, positions: &[[f64; 2]], derivatives: &[[f64; 2]], start: [f64; 2], end: [f64; 2]) -> AgentRows {
+        let (knots, mut p, d) = self.apply(positions, derivatives);
+        let last = p.len() - 1;
+        (p[0], p[last]) = (start, end);
+        (knots, p, d)
+    }
+
     /// [`Detour::apply`] to an agent's path at `knots`, which must be the path knots.
     pub fn apply_at(&self, knots: &[f64], positions: &[[f64; 2]], derivatives: &[[f64; 2]]) -> Option<AgentRows> {
         (knots == self.path_knots.as_slice() && positions.len() == knots.len() && derivatives.len() == knots.len())
@@ -304,13 +379,25 @@ impl Detour {
 
     /// The whole group path moved onto the route.
     pub fn apply_to_path(&self, path: &crate::path::HermitePath<2>) -> crate::path::HermitePath<2> {
+        self.apply_to_path_ending(path, None)
+    }
+
+    /// [`Detour::apply_to_path`] with every agent's ends set as given (start, end).
+    pub fn apply_to_path_ending(
+        &self,
+        path: &crate::path::HermitePath<2>,
+        ends: Option<Ends>,
+    ) -> crate::path::HermitePath<2> {
         let n = path.agents();
         let k = path.knots().len();
         let rows: Vec<AgentRows> = (0..n)
             .map(|j| {
                 let p: Vec<[f64; 2]> = (0..k).map(|i| path.positions()[i * n + j]).collect();
                 let d: Vec<[f64; 2]> = (0..k).map(|i| path.derivatives()[i * n + j]).collect();
-                self.apply(&p, &d)
+                match ends {
+                    Some((starts, finals)) => self.apply_snapped(&p, &d, starts[j], finals[j]),
+                    None => self.apply(&p, &d),
+                }
             })
             .collect();
         let knots = self.knots();
@@ -357,6 +444,14 @@ pub enum RouteError {
         obstacle: usize,
         /// Its distance from the end point.
         distance: f64,
+    },
+    /// A route exists but goes a long way round (a reason to try a smaller disc).
+    #[error("the group's disc goes the long way round: {length:.6} against the straight line's {straight:.6}")]
+    Longer {
+        /// The route's length.
+        length: f64,
+        /// The straight line's.
+        straight: f64,
     },
     /// The ends are not connected for a disc of this radius.
     #[error("no route for a disc of radius {radius:.6}: the obstacles close every passage")]
@@ -655,7 +750,7 @@ pub struct GroupRoute {
 
 /// The group has no route among the obstacles.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{reason}. The group's disc has radius {disc:.6} (its tight radius {tight:.6} plus the agent radius and the clearance{}); the widest disc with a route has radius {widest:.6}", fujiwara.map_or(String::new(), |f| format!("; the text's Fujiwara bound would be {f:.6}")))]
+#[error("{}", self.describe())]
 pub struct NoGroupRoute {
     /// Why the route planner found none.
     pub reason: RouteError,
@@ -667,6 +762,38 @@ pub struct NoGroupRoute {
     pub fujiwara: Option<f64>,
     /// The widest disc that has a route.
     pub widest: f64,
+    /// The compact travel formation's disc, when it was tried too.
+    pub compact: Option<f64>,
+}
+
+impl NoGroupRoute {
+    fn describe(&self) -> String {
+        let fujiwara = self
+            .fujiwara
+            .map_or(String::new(), |f| format!("; the text's Fujiwara bound would be {f:.6}"));
+        let disc = format!(
+            "the group's disc has radius {:.6} (its tight radius {:.6} plus the agent radius and the clearance{fujiwara})",
+            self.disc, self.tight
+        );
+        if let RouteError::Longer { length, straight } = self.reason {
+            return format!("{disc}: its route goes the long way round, {length:.6} against the straight line's {straight:.6}");
+        }
+        let compact = self.compact.map_or(String::new(), |c| {
+            format!("; gathered into a compact travel formation it needs a disc of radius {c:.6}, which finds no way either")
+        });
+        format!(
+            "{}. {}{compact}; the widest disc with a route has radius {:.6}",
+            self.reason,
+            capitalised(&disc),
+            self.widest
+        )
+    }
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().collect::<String>() + c.as_str())
 }
 
 /// Routes a planar group path whose frame moves straight from `from` to `to` (in σ),
@@ -692,6 +819,7 @@ pub fn route_group(
         tight,
         fujiwara,
         widest: widest_passing(from, to, obstacles, slack, disc),
+        compact: None,
     })?;
     let straight = Route::straight(from, to);
     let report = RouteReport {
@@ -703,6 +831,8 @@ pub fn route_group(
     let detour = (route != straight).then(|| Detour {
         route,
         path_knots: path.knots().to_vec(),
+        window: None,
+        relative: false,
     });
     Ok(GroupRoute { report, detour })
 }
@@ -727,11 +857,17 @@ fn widest_passing(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], slack: f
 /// Certified largest distance of an agent from the line from `from` to `to` (in σ)
 /// over the path, and the largest distance actually attained.
 pub fn tight_radius(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2]) -> (f64, f64) {
+    tight_radius_within(path, from, to, [0.0, 1.0])
+}
+
+/// [`tight_radius`] over the segments within `range` of σ only.
+pub fn tight_radius_within(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2], range: [f64; 2]) -> (f64, f64) {
     let n = path.agents();
     let knots = path.knots();
+    let inside = |s: f64| s >= range[0] && s <= range[1];
     let line = |s: f64| [from[0] + s * (to[0] - from[0]), from[1] + s * (to[1] - from[1])];
     let mut attained: f64 = 0.0;
-    for (i, &s) in knots.iter().enumerate() {
+    for (i, &s) in knots.iter().enumerate().filter(|(_, &s)| inside(s)) {
         let c = line(s);
         for j in 0..n {
             let p = path.positions()[i * n + j];
@@ -742,6 +878,9 @@ pub fn tight_radius(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2]) -> (f64
     let mut bound = attained;
     for seg in 0..path.segment_count() {
         let (s0, s1) = (knots[seg], knots[seg + 1]);
+        if !(inside(s0) && inside(s1)) {
+            continue;
+        }
         let (c0, c1) = (line(s0), line(s1));
         for j in 0..n {
             let cp = path.control_points(seg, j);
@@ -859,6 +998,8 @@ mod tests {
         let detour = Detour {
             route: route.clone(),
             path_knots: path.knots().to_vec(),
+            window: None,
+            relative: false,
         };
         let moved = detour.apply_to_path(&path);
         use crate::path::GroupPath;

@@ -433,7 +433,7 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
 }
 
 /// A plan through intermediate formations (a chain), certified as one candidate.
-fn chain_into_plan(
+pub(crate) fn chain_into_plan(
     start: &[[f64; 2]],
     goal: &[[f64; 2]],
     chain: ChainPlan,
@@ -490,7 +490,7 @@ fn placeholder_path() -> HermitePath<2> {
 }
 
 /// Mean of a non-empty point set (the origin for an empty one).
-fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+pub(crate) fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
     let n = points.len().max(1) as f64;
     let sum = points.iter().fold([0.0; 2], |acc, p| [acc[0] + p[0], acc[1] + p[1]]);
     [sum[0] / n, sum[1] / n]

@@ -13,7 +13,7 @@
 use super::{Frame, HomotopyError, HomotopyPlan};
 use crate::geometry::Obstacle;
 pub use crate::route::tight_radius;
-use crate::route::{route_group, RouteReport};
+use crate::route::{plan_route, route_group, tight_radius_within, Detour, NoGroupRoute, RouteError, RouteReport};
 use num_complex::Complex64 as C64;
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +36,26 @@ pub struct BoundingDisc {
     /// With obstacles: the disc that travels and its route.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub route: Option<RouteReport>,
+    /// When the group's disc had no route: the compact formation it travels in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel: Option<TravelReport>,
+}
+
+/// A compact travel formation: the group gathers at the start, travels, and spreads
+/// into the goal.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TravelReport {
+    /// Why: the whole deformation's disc found no route.
+    pub forced_by: String,
+    /// Spacing of the travel formation's hexagonal lattice.
+    pub spacing: f64,
+    /// Its largest distance from its centre (the travelling disc's tight radius).
+    pub radius: f64,
+    /// Tight radius of the gathering at the start (about the start's centroid).
+    pub start_radius: f64,
+    /// Tight radius of the spreading at the goal (about the goal's centroid).
+    pub goal_radius: f64,
 }
 
 /// The frame's origin at the start and at the goal.
@@ -87,6 +107,7 @@ pub fn bounding_disc(planned: &HomotopyPlan, start: &[[f64; 2]], goal: &[[f64; 2
         tight_radius: tight,
         tight_radius_attained: attained,
         route: None,
+        travel: None,
     }
 }
 
@@ -123,6 +144,155 @@ pub fn route_around(
         planned.detour = Some(detour);
     }
     Ok(())
+}
+
+/// The n points of a hexagonal lattice of spacing `spacing` nearest its centre, moved so
+/// that their centroid is the origin.
+pub fn compact_formation(n: usize, spacing: f64) -> Vec<[f64; 2]> {
+    let reach = (n as f64).sqrt().ceil() as i64 + 2;
+    let mut points: Vec<[f64; 2]> = Vec::new();
+    for row in -reach..=reach {
+        for col in -reach..=reach {
+            let x = spacing * (col as f64 + 0.5 * row as f64);
+            let y = spacing * (row as f64 * 3f64.sqrt() / 2.0);
+            points.push([x, y]);
+        }
+    }
+    points.sort_by(|a, b| {
+        a[0].hypot(a[1])
+            .total_cmp(&b[0].hypot(b[1]))
+            .then(a[1].total_cmp(&b[1]))
+            .then(a[0].total_cmp(&b[0]))
+    });
+    points.truncate(n);
+    let c = super::centroid(&points);
+    points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect()
+}
+
+/// The travel-formation plan for a group whose whole deformation's disc has no route:
+/// at the start the group gathers into a compact formation (a chain of certified legs
+/// about the start's centroid), the compact formation travels the route for its own
+/// disc (the frame at rest at both ends of the travel), and spreads into the goal about
+/// the goal's centroid. `forced_by` says why.
+pub fn plan_travel(
+    start: &[[f64; 2]],
+    goal: &[[f64; 2]],
+    obstacles: &[Obstacle],
+    radius: f64,
+    clearance: f64,
+    forced_by: &NoGroupRoute,
+) -> Result<HomotopyPlan, HomotopyError> {
+    let n = start.len();
+    let (from, to) = (super::centroid(start), super::centroid(goal));
+    let relative = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
+    let (rel_start, rel_goal) = (relative(start, from), relative(goal, to));
+    let closest = |f: &[[f64; 2]]| crate::geometry::closest_pair(f).map_or(f64::INFINITY, |(_, _, d)| d);
+    let ends = closest(start).min(closest(goal));
+    // Closer than the ends, still clear of contact: a quarter of the way from 2r.
+    let spacing = if ends.is_finite() {
+        2.0 * radius + 0.25 * (ends - 2.0 * radius)
+    } else {
+        1.0
+    };
+    let compact = compact_formation(n, spacing);
+    let chain_to = |a: &[[f64; 2]], b: &[[f64; 2]], legs: Option<usize>| super::plan_chain(a, b, legs).map(|c| c.shared.formations);
+    let budget = (super::MAX_LEGS - 1) / 2;
+    let mut gather = chain_to(&rel_start, &compact, None)?;
+    let mut spread = chain_to(&compact, &rel_goal, None)?;
+    if gather.len() + spread.len() - 1 > super::MAX_LEGS {
+        gather = chain_to(&rel_start, &compact, Some(budget.min(gather.len() - 1)))?;
+        spread = chain_to(&compact, &rel_goal, Some(budget.min(spread.len() - 1)))?;
+    }
+    // The travel takes as many (stationary) legs as its length needs at the gathering's
+    // and the spreading's pace per leg, so that σ runs at a like speed throughout.
+    let step = |f: &[Vec<[f64; 2]>]| -> f64 {
+        f.windows(2)
+            .take(f.len().saturating_sub(2))
+            .flat_map(|w| w[0].iter().zip(&w[1]).map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1])))
+            .fold(0.0, f64::max)
+    };
+    let pace = step(&gather).max(step(&spread));
+    let (straight_from, straight_to) = (from, to);
+    let rough = (straight_to[0] - straight_from[0]).hypot(straight_to[1] - straight_from[1]);
+    let room = super::MAX_LEGS.saturating_sub(gather.len() + spread.len() - 2).max(1);
+    let travel_legs = if pace > 0.0 {
+        ((rough / pace).ceil() as usize).clamp(1, room)
+    } else {
+        1
+    };
+    let stationary = gather.len() - 1;
+    let mut formations = gather;
+    formations.extend(std::iter::repeat_n(compact.clone(), travel_legs));
+    formations.extend(spread.into_iter().skip(1));
+    let k = formations.len() - 1;
+    let chain = super::plan_chain_through(formations)?;
+    let window = [stationary as f64 / k as f64, (stationary + travel_legs) as f64 / k as f64];
+    let (start_radius, _) = tight_radius_within(&chain.path, [0.0; 2], [0.0; 2], [0.0, window[0]]);
+    let (goal_radius, _) = tight_radius_within(&chain.path, [0.0; 2], [0.0; 2], [window[1], 1.0]);
+    let travel_radius = compact.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
+    let keep = radius + clearance;
+    let slack = 1e-4 * (start_radius.max(goal_radius).max(travel_radius) + keep).max(1e-300);
+    // The gathering and the spreading happen in place: their discs must be clear.
+    for (end, at, r) in [("start", from, start_radius), ("goal", to, goal_radius)] {
+        for (k, o) in obstacles.iter().enumerate() {
+            let d = o.signed_distance(&at);
+            if !(d >= r + keep + slack) {
+                return Err(NoGroupRoute {
+                    reason: RouteError::EndBlocked {
+                        end,
+                        at,
+                        radius: r + keep + slack,
+                        obstacle: k,
+                        distance: d,
+                    },
+                    disc: r + keep + slack,
+                    tight: r,
+                    fujiwara: None,
+                    widest: forced_by.widest,
+                    compact: None,
+                }
+                .into());
+            }
+        }
+    }
+    let disc = travel_radius + keep + slack;
+    let route = plan_route(from, to, obstacles, disc, 0.5 * slack).map_err(|reason| NoGroupRoute {
+        reason,
+        disc,
+        tight: travel_radius,
+        fujiwara: None,
+        widest: forced_by.widest,
+        compact: None,
+    })?;
+    let mut planned = super::chain_into_plan(start, goal, chain, None)?;
+    let detour = Detour {
+        route: route.clone(),
+        path_knots: planned.path.knots().to_vec(),
+        window: Some(window),
+        relative: true,
+    };
+    let finals: Vec<[f64; 2]> = planned.goal_of.iter().map(|&g| goal[g]).collect();
+    planned.path = detour.apply_to_path_ending(&planned.path, Some((start, &finals)));
+    planned.detour = Some(detour);
+    planned.disc = Some(BoundingDisc {
+        fujiwara_radius: forced_by.fujiwara,
+        tight_radius: forced_by.tight,
+        tight_radius_attained: forced_by.tight,
+        route: Some(RouteReport {
+            disc_radius: disc,
+            route_length: route.length(),
+            straight_length: crate::route::Route::straight(from, to).length(),
+            waypoints: route.waypoints(),
+        }),
+        travel: Some(TravelReport {
+            forced_by: forced_by.to_string(),
+            spacing,
+            radius: travel_radius,
+            start_radius,
+            goal_radius,
+        }),
+    });
+    Ok(planned)
 }
 
 #[cfg(test)]

@@ -429,17 +429,37 @@ impl HomotopyPlanParts {
                     ),
                 ));
             }
-            if c.samples_per_leg == 0 || c.samples_per_leg > 64 || p.knots().len() != k * c.samples_per_leg + 1 {
+            let own = self.deformation_knots().len();
+            if c.samples_per_leg == 0 || c.samples_per_leg > 64 || own != k * c.samples_per_leg + 1 {
                 return Err(bad(
                     "waypoints.samples_per_leg",
                     format!(
-                        "is {}: 1 to 64, and the path's {} knots must be legs × samples + 1",
-                        c.samples_per_leg,
-                        p.knots().len()
+                        "is {}: 1 to 64, and the path's {own} knots must be legs × samples + 1",
+                        c.samples_per_leg
                     ),
                 ));
             }
-            if c.formations[0] != self.start || c.formations[k] != self.goal {
+            // A travel formation's chain is relative to the frame, which starts and
+            // ends at the route's ends.
+            let (from, to) = match &self.detour {
+                Some(d) if d.relative => (d.route.from(), d.route.to()),
+                _ => ([0.0; 2], [0.0; 2]),
+            };
+            let scale = crate::geometry::diameter(&self.start)
+                .max(crate::geometry::diameter(&self.goal))
+                .max(1.0);
+            let same = |f: &[[f64; 2]], world: &[[f64; 2]], c: [f64; 2]| {
+                f.len() == world.len()
+                    && f.iter().zip(world).all(|(p, q)| {
+                        let e = (p[0] + c[0] - q[0]).hypot(p[1] + c[1] - q[1]);
+                        if c == [0.0; 2] {
+                            e == 0.0
+                        } else {
+                            e <= 1e-9 * (scale + c[0].hypot(c[1]))
+                        }
+                    })
+            };
+            if !(same(&c.formations[0], &self.start, from) && same(&c.formations[k], &self.goal, to)) {
                 return Err(bad(
                     "waypoints.formations",
                     "must begin with the start formation and end with the goal set".into(),

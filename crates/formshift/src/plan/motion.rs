@@ -359,6 +359,15 @@ impl AnyPlan {
                                 message: "its own path's knots are not the detour's path_knots".into(),
                             })?;
                     (mine.knots, mine.positions, mine.derivatives) = (knots, positions, derivatives);
+                    if detour.relative {
+                        // Its own start and goal, exactly (the frame's sum rounds them).
+                        let last = mine.positions.len() - 1;
+                        mine.positions[0] = plan.start[index];
+                        mine.positions[last] = plan.goal.get(mine.goal).copied().ok_or(UseError::Agent {
+                            index,
+                            message: "its goal index is out of range".into(),
+                        })?;
+                    }
                 }
                 let deviation = mine
                     .positions
