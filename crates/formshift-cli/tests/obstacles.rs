@@ -304,3 +304,51 @@ fn a_group_too_wide_for_the_door_gathers_passes_and_spreads() {
     let (code, out, err) = run(bin().arg("verify").arg(&plan).arg("--scenario").arg(&scenario));
     assert_eq!(code, 0, "{out}{err}");
 }
+
+#[test]
+fn a_tampered_route_in_a_plan_file_is_refused_by_every_reader() {
+    let dir = scratch("obstacles", "tampered");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(common::example("obstacles-through-a-door.toml"))
+        .arg("--out")
+        .arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    let good: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan).expect("the plan")).expect("JSON");
+    type Tamper = fn(&mut serde_json::Value);
+    let cases: [(&str, Tamper, &str); 4] = [
+        (
+            "knots",
+            |v| {
+                v["detour"]["path_knots"].as_array_mut().expect("knots").remove(3);
+            },
+            "detour.path_knots",
+        ),
+        (
+            "window",
+            |v| v["detour"]["window"] = serde_json::json!([0.9, 0.1]),
+            "window must be",
+        ),
+        (
+            "relative",
+            |v| v["detour"]["relative"] = serde_json::json!(false),
+            "waypoints.formations",
+        ),
+        (
+            "pieces",
+            |v| v["detour"]["route"]["pieces"] = serde_json::json!([]),
+            "positive, finite length",
+        ),
+    ];
+    for (name, tamper, expected) in cases {
+        let mut bad = good.clone();
+        tamper(&mut bad);
+        let path = write(&dir, &format!("{name}.json"), &bad.to_string());
+        for args in [vec!["verify"], vec!["agent", "--index", "1"], vec!["track"]] {
+            let (code, _, err) = run(bin().args(&args).arg(&path));
+            assert_eq!(code, 2, "{name} {args:?}: {err}");
+            assert!(err.contains(expected), "{name} {args:?}: {err}");
+        }
+    }
+}

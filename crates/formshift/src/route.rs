@@ -383,11 +383,7 @@ impl Detour {
     }
 
     /// [`Detour::apply_to_path`] with every agent's ends set as given (start, end).
-    pub fn apply_to_path_ending(
-        &self,
-        path: &crate::path::HermitePath<2>,
-        ends: Option<Ends>,
-    ) -> crate::path::HermitePath<2> {
+    pub fn apply_to_path_ending(&self, path: &crate::path::HermitePath<2>, ends: Option<Ends>) -> crate::path::HermitePath<2> {
         let n = path.agents();
         let k = path.knots().len();
         let rows: Vec<AgentRows> = (0..n)
