@@ -15,15 +15,20 @@ pub fn grid_to_circle(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
     (start, goal)
 }
 
-/// `n` uniform random points in `[0, span]²` (xorshift, fixed seed).
-pub fn random_points(n: usize, span: f64, seed: u64) -> Vec<[f64; 2]> {
+/// A stream of uniform numbers in [0, 1) (xorshift, fixed seed).
+pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
     let mut state = seed | 1;
-    let mut next = move || {
+    move || {
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
         (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    }
+}
+
+/// `n` uniform random points in `[0, span]²` (xorshift, fixed seed).
+pub fn random_points(n: usize, span: f64, seed: u64) -> Vec<[f64; 2]> {
+    let mut next = uniform(seed);
     (0..n).map(|_| [span * next(), span * next()]).collect()
 }
 
@@ -135,13 +140,7 @@ pub fn random_hermite_path(n: usize, knots: usize, seed: u64) -> formshift::path
 /// [10, 50] × [−20, 20] (fixed seed), for `method` ("homotopy" with γ's family, or
 /// "lines"), in TOML.
 pub fn obstacle_field_scenario(method: &str, polygons: usize, vertices: usize, seed: u64) -> String {
-    let mut state = seed | 1;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = uniform(seed);
     let point = |p: [f64; 2]| format!("[{}, {}]", p[0], p[1]);
     let start: Vec<String> = (0..9)
         .map(|k| point([2.0 * (k % 3) as f64 - 2.0, 2.0 * (k / 3) as f64 - 2.0]))

@@ -390,6 +390,16 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
     // The deformation is planned apart from the obstacles; its bounding disc then
     // travels among them and the group follows (its law is found again).
     let had_obstacles = !scenario.obstacles.is_empty();
+    let travel = |forced_by: &crate::route::NoGroupRoute| {
+        homotopy::obstacles::plan_travel(
+            &scenario.start,
+            &scenario.goal,
+            &scenario.obstacles,
+            scenario.radius,
+            scenario.clearance,
+            forced_by,
+        )
+    };
     match homotopy::obstacles::route_around(
         &mut planned,
         &scenario.start,
@@ -415,14 +425,7 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
                     widest: r.disc_radius,
                     compact: None,
                 };
-                if let Ok(travel) = homotopy::obstacles::plan_travel(
-                    &scenario.start,
-                    &scenario.goal,
-                    &scenario.obstacles,
-                    scenario.radius,
-                    scenario.clearance,
-                    &forced_by,
-                ) {
+                if let Ok(travel) = travel(&forced_by) {
                     let length = |p: &HomotopyPlan| {
                         p.disc
                             .as_ref()
@@ -439,15 +442,7 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         // The whole deformation's disc is too wide for every passage: the group
         // gathers into a compact formation, travels, and spreads into the goal.
         Err(HomotopyError::Obstacles(forced_by)) => {
-            planned = homotopy::obstacles::plan_travel(
-                &scenario.start,
-                &scenario.goal,
-                &scenario.obstacles,
-                scenario.radius,
-                scenario.clearance,
-                &forced_by,
-            )
-            .map_err(|e| match e {
+            planned = travel(&forced_by).map_err(|e| match e {
                 HomotopyError::Obstacles(travel) => HomotopyError::Obstacles(crate::route::NoGroupRoute {
                     reason: travel.reason,
                     compact: Some(travel.disc),
