@@ -388,6 +388,18 @@ impl<const D: usize> GroupPath<D> for HermitePath<D> {
     }
 }
 
+/// A cubic Bézier curve split at u = 1/2 (de Casteljau): the two halves' control points.
+pub fn bezier_split<const D: usize>(cp: &[Point<D>; 4]) -> ([Point<D>; 4], [Point<D>; 4]) {
+    let mid = |p: Point<D>, q: Point<D>| -> Point<D> { std::array::from_fn(|c| 0.5 * (p[c] + q[c])) };
+    let p01 = mid(cp[0], cp[1]);
+    let p12 = mid(cp[1], cp[2]);
+    let p23 = mid(cp[2], cp[3]);
+    let p012 = mid(p01, p12);
+    let p123 = mid(p12, p23);
+    let m = mid(p012, p123);
+    ([cp[0], p01, p012, m], [m, p123, p23, cp[3]])
+}
+
 /// Point of a cubic Bézier curve at u.
 pub fn bezier_point<const D: usize>(cp: &[Point<D>; 4], u: f64) -> Point<D> {
     let v = 1.0 - u;

@@ -8,10 +8,10 @@
 //! obstacle's exact lower bound over the chord minus that deviation: second order in
 //! the piece's length, so the branch and bound settles near a minimum quickly.
 
-use super::{split, Clearance, Segments};
+use super::{Clearance, Segments};
 use formshift_motion::affine::AffineMap;
 use formshift_motion::geometry::{matrix, norm, Aabb, Obstacle, Point};
-use formshift_motion::path::bezier_point;
+use formshift_motion::path::{bezier_point, bezier_split as split};
 use formshift_motion::timing::TimeLaw;
 use rayon::prelude::*;
 

@@ -20,7 +20,7 @@ mod affine;
 mod clearance;
 
 use formshift_motion::geometry::{closest_pair, closest_pair_over, diameter, norm, Aabb, Grid, Obstacle, Point};
-use formshift_motion::path::{bezier_point, HermitePath};
+use formshift_motion::path::{bezier_point, bezier_split as split, HermitePath};
 use formshift_motion::timing::TimeLaw;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -252,18 +252,6 @@ impl<const D: usize> Segments<D> for Sampled<D> {
     fn knot(&self, knot: usize, agent: usize) -> Point<D> {
         self.positions()[knot * self.agents() + agent]
     }
-}
-
-/// de Casteljau split at u = 1/2.
-fn split<const D: usize>(cp: &[Point<D>; 4]) -> ([Point<D>; 4], [Point<D>; 4]) {
-    let mid = |p: Point<D>, q: Point<D>| -> Point<D> { std::array::from_fn(|c| 0.5 * (p[c] + q[c])) };
-    let p01 = mid(cp[0], cp[1]);
-    let p12 = mid(cp[1], cp[2]);
-    let p23 = mid(cp[2], cp[3]);
-    let p012 = mid(p01, p12);
-    let p123 = mid(p12, p23);
-    let m = mid(p012, p123);
-    ([cp[0], p01, p012, m], [m, p123, p23, cp[3]])
 }
 
 /// Certified minimum of |B(u)| over u ∈ [0, 1] for a cubic Bézier B, refined only

@@ -894,21 +894,13 @@ pub fn tight_radius_within(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2], 
                     bound = bound.max(upper);
                     continue;
                 }
-                let (l, r) = split(&piece);
+                let (l, r) = crate::path::bezier_split(&piece);
                 stack.push((l, depth + 1));
                 stack.push((r, depth + 1));
             }
         }
     }
     (bound.max(attained), attained)
-}
-
-fn split(cp: &[[f64; 2]; 4]) -> ([[f64; 2]; 4], [[f64; 2]; 4]) {
-    let mid = |p: [f64; 2], q: [f64; 2]| [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
-    let (p01, p12, p23) = (mid(cp[0], cp[1]), mid(cp[1], cp[2]), mid(cp[2], cp[3]));
-    let (p012, p123) = (mid(p01, p12), mid(p12, p23));
-    let m = mid(p012, p123);
-    ([cp[0], p01, p012, m], [m, p123, p23, cp[3]])
 }
 
 #[cfg(test)]
