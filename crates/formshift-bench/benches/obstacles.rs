@@ -11,7 +11,7 @@ use std::hint::black_box;
 fn obstacle_fields(c: &mut Criterion) {
     let mut group = c.benchmark_group("obstacle_field_9_agents");
     group.sample_size(10);
-    for method in ["homotopy", "lines"] {
+    for method in ["homotopy", "lines", "continuum"] {
         for (polygons, vertices) in [(2, 5), (10, 10), (50, 20)] {
             let text = obstacle_field_scenario(method, polygons, vertices, 7);
             let scenario = AnyScenario::parse(&text, Format::Toml, "field.toml").expect("a valid field");

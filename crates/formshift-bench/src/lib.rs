@@ -137,8 +137,8 @@ pub fn random_hermite_path(n: usize, knots: usize, seed: u64) -> formshift::path
 
 /// A scenario of 9 agents (a 3 × 3 grid at the origin to a circle at (60, 0)) through
 /// `polygons` regular polygons of `vertices` vertices each, scattered over
-/// [10, 50] × [−20, 20] (fixed seed), for `method` ("homotopy" with γ's family, or
-/// "lines"), in TOML.
+/// [10, 50] × [−20, 20] (fixed seed), for `method` ("homotopy" with γ's family,
+/// "lines", or "continuum" with the grid flattened to 8 × 2 at the goal), in TOML.
 pub fn obstacle_field_scenario(method: &str, polygons: usize, vertices: usize, seed: u64) -> String {
     let mut next = uniform(seed);
     let point = |p: [f64; 2]| format!("[{}, {}]", p[0], p[1]);
@@ -152,10 +152,15 @@ pub fn obstacle_field_scenario(method: &str, polygons: usize, vertices: usize, s
         })
         .collect();
     let mut text = format!(
-        "method = \"{method}\"\nduration = 40.0\n[agents]\nradius = 0.2\nstart = [{}]\ngoal = [{}]\n",
-        start.join(", "),
-        goal.join(", ")
+        "method = \"{method}\"\nduration = 40.0\n[agents]\nradius = 0.2\nstart = [{}]\n",
+        start.join(", ")
     );
+    if method == "continuum" {
+        // The continuum method reaches affine images only: the grid flattened to 8 × 2 there.
+        text += "[continuum.transform]\nmatrix = [[2.0, 0.0], [0.0, 0.5]]\ntranslation = [60.0, 0.0]\n";
+    } else {
+        text += &format!("goal = [{}]\n", goal.join(", "));
+    }
     if method == "homotopy" {
         text += "[homotopy]\npath = \"gamma\"\n";
     }

@@ -190,6 +190,7 @@ fn run_plan(
                 scenario.radius,
                 Some(&law),
                 &scenario.obstacles,
+                &[],
             )
             .into_bytes(),
         ));
@@ -226,6 +227,7 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         agreement,
         file,
         planning_seconds,
+        boxes,
     } = outcome;
     let summary = serde_json::json!({
         "name": scenario.name,
@@ -236,6 +238,7 @@ pub(crate) fn run_plan_continuum<const D: usize>(
             "certificates": file.certificates,
             "quadratic": file.quadratic,
             "fit_residual": file.fit_residual,
+            "boxes": file.boxes,
         },
         "verification": report,
     });
@@ -253,15 +256,61 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         agreement: agreement.map(|a| agreement_text(&a)),
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
+        outlines: box_outlines(&planned.map, boxes.as_ref()),
     };
     finished.finish(
-        || print_continuum_summary(scenario, setup, &planned, planning_seconds),
+        || print_continuum_summary(scenario, setup, &planned, boxes.as_ref(), planning_seconds),
         &formation,
         &planned.law,
         &goal,
         scenario.radius,
         outputs,
     )
+}
+
+/// The group's box at every pose of a box chain, as rings in the plane (seen from
+/// above in 3-D: the box's corners' outline there).
+fn box_outlines<const D: usize>(
+    map: &formshift::continuum::AffineMap<D>,
+    boxes: Option<&formshift::continuum::boxes::BoxReport>,
+) -> Vec<Vec<[f64; 2]>> {
+    let (formshift::continuum::AffineMap::Boxes(chain), Some(report)) = (map, boxes) else {
+        return Vec::new();
+    };
+    // The reference box's corners, mapped by the motion to each pose.
+    let (c0, v) = (chain.reference(), chain.axes());
+    let corners: Vec<[f64; D]> = (0..1usize << D)
+        .map(|m| {
+            let sign = |k: usize| if m >> k & 1 == 1 { 0.5 } else { -0.5 };
+            std::array::from_fn(|i| c0[i] + (0..D).map(|k| v[i][k] * sign(k) * report.reference_sides[k]).sum::<f64>())
+        })
+        .collect();
+    chain
+        .knots()
+        .iter()
+        .map(|knot| {
+            let (q, b) = map.at(knot.s);
+            let mut ring: Vec<[f64; 2]> = corners
+                .iter()
+                .map(|x| {
+                    let y = formshift::geometry::matrix::apply(&q, x);
+                    [y[0] + b[0], y[1] + b[1]]
+                })
+                .collect();
+            // Corners in angular order about their centre: a ring (the outline from above in 3-D).
+            let c = ring
+                .iter()
+                .fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]])
+                .map(|x| x / ring.len() as f64);
+            ring.sort_by(|a, b| (a[1] - c[1]).atan2(a[0] - c[0]).total_cmp(&(b[1] - c[1]).atan2(b[0] - c[0])));
+            if D == 3 {
+                let idx = formshift::geometry::hull_vertices(&ring);
+                ring = idx.iter().map(|&i| ring[i]).collect();
+                ring.sort_by(|a, b| (a[1] - c[1]).atan2(a[0] - c[0]).total_cmp(&(b[1] - c[1]).atan2(b[0] - c[0])));
+            }
+            ring
+        })
+        .collect()
 }
 
 pub(crate) fn run_plan_lines<const D: usize>(
@@ -301,6 +350,7 @@ pub(crate) fn run_plan_lines<const D: usize>(
         agreement: agreement.map(|a| agreement_text(&a)),
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
+        outlines: Vec::new(),
     };
     finished.finish(
         || print_lines_summary(scenario, &planned, D, planning_seconds, file.lines.route.as_ref()),
@@ -322,6 +372,8 @@ struct Finished<'a> {
     agreement: Option<String>,
     plan: Vec<u8>,
     obstacles: &'a [formshift::geometry::Obstacle],
+    /// Rings drawn dashed in the picture: the group's box at its poses.
+    outlines: Vec<Vec<[f64; 2]>>,
 }
 
 impl Finished<'_> {
@@ -372,7 +424,16 @@ impl Finished<'_> {
             };
             files.push((
                 path,
-                render::svg_among(&title, &render::TopView(motion), goal, radius, Some(law), self.obstacles).into_bytes(),
+                render::svg_among(
+                    &title,
+                    &render::TopView(motion),
+                    goal,
+                    radius,
+                    Some(law),
+                    self.obstacles,
+                    &self.outlines,
+                )
+                .into_bytes(),
             ));
         }
         write_all(files)

@@ -107,7 +107,8 @@ impl Canvas {
 /// With a time law, small dots mark every agent's position at equal time steps, so the
 /// picture shows where agents move fast (sparse dots) and slow (dense).
 ///
-/// The stationary obstacles are drawn under the paths (seen from above in 3-D).
+/// The stationary obstacles are drawn under the paths (seen from above in 3-D), and
+/// `outlines` (the group's box at its poses) as dashed rings.
 pub fn svg_among(
     title: &str,
     path: &impl GroupPath<2>,
@@ -115,6 +116,7 @@ pub fn svg_among(
     radius: f64,
     law: Option<&TimeLaw>,
     obstacles: &[formshift::geometry::Obstacle],
+    outlines: &[Vec<[f64; 2]>],
 ) -> String {
     use formshift::geometry::Shape;
     let n = path.agent_count();
@@ -193,6 +195,17 @@ pub fn svg_among(
                 );
             }
         }
+    }
+    for ring in outlines {
+        let mut closed = ring.clone();
+        if let Some(&first) = ring.first() {
+            closed.push(first);
+        }
+        let _ = writeln!(
+            s,
+            r##"<path class="group-box" d="{}" fill="none" stroke="#1a73e8" stroke-width="1" stroke-dasharray="4 3"/>"##,
+            canvas.polyline(&closed)
+        );
     }
     for (j, curve) in samples.iter().enumerate() {
         let _ = writeln!(

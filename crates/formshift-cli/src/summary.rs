@@ -124,6 +124,7 @@ pub(crate) fn print_continuum_summary<const D: usize>(
     scenario: &ContinuumScenario,
     setup: &ContinuumSetup<D>,
     planned: &ContinuumPlan<D>,
+    boxes: Option<&formshift::continuum::boxes::BoxReport>,
     seconds: f64,
 ) {
     let n = setup.start.len();
@@ -151,6 +152,43 @@ pub(crate) fn print_continuum_summary<const D: usize>(
                 fmt_vec(&p.stretch_logs()),
                 fmt_vec(&p.center)
             );
+        }
+        continuum::AffineMap::Boxes(chain) => {
+            if let Some(b) = boxes {
+                let how = match b.source.as_str() {
+                    "direct" => "the direct way is clear".to_string(),
+                    "placed" => format!("through the {} placed boxes", b.poses.len().saturating_sub(2)),
+                    _ => match &b.roadmap {
+                        Some(r) => format!(
+                            "found by a roadmap (seed {}, {} poses, {} legs checked, {} blocked, {} poses on the route before shortcuts)",
+                            r.options.seed, r.poses, r.legs_checked, r.legs_blocked, r.route_poses
+                        ),
+                        None => "found by a roadmap".to_string(),
+                    },
+                };
+                let sides: Vec<String> = b.reference_sides.iter().map(|x| format!("{x:.4}")).collect();
+                println!(
+                    "  box chain (Sec. IV.E): the group's bounding box ({}) through {} poses, {how}; centre, turn and log-stretches interpolated per leg on a quintic smoothstep (the group rests at each pose)",
+                    sides.join(" × "),
+                    chain.knots().len()
+                );
+                for (k, p) in b.poses.iter().enumerate() {
+                    let sides: Vec<String> = p.sides.iter().map(|x| format!("{x:.4}")).collect();
+                    println!(
+                        "    pose {k} at s = {:.4}: centre {}, angle {:.2}°, box {} ({} {:.4})",
+                        p.s,
+                        fmt_vec(&p.center),
+                        p.angle_deg,
+                        sides.join(" × "),
+                        if D == 2 { "area" } else { "volume" },
+                        p.measure
+                    );
+                }
+                println!(
+                    "    the swept box keeps {:.6} from every obstacle beyond the agents' radius (certified; {} required); the narrowest the group can become is {:.6} wide",
+                    b.box_clearance, scenario.clearance, b.smallest_width
+                );
+            }
         }
         continuum::AffineMap::Polynomial(_) => {
             if let Some(q) = &planned.quadratic {

@@ -352,3 +352,118 @@ fn a_tampered_route_in_a_plan_file_is_refused_by_every_reader() {
         }
     }
 }
+
+/// The continuum example of Fig. 24 with its slot, from the shipped file.
+fn slot_scenario() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/obstacles-square-to-rectangle.toml"))
+        .expect("the example")
+}
+
+#[test]
+fn continuum_boxes_bad_input_names_the_key() {
+    let dir = scratch("obstacles", "boxes-bad");
+    let base = slot_scenario();
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "[[continuum.boxes]]\ncenter = [6.0, 0.0]\nsides = [8.0, 2.0]\n[[continuum.boxes]]\ncenter = [24.0, 0.0]\nsides = [-8.0, 2.0]\n",
+            "",
+            "continuum.boxes[1].sides: side 0 is -8, must be > 0",
+        ),
+        (
+            "[[continuum.boxes]]\ncenter = [6.0, 0.0, 1.0]\nsides = [8.0, 2.0]\n",
+            "",
+            "continuum.boxes[0].center",
+        ),
+        (
+            "[[continuum.boxes]]\ncenter = [6.0, 0.0]\nsides = [8.0, 2.0]\nrotation = [1.0, 2.0, 3.0]\n",
+            "",
+            "continuum.boxes[0].rotation: must be an angle in radians in 2-D",
+        ),
+        ("", "samples = 300", "samples = 3"),
+        ("", "seed = 0", "seed = -4"),
+    ];
+    for (k, (extra, from, to)) in cases.iter().enumerate() {
+        let text = if from.is_empty() {
+            format!("{base}\n{extra}")
+        } else {
+            base.replace(from, to)
+        };
+        let scenario = write(&dir, &format!("bad{k}.toml"), &text);
+        let out = dir.join(format!("plan{k}.json"));
+        let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out));
+        assert_eq!(code, 2, "case {k}: {stdout}{err}");
+        let expected = match k {
+            3 => "continuum.roadmap.samples: must be from 10 to 100000, got 3",
+            4 => "continuum.roadmap.seed: must be ≥ 0, got -4",
+            _ => to,
+        };
+        assert!(err.contains(&format!("bad{k}.toml")) && err.contains(expected), "case {k}: {err}");
+        assert!(!out.exists(), "case {k}: no plan file");
+    }
+    let quadratic = base.replace(
+        "[continuum.transform]",
+        "[continuum]\nmap = \"quadratic\"\nfamily = 1\naccel_bound = 1.0\n[continuum.transform]",
+    );
+    let scenario = write(&dir, "quadratic.toml", &quadratic);
+    let (code, _, err) = run(bin().arg("plan").arg(&scenario));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("continuum.map: among obstacles"), "{err}");
+}
+
+#[test]
+fn continuum_through_a_slot_serves_agents_and_refuses_tampering() {
+    let dir = scratch("obstacles", "boxes-plan");
+    let scenario = write(&dir, "slot.toml", &slot_scenario());
+    let plan = dir.join("plan.json");
+    let svg = dir.join("slot.svg");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan).arg("--svg").arg(&svg));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("box chain (Sec. IV.E)") && out.contains("found by a roadmap"), "{out}");
+    assert!(out.contains("obstacle clearance") && out.contains("result: PASS"), "{out}");
+    // Agent 8 starts at (2, 2) and ends at Q_T (2, 2) + b_T = (64, 1), from the map alone.
+    let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--start", "2,2"]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("→ end (64.000000, 1.000000)"), "{out}");
+    let (code, out, err) = run(bin().arg("verify").arg(&plan).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("obstacle clearance"), "the verifier certifies the clearance: {out}");
+    let picture = std::fs::read_to_string(&svg).expect("a picture");
+    assert!(picture.contains("class=\"group-box\""), "the group's box is drawn at its poses");
+    // A chain whose first pose is not the start, or whose s does not increase: exit 2.
+    let text = std::fs::read_to_string(&plan).expect("plan");
+    let mut value: serde_json::Value = serde_json::from_str(&text).expect("json");
+    value["map"]["knots"][0]["log_scale"][0] = serde_json::json!(0.5);
+    let bad = write(&dir, "tampered.json", &serde_json::to_string(&value).expect("json"));
+    for args in [
+        vec!["verify", "--scenario", scenario.to_str().unwrap()],
+        vec!["agent", "--start", "2,2"],
+    ] {
+        let (code, _, err) = run(bin().arg(args[0]).arg(&bad).args(&args[1..]));
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("knots[0] must be the reference box"), "{args:?}: {err}");
+    }
+    let mut value: serde_json::Value = serde_json::from_str(&text).expect("json");
+    value["map"]["knots"][1]["s"] = serde_json::json!(1.5);
+    let bad = write(&dir, "order.json", &serde_json::to_string(&value).expect("json"));
+    let (code, _, err) = run(bin().arg("verify").arg(&bad).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("knots[2].s: s must increase strictly"), "{err}");
+}
+
+#[test]
+fn continuum_slot_narrower_than_the_group_is_refused_with_figures() {
+    let dir = scratch("obstacles", "boxes-narrow");
+    let text = slot_scenario()
+        .replace("[[12.0, 2.0], [18.0, 2.0]", "[[12.0, 0.6], [18.0, 0.6]")
+        .replace("[18.0, -2.0], [12.0, -2.0]", "[18.0, -0.6], [12.0, -0.6]")
+        .replace("samples = 300", "samples = 60");
+    let scenario = write(&dir, "narrow.toml", &text);
+    let out = dir.join("plan.json");
+    let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out));
+    assert_eq!(code, 1, "{stdout}{err}");
+    assert!(
+        err.contains("no chain of boxes") && err.contains("the narrowest it can become is 1.4"),
+        "{err}"
+    );
+    assert!(!out.exists(), "no plan file");
+}

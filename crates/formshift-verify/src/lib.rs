@@ -860,8 +860,10 @@ mod tests {
             let brute = brute_min_separation(&path);
             prop_assert!(sep.min <= brute + 1e-12, "lower bound {} above brute {}", sep.min, brute);
             prop_assert!(sep.attained >= sep.min, "attained below bound");
-            prop_assert!(sep.attained <= brute + 1e-9, "attained {} worse than brute {}", sep.attained, brute);
-            // The verifier's accuracy is 1e-9 of the formation's diameter (≤ 12 here).
+            // The search stops once bound and attained value are within its accuracy,
+            // 1e-9 of the formation's diameter (≤ 12 here): the attained value may sit
+            // that far above the true minimum, and so above the dense samples.
+            prop_assert!(sep.attained <= brute + 2e-8, "attained {} worse than brute {}", sep.attained, brute);
             prop_assert!(brute - sep.min <= 2e-8, "bound {} far below brute {}", sep.min, brute);
         }
     }
@@ -903,7 +905,9 @@ mod tests {
             // Outside the obstacles the search is tight; once an agent is found inside one
             // the motion fails, and how deep it goes is not searched further.
             if brute > 0.0 {
-                prop_assert!(c.attained <= brute + 1e-9, "attained {} worse than brute {}", c.attained, brute);
+                // As for separation: the attained value is within the search's accuracy
+                // (1e-9 of the scale, ≤ 12 here) of the true minimum.
+                prop_assert!(c.attained <= brute + 2e-8, "attained {} worse than brute {}", c.attained, brute);
                 prop_assert!(brute - c.min <= 1e-6, "bound {} far below brute {}", c.min, brute);
             } else {
                 prop_assert!(c.attained <= 0.0, "a touch or an overlap is found: {c:?}");

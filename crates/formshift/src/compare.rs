@@ -383,16 +383,19 @@ fn continuum_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law
             start,
             goal: GoalSpec::Positions(goal),
             map: MapChoice::Polar,
+            boxes: None,
         }),
         Formations::Spatial { start, goal } => ContinuumProblem::Spatial(ContinuumSetup {
             start,
             goal: GoalSpec::Positions(goal),
             map: MapChoice::Polar,
+            boxes: None,
         }),
     };
     AnyScenario::Continuum(ContinuumScenario {
         obstacles: world.0.to_vec(),
         clearance: world.1,
+        roadmap: Default::default(),
         name: "compare".into(),
         time_law: law.clone(),
         radius: 0.0,

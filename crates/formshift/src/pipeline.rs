@@ -152,6 +152,8 @@ pub struct ContinuumOutcome<const D: usize> {
     pub file: ContinuumPlanFile,
     /// Seconds the planner took, the time law included, without the verification.
     pub planning_seconds: f64,
+    /// Among obstacles: the chain of box poses and how it was found.
+    pub boxes: Option<continuum::boxes::BoxReport>,
 }
 
 /// A scenario of any method, planned, timed and verified.
@@ -582,7 +584,28 @@ pub fn plan_continuum<const D: usize>(
         radius: scenario.radius,
         ..Default::default()
     };
-    let mut planned = continuum::plan(&setup.start, &setup.goal, scenario.time_law.clone(), &options)?;
+    let among = !scenario.obstacles.is_empty() || setup.boxes.is_some();
+    let (mut planned, boxes) = if among {
+        let source = match &setup.boxes {
+            Some(placed) => continuum::boxes::BoxSource::Placed(placed.clone()),
+            None => continuum::boxes::BoxSource::Roadmap(scenario.roadmap),
+        };
+        let (p, report) = continuum::plan_among(
+            &setup.start,
+            &setup.goal,
+            scenario.time_law.clone(),
+            &options,
+            &scenario.obstacles,
+            scenario.clearance,
+            &source,
+        )?;
+        (p, Some(report))
+    } else {
+        (
+            continuum::plan(&setup.start, &setup.goal, scenario.time_law.clone(), &options)?,
+            None,
+        )
+    };
     let mut timing = None;
     if let Some(settings) = &scenario.limits {
         progress(Stage::TimeLaw);
@@ -595,7 +618,8 @@ pub fn plan_continuum<const D: usize>(
             (v.bound, a.bound)
         })?;
         // The same map; the certificates' times follow the new law.
-        planned = continuum::plan(&setup.start, &setup.goal, law, &options)?;
+        planned.certificates = continuum::certify(&planned.map, &setup.start, &law);
+        planned.law = law;
         timing = Some(report);
     }
     let planning_seconds = started.elapsed().as_secs_f64();
@@ -617,6 +641,7 @@ pub fn plan_continuum<const D: usize>(
     let agreement = agreement(&planned, &report);
     let mut parts = continuum_plan_parts(scenario, setup.start.len(), &planned, report.clone());
     parts.timing = timing.clone();
+    parts.boxes = boxes.clone();
     let file = ContinuumPlanFile::try_new(parts)?;
     Ok(ContinuumOutcome {
         planned,
@@ -625,6 +650,7 @@ pub fn plan_continuum<const D: usize>(
         agreement,
         file,
         planning_seconds,
+        boxes,
     })
 }
 
@@ -704,6 +730,7 @@ fn continuum_plan_parts<const D: usize>(
         fit_residual: planned.fit_residual,
         certificates: planned.certificates.clone(),
         quadratic: planned.quadratic.clone(),
+        boxes: None,
         timing: None,
         summary,
     }

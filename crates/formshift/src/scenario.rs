@@ -189,6 +189,8 @@ pub struct ContinuumScenario {
     /// The gap every agent keeps from every obstacle beyond its radius
     /// (`planning.clearance`, default 0).
     pub clearance: f64,
+    /// The roadmap's settings among obstacles (`[continuum.roadmap]`).
+    pub roadmap: crate::continuum::boxes::RoadmapOptions,
 }
 
 /// A continuum problem in its dimension.
@@ -209,6 +211,9 @@ pub struct ContinuumSetup<const D: usize> {
     pub goal: GoalSpec<D>,
     /// Map family.
     pub map: MapChoice,
+    /// Boxes the group's box passes through, in order (`[[continuum.boxes]]`); none:
+    /// among obstacles the direct way or a roadmap.
+    pub boxes: Option<Vec<crate::continuum::boxes::PlacedBox<D>>>,
 }
 
 impl<const D: usize> ContinuumSetup<D> {
@@ -301,6 +306,17 @@ struct RawContinuum {
     transform: Option<RawTransform>,
     #[serde(rename = "box")]
     goal_box: Option<RawBox>,
+    /// Boxes the group's box passes through among obstacles, in order.
+    boxes: Option<Vec<RawBox>>,
+    roadmap: Option<RawRoadmap>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRoadmap {
+    samples: Option<i64>,
+    seed: Option<i64>,
+    neighbours: Option<i64>,
 }
 
 #[derive(Deserialize)]
@@ -802,6 +818,19 @@ fn attach_obstacles(
     } else {
         agents_clear_of::<3>(scenario, &obstacles, clearance, err)?;
     }
+    if let AnyScenario::Continuum(c) = scenario {
+        let quadratic = match &c.problem {
+            ContinuumProblem::Planar(p) => matches!(p.map, MapChoice::Quadratic { .. }),
+            ContinuumProblem::Spatial(p) => matches!(p.map, MapChoice::Quadratic { .. }),
+        };
+        if quadratic && !obstacles.is_empty() {
+            return Err(err(
+                "continuum.map",
+                None,
+                "among obstacles the group's box moves through a chain of poses (Sec. IV.E), which is its own map: remove map = \"quadratic\"".into(),
+            ));
+        }
+    }
     let (list, gap) = match scenario {
         AnyScenario::Homotopy(h) => (&mut h.obstacles, &mut h.clearance),
         AnyScenario::Continuum(c) => (&mut c.obstacles, &mut c.clearance),
@@ -1279,9 +1308,11 @@ fn continuum_scenario(
             "the quadratic family is defined in time with its own γ: use map = \"polar\" with [limits]".into(),
         ));
     }
+    let roadmap = roadmap_options(raw.continuum.as_ref().and_then(|c| c.roadmap.as_ref()), err)?;
     Ok(ContinuumScenario {
         obstacles: Vec::new(),
         clearance: 0.0,
+        roadmap,
         name: raw.name.clone().unwrap_or_else(|| file.to_string()),
         time_law,
         radius,
@@ -1301,6 +1332,8 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
         accel_bound: None,
         transform: None,
         goal_box: None,
+        boxes: None,
+        roadmap: None,
     };
     let c = raw.continuum.as_ref().unwrap_or(&none);
     let given = [raw.agents.goal.is_some(), c.transform.is_some(), c.goal_box.is_some()];
@@ -1350,7 +1383,7 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
         if let Some(i) = sides.iter().position(|&x| x < 0.0) {
             return Err(err("continuum.box.sides", None, format!("side {i} is {}, must be ≥ 0", sides[i])));
         }
-        let rotation = box_rotation::<D>(b, err)?;
+        let rotation = box_rotation::<D>(b, "continuum.box", err)?;
         GoalSpec::Box {
             center: vector_of(&b.center, "continuum.box.center", err)?,
             sides,
@@ -1421,19 +1454,78 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
     if let GoalSpec::Positions(g) = &goal {
         distinct("agents.goal", g, diameter, radius, err)?;
     }
-    Ok(ContinuumSetup { start, goal, map })
+    let boxes = match &c.boxes {
+        None => None,
+        Some(list) => Some(
+            list.iter()
+                .enumerate()
+                .map(|(k, b)| {
+                    let key = format!("continuum.boxes[{k}]");
+                    let sides: [f64; D] = vector_of(&b.sides, &format!("{key}.sides"), err)?;
+                    if let Some(i) = sides.iter().position(|&x| !(x > 0.0)) {
+                        return Err(err(&format!("{key}.sides"), None, format!("side {i} is {}, must be > 0", sides[i])));
+                    }
+                    Ok(crate::continuum::boxes::PlacedBox {
+                        center: vector_of(&b.center, &format!("{key}.center"), err)?,
+                        sides,
+                        rotation: box_rotation::<D>(b, &key, err)?,
+                    })
+                })
+                .collect::<Result<Vec<_>, ScenarioError>>()?,
+        ),
+    };
+    if boxes.is_some() && matches!(map, MapChoice::Quadratic { .. }) {
+        return Err(err(
+            "continuum.boxes",
+            None,
+            "a chain of boxes is its own map: remove map = \"quadratic\"".into(),
+        ));
+    }
+    Ok(ContinuumSetup { start, goal, map, boxes })
+}
+
+/// `[continuum.roadmap]`: samples (default 300, 10 to 100 000), seed (default 0, ≥ 0)
+/// and neighbours (default 12, 2 to 100).
+fn roadmap_options(raw: Option<&RawRoadmap>, err: &ErrFn) -> Result<crate::continuum::boxes::RoadmapOptions, ScenarioError> {
+    let mut options = crate::continuum::boxes::RoadmapOptions::default();
+    let Some(r) = raw else {
+        return Ok(options);
+    };
+    if let Some(n) = r.samples {
+        if !(10..=100_000).contains(&n) {
+            return Err(err(
+                "continuum.roadmap.samples",
+                None,
+                format!("must be from 10 to 100000, got {n}"),
+            ));
+        }
+        options.samples = n as usize;
+    }
+    if let Some(seed) = r.seed {
+        if seed < 0 {
+            return Err(err("continuum.roadmap.seed", None, format!("must be ≥ 0, got {seed}")));
+        }
+        options.seed = seed as u64;
+    }
+    if let Some(k) = r.neighbours {
+        if !(2..=100).contains(&k) {
+            return Err(err("continuum.roadmap.neighbours", None, format!("must be from 2 to 100, got {k}")));
+        }
+        options.neighbours = k as usize;
+    }
+    Ok(options)
 }
 
 /// The goal box's rotation: an angle (2-D), a rotation vector θ · axis or a unit
 /// quaternion [w, x, y, z] (3-D); none means no rotation.
-fn box_rotation<const D: usize>(b: &RawBox, err: &ErrFn) -> Result<[[f64; D]; D], ScenarioError> {
+fn box_rotation<const D: usize>(b: &RawBox, key: &str, err: &ErrFn) -> Result<[[f64; D]; D], ScenarioError> {
     use crate::geometry::matrix;
     match (&b.rotation, &b.quaternion) {
-        (Some(_), Some(_)) => Err(err("continuum.box", None, "give rotation or quaternion, not both".into())),
+        (Some(_), Some(_)) => Err(err(key, None, "give rotation or quaternion, not both".into())),
         (None, None) => Ok(matrix::identity()),
         (Some(serde_json::Value::Number(a)), None) if D == 2 => {
             let a = a.as_f64().unwrap_or(f64::NAN);
-            finite_values(&[a], "continuum.box.rotation", None, err)?;
+            finite_values(&[a], &format!("{key}.rotation"), None, err)?;
             let mut g = matrix::zero::<D>();
             g[0][1] = -a;
             g[1][0] = a;
@@ -1441,11 +1533,11 @@ fn box_rotation<const D: usize>(b: &RawBox, err: &ErrFn) -> Result<[[f64; D]; D]
         }
         (Some(value @ serde_json::Value::Array(_)), None) if D == 3 && numbers(value).is_some() => {
             let v = numbers(value).unwrap_or_default();
-            let w: [f64; 3] = vector_of(&v, "continuum.box.rotation", err)?;
+            let w: [f64; 3] = vector_of(&v, &format!("{key}.rotation"), err)?;
             Ok(matrix::rotation_exp(&matrix::skew3::<D>(w)))
         }
         (Some(_), None) => Err(err(
-            "continuum.box.rotation",
+            &format!("{key}.rotation"),
             None,
             if D == 2 {
                 "must be an angle in radians in 2-D".into()
@@ -1456,16 +1548,16 @@ fn box_rotation<const D: usize>(b: &RawBox, err: &ErrFn) -> Result<[[f64; D]; D]
         (None, Some(q)) => {
             if D != 3 {
                 return Err(err(
-                    "continuum.box.quaternion",
+                    &format!("{key}.quaternion"),
                     None,
                     "only for 3-D formations; in 2-D give rotation as an angle".into(),
                 ));
             }
-            let q: [f64; 4] = vector_of(q, "continuum.box.quaternion", err)?;
+            let q: [f64; 4] = vector_of(q, &format!("{key}.quaternion"), err)?;
             let len = q.iter().map(|x| x * x).sum::<f64>().sqrt();
             if !(len > 0.0) || (len - 1.0).abs() > 1e-6 {
                 return Err(err(
-                    "continuum.box.quaternion",
+                    &format!("{key}.quaternion"),
                     None,
                     format!("must be a unit quaternion [w, x, y, z], its norm is {len}"),
                 ));

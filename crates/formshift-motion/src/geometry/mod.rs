@@ -8,7 +8,7 @@ pub mod obstacle;
 
 pub use grid::{closest_pair, closest_pair_over, Aabb, Grid};
 pub use hull::hull_vertices;
-pub use obstacle::{Obstacle, ObstacleError, Shape};
+pub use obstacle::{Obstacle, ObstacleError, OrientedBox, Shape};
 
 /// Largest start or goal coordinate a planner accepts (scenarios are checked against
 /// it). A planner's paths stay within a few extents of the formations, and their

@@ -278,6 +278,121 @@ impl Obstacle {
     }
 }
 
+/// An oriented box: `center`, its axes as the columns of `axes` (orthonormal), and
+/// its half extent along each axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrientedBox<const D: usize> {
+    /// The centre.
+    pub center: Point<D>,
+    /// The axes, as columns.
+    pub axes: crate::geometry::matrix::Mat<D>,
+    /// Half the side along each axis (≥ 0).
+    pub half: [f64; D],
+}
+
+impl<const D: usize> OrientedBox<D> {
+    /// `p` in the box's own coordinates.
+    fn local(&self, p: &Point<D>) -> Point<D> {
+        std::array::from_fn(|k| (0..D).map(|i| self.axes[i][k] * (p[i] - self.center[i])).sum())
+    }
+
+    /// Distance from `p` to the box (0 inside).
+    pub fn point_distance(&self, p: &Point<D>) -> f64 {
+        let q = self.local(p);
+        (0..D).map(|k| (q[k].abs() - self.half[k]).max(0.0).powi(2)).sum::<f64>().sqrt()
+    }
+
+    /// Whether `p` is inside the box or on its boundary.
+    pub fn contains(&self, p: &Point<D>) -> bool {
+        let q = self.local(p);
+        (0..D).all(|k| q[k].abs() <= self.half[k])
+    }
+
+    /// The corners (2^D of them); in 2-D in counter-clockwise order when det axes > 0.
+    pub fn corners(&self) -> Vec<Point<D>> {
+        let signs: Vec<[f64; D]> = if D == 2 {
+            [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+                .iter()
+                .map(|s| std::array::from_fn(|k| s[k]))
+                .collect()
+        } else {
+            (0..1usize << D)
+                .map(|m| std::array::from_fn(|k| if m >> k & 1 == 1 { 1.0 } else { -1.0 }))
+                .collect()
+        };
+        signs
+            .iter()
+            .map(|sg| std::array::from_fn(|i| self.center[i] + (0..D).map(|k| self.axes[i][k] * sg[k] * self.half[k]).sum::<f64>()))
+            .collect()
+    }
+
+    /// Radius of the box's projection onto the unit direction `n`.
+    fn projected_radius(&self, n: &[f64; 3]) -> f64 {
+        (0..D)
+            .map(|k| self.half[k] * (0..D).map(|i| self.axes[i][k] * n[i]).sum::<f64>().abs())
+            .sum()
+    }
+}
+
+impl Obstacle {
+    /// A lower bound on the distance between the oriented box and the obstacle, 0
+    /// when they may touch or overlap. Exact for every 2-D shape and for balls; for a
+    /// 3-D box it is the widest gap between the two boxes' projections on the
+    /// 15 separating axes (any such gap is at most the distance).
+    pub fn box_distance_lower_bound<const D: usize>(&self, b: &OrientedBox<D>) -> f64 {
+        match &self.shape {
+            Shape::Circle { center, radius } => {
+                let c: Point<D> = std::array::from_fn(|i| if i < 2 { center[i] } else { 0.0 });
+                (b.point_distance(&c) - radius).max(0.0)
+            }
+            Shape::Sphere { center, radius } => {
+                let c: Point<D> = std::array::from_fn(|i| center[i.min(2)]);
+                (b.point_distance(&c) - radius).max(0.0)
+            }
+            Shape::Polygon(poly) => {
+                let corners: Vec<[f64; 2]> = b.corners().iter().map(|c| [c[0], c[1.min(D - 1)]]).collect();
+                let box_edges = || (0..4).map(|i| (corners[i], corners[(i + 1) % 4]));
+                let overlap = poly.vertices().iter().any(|v| b.contains(&std::array::from_fn(|i| v[i.min(1)])))
+                    || corners.iter().any(|&c| poly.contains(c))
+                    || poly.edges().any(|(p, q)| box_edges().any(|(a, c)| segments_intersect(p, q, a, c)));
+                if overlap {
+                    return 0.0;
+                }
+                poly.edges()
+                    .flat_map(|(p, q)| box_edges().map(move |(a, c)| segment_segment_distance(p, q, a, c)))
+                    .fold(f64::INFINITY, f64::min)
+            }
+            Shape::Box { min, max } => {
+                let lift3 = |v: &Point<D>| -> [f64; 3] { std::array::from_fn(|i| if i < D { v[i] } else { 0.0 }) };
+                let axis = |k: usize| -> [f64; 3] { std::array::from_fn(|i| if i < D { b.axes[i][k] } else { 0.0 }) };
+                let unit = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+                let mut axes: Vec<[f64; 3]> = unit.to_vec();
+                for k in 0..D {
+                    axes.push(axis(k));
+                    for e in &unit {
+                        let a = axis(k);
+                        let c = [a[1] * e[2] - a[2] * e[1], a[2] * e[0] - a[0] * e[2], a[0] * e[1] - a[1] * e[0]];
+                        let n = norm3(c);
+                        if n > 1e-9 {
+                            axes.push([c[0] / n, c[1] / n, c[2] / n]);
+                        }
+                    }
+                }
+                let centre: [f64; 3] = std::array::from_fn(|i| 0.5 * (min[i] + max[i]));
+                let half: [f64; 3] = std::array::from_fn(|i| 0.5 * (max[i] - min[i]));
+                let d = sub3(centre, lift3(&b.center));
+                axes.iter()
+                    .map(|n| {
+                        let gap = (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]).abs();
+                        let other = half[0] * n[0].abs() + half[1] * n[1].abs() + half[2] * n[2].abs();
+                        gap - b.projected_radius(n) - other
+                    })
+                    .fold(0.0, f64::max)
+            }
+        }
+    }
+}
+
 fn check_ball<const D: usize>(center: &[f64; D], radius: f64) -> Result<(), ObstacleError> {
     if !center.iter().all(|x| x.is_finite()) {
         return Err(ObstacleError::CenterNotFinite);
@@ -453,6 +568,94 @@ mod tests {
 
     fn square() -> Obstacle {
         Obstacle::polygon(&[[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]).expect("a valid square")
+    }
+
+    /// Dense points on the box's boundary (2-D) or surface (3-D).
+    fn box_surface<const D: usize>(b: &OrientedBox<D>, per_side: usize) -> Vec<Point<D>> {
+        let mut out = Vec::new();
+        for face in 0..D {
+            for sign in [-1.0, 1.0] {
+                let others: Vec<usize> = (0..D).filter(|&k| k != face).collect();
+                let m = per_side + 1;
+                for idx in 0..m.pow(others.len() as u32) {
+                    let mut local = [0.0; D];
+                    local[face] = sign * b.half[face];
+                    let mut rest = idx;
+                    for &k in &others {
+                        local[k] = b.half[k] * (2.0 * (rest % m) as f64 / per_side as f64 - 1.0);
+                        rest /= m;
+                    }
+                    out.push(std::array::from_fn(|i| {
+                        b.center[i] + (0..D).map(|k| b.axes[i][k] * local[k]).sum::<f64>()
+                    }));
+                }
+            }
+        }
+        out
+    }
+
+    fn brute_box_distance<const D: usize>(o: &Obstacle, b: &OrientedBox<D>, per_side: usize) -> f64 {
+        // An obstacle wholly inside the box keeps the box's boundary off it.
+        let inside = match o.shape() {
+            Shape::Polygon(p) => b.contains(&std::array::from_fn(|i| p.vertices()[0][i.min(1)])),
+            Shape::Circle { center, .. } => b.contains(&std::array::from_fn(|i| center[i.min(1)])),
+            Shape::Sphere { center, .. } => b.contains(&std::array::from_fn(|i| center[i.min(2)])),
+            Shape::Box { min, .. } => b.contains(&std::array::from_fn(|i| min[i.min(2)])),
+        };
+        if inside {
+            return 0.0;
+        }
+        box_surface(b, per_side)
+            .iter()
+            .map(|p| o.signed_distance(p))
+            .fold(f64::INFINITY, f64::min)
+            .max(0.0)
+    }
+
+    proptest! {
+        #[test]
+        fn planar_box_distance_is_exact(x in -8.0f64..8.0, y in -8.0f64..8.0, angle in -3.2f64..3.2, w in 0.0f64..3.0, h in 0.1f64..2.0) {
+            let (sn, cs) = angle.sin_cos();
+            let b = OrientedBox { center: [x, y], axes: [[cs, -sn], [sn, cs]], half: [w, h] };
+            let l = Obstacle::polygon(&[[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]]).expect("an L");
+            for o in [l, Obstacle::circle([-3.0, 2.5], 1.0).expect("a disc")] {
+                let exact = o.box_distance_lower_bound(&b);
+                let brute = brute_box_distance(&o, &b, 4000);
+                // The brute force misses a box corner poking into the obstacle between samples
+                // only by the sample spacing.
+                prop_assert!(exact <= brute + 1e-9, "bound {exact} above brute {brute}");
+                prop_assert!(brute - exact <= 2e-3 * (w + h) + 1e-9, "bound {exact} far below brute {brute}");
+            }
+        }
+
+        #[test]
+        fn spatial_box_distance_is_a_lower_bound(x in -6.0f64..6.0, y in -6.0f64..6.0, z in -6.0f64..6.0, w in prop::array::uniform3(-1.5f64..1.5), half in prop::array::uniform3(0.1f64..1.5)) {
+            use crate::geometry::matrix;
+            let b = OrientedBox { center: [x, y, z], axes: matrix::rotation_exp(&matrix::skew3(w)), half };
+            let cube = Obstacle::cuboid([0.0, 0.0, 0.0], [1.0, 2.0, 1.5]).expect("a box");
+            let ball = Obstacle::sphere([-2.0, 1.0, 0.5], 1.0).expect("a ball");
+            let bound = cube.box_distance_lower_bound(&b);
+            prop_assert!(bound <= brute_box_distance(&cube, &b, 40) + 1e-9, "a lower bound for a box");
+            let exact = ball.box_distance_lower_bound(&b);
+            let brute = brute_box_distance(&ball, &b, 60);
+            prop_assert!(exact <= brute + 1e-9 && brute - exact <= 0.05 * (half[0] + half[1] + half[2]) + 1e-9, "exact for a ball: {exact} vs {brute}");
+        }
+    }
+
+    #[test]
+    fn spatial_box_distance_is_exact_across_a_face() {
+        let cube = Obstacle::cuboid([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]).expect("a box");
+        let b = OrientedBox {
+            center: [0.5, 0.5, 3.0],
+            axes: crate::geometry::matrix::identity(),
+            half: [0.2, 0.2, 0.5],
+        };
+        assert!((cube.box_distance_lower_bound(&b) - 1.5).abs() < 1e-12, "1.5 above the top face");
+        let inside = OrientedBox {
+            center: [0.5, 0.5, 0.5],
+            ..b
+        };
+        assert_eq!(cube.box_distance_lower_bound(&inside), 0.0, "overlapping boxes");
     }
 
     #[test]

@@ -19,6 +19,7 @@
 //! assert!((planned.certificates.min_distance.unwrap().value - 2.0).abs() < 1e-9);
 //! ```
 
+pub mod boxes;
 pub mod poly;
 
 pub use crate::affine::{AffineMap, Jet, MapSpec, PolarMap, PolynomialMap};
@@ -288,6 +289,9 @@ pub enum ContinuumError {
     /// A box side that cannot be reached.
     #[error("{0}")]
     BadBox(String),
+    /// The group's box finds no way among the obstacles.
+    #[error(transparent)]
+    Boxes(#[from] boxes::BoxError),
 }
 
 /// The final map (Q_T, b_T) of a goal specification, and the fit residual for goal positions.
@@ -495,14 +499,12 @@ pub fn polar_map<const D: usize>(start: &[Point<D>], q_t: &Mat<D>, b_t: &Point<D
     Ok(PolarMap::new(center, shift, matrix::rotation_generator(&r), log_s))
 }
 
-/// Plans the motion from `start` to `goal` with the time law `law` (the quadratic
-/// family uses the linear law of the same duration).
-pub fn plan<const D: usize>(
+/// The goal map, checked: finite ends, det Q_T > 0.
+fn checked_goal_map<const D: usize>(
     start: &[Point<D>],
     goal: &GoalSpec<D>,
-    law: TimeLaw,
     options: &ContinuumOptions,
-) -> Result<ContinuumPlan<D>, ContinuumError> {
+) -> Result<(Mat<D>, Point<D>, Option<f64>), ContinuumError> {
     if let Some(index) = crate::geometry::first_out_of_plan_range(start) {
         return Err(ContinuumError::OutOfRange { formation: "start", index });
     }
@@ -520,6 +522,58 @@ pub fn plan<const D: usize>(
     if d < 0.0 {
         return Err(ContinuumError::Mirror { det: d });
     }
+    Ok((q_t, b_t, fit_residual))
+}
+
+/// Plans the motion of the group's box among `obstacles` (Sec. IV.E): a chain of
+/// box poses from `source` (see [`boxes`]), certified like every continuum plan.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_among<const D: usize>(
+    start: &[Point<D>],
+    goal: &GoalSpec<D>,
+    law: TimeLaw,
+    options: &ContinuumOptions,
+    obstacles: &[crate::geometry::Obstacle],
+    clearance: f64,
+    source: &boxes::BoxSource<D>,
+) -> Result<(ContinuumPlan<D>, boxes::BoxReport), ContinuumError> {
+    let (q_t, b_t, fit_residual) = checked_goal_map(start, goal, options)?;
+    let (chain, report) = boxes::plan_chain(start, &q_t, &b_t, obstacles, options.radius, clearance, source)?;
+    let map = AffineMap::Boxes(chain);
+    let certificates = certify(&map, start, &law);
+    if let Some(c) = &certificates.min_distance {
+        if !(c.value > 2.0 * options.radius) {
+            return Err(ContinuumError::TooClose {
+                radius: options.radius,
+                distance: c.value,
+                agents: c.agents,
+                at_t: c.at_t,
+            });
+        }
+    }
+    Ok((
+        ContinuumPlan {
+            map,
+            law,
+            final_matrix: q_t,
+            final_translation: b_t,
+            fit_residual,
+            certificates,
+            quadratic: None,
+        },
+        report,
+    ))
+}
+
+/// Plans the motion from `start` to `goal` with the time law `law` (the quadratic
+/// family uses the linear law of the same duration).
+pub fn plan<const D: usize>(
+    start: &[Point<D>],
+    goal: &GoalSpec<D>,
+    law: TimeLaw,
+    options: &ContinuumOptions,
+) -> Result<ContinuumPlan<D>, ContinuumError> {
+    let (q_t, b_t, fit_residual) = checked_goal_map(start, goal, options)?;
     let (map, law, quadratic) = match options.map {
         MapChoice::Polar => (AffineMap::Polar(polar_map(start, &q_t, &b_t)?), law, None),
         MapChoice::Quadratic { family, accel_bound } => {
@@ -617,6 +671,12 @@ pub fn certify<const D: usize>(map: &AffineMap<D>, start: &[Point<D>], law: &Tim
             let (v, s) = det.min_on(0.0, 1.0);
             let (lower, s_sigma) = sigma_min_lower_bound(map);
             (at(v, s), at(lower, s_sigma))
+        }
+        AffineMap::Boxes(c) => {
+            // det Q = e^{Σ l}, σ_min(Q) = e^{min l}: exact, least at a pose.
+            let (det, s_det) = c.det_min();
+            let (sigma, s_sigma) = c.sigma_min();
+            (at(det, s_det), at(sigma, s_sigma))
         }
     };
     let start_min_distance = closest_pair(start).map(|(_, _, d)| d);
@@ -814,6 +874,8 @@ impl<'a, const D: usize> PairMinimiser<'a, D> {
                 let (v, s) = poly::fast_min_on(&g, 0.0, 1.0);
                 (v.max(0.0).sqrt(), s)
             }
+            // |R E(h) Vᵀ d|: convex along each leg.
+            AffineMap::Boxes(c) => c.min_stretched(d),
         }
     }
 }

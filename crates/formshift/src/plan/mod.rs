@@ -121,6 +121,9 @@ pub struct ContinuumPlanParts {
     pub certificates: Certificates,
     /// The quadratic family's exact window of final times, when used.
     pub quadratic: Option<QuadraticReport>,
+    /// Among obstacles: how the chain of box poses was found, and its poses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boxes: Option<crate::continuum::boxes::BoxReport>,
     /// The time-optimal law's figures, when `[limits]` were given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timing: Option<crate::timing::optimal::TimingReport>,

@@ -4,6 +4,10 @@ use crate::geometry::matrix::{self, Mat};
 use crate::path::{Point, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
 
+pub mod chain;
+
+pub use chain::{BoxChain, BoxKnot, BoxKnotSpec, BoxPose};
+
 /// A map's value and its first two derivatives in s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jet<const D: usize> {
@@ -48,6 +52,8 @@ pub enum AffineMap<const D: usize> {
     Polar(PolarMap<D>),
     /// Polynomial entries.
     Polynomial(PolynomialMap<D>),
+    /// The group's bounding box through a chain of poses (among obstacles).
+    Boxes(BoxChain<D>),
 }
 
 /// The stored form of a map (plan files): nested lists, any dimension.
@@ -72,6 +78,15 @@ pub enum MapSpec {
         /// b_k.
         b: Vec<Vec<f64>>,
     },
+    /// See [`BoxChain`].
+    Boxes {
+        /// c₀, the reference box's centre.
+        reference: Vec<f64>,
+        /// V, the reference box's axes as columns.
+        axes: Vec<Vec<f64>>,
+        /// The poses.
+        knots: Vec<BoxKnotSpec>,
+    },
 }
 
 impl MapSpec {
@@ -87,6 +102,14 @@ impl MapSpec {
                 center.len() + shift.len() + generator.iter().map(Vec::len).sum::<usize>() + log_stretch.iter().map(Vec::len).sum::<usize>()
             }
             MapSpec::Polynomial { q, b } => q.iter().flatten().map(Vec::len).sum::<usize>() + b.iter().map(Vec::len).sum::<usize>(),
+            MapSpec::Boxes { reference, axes, knots } => {
+                reference.len()
+                    + axes.iter().map(Vec::len).sum::<usize>()
+                    + knots
+                        .iter()
+                        .map(|k| 1 + k.center.len() + k.turn.iter().map(Vec::len).sum::<usize>() + k.log_scale.len())
+                        .sum::<usize>()
+            }
         }
     }
 }
@@ -143,6 +166,7 @@ impl<const D: usize> AffineMap<D> {
                 (q, std::array::from_fn(|i| p.center[i] + s * p.shift[i] - qc[i]))
             }
             AffineMap::Polynomial(m) => (poly_mat(&m.q, s, 0), poly_vec(&m.b, s, 0)),
+            AffineMap::Boxes(c) => c.at(s),
         }
     }
 
@@ -179,6 +203,7 @@ impl<const D: usize> AffineMap<D> {
                 q: [poly_mat(&m.q, s, 0), poly_mat(&m.q, s, 1), poly_mat(&m.q, s, 2)],
                 b: [poly_vec(&m.b, s, 0), poly_vec(&m.b, s, 1), poly_vec(&m.b, s, 2)],
             },
+            AffineMap::Boxes(c) => c.jet(s),
         }
     }
 
@@ -201,6 +226,7 @@ impl<const D: usize> AffineMap<D> {
                     .sum::<f64>()
                     * (1.0 + 1e-12)
             }),
+            AffineMap::Boxes(c) => c.q_bounds(),
         }
     }
 
@@ -221,6 +247,7 @@ impl<const D: usize> AffineMap<D> {
                     .sum::<f64>()
                     * (1.0 + 1e-12)
             }),
+            AffineMap::Boxes(c) => c.b_bounds(),
         }
     }
 
@@ -238,6 +265,10 @@ impl<const D: usize> AffineMap<D> {
                 q: pm.q.iter().map(m).collect(),
                 b: pm.b.iter().map(|v| v.to_vec()).collect(),
             },
+            AffineMap::Boxes(c) => {
+                let (reference, axes, knots) = c.spec_parts();
+                MapSpec::Boxes { reference, axes, knots }
+            }
         }
     }
 
@@ -304,6 +335,7 @@ impl<const D: usize> AffineMap<D> {
                     b: b.iter().map(|v| vector(v, "b")).collect::<Result<_, _>>()?,
                 }))
             }
+            MapSpec::Boxes { reference, axes, knots } => Ok(AffineMap::Boxes(BoxChain::from_spec_parts(reference, axes, knots)?)),
         }
     }
 
