@@ -374,25 +374,7 @@ impl<const D: usize> BoxChain<D> {
             let dl: [f64; D] = std::array::from_fn(|m| l1[m] - l0[m]);
             let g = |h: f64| (0..D).map(|m| a[m] * (2.0 * (l0[m] + h * dl[m])).exp()).sum::<f64>();
             let dg = |h: f64| (0..D).map(|m| 2.0 * dl[m] * a[m] * (2.0 * (l0[m] + h * dl[m])).exp()).sum::<f64>();
-            let h = if dg(0.0) >= 0.0 {
-                0.0
-            } else if dg(1.0) <= 0.0 {
-                1.0
-            } else {
-                let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                for _ in 0..200 {
-                    let m = 0.5 * (lo + hi);
-                    if m <= lo || m >= hi {
-                        break;
-                    }
-                    if dg(m) < 0.0 {
-                        lo = m;
-                    } else {
-                        hi = m;
-                    }
-                }
-                0.5 * (lo + hi)
-            };
+            let h = super::convex_argmin(dg);
             let v = g(h).max(0.0).sqrt();
             if v < best.0 {
                 best = (v, w[0].s + smoothstep_inverse(h) * (w[1].s - w[0].s));
@@ -421,19 +403,8 @@ impl<const D: usize> BoxChain<D> {
 
     /// From the stored form's parts, checking dimensions and every rule of [`BoxChain::new`].
     pub fn from_spec_parts(reference: &[f64], axes: &[Vec<f64>], knots: &[BoxKnotSpec]) -> Result<Self, String> {
-        let vector = |v: &[f64], what: &str| -> Result<Point<D>, String> {
-            if v.len() != D || !v.iter().all(|x| x.abs() <= MAX_COORDINATE) {
-                return Err(format!("{what} must be {D} finite numbers within ±{MAX_COORDINATE:e}, got {v:?}"));
-            }
-            Ok(std::array::from_fn(|i| v[i]))
-        };
-        let mat = |m: &[Vec<f64>], what: &str| -> Result<Mat<D>, String> {
-            if m.len() != D {
-                return Err(format!("{what} must have {D} rows, got {}", m.len()));
-            }
-            let rows = m.iter().map(|r| vector(r, what)).collect::<Result<Vec<_>, _>>()?;
-            Ok(std::array::from_fn(|i| rows[i]))
-        };
+        let vector = super::spec_vector::<D>;
+        let mat = super::spec_matrix::<D>;
         if knots.len() > MAX_BOX_KNOTS {
             return Err(format!("a chain has at most {MAX_BOX_KNOTS} poses, got {}", knots.len()));
         }

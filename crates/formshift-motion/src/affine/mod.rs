@@ -274,20 +274,8 @@ impl<const D: usize> AffineMap<D> {
 
     /// From the stored form, checking dimensions and finiteness.
     pub fn from_spec(spec: &MapSpec) -> Result<Self, String> {
-        let vector = |v: &[f64], what: &str| -> Result<Point<D>, String> {
-            if v.len() != D || !v.iter().all(|x| x.abs() <= MAX_COORDINATE) {
-                return Err(format!("{what} must be {D} finite numbers within ±{MAX_COORDINATE:e}, got {v:?}"));
-            }
-            Ok(std::array::from_fn(|i| v[i]))
-        };
-        let mat = |m: &[Vec<f64>], what: &str| -> Result<Mat<D>, String> {
-            if m.len() != D {
-                return Err(format!("{what} must have {D} rows, got {}", m.len()));
-            }
-            let rows: Result<Vec<Point<D>>, String> = m.iter().map(|r| vector(r, what)).collect();
-            let rows = rows?;
-            Ok(std::array::from_fn(|i| rows[i]))
-        };
+        let vector = spec_vector::<D>;
+        let mat = spec_matrix::<D>;
         match spec {
             MapSpec::Polar {
                 center,
@@ -407,6 +395,47 @@ fn poly_mat<const D: usize>(c: &[Mat<D>], s: f64, deriv: usize) -> Mat<D> {
         out = matrix::add_scaled(&out, f, cj);
     }
     out
+}
+
+/// A stored vector of D finite numbers within ±[`MAX_COORDINATE`]; `what` names it in errors.
+pub(crate) fn spec_vector<const D: usize>(v: &[f64], what: &str) -> Result<Point<D>, String> {
+    if v.len() != D || !v.iter().all(|x| x.abs() <= MAX_COORDINATE) {
+        return Err(format!("{what} must be {D} finite numbers within ±{MAX_COORDINATE:e}, got {v:?}"));
+    }
+    Ok(std::array::from_fn(|i| v[i]))
+}
+
+/// A stored D × D matrix of such numbers, row by row.
+pub(crate) fn spec_matrix<const D: usize>(m: &[Vec<f64>], what: &str) -> Result<Mat<D>, String> {
+    if m.len() != D {
+        return Err(format!("{what} must have {D} rows, got {}", m.len()));
+    }
+    let rows = m.iter().map(|r| spec_vector::<D>(r, what)).collect::<Result<Vec<_>, _>>()?;
+    Ok(std::array::from_fn(|i| rows[i]))
+}
+
+/// The minimiser over [0, 1] of a convex function from its slope: an end where the
+/// slope says so, else bisection on the sign of the slope to the last bit.
+pub fn convex_argmin(slope: impl Fn(f64) -> f64) -> f64 {
+    if slope(0.0) >= 0.0 {
+        return 0.0;
+    }
+    if slope(1.0) <= 0.0 {
+        return 1.0;
+    }
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..200 {
+        let m = 0.5 * (lo + hi);
+        if m <= lo || m >= hi {
+            break;
+        }
+        if slope(m) < 0.0 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 fn poly_vec<const D: usize>(c: &[Point<D>], s: f64, deriv: usize) -> Point<D> {

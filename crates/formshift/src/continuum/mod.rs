@@ -499,6 +499,19 @@ pub fn polar_map<const D: usize>(start: &[Point<D>], q_t: &Mat<D>, b_t: &Point<D
     Ok(PolarMap::new(center, shift, matrix::rotation_generator(&r), log_s))
 }
 
+/// Agents of `radius` stay apart: the exact closest approach exceeds 2 × radius.
+fn keeps_apart(certificates: &Certificates, radius: f64) -> Result<(), ContinuumError> {
+    match &certificates.min_distance {
+        Some(c) if !(c.value > 2.0 * radius) => Err(ContinuumError::TooClose {
+            radius,
+            distance: c.value,
+            agents: c.agents,
+            at_t: c.at_t,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// The goal map, checked: finite ends, det Q_T > 0.
 fn checked_goal_map<const D: usize>(
     start: &[Point<D>],
@@ -541,16 +554,7 @@ pub fn plan_among<const D: usize>(
     let (chain, report) = boxes::plan_chain(start, &q_t, &b_t, obstacles, options.radius, clearance, source)?;
     let map = AffineMap::Boxes(chain);
     let certificates = certify(&map, start, &law);
-    if let Some(c) = &certificates.min_distance {
-        if !(c.value > 2.0 * options.radius) {
-            return Err(ContinuumError::TooClose {
-                radius: options.radius,
-                distance: c.value,
-                agents: c.agents,
-                at_t: c.at_t,
-            });
-        }
-    }
+    keeps_apart(&certificates, options.radius)?;
     Ok((
         ContinuumPlan {
             map,
@@ -617,16 +621,7 @@ pub fn plan<const D: usize>(
         }
     };
     let certificates = certify(&map, start, &law);
-    if let Some(c) = &certificates.min_distance {
-        if !(c.value > 2.0 * options.radius) {
-            return Err(ContinuumError::TooClose {
-                radius: options.radius,
-                distance: c.value,
-                agents: c.agents,
-                at_t: c.at_t,
-            });
-        }
-    }
+    keeps_apart(&certificates, options.radius)?;
     Ok(ContinuumPlan {
         map,
         law,
@@ -841,25 +836,7 @@ impl<'a, const D: usize> PairMinimiser<'a, D> {
                 });
                 let h = |s: f64| (0..D).map(|k| a[k] * (2.0 * s * lam[k]).exp()).sum::<f64>();
                 let dh = |s: f64| (0..D).map(|k| 2.0 * lam[k] * a[k] * (2.0 * s * lam[k]).exp()).sum::<f64>();
-                let s = if dh(0.0) >= 0.0 {
-                    0.0
-                } else if dh(1.0) <= 0.0 {
-                    1.0
-                } else {
-                    let (mut lo, mut hi) = (0.0, 1.0);
-                    for _ in 0..200 {
-                        let m = 0.5 * (lo + hi);
-                        if m <= lo || m >= hi {
-                            break;
-                        }
-                        if dh(m) < 0.0 {
-                            lo = m;
-                        } else {
-                            hi = m;
-                        }
-                    }
-                    0.5 * (lo + hi)
-                };
+                let s = crate::affine::convex_argmin(dh);
                 (h(s).max(0.0).sqrt(), s)
             }
             AffineMap::Polynomial(m) => {

@@ -136,7 +136,7 @@ pub enum AgentError {
         count: usize,
     },
     /// Newton's method did not converge at a knot.
-    #[error("Newton's method did not converge at s = {s}")]
+    #[error("Newton's method did not converge at s = {s:.9e}")]
     NoConvergence {
         /// The knot.
         s: f64,
