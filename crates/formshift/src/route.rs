@@ -19,7 +19,6 @@ use crate::geometry::obstacle::point_segment_distance;
 use crate::geometry::{Obstacle, Shape};
 use crate::path::HermitePath;
 use serde::{Deserialize, Serialize};
-use std::collections::BinaryHeap;
 
 /// Largest angle of an arc between two knots of a detour (a Hermite cubic departs from
 /// an arc of angle θ by about 4·10⁻⁴ θ⁴ of its radius: 2·10⁻⁷ here).
@@ -636,47 +635,9 @@ pub fn plan_route(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], rho: f64
     for (a, b, w) in arc_edges {
         edges[a].push((b, w));
     }
-    // Dijkstra from node 0 to node 1.
-    #[derive(PartialEq)]
-    struct Item(f64, usize);
-    impl Eq for Item {}
-    impl PartialOrd for Item {
-        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(other))
-        }
-    }
-    impl Ord for Item {
-        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-            other.0.total_cmp(&self.0)
-        }
-    }
-    let mut dist = vec![f64::INFINITY; nodes.len()];
-    let mut prev = vec![usize::MAX; nodes.len()];
-    dist[0] = 0.0;
-    let mut heap = BinaryHeap::from([Item(0.0, 0)]);
-    while let Some(Item(d, v)) = heap.pop() {
-        if d > dist[v] {
-            continue;
-        }
-        if v == 1 {
-            break;
-        }
-        for &(w, len) in &edges[v] {
-            if d + len < dist[w] {
-                dist[w] = d + len;
-                prev[w] = v;
-                heap.push(Item(d + len, w));
-            }
-        }
-    }
-    if !dist[1].is_finite() {
+    let Some(chain) = dijkstra(&edges, 0, 1, |_, _| true) else {
         return Err(RouteError::NoRoute { radius: rho });
-    }
-    let mut chain = vec![1];
-    while *chain.last().expect("not empty") != 0 {
-        chain.push(prev[*chain.last().expect("not empty")]);
-    }
-    chain.reverse();
+    };
     let point_of = |id: usize| -> [f64; 2] {
         let (c, a, _) = nodes[id];
         let circle = circles[c];
@@ -901,6 +862,64 @@ pub fn tight_radius_within(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2], 
         }
     }
     (bound.max(attained), attained)
+}
+
+/// Cheapest route from `from` to `to` over the edges `usable` allows (ties broken by index).
+pub(crate) fn dijkstra(
+    adjacency: &[Vec<(usize, f64)>],
+    from: usize,
+    to: usize,
+    usable: impl Fn(usize, usize) -> bool,
+) -> Option<Vec<usize>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    #[derive(PartialEq)]
+    struct Key(f64);
+    impl Eq for Key {}
+    impl PartialOrd for Key {
+        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(other))
+        }
+    }
+    impl Ord for Key {
+        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+            self.0.total_cmp(&other.0)
+        }
+    }
+    let n = adjacency.len();
+    let mut dist = vec![f64::INFINITY; n];
+    let mut previous = vec![usize::MAX; n];
+    let mut heap = BinaryHeap::new();
+    dist[from] = 0.0;
+    heap.push(Reverse((Key(0.0), from)));
+    while let Some(Reverse((Key(d), i))) = heap.pop() {
+        if d > dist[i] {
+            continue;
+        }
+        if i == to {
+            break;
+        }
+        for &(j, c) in &adjacency[i] {
+            if !usable(i, j) {
+                continue;
+            }
+            let nd = d + c;
+            if nd < dist[j] {
+                dist[j] = nd;
+                previous[j] = i;
+                heap.push(Reverse((Key(nd), j)));
+            }
+        }
+    }
+    if !dist[to].is_finite() {
+        return None;
+    }
+    let mut route = vec![to];
+    while route[route.len() - 1] != from {
+        route.push(previous[route[route.len() - 1]]);
+    }
+    route.reverse();
+    Some(route)
 }
 
 #[cfg(test)]

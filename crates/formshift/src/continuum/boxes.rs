@@ -722,7 +722,7 @@ fn roadmap_chain<const D: usize>(
             }
         }
         // Lazy search.
-        while let Some(route) = dijkstra(&adjacency, 0, 1, |i, j| status.get(&(i.min(j), i.max(j))) != Some(&false)) {
+        while let Some(route) = crate::route::dijkstra(&adjacency, 0, 1, |i, j| status.get(&(i.min(j), i.max(j))) != Some(&false)) {
             let mut all_clear = true;
             for w in route.windows(2) {
                 let key = (w[0].min(w[1]), w[0].max(w[1]));
@@ -778,57 +778,4 @@ fn roadmap_chain<const D: usize>(
         smallest_width,
         clearance: world.need - (smallest_width - 2.0 * short_side(half) * log_floor.exp()) / 2.0,
     })
-}
-
-/// Cheapest route from `from` to `to` over the edges `usable` allows (ties broken by index).
-fn dijkstra(adjacency: &[Vec<(usize, f64)>], from: usize, to: usize, usable: impl Fn(usize, usize) -> bool) -> Option<Vec<usize>> {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-    #[derive(PartialEq)]
-    struct Key(f64);
-    impl Eq for Key {}
-    impl PartialOrd for Key {
-        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(other))
-        }
-    }
-    impl Ord for Key {
-        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-            self.0.total_cmp(&other.0)
-        }
-    }
-    let n = adjacency.len();
-    let mut dist = vec![f64::INFINITY; n];
-    let mut previous = vec![usize::MAX; n];
-    let mut heap = BinaryHeap::new();
-    dist[from] = 0.0;
-    heap.push(Reverse((Key(0.0), from)));
-    while let Some(Reverse((Key(d), i))) = heap.pop() {
-        if d > dist[i] {
-            continue;
-        }
-        if i == to {
-            break;
-        }
-        for &(j, c) in &adjacency[i] {
-            if !usable(i, j) {
-                continue;
-            }
-            let nd = d + c;
-            if nd < dist[j] {
-                dist[j] = nd;
-                previous[j] = i;
-                heap.push(Reverse((Key(nd), j)));
-            }
-        }
-    }
-    if !dist[to].is_finite() {
-        return None;
-    }
-    let mut route = vec![to];
-    while route[route.len() - 1] != from {
-        route.push(previous[route[route.len() - 1]]);
-    }
-    route.reverse();
-    Some(route)
 }
