@@ -251,16 +251,74 @@ fn a_block_of_drones_passes_spheres_and_boxes_in_space() {
         },
     );
     assert!(report.passed(), "verified in 3-D: {report:?}");
-    // The direct way hits the ball; in 3-D the roadmap is not sampled, and says so.
-    let err = plan_among(
-        &start,
-        &goal,
-        law(),
-        &options,
-        &obstacles,
-        0.05,
-        &BoxSource::Roadmap(RoadmapOptions::default()),
-    )
-    .expect_err("blocked");
-    assert!(matches!(err, ContinuumError::Boxes(BoxError::Unsupported(_))), "{err:?}");
+    // The direct way hits the ball: the roadmap samples 3-D poses (centre, orientation,
+    // shape at constant volume) and finds a way, verified like every plan.
+    let source = BoxSource::Roadmap(RoadmapOptions::default());
+    let (plan, report) = plan_among(&start, &goal, law(), &options, &obstacles, 0.05, &source).expect("a chain in space");
+    assert_eq!(report.source, "roadmap", "the direct way is blocked");
+    for pose in &report.poses {
+        assert!((pose.measure - 8.0).abs() < 1e-9, "constant volume: {pose:?}");
+    }
+    let verified = verify(
+        &Trajectories::Affine {
+            map: plan.map.clone(),
+            start: start.clone(),
+            law: plan.law.clone(),
+        },
+        &VerifyOptions {
+            radius: 0.1,
+            obstacles: obstacles.clone(),
+            clearance: 0.05,
+            goal: Some(start.iter().map(|x| [x[0] + 30.0, x[1], x[2]]).collect()),
+            ..Default::default()
+        },
+    );
+    assert!(verified.passed(), "verified in 3-D: {verified:?}");
+    let again = plan_among(&start, &goal, law(), &options, &obstacles, 0.05, &source).expect("the same");
+    assert_eq!(again.0.map.spec(), plan.map.spec(), "the same seed, the same plan");
+}
+
+#[test]
+fn a_block_of_drones_squeezes_through_a_low_gap() {
+    // A 2 × 2 × 2 block flies 30 along x through a gap 2 high between a slab and a
+    // ceiling that span far in y and up: its box (2.3 with the drones) must flatten.
+    let start: Vec<[f64; 3]> = (0..8)
+        .map(|k| [2.0 * (k & 1) as f64, 2.0 * (k >> 1 & 1) as f64, 0.2 + 2.0 * (k >> 2) as f64])
+        .collect();
+    let goal = GoalSpec::Transform {
+        matrix: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [30.0, 0.0, 0.0],
+    };
+    let obstacles = vec![
+        Obstacle::cuboid([12.0, -100.0, -100.0], [18.0, 100.0, 0.0]).expect("a slab"),
+        Obstacle::cuboid([12.0, -100.0, 2.0], [18.0, 100.0, 100.0]).expect("a ceiling"),
+    ];
+    let options = ContinuumOptions {
+        radius: 0.1,
+        ..Default::default()
+    };
+    let source = BoxSource::Roadmap(RoadmapOptions::default());
+    let (plan, report) = plan_among(&start, &goal, law(), &options, &obstacles, 0.05, &source).expect("a chain in space");
+    assert_eq!(report.source, "roadmap", "the direct way is blocked");
+    let flattest = report
+        .poses
+        .iter()
+        .map(|p| p.sides.iter().copied().fold(f64::INFINITY, f64::min))
+        .fold(f64::INFINITY, f64::min);
+    assert!(flattest < 2.0 - 0.3, "the box flattens to pass: {report:?}");
+    let verified = verify(
+        &Trajectories::Affine {
+            map: plan.map.clone(),
+            start: start.clone(),
+            law: plan.law.clone(),
+        },
+        &VerifyOptions {
+            radius: 0.1,
+            obstacles,
+            clearance: 0.05,
+            goal: Some(start.iter().map(|x| [x[0] + 30.0, x[1], x[2]]).collect()),
+            ..Default::default()
+        },
+    );
+    assert!(verified.passed(), "verified in 3-D: {verified:?}");
 }

@@ -200,9 +200,6 @@ pub enum BoxError {
         /// The clearance kept on each side.
         clearance: f64,
     },
-    /// The roadmap needs a dimension it samples.
-    #[error("{0}")]
-    Unsupported(String),
 }
 
 /// The obstacles, the gap to keep and the bounds of a leg's motion.
@@ -583,6 +580,86 @@ fn short_side<const D: usize>(half: &Point<D>) -> f64 {
     half.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
+/// A unit vector uniform on the circle (2-D) or the sphere (3-D).
+fn random_direction<const D: usize>(rng: &mut rand_chacha::ChaCha8Rng) -> Point<D> {
+    let phi = std::f64::consts::TAU * unit(rng);
+    if D == 2 {
+        return std::array::from_fn(|i| if i == 0 { phi.cos() } else { phi.sin() });
+    }
+    let z = 2.0 * unit(rng) - 1.0;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    std::array::from_fn(|i| match i {
+        0 => r * phi.cos(),
+        1 => r * phi.sin(),
+        _ => z,
+    })
+}
+
+/// A 3-D roadmap pose at `center`: the start's or the goal's orientation or a uniform
+/// random one (Shoemake's quaternion), and the start's or the goal's shape, one axis
+/// squeezed flat (the other two stretched alike), or a random shape, all of volume
+/// e^{3m} with every log-stretch within [floor, cap].
+fn spatial_pose<const D: usize>(
+    rng: &mut rand_chacha::ChaCha8Rng,
+    center: Point<D>,
+    start: &Pose<D>,
+    goal: &Pose<D>,
+    m: f64,
+    log_floor: f64,
+) -> Pose<D> {
+    let rotation = match (unit(rng) * 3.0) as usize {
+        0 => start.rotation,
+        1 => goal.rotation,
+        _ => {
+            let (u1, u2, u3) = (unit(rng), unit(rng), unit(rng));
+            let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+            let (t2, t3) = (std::f64::consts::TAU * u2, std::f64::consts::TAU * u3);
+            let [w, x, y, z] = [b * t3.cos(), a * t2.sin(), a * t2.cos(), b * t3.sin()];
+            let r = [
+                [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+                [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+                [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+            ];
+            std::array::from_fn(|i| std::array::from_fn(|j| r[i.min(2)][j.min(2)]))
+        }
+    };
+    let shape_of = |p: &Pose<D>| -> Point<D> {
+        let mean = p.log_scale.iter().sum::<f64>() / D as f64;
+        p.log_scale.map(|l| l - mean)
+    };
+    let mut w: Point<D> = match (unit(rng) * 5.0) as usize {
+        0 => shape_of(start),
+        1 => shape_of(goal),
+        2 => {
+            let axis = ((unit(rng) * D as f64) as usize).min(D - 1);
+            std::array::from_fn(|i| if i == axis { -(D as f64 - 1.0) } else { 1.0 }).map(|x| x * 2.0 * LOG_CAP)
+        }
+        _ => {
+            let raw: Point<D> = std::array::from_fn(|_| 2.0 * unit(rng) - 1.0);
+            let mean = raw.iter().sum::<f64>() / D as f64;
+            raw.map(|x| (x - mean) * 2.0 * LOG_CAP)
+        }
+    };
+    // Shrink the shape towards a cube until every log-stretch is within its bounds.
+    let over = w
+        .iter()
+        .map(|&x| {
+            if x < 0.0 {
+                x / (log_floor - m).min(-1e-12)
+            } else {
+                x / (LOG_CAP - m).max(1e-12)
+            }
+        })
+        .fold(1.0, f64::max);
+    w = w.map(|x| x / over);
+    Pose {
+        center,
+        angle: 0.0,
+        rotation,
+        log_scale: w.map(|x| m + x),
+    }
+}
+
 /// A uniform f64 in [0, 1) from the generator (53 bits: value-stable across platforms).
 fn unit(rng: &mut rand_chacha::ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
@@ -599,11 +676,6 @@ fn roadmap_chain<const D: usize>(
     smallest_width: f64,
     options: &RoadmapOptions,
 ) -> Result<(Vec<Pose<D>>, RoadmapReport), BoxError> {
-    if D != 2 {
-        return Err(BoxError::Unsupported(
-            "in 3-D the group's box goes directly or through placed boxes ([[continuum.boxes]]); the roadmap samples 2-D poses only".into(),
-        ));
-    }
     let half = &world.reference.half;
     // The roadmap's log-area per axis: the smaller of the two ends' (see the module notes).
     let mean = |p: &Pose<D>| p.log_scale.iter().sum::<f64>() / D as f64;
@@ -611,19 +683,23 @@ fn roadmap_chain<const D: usize>(
     // Where the centres may go: every obstacle, the two ends, and a margin of the box's size.
     let extent = norm(half) * m.exp() + world.need;
     let reach = extent;
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
+    let mut lo = [f64::INFINITY; D];
+    let mut hi = [f64::NEG_INFINITY; D];
     let mut grow = |p: &[f64]| {
-        for i in 0..2 {
+        for i in 0..D {
             lo[i] = lo[i].min(p[i]);
             hi[i] = hi[i].max(p[i]);
         }
     };
-    grow(&start.center[..2]);
-    grow(&goal.center[..2]);
+    grow(&start.center);
+    grow(&goal.center);
     for (_, aabb) in &world.obstacles {
-        grow(&aabb.lo[..2]);
-        grow(&aabb.hi[..2]);
+        // Obstacles unbounded along an axis (none today) would not widen the map.
+        let finite = |v: &Point<D>| v.iter().all(|x| x.is_finite());
+        if finite(&aabb.lo) && finite(&aabb.hi) {
+            grow(&aabb.lo);
+            grow(&aabb.hi);
+        }
     }
     let (a_lo, a_hi) = (
         start.angle.min(goal.angle) - std::f64::consts::FRAC_PI_2,
@@ -645,57 +721,45 @@ fn roadmap_chain<const D: usize>(
             // obstacles with a free one between them: the middle of a narrow passage).
             let mode = unit(&mut rng);
             let uniform = |rng: &mut rand_chacha::ChaCha8Rng| -> Point<D> {
-                std::array::from_fn(|i| {
-                    if i < 2 {
-                        lo[i] - reach + (hi[i] - lo[i] + 2.0 * reach) * unit(rng)
-                    } else {
-                        0.0
-                    }
-                })
+                std::array::from_fn(|i| lo[i] - reach + (hi[i] - lo[i] + 2.0 * reach) * unit(rng))
             };
             let center: Point<D> = if mode < 0.4 {
                 uniform(&mut rng)
             } else if mode < 0.7 {
                 let u = unit(&mut rng);
-                let off = [2.0 * unit(&mut rng) - 1.0, 2.0 * unit(&mut rng) - 1.0];
-                std::array::from_fn(|i| {
-                    if i < 2 {
-                        start.center[i] + u * (goal.center[i] - start.center[i]) + 2.0 * extent * off[i]
-                    } else {
-                        0.0
-                    }
-                })
+                let off: Point<D> = std::array::from_fn(|_| 2.0 * unit(&mut rng) - 1.0);
+                std::array::from_fn(|i| start.center[i] + u * (goal.center[i] - start.center[i]) + 2.0 * extent * off[i])
             } else {
                 let a = uniform(&mut rng);
-                let dir = std::f64::consts::TAU * unit(&mut rng);
+                let dir: Point<D> = random_direction(&mut rng);
                 let len = extent * (0.5 + 2.5 * unit(&mut rng));
-                let b: Point<D> = std::array::from_fn(|i| match i {
-                    0 => a[0] + len * dir.cos(),
-                    1 => a[1] + len * dir.sin(),
-                    _ => 0.0,
-                });
+                let b: Point<D> = std::array::from_fn(|i| a[i] + len * dir[i]);
                 bridge = Some((a, b));
                 std::array::from_fn(|i| 0.5 * (a[i] + b[i]))
             };
-            // Aspect: l = m ± w, within the floor that keeps agents apart and the cap.
-            let w_max = (m - log_floor).min(LOG_CAP - m).max(0.0);
-            let aspect = |p: &Pose<D>| 0.5 * (p.log_scale[0] - p.log_scale[1]);
-            // Narrow passages are usually passed in the start's or the goal's shape, or
-            // squeezed flat: half the samples take one of those shapes at a random place.
-            let (angle, w) = match (unit(&mut rng) * 10.0) as usize {
-                0 => (start.angle, aspect(start)),
-                1 => (goal.angle, aspect(goal)),
-                2 => (start.angle, w_max),
-                3 => (start.angle, -w_max),
-                4 => (goal.angle, if aspect(goal) >= 0.0 { w_max } else { -w_max }),
-                _ => (a_lo + (a_hi - a_lo) * unit(&mut rng), w_max * (2.0 * unit(&mut rng) - 1.0)),
-            };
-            let w = w.clamp(-w_max, w_max);
-            let pose = Pose {
-                center,
-                angle,
-                rotation: matrix::rotation_exp(&planar_turn(angle)),
-                log_scale: std::array::from_fn(|i| if i == 0 { m + w } else { m - w }),
+            let pose = if D == 2 {
+                // Aspect: l = m ± w, within the floor that keeps agents apart and the cap.
+                let w_max = (m - log_floor).min(LOG_CAP - m).max(0.0);
+                let aspect = |p: &Pose<D>| 0.5 * (p.log_scale[0] - p.log_scale[1]);
+                // Narrow passages are usually passed in the start's or the goal's shape, or
+                // squeezed flat: half the samples take one of those shapes at a random place.
+                let (angle, w) = match (unit(&mut rng) * 10.0) as usize {
+                    0 => (start.angle, aspect(start)),
+                    1 => (goal.angle, aspect(goal)),
+                    2 => (start.angle, w_max),
+                    3 => (start.angle, -w_max),
+                    4 => (goal.angle, if aspect(goal) >= 0.0 { w_max } else { -w_max }),
+                    _ => (a_lo + (a_hi - a_lo) * unit(&mut rng), w_max * (2.0 * unit(&mut rng) - 1.0)),
+                };
+                let w = w.clamp(-w_max, w_max);
+                Pose {
+                    center,
+                    angle,
+                    rotation: matrix::rotation_exp(&planar_turn(angle)),
+                    log_scale: std::array::from_fn(|i| if i == 0 { m + w } else { m - w }),
+                }
+            } else {
+                spatial_pose(&mut rng, center, start, goal, m, log_floor)
             };
             if let Some((a, b)) = bridge.take() {
                 let blocked = |c: Point<D>| world.distance(&Pose { center: c, ..pose }, world.need + 1.0).0 <= world.need;
