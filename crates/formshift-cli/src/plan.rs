@@ -190,7 +190,7 @@ fn run_plan(
                 scenario.radius,
                 Some(&law),
                 &scenario.obstacles,
-                &[],
+                &travelling_disc(planned.detour.as_ref(), planned.disc.as_ref().and_then(|d| d.route.as_ref())),
             )
             .into_bytes(),
         ));
@@ -256,7 +256,12 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         agreement: agreement.map(|a| agreement_text(&a)),
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
-        outlines: box_outlines(&planned.map, boxes.as_ref()),
+        decorations: render::Decorations {
+            rings: box_outlines(&planned.map, boxes.as_ref()),
+            discs: Vec::new(),
+            // Where no agent's centre may go.
+            grown: (!scenario.obstacles.is_empty()).then_some(scenario.radius + scenario.clearance),
+        },
     };
     finished.finish(
         || print_continuum_summary(scenario, setup, &planned, boxes.as_ref(), planning_seconds),
@@ -266,6 +271,22 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         scenario.radius,
         outputs,
     )
+}
+
+/// The travelling disc at five instants of its route, and the obstacles grown by its
+/// radius (where its centre may not go), for a plan that travels round obstacles.
+fn travelling_disc(detour: Option<&formshift::route::Detour>, route: Option<&formshift::route::RouteReport>) -> render::Decorations {
+    let (Some(d), Some(r)) = (detour, route) else {
+        return render::Decorations::default();
+    };
+    let [a, b] = d.window.unwrap_or([0.0, 1.0]);
+    render::Decorations {
+        rings: Vec::new(),
+        discs: (0..5)
+            .map(|k| (d.frame_at(a + (b - a) * k as f64 / 4.0).0, r.disc_radius))
+            .collect(),
+        grown: Some(r.disc_radius),
+    }
 }
 
 /// The group's box at every pose of a box chain, as rings in the plane (seen from
@@ -350,7 +371,7 @@ pub(crate) fn run_plan_lines<const D: usize>(
         agreement: agreement.map(|a| agreement_text(&a)),
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
-        outlines: Vec::new(),
+        decorations: travelling_disc(file.detour.as_ref(), file.lines.route.as_ref()),
     };
     finished.finish(
         || print_lines_summary(scenario, &planned, D, planning_seconds, file.lines.route.as_ref()),
@@ -372,8 +393,8 @@ struct Finished<'a> {
     agreement: Option<String>,
     plan: Vec<u8>,
     obstacles: &'a [formshift::geometry::Obstacle],
-    /// Rings drawn dashed in the picture: the group's box at its poses.
-    outlines: Vec<Vec<[f64; 2]>>,
+    /// What the picture shows besides the paths.
+    decorations: render::Decorations,
 }
 
 impl Finished<'_> {
@@ -431,7 +452,7 @@ impl Finished<'_> {
                     radius,
                     Some(law),
                     self.obstacles,
-                    &self.outlines,
+                    &self.decorations,
                 )
                 .into_bytes(),
             ));

@@ -107,8 +107,20 @@ impl Canvas {
 /// With a time law, small dots mark every agent's position at equal time steps, so the
 /// picture shows where agents move fast (sparse dots) and slow (dense).
 ///
-/// The stationary obstacles are drawn under the paths (seen from above in 3-D), and
-/// `outlines` (the group's box at its poses) as dashed rings.
+/// What a picture shows besides the paths.
+#[derive(Clone, Debug, Default)]
+pub struct Decorations {
+    /// Rings drawn dashed: the group's box at its poses.
+    pub rings: Vec<Vec<[f64; 2]>>,
+    /// Discs drawn dashed (centre, radius): the group's travelling disc at a few instants.
+    pub discs: Vec<([f64; 2], f64)>,
+    /// The obstacles grown by this distance, drawn translucent under them: where the
+    /// travelling disc's centre (or an agent's centre) may not go.
+    pub grown: Option<f64>,
+}
+
+/// The stationary obstacles are drawn under the paths (seen from above in 3-D), with
+/// the `decorations`.
 pub fn svg_among(
     title: &str,
     path: &impl GroupPath<2>,
@@ -116,7 +128,7 @@ pub fn svg_among(
     radius: f64,
     law: Option<&TimeLaw>,
     obstacles: &[formshift::geometry::Obstacle],
-    outlines: &[Vec<[f64; 2]>],
+    decorations: &Decorations,
 ) -> String {
     use formshift::geometry::Shape;
     let n = path.agent_count();
@@ -146,7 +158,17 @@ pub fn svg_among(
     let y = |p: [f64; 2]| canvas.y(p);
     let mark = (4.0f64).min(0.25 * WIDTH / (n as f64).sqrt()).max(1.2);
     let stroke = if n > 200 { 0.6 } else { 1.4 };
-    let mut s = canvas.open(title, n, "agents", stride, "○ start   ■ goal");
+    let mut legend = String::from("○ start   ■ goal");
+    if !decorations.rings.is_empty() {
+        legend.push_str("   dashed: the group's box at its poses");
+    }
+    if !decorations.discs.is_empty() {
+        legend.push_str("   dashed: the group's disc");
+    }
+    if let Some(rho) = decorations.grown {
+        legend.push_str(&format!("   shaded: obstacles grown by {rho:.3}"));
+    }
+    let mut s = canvas.open(title, n, "agents", stride, &legend);
     let _ = writeln!(
         s,
         r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#ccc"/>"##,
@@ -155,6 +177,51 @@ pub fn svg_among(
         (hi[0] - lo[0]) * scale,
         (hi[1] - lo[1]) * scale
     );
+    if let Some(rho) = decorations.grown.filter(|r| *r > 0.0) {
+        // A stroke 2ρ wide with round joins, over the fill, covers exactly the
+        // obstacle grown by ρ (its Minkowski sum with a disc of radius ρ).
+        let style = format!(
+            r##"fill="#f2b8b5" fill-opacity="0.45" stroke="#f2b8b5" stroke-opacity="0.45" stroke-width="{:.2}" stroke-linejoin="round" class="grown""##,
+            2.0 * rho * scale
+        );
+        for o in obstacles {
+            match o.shape() {
+                Shape::Polygon(p) => {
+                    let mut ring = p.vertices().to_vec();
+                    ring.push(ring[0]);
+                    let _ = writeln!(s, r#"<path d="{}Z" {style}/>"#, canvas.polyline(&ring));
+                }
+                Shape::Circle { center, radius } => {
+                    let _ = writeln!(
+                        s,
+                        r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#f2b8b5" fill-opacity="0.45" class="grown"/>"##,
+                        x(*center),
+                        y(*center),
+                        (radius + rho) * scale
+                    );
+                }
+                Shape::Sphere { center, radius } => {
+                    let _ = writeln!(
+                        s,
+                        r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#f2b8b5" fill-opacity="0.45" class="grown"/>"##,
+                        x([center[0], center[1]]),
+                        y([center[0], center[1]]),
+                        (radius + rho) * scale
+                    );
+                }
+                Shape::Box { min, max } => {
+                    let ring = [
+                        [min[0], min[1]],
+                        [max[0], min[1]],
+                        [max[0], max[1]],
+                        [min[0], max[1]],
+                        [min[0], min[1]],
+                    ];
+                    let _ = writeln!(s, r#"<path d="{}Z" {style}/>"#, canvas.polyline(&ring));
+                }
+            }
+        }
+    }
     for o in obstacles {
         match o.shape() {
             Shape::Polygon(p) => {
@@ -196,7 +263,16 @@ pub fn svg_among(
             }
         }
     }
-    for ring in outlines {
+    for &(center, r) in &decorations.discs {
+        let _ = writeln!(
+            s,
+            r##"<circle class="group-disc" cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="#1a73e8" stroke-width="1" stroke-dasharray="4 3"/>"##,
+            x(center),
+            y(center),
+            r * scale
+        );
+    }
+    for ring in &decorations.rings {
         let mut closed = ring.clone();
         if let Some(&first) = ring.first() {
             closed.push(first);

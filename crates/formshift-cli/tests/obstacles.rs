@@ -429,6 +429,10 @@ fn continuum_through_a_slot_serves_agents_and_refuses_tampering() {
     assert!(out.contains("obstacle clearance"), "the verifier certifies the clearance: {out}");
     let picture = std::fs::read_to_string(&svg).expect("a picture");
     assert!(picture.contains("class=\"group-box\""), "the group's box is drawn at its poses");
+    assert!(
+        picture.contains("class=\"grown\"") && picture.contains("grown by 0.300"),
+        "the obstacles grown by radius + clearance"
+    );
     // A chain whose first pose is not the start, or whose s does not increase: exit 2.
     let text = std::fs::read_to_string(&plan).expect("plan");
     let mut value: serde_json::Value = serde_json::from_str(&text).expect("json");

@@ -580,6 +580,73 @@ fn short_side<const D: usize>(half: &Point<D>) -> f64 {
     half.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
+/// Moves every inner pose's shape towards the goal's (or else the start's), at the
+/// pose's own area, as far as its two legs stay clear (bisection on the fraction):
+/// a sample squeezed flatter than its passage needs keeps the agents closer than
+/// they need be. Returns the legs checked.
+fn relax_shapes<const D: usize>(world: &World<'_, D>, poses: &mut [Pose<D>], log_floor: f64) -> usize {
+    let mut checked = 0;
+    let shape_of = |p: &Pose<D>| -> Point<D> {
+        let mean = p.log_scale.iter().sum::<f64>() / D as f64;
+        p.log_scale.map(|l| l - mean)
+    };
+    let last = poses.len() - 1;
+    for i in 1..last {
+        let pose = poses[i];
+        let mean = pose.log_scale.iter().sum::<f64>() / D as f64;
+        for target in [shape_of(&poses[last]), shape_of(&poses[0])] {
+            let to: Point<D> = target.map(|w| mean + w);
+            if to.iter().any(|&l| l < log_floor) {
+                continue;
+            }
+            let at = |t: f64| Pose {
+                log_scale: std::array::from_fn(|k| pose.log_scale[k] + t * (to[k] - pose.log_scale[k])),
+                ..pose
+            };
+            let clear = |p: &Pose<D>, checked: &mut usize| {
+                *checked += 2;
+                world.leg(&poses[i - 1], p).is_ok() && world.leg(p, &poses[i + 1]).is_ok()
+            };
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            if clear(&at(1.0), &mut checked) {
+                lo = 1.0;
+            } else {
+                for _ in 0..8 {
+                    let mid = 0.5 * (lo + hi);
+                    if clear(&at(mid), &mut checked) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+            }
+            if lo > 0.0 {
+                poses[i] = at(lo);
+                break;
+            }
+        }
+    }
+    checked
+}
+
+/// The log-stretches, at log-area m per axis, of `end`'s own shape and of the shapes
+/// squeezed flat along each axis (the others stretched alike), within [floor, cap].
+fn end_and_flat_shapes<const D: usize>(end: &Pose<D>, m: f64, log_floor: f64) -> Vec<Point<D>> {
+    let mean = end.log_scale.iter().sum::<f64>() / D as f64;
+    let mut shapes = vec![end.log_scale.map(|l| (l - mean + m).max(log_floor))];
+    let squeeze = (m - log_floor).min((LOG_CAP - m) * (D as f64 - 1.0)).max(0.0);
+    for axis in 0..D {
+        shapes.push(std::array::from_fn(|i| {
+            if i == axis {
+                m - squeeze
+            } else {
+                m + squeeze / (D as f64 - 1.0)
+            }
+        }));
+    }
+    shapes
+}
+
 /// A unit vector uniform on the circle (2-D) or the sphere (3-D).
 fn random_direction<const D: usize>(rng: &mut rand_chacha::ChaCha8Rng) -> Point<D> {
     let phi = std::f64::consts::TAU * unit(rng);
@@ -707,6 +774,25 @@ fn roadmap_chain<const D: usize>(
     );
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed);
     let mut nodes = vec![*start, *goal];
+    // Seeds along the straight way: at 16 places between the ends, the ends' shapes and
+    // orientations and the shapes squeezed flat along each axis, so that "flatten, pass,
+    // spread" (the common case, Fig. 24) needs no lucky sample.
+    for k in 1..16 {
+        let u = k as f64 / 16.0;
+        let center: Point<D> = std::array::from_fn(|i| start.center[i] + u * (goal.center[i] - start.center[i]));
+        for end in [start, goal] {
+            for shape in end_and_flat_shapes(end, m, log_floor) {
+                let pose = Pose {
+                    center,
+                    log_scale: shape,
+                    ..*end
+                };
+                if world.distance(&pose, world.need + 1.0).0 > world.need {
+                    nodes.push(pose);
+                }
+            }
+        }
+    }
     let mut checked = 0usize;
     let mut blocked_count = 0usize;
     let mut status: std::collections::HashMap<(usize, usize), bool> = std::collections::HashMap::new();
@@ -819,6 +905,7 @@ fn roadmap_chain<const D: usize>(
                     shortcut.push(poses[j]);
                     i = j;
                 }
+                checked += relax_shapes(world, &mut shortcut, log_floor);
                 return Ok((
                     shortcut,
                     RoadmapReport {
