@@ -455,12 +455,22 @@ fn continuum_through_a_slot_serves_agents_and_refuses_tampering() {
 }
 
 #[test]
-fn continuum_slot_narrower_than_the_group_is_refused_with_figures() {
+fn continuum_door_narrower_than_the_group_is_refused_with_figures() {
     let dir = scratch("obstacles", "boxes-narrow");
-    let text = slot_scenario()
-        .replace("[[12.0, 2.0], [18.0, 2.0]", "[[12.0, 0.6], [18.0, 0.6]")
-        .replace("[18.0, -2.0], [12.0, -2.0]", "[18.0, -0.6], [12.0, -0.6]")
-        .replace("samples = 300", "samples = 60");
+    // The group starts in a closed room whose door is 1.2 wide: narrower than the
+    // flattest the group can become (1.4 with its agents).
+    let mut text = slot_scenario();
+    text.truncate(text.find("[[obstacles]]").expect("obstacles in the example"));
+    text = text.replace("samples = 300", "samples = 60");
+    for wall in [
+        "[[-8.0, 8.0], [9.0, 8.0], [9.0, 9.0], [-8.0, 9.0]]",
+        "[[-8.0, -9.0], [9.0, -9.0], [9.0, -8.0], [-8.0, -8.0]]",
+        "[[-9.0, -9.0], [-8.0, -9.0], [-8.0, 9.0], [-9.0, 9.0]]",
+        "[[8.0, 0.6], [9.0, 0.6], [9.0, 8.0], [8.0, 8.0]]",
+        "[[8.0, -8.0], [9.0, -8.0], [9.0, -0.6], [8.0, -0.6]]",
+    ] {
+        text += &format!("[[obstacles]]\npolygon = {wall}\n");
+    }
     let scenario = write(&dir, "narrow.toml", &text);
     let out = dir.join("plan.json");
     let (code, stdout, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out));
@@ -469,5 +479,14 @@ fn continuum_slot_narrower_than_the_group_is_refused_with_figures() {
         err.contains("no chain of boxes") && err.contains("the narrowest it can become is 1.4"),
         "{err}"
     );
+    // The door is 1.2 wide: the widest disc through it has radius 0.6 (bisection to
+    // 0.1% of the box's reach).
+    let passage: f64 = err
+        .split("narrowest passage on its best way is about ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .expect("the narrowest passage in figures");
+    assert!((passage - 1.2).abs() < 0.05, "{err}");
     assert!(!out.exists(), "no plan file");
 }

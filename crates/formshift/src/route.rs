@@ -795,7 +795,7 @@ pub fn route_group(
 }
 
 /// The widest disc that has a route (bisection to 0.1% of `disc`), for the refusal.
-fn widest_passing(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], slack: f64, disc: f64) -> f64 {
+pub(crate) fn widest_passing(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], slack: f64, disc: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, disc);
     if plan_route(from, to, obstacles, slack, 0.5 * slack).is_err() {
         return 0.0;

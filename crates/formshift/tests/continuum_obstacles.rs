@@ -144,12 +144,19 @@ fn placed_boxes_are_followed_and_a_blocked_leg_is_named() {
 }
 
 #[test]
-fn a_slot_narrower_than_the_flattest_group_is_refused() {
-    // A slot 1.2 high: the flattest box (agents 2r apart, sides at most ×4) is 1.4 wide.
-    let obstacles = vec![
-        Obstacle::polygon(&[[12.0, 0.6], [18.0, 0.6], [18.0, 40.0], [12.0, 40.0]]).expect("upper block"),
-        Obstacle::polygon(&[[12.0, -40.0], [18.0, -40.0], [18.0, -0.6], [12.0, -0.6]]).expect("lower block"),
-    ];
+fn a_door_narrower_than_the_flattest_group_is_refused() {
+    // A closed room round the start with a door 1.2 wide: the flattest box (agents 2r
+    // apart, sides at most ×4) is 1.4 wide.
+    let obstacles: Vec<Obstacle> = [
+        [[-8.0, 8.0], [9.0, 8.0], [9.0, 9.0], [-8.0, 9.0]],
+        [[-8.0, -9.0], [9.0, -9.0], [9.0, -8.0], [-8.0, -8.0]],
+        [[-9.0, -9.0], [-8.0, -9.0], [-8.0, 9.0], [-9.0, 9.0]],
+        [[8.0, 0.6], [9.0, 0.6], [9.0, 8.0], [8.0, 8.0]],
+        [[8.0, -8.0], [9.0, -8.0], [9.0, -0.6], [8.0, -0.6]],
+    ]
+    .iter()
+    .map(|wall| Obstacle::polygon(wall).expect("a wall"))
+    .collect();
     let source = BoxSource::Roadmap(RoadmapOptions {
         samples: 100,
         ..Default::default()

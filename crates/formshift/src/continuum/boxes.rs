@@ -182,7 +182,7 @@ pub enum BoxError {
     },
     /// The roadmap found no chain.
     #[error(
-        "no chain of boxes from the start box to the goal box among {poses} collision-free poses (seed {seed}; {blocked} of {checked} legs checked were blocked): the group's box is {start_sides} at the start, and the narrowest it can become is {smallest_width:.6} wide (agents included, keeping 2 × radius apart, sides stretched at most ×4); a passage narrower than that plus 2 × clearance ({clearance}) cannot be passed, a wider one may need more samples ([continuum.roadmap] samples) or placed boxes"
+        "no chain of boxes from the start box to the goal box among {poses} collision-free poses (seed {seed}; {blocked} of {checked} legs checked were blocked): the group's box is {start_sides} at the start, and the narrowest it can become is {smallest_width:.6} wide (agents included, keeping 2 × radius apart, sides stretched at most ×4); a passage narrower than that plus 2 × clearance ({clearance:.6}) cannot be passed, a wider one may need more samples ([continuum.roadmap] samples) or placed boxes{passage}"
     )]
     NoChain {
         /// Poses sampled.
@@ -199,6 +199,9 @@ pub enum BoxError {
         smallest_width: f64,
         /// The clearance kept on each side.
         clearance: f64,
+        /// In 2-D, the narrowest passage on the best way for a disc from the start
+        /// box's centre to the goal box's, in words (empty in 3-D).
+        passage: String,
     },
 }
 
@@ -576,6 +579,32 @@ pub fn plan_chain<const D: usize>(
     Ok((chain, report))
 }
 
+/// In 2-D: the widest disc that travels from the start box's centre to the goal box's
+/// among the obstacles (the tangent graph of [`crate::route`], by bisection), in words.
+fn narrowest_passage<const D: usize>(world: &World<'_, D>, start: &Pose<D>, goal: &Pose<D>) -> String {
+    if D != 2 {
+        return String::new();
+    }
+    let obstacles: Vec<Obstacle> = world.obstacles.iter().map(|(o, _)| (*o).clone()).collect();
+    let top = norm(&world.reference.half) * LOG_CAP.exp() + world.need;
+    let slack = 1e-6 * top.max(1e-300);
+    let widest = crate::route::widest_passing(
+        [start.center[0], start.center[1]],
+        [goal.center[0], goal.center[1]],
+        &obstacles,
+        slack,
+        top,
+    );
+    if widest >= top * (1.0 - 2e-3) {
+        format!("; a disc of radius {top:.6}, wider than the group's box, does travel from the start box's centre to the goal box's: a way round exists, which more samples or placed boxes may find")
+    } else {
+        format!(
+            "; the widest disc that travels from the start box's centre to the goal box's has radius {widest:.6}, so the narrowest passage on its best way is about {:.6} wide",
+            2.0 * widest
+        )
+    }
+}
+
 fn short_side<const D: usize>(half: &Point<D>) -> f64 {
     half.iter().copied().fold(f64::INFINITY, f64::min)
 }
@@ -749,7 +778,8 @@ fn roadmap_chain<const D: usize>(
     let m = mean(start).min(mean(goal));
     // Where the centres may go: every obstacle, the two ends, and a margin of the box's size.
     let extent = norm(half) * m.exp() + world.need;
-    let reach = extent;
+    // Room round the obstacles' ends for the box to go round them.
+    let reach = 3.0 * extent;
     let mut lo = [f64::INFINITY; D];
     let mut hi = [f64::NEG_INFINITY; D];
     let mut grow = |p: &[f64]| {
@@ -928,5 +958,6 @@ fn roadmap_chain<const D: usize>(
         start_sides,
         smallest_width,
         clearance: world.need - (smallest_width - 2.0 * short_side(half) * log_floor.exp()) / 2.0,
+        passage: narrowest_passage(world, start, goal),
     })
 }
