@@ -107,6 +107,32 @@ impl Canvas {
 /// With a time law, small dots mark every agent's position at equal time steps, so the
 /// picture shows where agents move fast (sparse dots) and slow (dense).
 ///
+/// An obstacle seen from above: a closed ring or a disc.
+enum Footprint {
+    Ring(Vec<[f64; 2]>),
+    Disc([f64; 2], f64),
+}
+
+fn footprint(o: &formshift::geometry::Obstacle) -> Footprint {
+    use formshift::geometry::Shape;
+    match o.shape() {
+        Shape::Polygon(p) => {
+            let mut ring = p.vertices().to_vec();
+            ring.push(ring[0]);
+            Footprint::Ring(ring)
+        }
+        Shape::Circle { center, radius } => Footprint::Disc(*center, *radius),
+        Shape::Sphere { center, radius } => Footprint::Disc([center[0], center[1]], *radius),
+        Shape::Box { min, max } => Footprint::Ring(vec![
+            [min[0], min[1]],
+            [max[0], min[1]],
+            [max[0], max[1]],
+            [min[0], max[1]],
+            [min[0], min[1]],
+        ]),
+    }
+}
+
 /// What a picture shows besides the paths.
 #[derive(Clone, Debug, Default)]
 pub struct Decorations {
@@ -130,7 +156,6 @@ pub fn svg_among(
     obstacles: &[formshift::geometry::Obstacle],
     decorations: &Decorations,
 ) -> String {
-    use formshift::geometry::Shape;
     let n = path.agent_count();
     // A picture of more than a few thousand curves is unreadable (and huge): draw an
     // evenly spread subset and say so in the title.
@@ -177,91 +202,43 @@ pub fn svg_among(
         (hi[0] - lo[0]) * scale,
         (hi[1] - lo[1]) * scale
     );
+    let footprints: Vec<Footprint> = obstacles.iter().map(footprint).collect();
     if let Some(rho) = decorations.grown.filter(|r| *r > 0.0) {
         // A stroke 2ρ wide with round joins, over the fill, covers exactly the
         // obstacle grown by ρ (its Minkowski sum with a disc of radius ρ).
-        let style = format!(
-            r##"fill="#f2b8b5" fill-opacity="0.45" stroke="#f2b8b5" stroke-opacity="0.45" stroke-width="{:.2}" stroke-linejoin="round" class="grown""##,
-            2.0 * rho * scale
-        );
-        for o in obstacles {
-            match o.shape() {
-                Shape::Polygon(p) => {
-                    let mut ring = p.vertices().to_vec();
-                    ring.push(ring[0]);
-                    let _ = writeln!(s, r#"<path d="{}Z" {style}/>"#, canvas.polyline(&ring));
-                }
-                Shape::Circle { center, radius } => {
-                    let _ = writeln!(
-                        s,
-                        r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#f2b8b5" fill-opacity="0.45" class="grown"/>"##,
-                        x(*center),
-                        y(*center),
-                        (radius + rho) * scale
-                    );
-                }
-                Shape::Sphere { center, radius } => {
-                    let _ = writeln!(
-                        s,
-                        r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#f2b8b5" fill-opacity="0.45" class="grown"/>"##,
-                        x([center[0], center[1]]),
-                        y([center[0], center[1]]),
-                        (radius + rho) * scale
-                    );
-                }
-                Shape::Box { min, max } => {
-                    let ring = [
-                        [min[0], min[1]],
-                        [max[0], min[1]],
-                        [max[0], max[1]],
-                        [min[0], max[1]],
-                        [min[0], min[1]],
-                    ];
-                    let _ = writeln!(s, r#"<path d="{}Z" {style}/>"#, canvas.polyline(&ring));
-                }
-            }
+        for f in &footprints {
+            let _ = match f {
+                Footprint::Ring(ring) => writeln!(
+                    s,
+                    r##"<path class="grown" d="{}Z" fill="#f2b8b5" fill-opacity="0.45" stroke="#f2b8b5" stroke-opacity="0.45" stroke-width="{:.2}" stroke-linejoin="round"/>"##,
+                    canvas.polyline(ring),
+                    2.0 * rho * scale
+                ),
+                Footprint::Disc(center, radius) => writeln!(
+                    s,
+                    r##"<circle class="grown" cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#f2b8b5" fill-opacity="0.45"/>"##,
+                    x(*center),
+                    y(*center),
+                    (radius + rho) * scale
+                ),
+            };
         }
     }
-    for o in obstacles {
-        match o.shape() {
-            Shape::Polygon(p) => {
-                let mut ring = p.vertices().to_vec();
-                ring.push(ring[0]);
-                let _ = writeln!(
-                    s,
-                    r##"<path d="{}Z" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
-                    canvas.polyline(&ring)
-                );
-            }
-            Shape::Circle { .. } | Shape::Sphere { .. } => {
-                let (center, radius) = match o.shape() {
-                    Shape::Circle { center, radius } => (*center, *radius),
-                    Shape::Sphere { center, radius } => ([center[0], center[1]], *radius),
-                    _ => unreachable!("matched above"),
-                };
-                let _ = writeln!(
-                    s,
-                    r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
-                    x(center),
-                    y(center),
-                    radius * scale
-                );
-            }
-            Shape::Box { min, max } => {
-                let ring = [
-                    [min[0], min[1]],
-                    [max[0], min[1]],
-                    [max[0], max[1]],
-                    [min[0], max[1]],
-                    [min[0], min[1]],
-                ];
-                let _ = writeln!(
-                    s,
-                    r##"<path d="{}Z" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
-                    canvas.polyline(&ring)
-                );
-            }
-        }
+    for f in &footprints {
+        let _ = match f {
+            Footprint::Ring(ring) => writeln!(
+                s,
+                r##"<path d="{}Z" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
+                canvas.polyline(ring)
+            ),
+            Footprint::Disc(center, radius) => writeln!(
+                s,
+                r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
+                x(*center),
+                y(*center),
+                radius * scale
+            ),
+        };
     }
     for &(center, r) in &decorations.discs {
         let _ = writeln!(

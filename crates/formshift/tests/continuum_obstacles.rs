@@ -243,20 +243,7 @@ fn a_block_of_drones_passes_spheres_and_boxes_in_space() {
     let source = BoxSource::Placed(vec![thin(8.0), thin(22.0)]);
     let (plan, report) = plan_among(&start, &goal, law(), &options, &obstacles, 0.05, &source).expect("a chain");
     assert_eq!(report.poses.len(), 4, "start, two boxes, goal");
-    let report = verify(
-        &Trajectories::Affine {
-            map: plan.map.clone(),
-            start: start.clone(),
-            law: plan.law.clone(),
-        },
-        &VerifyOptions {
-            radius: 0.1,
-            obstacles: obstacles.clone(),
-            clearance: 0.05,
-            goal: Some(start.iter().map(|x| [x[0] + 30.0, x[1], x[2]]).collect()),
-            ..Default::default()
-        },
-    );
+    let report = verified_in_space(&plan, &start, &obstacles);
     assert!(report.passed(), "verified in 3-D: {report:?}");
     // The direct way hits the ball: the roadmap samples 3-D poses (centre, orientation,
     // shape at constant volume) and finds a way, verified like every plan.
@@ -266,20 +253,7 @@ fn a_block_of_drones_passes_spheres_and_boxes_in_space() {
     for pose in &report.poses {
         assert!((pose.measure - 8.0).abs() < 1e-9, "constant volume: {pose:?}");
     }
-    let verified = verify(
-        &Trajectories::Affine {
-            map: plan.map.clone(),
-            start: start.clone(),
-            law: plan.law.clone(),
-        },
-        &VerifyOptions {
-            radius: 0.1,
-            obstacles: obstacles.clone(),
-            clearance: 0.05,
-            goal: Some(start.iter().map(|x| [x[0] + 30.0, x[1], x[2]]).collect()),
-            ..Default::default()
-        },
-    );
+    let verified = verified_in_space(&plan, &start, &obstacles);
     assert!(verified.passed(), "verified in 3-D: {verified:?}");
     let again = plan_among(&start, &goal, law(), &options, &obstacles, 0.05, &source).expect("the same");
     assert_eq!(again.0.map.spec(), plan.map.spec(), "the same seed, the same plan");
@@ -313,19 +287,25 @@ fn a_block_of_drones_squeezes_through_a_low_gap() {
         .map(|p| p.sides.iter().copied().fold(f64::INFINITY, f64::min))
         .fold(f64::INFINITY, f64::min);
     assert!(flattest < 2.0 - 0.3, "the box flattens to pass: {report:?}");
-    let verified = verify(
+    let verified = verified_in_space(&plan, &start, &obstacles);
+    assert!(verified.passed(), "verified in 3-D: {verified:?}");
+}
+
+/// The verifier's report on a 3-D plan of the tests above: drones of radius 0.1 keeping
+/// 0.05 from the obstacles, ending 30 along x.
+fn verified_in_space(plan: &formshift::ContinuumPlan<3>, start: &[[f64; 3]], obstacles: &[Obstacle]) -> formshift::Report {
+    verify(
         &Trajectories::Affine {
             map: plan.map.clone(),
-            start: start.clone(),
+            start: start.to_vec(),
             law: plan.law.clone(),
         },
         &VerifyOptions {
             radius: 0.1,
-            obstacles,
+            obstacles: obstacles.to_vec(),
             clearance: 0.05,
             goal: Some(start.iter().map(|x| [x[0] + 30.0, x[1], x[2]]).collect()),
             ..Default::default()
         },
-    );
-    assert!(verified.passed(), "verified in 3-D: {verified:?}");
+    )
 }
