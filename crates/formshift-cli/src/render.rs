@@ -86,7 +86,7 @@ impl Canvas {
         );
         let _ = writeln!(
             s,
-            r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444">{legend}   scale: {:.3} units per 100 px</text>"##,
+            r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444" xml:space="preserve">{legend}   scale: {:.3} units per 100 px</text>"##,
             height - 10.0,
             100.0 / self.scale
         );
@@ -183,17 +183,25 @@ pub fn svg_among(
     let y = |p: [f64; 2]| canvas.y(p);
     let mark = (4.0f64).min(0.25 * WIDTH / (n as f64).sqrt()).max(1.2);
     let stroke = if n > 200 { 0.6 } else { 1.4 };
-    let mut legend = String::from("○ start   ■ goal");
+    let mut s = canvas.open(title, n, "agents", stride, "○ start   ■ goal");
+    let mut extras = Vec::new();
     if !decorations.rings.is_empty() {
-        legend.push_str("   dashed: the group's box at its poses");
+        extras.push("dashed: the group's box at its poses".to_string());
     }
     if !decorations.discs.is_empty() {
-        legend.push_str("   dashed: the group's disc");
+        extras.push("dashed: the group's disc".to_string());
     }
     if let Some(rho) = decorations.grown {
-        legend.push_str(&format!("   shaded: obstacles grown by {rho:.3}"));
+        extras.push(format!("shaded: obstacles grown by {rho:.3}"));
     }
-    let mut s = canvas.open(title, n, "agents", stride, &legend);
+    if !extras.is_empty() {
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="40" font-size="12" fill="#444" text-anchor="end">{}</text>"##,
+            canvas.width - MARGIN,
+            extras.join(" · ")
+        );
+    }
     let _ = writeln!(
         s,
         r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#ccc"/>"##,
