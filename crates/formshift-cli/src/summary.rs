@@ -184,10 +184,16 @@ pub(crate) fn print_continuum_summary<const D: usize>(
                         p.measure
                     );
                 }
-                println!(
-                    "    the swept box keeps {:.6} from every obstacle beyond the agents' radius (certified; {} required); the narrowest the group can become is {:.6} wide",
-                    b.box_clearance, scenario.clearance, b.smallest_width
-                );
+                match b.box_clearance {
+                    Some(gap) => println!(
+                        "    the swept box keeps {gap:.6} from every obstacle beyond the agents' radius (certified; {} required); the narrowest the group can become is {:.6} wide",
+                        scenario.clearance, b.smallest_width
+                    ),
+                    None => println!(
+                        "    no obstacle comes near the swept box; the narrowest the group can become is {:.6} wide",
+                        b.smallest_width
+                    ),
+                }
             }
         }
         continuum::AffineMap::Polynomial(_) => {

@@ -455,6 +455,21 @@ fn continuum_through_a_slot_serves_agents_and_refuses_tampering() {
 }
 
 #[test]
+fn placed_boxes_without_obstacles_give_a_readable_plan() {
+    let dir = scratch("obstacles", "boxes-free");
+    let mut text = slot_scenario();
+    text.truncate(text.find("[[obstacles]]").expect("obstacles in the example"));
+    text += "[[continuum.boxes]]\ncenter = [30.0, 5.0]\nsides = [8.0, 2.0]\n";
+    let scenario = write(&dir, "free.toml", &text);
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("no obstacle comes near the swept box"), "{out}");
+    let (code, out, err) = run(bin().arg("verify").arg(&plan).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 0, "the plan file reads back: {out}{err}");
+}
+
+#[test]
 fn continuum_door_narrower_than_the_group_is_refused_with_figures() {
     let dir = scratch("obstacles", "boxes-narrow");
     // The group starts in a closed room whose door is 1.2 wide: narrower than the

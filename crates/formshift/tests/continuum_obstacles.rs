@@ -70,7 +70,10 @@ fn the_roadmap_flattens_the_group_through_the_slot() {
     let v = verified(&plan, &obstacles);
     let c = v.clearance.expect("obstacles given");
     assert!(c.min >= CLEARANCE, "certified clearance {} ≥ {CLEARANCE}", c.min);
-    assert!(report.box_clearance >= CLEARANCE, "the swept box keeps the clearance: {report:?}");
+    assert!(
+        report.box_clearance.expect("obstacles near") >= CLEARANCE,
+        "the swept box keeps the clearance: {report:?}"
+    );
     // Inside the slot (x from 12 to 18) the box is flat enough: 2.4 + 2 × 0.1 < 4.
     let narrow = report.poses.iter().any(|p| p.sides[1] <= 3.6 - 2.0 * RADIUS);
     assert!(narrow, "the group flattens to pass: {report:?}");

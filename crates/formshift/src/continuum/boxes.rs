@@ -119,7 +119,8 @@ pub struct BoxReport {
     pub poses: Vec<PoseReport>,
     /// Certified lower bound on the gap between the swept box and every obstacle,
     /// beyond the agents' radius (so at least the required clearance).
-    pub box_clearance: f64,
+    /// None: no obstacle comes near the swept box (a plan file holds finite numbers only).
+    pub box_clearance: Option<f64>,
     /// Roadmap figures, when one was built.
     pub roadmap: Option<RoadmapReport>,
     /// The smallest side the group's box can take while every pair keeps 2 × radius
@@ -572,7 +573,7 @@ pub fn plan_chain<const D: usize>(
         source: source_name.into(),
         poses: poses.iter().zip(&params).map(|(p, &s)| pose_report(&reference, p, s)).collect(),
         reference_sides: reference.half.iter().map(|h| 2.0 * h).collect(),
-        box_clearance: box_clearance + clearance,
+        box_clearance: box_clearance.is_finite().then_some(box_clearance + clearance),
         roadmap,
         smallest_width,
     };
