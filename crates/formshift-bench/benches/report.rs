@@ -1,12 +1,13 @@
 //! The quality figures beside the straight-line plan, computed in the same run: one
 //! `formshift::compare` per case (fixed seeds), then a soak of random finite-size
 //! scenarios counting the plans of each method, then the kernel's sweep time.
-//! Run by hand: `cargo bench -p formshift-bench --bench report [-- 10 100 1000]`
-//! (n = 1000 takes about half a minute per case).
+//! Run by hand: `cargo bench -p formshift-bench --bench report [-- 10 100 1000] [3d]`
+//! (n = 1000 takes about half a minute per case; `3d` runs the cases in space alone:
+//! cube grid → sphere and random → random).
 
 use formshift::compare::{compare, Comparison, Figures};
 use formshift::scenario::{AnyScenario, Format};
-use formshift_bench::{grid_to_circle, random_to_grid, scenario_text, spaced_points, sweep_bench};
+use formshift_bench::{cube_to_sphere, grid_to_circle, random_to_grid, scenario_text, spaced_points, spaced_points_3d, sweep_bench};
 use std::time::Instant;
 
 /// A named case: its size, start formation and goal set.
@@ -15,7 +16,7 @@ type Case = (String, usize, Vec<[f64; 2]>, Vec<[f64; 2]>);
 /// Speed and acceleration limits of every case.
 const LIMITS: (f64, f64) = (2.0, 1.0);
 
-fn table(start: &[[f64; 2]], goal: &[[f64; 2]], radius: f64, limits: Option<(f64, f64)>) -> Comparison {
+fn table<const D: usize>(start: &[[f64; D]], goal: &[[f64; D]], radius: f64, limits: Option<(f64, f64)>) -> Comparison {
     let text = scenario_text(start, goal, radius, limits);
     let scenario = AnyScenario::parse(&text, Format::Toml, "bench.toml").expect("a valid scenario");
     compare(&scenario)
@@ -25,8 +26,40 @@ fn row<'a>(t: &'a Comparison, method: &str) -> Option<&'a Figures> {
     t.rows.iter().find(|r| r.method == method).and_then(|r| r.figures.as_ref())
 }
 
+/// One case's rows: every method beside the straight-line plan.
+fn print_rows(name: &str, n: usize, t: &Comparison) {
+    let lines = row(t, "lines").cloned();
+    for method in ["lines", "homotopy γ", "homotopy waypoints", "homotopy potential"] {
+        let Some(f) = row(t, method) else {
+            let reason = t
+                .rows
+                .iter()
+                .find(|r| r.method == method)
+                .and_then(|r| r.refused.clone())
+                .unwrap_or_default();
+            println!("| {name} | {n} | {method} | refused: {reason} | | | | |");
+            continue;
+        };
+        let rel = |x: f64, base: Option<f64>| match base {
+            Some(b) if method != "lines" => format!("{x:.4} ({:.2}×)", x / b),
+            _ => format!("{x:.4}"),
+        };
+        println!(
+            "| {name} | {n} | {method} | {:.3} s | {:.3} | {} | {} | {} |",
+            f.planning_seconds,
+            f.separation_ratio(),
+            f.fastest_duration
+                .map_or("n/a".into(), |d| rel(d, lines.as_ref().and_then(|l| l.fastest_duration))),
+            rel(f.total_length, lines.as_ref().map(|l| l.total_length)),
+            rel(f.peak_accel, lines.as_ref().map(|l| l.peak_accel)),
+        );
+    }
+}
+
 fn main() {
     let sizes: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    // `3d`: the cases in space alone.
+    let space_only = std::env::args().any(|a| a == "3d");
     let sizes = if sizes.is_empty() { vec![10, 100, 1000] } else { sizes };
     println!(
         "Limits: speed {}, acceleration {}; peaks at the straight-line plan's fastest duration on the smooth law.",
@@ -47,36 +80,23 @@ fn main() {
             cases.push(("random → random".into(), n, s, g));
         }
     }
-    for (name, n, start, goal) in &cases {
-        let t = table(start, goal, 0.0, Some(LIMITS));
-        let lines = row(&t, "lines").cloned();
-        for method in ["lines", "homotopy γ", "homotopy waypoints", "homotopy potential"] {
-            let Some(f) = row(&t, method) else {
-                let reason = t
-                    .rows
-                    .iter()
-                    .find(|r| r.method == method)
-                    .and_then(|r| r.refused.clone())
-                    .unwrap_or_default();
-                println!("| {name} | {n} | {method} | refused: {reason} | | | | |");
-                continue;
-            };
-            let rel = |x: f64, base: Option<f64>| match base {
-                Some(b) if method != "lines" => format!("{x:.4} ({:.2}×)", x / b),
-                _ => format!("{x:.4}"),
-            };
-            println!(
-                "| {name} | {n} | {method} | {:.3} s | {:.3} | {} | {} | {} |",
-                f.planning_seconds,
-                f.separation_ratio(),
-                f.fastest_duration
-                    .map_or("n/a".into(), |d| rel(d, lines.as_ref().and_then(|l| l.fastest_duration))),
-                rel(f.total_length, lines.as_ref().map(|l| l.total_length)),
-                rel(f.peak_accel, lines.as_ref().map(|l| l.peak_accel)),
-            );
+    for (name, n, start, goal) in cases.iter().filter(|_| !space_only) {
+        print_rows(name, *n, &table(start, goal, 0.0, Some(LIMITS)));
+    }
+    // In space: the homotopy method through its map onto the plane.
+    for &n in &sizes {
+        let (s, g) = cube_to_sphere(n);
+        print_rows("3-D cube grid → sphere", n, &table(&s, &g, 0.0, Some(LIMITS)));
+        let span = 1.6 * (n as f64).cbrt().ceil();
+        let (s, g) = (spaced_points_3d(n, span, 0.8, 21), spaced_points_3d(n, span, 0.8, 22));
+        if s.len() == n && g.len() == n {
+            print_rows("3-D random → random", n, &table(&s, &g, 0.0, Some(LIMITS)));
         }
     }
 
+    if space_only {
+        return;
+    }
     // The soak: random spaced formations, radius 0.05–0.45 of the closer endpoint spacing.
     let cases = 200;
     let started = Instant::now();

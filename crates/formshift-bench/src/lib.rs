@@ -64,8 +64,9 @@ pub fn spaced_points(n: usize, span: f64, spacing: f64, seed: u64) -> Vec<[f64; 
 
 /// A scenario file's text for these formations (any method; `compare` reads its
 /// formations, radius and limits).
-pub fn scenario_text(start: &[[f64; 2]], goal: &[[f64; 2]], radius: f64, limits: Option<(f64, f64)>) -> String {
-    let list = |p: &[[f64; 2]]| p.iter().map(|x| format!("[{:?}, {:?}]", x[0], x[1])).collect::<Vec<_>>().join(", ");
+pub fn scenario_text<const D: usize>(start: &[[f64; D]], goal: &[[f64; D]], radius: f64, limits: Option<(f64, f64)>) -> String {
+    let point = |x: &[f64; D]| format!("[{}]", x.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", "));
+    let list = |p: &[[f64; D]]| p.iter().map(point).collect::<Vec<_>>().join(", ");
     let timing = match limits {
         Some((v, a)) => format!("[limits]\nmax_speed = {v:?}\nmax_accel = {a:?}\n"),
         None => "duration = 10.0\n".to_string(),
@@ -75,6 +76,53 @@ pub fn scenario_text(start: &[[f64; 2]], goal: &[[f64; 2]], radius: f64, limits:
         list(start),
         list(goal)
     )
+}
+
+/// A cube grid of n points (spacing 1, the last layer partly filled) and a goal set of n
+/// points spread evenly on a sphere (a Fibonacci lattice) whose spacing is about 1.2,
+/// centred 2 radii away along x.
+pub fn cube_to_sphere(n: usize) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let side = (n as f64).cbrt().ceil() as usize;
+    let start = (0..n)
+        .map(|k| [(k % side) as f64, ((k / side) % side) as f64, (k / (side * side)) as f64])
+        .collect();
+    // Area per point about 1.2²: 4πR² = 1.44 n.
+    let radius = (1.44 * n as f64 / (4.0 * std::f64::consts::PI)).sqrt().max(1.0);
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let c = (side as f64 - 1.0) / 2.0;
+    let goal = (0..n)
+        .map(|i| {
+            let z = 1.0 - (i as f64 + 0.5) / n as f64 * 2.0;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64;
+            [
+                c + 2.0 * radius + radius * r * phi.cos(),
+                c + radius * r * phi.sin(),
+                c + radius * z,
+            ]
+        })
+        .collect();
+    (start, goal)
+}
+
+/// `n` random points in `[0, span]³` at least `spacing` apart (rejection sampling with a
+/// fixed seed; may return fewer).
+pub fn spaced_points_3d(n: usize, span: f64, spacing: f64, seed: u64) -> Vec<[f64; 3]> {
+    let mut next = uniform(seed);
+    let mut kept: Vec<[f64; 3]> = Vec::with_capacity(n);
+    for _ in 0..10_000 * n.max(1) {
+        if kept.len() == n {
+            break;
+        }
+        let p = [span * next(), span * next(), span * next()];
+        if kept
+            .iter()
+            .all(|q| (0..3).map(|c| (p[c] - q[c]).powi(2)).sum::<f64>() >= spacing * spacing)
+        {
+            kept.push(p);
+        }
+    }
+    kept
 }
 
 /// The kernel benchmark's data: random start, goal and root points in the unit square.

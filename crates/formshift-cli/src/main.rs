@@ -53,8 +53,8 @@ enum Command {
 
 /// An error with its exit code.
 pub(crate) struct Failure {
-    code: u8,
-    message: String,
+    pub(crate) code: u8,
+    pub(crate) message: String,
 }
 
 pub(crate) fn bad_input(message: impl Into<String>) -> Failure {

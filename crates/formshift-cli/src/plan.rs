@@ -88,6 +88,17 @@ fn run_plan(
 ) -> Result<(), Failure> {
     let scenario = match scenario {
         AnyScenario::Homotopy(s) => s,
+        AnyScenario::Homotopy3(h) => {
+            let outputs = Outputs {
+                out,
+                csv,
+                samples,
+                svg,
+                json,
+            };
+            check_rows(outputs.csv.as_ref().map_or(0, |_| samples), h.start.len())?;
+            return run_plan_homotopy3(scenario_path, &h, outputs);
+        }
         AnyScenario::Lines(l) => {
             let outputs = Outputs {
                 out,
@@ -271,6 +282,77 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         scenario.radius,
         outputs,
     )
+}
+
+/// `formshift plan` for a homotopy scenario in space.
+fn run_plan_homotopy3(
+    scenario_path: &Path,
+    scenario: &formshift::scenario::SpatialHomotopyScenario,
+    outputs: Outputs,
+) -> Result<(), Failure> {
+    let progress = progress::Spinner::start(format!(
+        "planning {} (homotopy, 3-D through a map onto the plane)",
+        count(scenario.start.len(), "agent")
+    ));
+    let outcome = pipeline::plan_homotopy3(scenario, &|stage| progress.on(stage))
+        .map_err(|e| infeasible(format!("{}: {e}", scenario_path.display())))?;
+    progress.finish();
+    let planned = &outcome.planned;
+    let summary = serde_json::json!({
+        "name": scenario.name,
+        "agents": scenario.start.len(),
+        "planning_seconds": outcome.planning_seconds,
+        "spatial": outcome.file.spatial,
+        "homotopy": outcome.file.homotopy,
+        "waypoints": outcome.file.waypoints.as_ref().map(|w| serde_json::json!({"legs": w.legs.len()})),
+        "potential": planned.plane.potential,
+        "families": outcome.families,
+        "verification": outcome.report,
+    });
+    let plane = formshift::scenario::HomotopyScenario {
+        name: scenario.name.clone(),
+        time_law: outcome.law.clone(),
+        radius: scenario.radius,
+        start: outcome.file.start.clone(),
+        goal: outcome.file.goal.clone(),
+        homotopy: scenario.homotopy.clone(),
+        limits: scenario.limits,
+        obstacles: Vec::new(),
+        clearance: scenario.clearance,
+    };
+    let goal: Vec<[f64; 2]> = scenario.goal.iter().map(|p| [p[0], p[1]]).collect();
+    let best = outcome.families.iter().find(|f| f.chosen).map(|f| (f.family, f.separation));
+    let finished = Finished {
+        scenario_path,
+        name: &scenario.name,
+        summary,
+        timing: outcome.timing.as_ref(),
+        report: &outcome.report,
+        agreement: None,
+        plan: serde_json::to_vec_pretty(&outcome.file).expect("serialisable"),
+        obstacles: &scenario.obstacles,
+        decorations: render::Decorations::default(),
+    };
+    let result = finished.finish(
+        || {
+            print_spatial_summary(scenario, &plane, &outcome);
+            print_families(&outcome.families, scenario.limits.is_some());
+        },
+        &outcome.planned.path,
+        &outcome.law,
+        &goal,
+        scenario.radius,
+        outputs,
+    );
+    // A refusal names the best family, as in the plane.
+    match (result, best) {
+        (Err(f), Some((family, separation))) if f.code == 1 => Err(infeasible(format!(
+            "{}; the best path family was {family} (separation in space {})",
+            f.message,
+            separation_text(separation)
+        ))),
+        (r, _) => r,
+    }
 }
 
 /// The travelling disc at five instants of its route, and the obstacles grown by its

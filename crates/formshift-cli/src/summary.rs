@@ -350,13 +350,63 @@ pub(crate) fn separation_text(separation: Option<f64>) -> String {
 }
 
 pub(crate) fn print_plan_summary(scenario: &HomotopyScenario, planned: &HomotopyPlan, seconds: f64) {
-    let n = scenario.start.len();
     println!(
         "formshift plan: {} ({}, homotopy, {:.3} s to plan)",
         scenario.name,
-        count(n, "agent"),
+        count(scenario.start.len(), "agent"),
         seconds
     );
+    print_plane_plan(scenario, planned);
+}
+
+/// A 3-D homotopy plan: the map, the separations it gives and implies, then the plane's plan.
+pub(crate) fn print_spatial_summary(
+    scenario: &formshift::scenario::SpatialHomotopyScenario,
+    plane: &HomotopyScenario,
+    outcome: &formshift::pipeline::SpatialHomotopyOutcome,
+) {
+    let planned = &outcome.planned;
+    let chosen = &planned.projection;
+    let m = chosen.projection.rows;
+    println!(
+        "formshift plan: {} ({}, homotopy in 3-D through a map onto the plane, {:.3} s to plan)",
+        scenario.name,
+        count(scenario.start.len(), "agent"),
+        outcome.planning_seconds
+    );
+    let row = |r: [f64; 3]| format!("{:.4} x {:+.4} y {:+.4} z", r[0], r[1], r[2]);
+    match scenario.projection {
+        formshift::homotopy::spatial::ProjectionChoice::Text { a, b } => println!(
+            "  map (the text's, Sec. III.E): l = {} x {:+} y, z kept; y runs linearly, x = (l − b y)/a (condition number {:.3})",
+            short(a),
+            b,
+            chosen.projection.condition()
+        ),
+        formshift::homotopy::spatial::ProjectionChoice::Auto => println!(
+            "  map: a rotation chosen from {} (depth axes on the sphere) to keep the mapped points apart; the depth runs linearly",
+            chosen.evaluated
+        ),
+    }
+    println!("    l = {}, m = {}, depth w = {}", row(m[0]), row(m[1]), row(m[2]));
+    println!(
+        "  mapped start and goal points at least {:.6} apart (in space {:.6}); separation factor {:.6}: |Δp| ≥ factor × |Δ(l + i m)|",
+        Num(chosen.closest),
+        Num(chosen.closest_in_space),
+        Num(chosen.projection.separation_factor())
+    );
+    println!(
+        "  separation along the path: certified in the plane {:.6}, so in space at least {:.6}; the verifier's in space {:.6}",
+        Num(planned.plane_separation),
+        Num(planned.implied_separation),
+        Num(outcome.space_separation)
+    );
+    println!("  in the plane:");
+    print_plane_plan(plane, &planned.plane);
+}
+
+/// The plane's plan: route, family, γ, crossings and tracking.
+fn print_plane_plan(scenario: &HomotopyScenario, planned: &HomotopyPlan) {
+    let n = scenario.start.len();
     if let Some(d) = &planned.disc {
         println!(
             "  bounding disc about the group's frame: tight radius {:.6} (certified; {:.6} attained){}",

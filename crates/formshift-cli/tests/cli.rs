@@ -90,7 +90,7 @@ fn bad_input_names_file_key_and_agent_and_writes_nothing() {
         ),
         (
             "dim.toml",
-            "method = \"homotopy\"\nduration = 1.0\n[agents]\nstart = [[0, 0, 1], [1, 0, 1]]\ngoal = [[5, 5, 1], [6, 6, 1]]\n",
+            "method = \"homotopy\"\nduration = 1.0\n[agents]\nstart = [[0, 0, 1, 2], [1, 0, 1, 2]]\ngoal = [[5, 5, 1, 2], [6, 6, 1, 2]]\n",
             "agents.start[0]",
         ),
         (

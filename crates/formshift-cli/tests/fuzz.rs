@@ -253,21 +253,33 @@ fn motion_within_report(plan_text: &str, report_json: &str) -> Result<(), TestCa
         return Ok(());
     };
     let report: Value = serde_json::from_str(report_json).map_err(|e| TestCaseError::fail(format!("report: {e}")))?;
-    let (path, law) = (&plan.path, &plan.time_law);
-    let n = path.agent_count();
+    let law = &plan.time_law;
     let samples = 2000;
     let h = law.duration() / samples as f64;
-    let at = |i: usize| -> Vec<[f64; 2]> {
-        let s = law.s(i as f64 * h);
-        (0..n).map(|j| path.position(j, s)).collect()
+    // In 3-D the motion is the plane's path lifted by the map.
+    let frames: Vec<Vec<Vec<f64>>> = match plan.space_path() {
+        Some(space) => (0..=samples)
+            .map(|i| {
+                (0..space.agent_count())
+                    .map(|j| space.position(j, law.s(i as f64 * h)).to_vec())
+                    .collect()
+            })
+            .collect(),
+        None => (0..=samples)
+            .map(|i| {
+                (0..plan.path.agent_count())
+                    .map(|j| plan.path.position(j, law.s(i as f64 * h)).to_vec())
+                    .collect()
+            })
+            .collect(),
     };
-    let frames: Vec<Vec<[f64; 2]>> = (0..=samples).map(at).collect();
-    let dist = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+    let n = frames[0].len();
+    let dist = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
     let number = |v: &Value| v.as_f64().unwrap_or(f64::INFINITY);
     let scale = frames[0]
         .iter()
         .chain(&frames[samples])
-        .map(|p| p[0].abs().max(p[1].abs()))
+        .flat_map(|p| p.iter().map(|x| x.abs()))
         .fold(1e-300, f64::max);
     let slack = |bound: f64| bound * (1.0 + 1e-6) + 1e-9 * scale;
     if let Some(sep) = report.get("separation").filter(|s| !s.is_null()) {
@@ -275,7 +287,7 @@ fn motion_within_report(plan_text: &str, report_json: &str) -> Result<(), TestCa
         for (i, frame) in frames.iter().enumerate() {
             for a in 0..n {
                 for b in a + 1..n {
-                    let d = dist(frame[a], frame[b]);
+                    let d = dist(&frame[a], &frame[b]);
                     prop_assert!(
                         d * (1.0 + 1e-6) + 1e-9 * scale >= min,
                         "sample {i}: agents {a}, {b} at {d} below the certified {min}"
@@ -286,12 +298,12 @@ fn motion_within_report(plan_text: &str, report_json: &str) -> Result<(), TestCa
     }
     let (speed, accel) = (number(&report["speed"]["bound"]), number(&report["acceleration"]["bound"]));
     for (i, pair) in frames.windows(2).enumerate() {
-        for (j, (&q, &p)) in pair[1].iter().zip(&pair[0]).enumerate() {
+        for (j, (q, p)) in pair[1].iter().zip(&pair[0]).enumerate() {
             let v = dist(q, p) / h;
             prop_assert!(v <= slack(speed), "agent {j}: chord speed {v} above the bound {speed}");
             if let Some(next) = frames.get(i + 2) {
-                let r = next[j];
-                let a = (p[0] - 2.0 * q[0] + r[0]).hypot(p[1] - 2.0 * q[1] + r[1]) / (h * h);
+                let r = &next[j];
+                let a = (0..p.len()).map(|c| (p[c] - 2.0 * q[c] + r[c]).powi(2)).sum::<f64>().sqrt() / (h * h);
                 prop_assert!(
                     a <= slack(accel) + 1e-6 * scale / (h * h),
                     "agent {j}: acceleration {a} above the bound {accel}"

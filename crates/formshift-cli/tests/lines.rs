@@ -137,10 +137,23 @@ fn compare_prints_every_method_beside_the_straight_line_plan() {
     assert_eq!(f["safe_for_radius"], true);
     let continuum = rows.iter().find(|r| r["method"] == "continuum").unwrap();
     assert!(continuum["refused"].as_str().unwrap().contains("affine"), "{continuum}");
-    // A 3-D scenario has no homotopy rows (the homotopy method is planar).
-    let (code, out, err) = run(bin().arg("compare").arg(example("lines-cube-3d.toml")));
-    assert_eq!(code, 0, "{out}{err}");
-    assert!(!out.contains("homotopy γ"), "{out}");
+    // A 3-D scenario has homotopy rows too (through the map onto the plane), and its
+    // waypoint family follows the straight lines in space: the same separation.
+    let (code, json, err) = run(bin().arg("compare").arg(example("lines-cube-3d.toml")).arg("--json"));
+    assert_eq!(code, 0, "{json}{err}");
+    let table: serde_json::Value = serde_json::from_str(&json).expect("JSON");
+    assert_eq!(table["dimension"], 3);
+    let rows = table["rows"].as_array().unwrap();
+    let separation = |m: &str| {
+        rows.iter().find(|r| r["method"] == m).unwrap()["figures"]["certified_separation"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(separation("homotopy γ") > 0.5, "{json}");
+    assert!(
+        (separation("homotopy waypoints") - separation("lines")).abs() < 1e-3 * separation("lines"),
+        "{json}"
+    );
     // Bad input is bad input here too.
     let (code, _, err) = run(bin().arg("compare").arg("no-such-file.toml"));
     assert_eq!(code, 2, "{err}");

@@ -2,7 +2,7 @@
 //! choosing a plan, each computed in the same run by the same verifier.
 //!
 //! The scenario's formations, radius, duration and limits are given to every method
-//! that applies (the homotopy method in the plane; straight lines with the optimal
+//! that applies (the homotopy method, in space through its map onto the plane; straight lines with the optimal
 //! assignment; the continuum method with the goal points in the assignment's order).
 //! Each method plans for points; its row then says whether its certified separation
 //! exceeds twice the radius. Motion is measured twice: at one common duration (the
@@ -28,7 +28,7 @@ use crate::pipeline::{run, Outcome};
 use crate::plan::{AnyPlan, PlanMotion};
 use crate::scenario::{
     AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Formations, HomotopyScenario, HomotopySettings, LimitSettings,
-    LinesScenario,
+    LinesScenario, SpatialHomotopyScenario,
 };
 use crate::timing::optimal::{self, Limits};
 use crate::timing::{LawShape, TimeLaw};
@@ -128,7 +128,7 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
     let lines = lines_scenario(start, goal, &law, world);
     let mut runs: Vec<(String, String, Planned)> = Vec::new();
     runs.push(("lines".into(), "straight lines, optimal assignment (CAPT)".into(), planned(&lines)));
-    if D == 2 {
+    {
         let homotopy = homotopy_scenario(start, goal, &law, PathFamily::Gamma, world);
         runs.push((
             "homotopy γ".into(),
@@ -245,6 +245,7 @@ fn figures<const D: usize>(
     let (total_length, longest_length) = lengths(&motion);
     let planning_seconds = match outcome {
         Outcome::Homotopy(h) => h.planning_seconds,
+        Outcome::Homotopy3(h) => h.planning_seconds,
         Outcome::Planar(c) => c.planning_seconds,
         Outcome::Spatial(c) => c.planning_seconds,
         Outcome::LinesPlanar(l) => l.planning_seconds,
@@ -302,6 +303,10 @@ fn formations(scenario: &AnyScenario) -> Formations {
             start: h.start.clone(),
             goal: h.goal.clone(),
         },
+        AnyScenario::Homotopy3(h) => Formations::Spatial {
+            start: h.start.clone(),
+            goal: h.goal.clone(),
+        },
         AnyScenario::Lines(l) => l.formations.clone(),
         AnyScenario::Continuum(c) => match &c.problem {
             ContinuumProblem::Planar(p) => Formations::Planar {
@@ -320,6 +325,7 @@ fn formations(scenario: &AnyScenario) -> Formations {
 fn settings(scenario: &AnyScenario) -> (f64, Option<Limits>, Option<f64>) {
     let (radius, limits, law): (f64, Option<LimitSettings>, &TimeLaw) = match scenario {
         AnyScenario::Homotopy(h) => (h.radius, h.limits, &h.time_law),
+        AnyScenario::Homotopy3(h) => (h.radius, h.limits, &h.time_law),
         AnyScenario::Continuum(c) => (c.radius, c.limits, &c.time_law),
         AnyScenario::Lines(l) => (l.radius, l.limits, &l.time_law),
     };
@@ -334,6 +340,7 @@ fn settings(scenario: &AnyScenario) -> (f64, Option<Limits>, Option<f64>) {
 fn law_shape(scenario: &AnyScenario) -> LawShape {
     let law = match scenario {
         AnyScenario::Homotopy(h) => &h.time_law,
+        AnyScenario::Homotopy3(h) => &h.time_law,
         AnyScenario::Continuum(c) => &c.time_law,
         AnyScenario::Lines(l) => &l.time_law,
     };
@@ -358,23 +365,37 @@ fn lines_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &T
 }
 
 fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw, path: PathFamily, world: World) -> AnyScenario {
-    let planar = |p: &[Point<D>]| p.iter().map(|x| [x[0], x[1]]).collect();
-    AnyScenario::Homotopy(HomotopyScenario {
-        obstacles: world.0.to_vec(),
-        clearance: world.1,
-        name: "compare".into(),
-        time_law: law.clone(),
-        radius: 0.0,
-        start: planar(start),
-        goal: planar(goal),
-        homotopy: HomotopySettings {
-            path,
-            gamma: GammaChoice::Auto,
-            frame: Frame::Centroid,
-            candidates: 12,
-        },
-        limits: None,
-    })
+    let homotopy = HomotopySettings {
+        path,
+        gamma: GammaChoice::Auto,
+        frame: Frame::Centroid,
+        candidates: 12,
+    };
+    match formations_of(start, goal) {
+        Formations::Planar { start, goal } => AnyScenario::Homotopy(HomotopyScenario {
+            obstacles: world.0.to_vec(),
+            clearance: world.1,
+            name: "compare".into(),
+            time_law: law.clone(),
+            radius: 0.0,
+            start,
+            goal,
+            homotopy,
+            limits: None,
+        }),
+        Formations::Spatial { start, goal } => AnyScenario::Homotopy3(SpatialHomotopyScenario {
+            obstacles: world.0.to_vec(),
+            clearance: world.1,
+            name: "compare".into(),
+            time_law: law.clone(),
+            radius: 0.0,
+            start,
+            goal,
+            homotopy,
+            projection: Default::default(),
+            limits: None,
+        }),
+    }
 }
 
 fn continuum_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law: &TimeLaw, world: World) -> AnyScenario {

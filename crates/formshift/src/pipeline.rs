@@ -26,15 +26,18 @@
 
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
 use crate::geometry::{Obstacle, Point};
+use crate::homotopy::spatial::{self, SpatialPlan};
 use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
 use crate::lines::{self, LinesError, LinesPlan};
 use crate::path::HermitePath;
 use crate::plan::{
-    ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, HomotopySection, PlanError, PLAN_FORMAT, PLAN_VERSION,
+    ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, HomotopySection, PlanError, SpatialSection, PLAN_FORMAT,
+    PLAN_VERSION,
 };
 use crate::plan::{LinesPlanFile, LinesPlanParts, LinesSection};
 use crate::scenario::{
     AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Formations, HomotopyScenario, LimitSettings, LinesScenario,
+    SpatialHomotopyScenario,
 };
 use crate::timing::optimal::{self, LawError, TimingReport};
 use crate::timing::TimeLaw;
@@ -162,6 +165,8 @@ pub struct ContinuumOutcome<const D: usize> {
 pub enum Outcome {
     /// A homotopy plan.
     Homotopy(HomotopyOutcome),
+    /// A homotopy plan in space.
+    Homotopy3(SpatialHomotopyOutcome),
     /// A continuum plan in the plane.
     Planar(ContinuumOutcome<2>),
     /// A continuum plan in space.
@@ -196,6 +201,7 @@ impl Outcome {
     pub fn report(&self) -> &Report {
         match self {
             Outcome::Homotopy(h) => &h.report,
+            Outcome::Homotopy3(h) => &h.report,
             Outcome::Planar(c) => &c.report,
             Outcome::Spatial(c) => &c.report,
             Outcome::LinesPlanar(l) => &l.report,
@@ -207,6 +213,7 @@ impl Outcome {
     pub fn plan_json(&self) -> String {
         let json = match self {
             Outcome::Homotopy(h) => serde_json::to_string_pretty(&h.file),
+            Outcome::Homotopy3(h) => serde_json::to_string_pretty(&h.file),
             Outcome::Planar(c) => serde_json::to_string_pretty(&c.file),
             Outcome::Spatial(c) => serde_json::to_string_pretty(&c.file),
             Outcome::LinesPlanar(l) => serde_json::to_string_pretty(&l.file),
@@ -219,7 +226,7 @@ impl Outcome {
     /// closest approach lies in the verifier's bracket.
     pub fn passed(&self) -> bool {
         let agreement = match self {
-            Outcome::Homotopy(_) => None,
+            Outcome::Homotopy(_) | Outcome::Homotopy3(_) => None,
             Outcome::Planar(c) => c.agreement,
             Outcome::Spatial(c) => c.agreement,
             Outcome::LinesPlanar(l) => l.agreement,
@@ -233,6 +240,7 @@ impl Outcome {
 pub fn run(scenario: &AnyScenario, progress: &dyn Fn(Stage)) -> Result<Outcome, PipelineError> {
     Ok(match scenario {
         AnyScenario::Homotopy(s) => Outcome::Homotopy(plan_homotopy(s, progress)?),
+        AnyScenario::Homotopy3(s) => Outcome::Homotopy3(plan_homotopy3(s, progress)?),
         AnyScenario::Continuum(c) => match &c.problem {
             ContinuumProblem::Planar(setup) => Outcome::Planar(plan_continuum(c, setup, progress)?),
             ContinuumProblem::Spatial(setup) => Outcome::Spatial(plan_continuum(c, setup, progress)?),
@@ -491,37 +499,67 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
 /// (the verification then refuses it with the figure). Under `[limits]` the chosen
 /// family's law comes back too (it was computed for the choice).
 fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progress: &dyn Fn(Stage)) -> Result<ChosenFamily, PipelineError> {
-    let potential = PathFamily::Potential(homotopy::PotentialSettings {
+    let choice = FamilyChoice {
+        agents: scenario.start.len(),
         radius: scenario.radius,
+        time_law: &scenario.time_law,
+        limits: scenario.limits.as_ref(),
+    };
+    choose_family_with(
+        &choice,
+        |path| homotopy::plan(&scenario.start, &scenario.goal, &HomotopyOptions { path, ..options.clone() }),
+        |p: &HomotopyPlan| (&p.path, p.chosen.separation.unwrap_or(0.0), p.chosen.length),
+        progress,
+    )
+}
+
+/// What [`choose_family_with`] judges the families by.
+struct FamilyChoice<'a> {
+    agents: usize,
+    radius: f64,
+    time_law: &'a TimeLaw,
+    limits: Option<&'a LimitSettings>,
+}
+
+/// The choice of `path = "auto"` for plans of any kind: `plan_one` plans a family,
+/// `measure` gives a plan's group path, certified separation and length.
+fn choose_family_with<T, const D: usize>(
+    choice: &FamilyChoice,
+    plan_one: impl Fn(PathFamily) -> Result<T, HomotopyError>,
+    measure: impl Fn(&T) -> (&HermitePath<D>, f64, f64),
+    progress: &dyn Fn(Stage),
+) -> Result<(T, Vec<FamilyFigures>, Option<TimedLaw>), PipelineError> {
+    let potential = PathFamily::Potential(homotopy::PotentialSettings {
+        radius: choice.radius,
         ..Default::default()
     });
     let mut families = vec![("gamma", PathFamily::Gamma), ("waypoints", PathFamily::Waypoints { legs: None })];
     // The potential flow is tried where it works (see homotopy::POTENTIAL_MAX_AGENTS).
-    if scenario.start.len() <= homotopy::POTENTIAL_MAX_AGENTS {
+    if choice.agents <= homotopy::POTENTIAL_MAX_AGENTS {
         families.push(("potential", potential));
     }
-    let mut planned: Vec<(HomotopyPlan, FamilyFigures, Option<TimedLaw>)> = Vec::new();
+    let mut planned: Vec<(T, FamilyFigures, Option<TimedLaw>)> = Vec::new();
     let mut figures: Vec<FamilyFigures> = Vec::new();
     let mut first_error = None;
     for (name, path) in families {
-        match homotopy::plan(&scenario.start, &scenario.goal, &HomotopyOptions { path, ..options.clone() }) {
+        match plan_one(path) {
             Ok(p) => {
-                let separation = p.chosen.separation.unwrap_or(0.0);
-                let law = match &scenario.limits {
-                    Some(_) => timed(&p.path, &scenario.time_law, scenario.limits.as_ref(), progress).ok(),
+                let (group, separation, length) = measure(&p);
+                let law = match choice.limits {
+                    Some(_) => timed(group, choice.time_law, choice.limits, progress).ok(),
                     None => None,
                 };
                 let speed_figure = match &law {
                     Some((law, _)) => Some(law.duration()),
-                    None if scenario.limits.is_some() => None,
-                    None => Some(motion_bounds(&p.path, &scenario.time_law).1.bound),
+                    None if choice.limits.is_some() => None,
+                    None => Some(motion_bounds(group, choice.time_law).1.bound),
                 };
                 let f = FamilyFigures {
                     family: name,
                     separation: Some(separation),
-                    safe: separation > 2.0 * scenario.radius && separation > 0.0,
+                    safe: separation > 2.0 * choice.radius && separation > 0.0,
                     speed_figure,
-                    length: Some(p.chosen.length),
+                    length: Some(length),
                     failure: None,
                     chosen: false,
                 };
@@ -569,6 +607,119 @@ fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progres
     figures.sort_by_key(|f| ["gamma", "waypoints", "potential"].iter().position(|&n| n == f.family));
     let (plan, law) = chosen.expect("the best exists");
     Ok((plan, figures, law))
+}
+
+/// A 3-D homotopy scenario planned, timed and verified.
+#[derive(Clone, Debug)]
+pub struct SpatialHomotopyOutcome {
+    /// The planner's output: the map, the plane's plan and the paths in space.
+    pub planned: SpatialPlan,
+    /// The verifier's certified 3-D separation of the planned path (before timing: the
+    /// same for any time law).
+    pub space_separation: f64,
+    /// The time law the plan runs with.
+    pub law: TimeLaw,
+    /// The time-optimal law's figures, under `[limits]`.
+    pub timing: Option<TimingReport>,
+    /// The verifier's report, in space.
+    pub report: Report,
+    /// The plan file.
+    pub file: HomotopyPlanFile,
+    /// Seconds the planner took (without the time law and the verification).
+    pub planning_seconds: f64,
+    /// With `path = "auto"`: each family's figures (separations in space), and which
+    /// was chosen.
+    pub families: Vec<FamilyFigures>,
+}
+
+/// [`run`] for a homotopy scenario in space: the map chosen, every family (with
+/// `path = "auto"`) planned in the plane, lifted, and judged by its certified separation
+/// in space; then timed and verified in space like any plan.
+pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stage)) -> Result<SpatialHomotopyOutcome, PipelineError> {
+    progress(Stage::Planning);
+    let started = std::time::Instant::now();
+    let options = HomotopyOptions {
+        path: scenario.homotopy.path,
+        gamma: scenario.homotopy.gamma,
+        frame: scenario.homotopy.frame,
+        candidates: scenario.homotopy.candidates,
+        ..Default::default()
+    };
+    let plan_one = |path: PathFamily| -> Result<(SpatialPlan, f64), HomotopyError> {
+        let chosen = spatial::projection_for_family(scenario.projection, &scenario.start, &scenario.goal, path)?;
+        let p = spatial::plan_with(
+            &scenario.start,
+            &scenario.goal,
+            chosen,
+            &HomotopyOptions { path, ..options.clone() },
+        )?;
+        let separation = crate::verify::path_separation(&p.path).map_or(f64::INFINITY, |s| s.min);
+        Ok((p, separation))
+    };
+    let ((planned, space_separation), families, law) = match options.path {
+        PathFamily::Auto => {
+            let choice = FamilyChoice {
+                agents: scenario.start.len(),
+                radius: scenario.radius,
+                time_law: &scenario.time_law,
+                limits: scenario.limits.as_ref(),
+            };
+            choose_family_with(
+                &choice,
+                plan_one,
+                |(p, separation): &(SpatialPlan, f64)| (&p.path, *separation, p.path.total_arc_length()),
+                progress,
+            )?
+        }
+        family => (plan_one(family)?, Vec::new(), None),
+    };
+    let planning_seconds = started.elapsed().as_secs_f64();
+    let (law, timing) = match law {
+        Some(timed_law) => timed_law,
+        None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
+    };
+    progress(Stage::Verifying);
+    let report = verify_planned(
+        &planned.path,
+        &law,
+        scenario.radius,
+        &scenario.goal,
+        (&scenario.obstacles, scenario.clearance),
+    );
+    let plane_scenario = HomotopyScenario {
+        name: scenario.name.clone(),
+        time_law: law.clone(),
+        radius: scenario.radius,
+        start: spatial::mapped(&planned.projection.projection, &scenario.start),
+        goal: spatial::mapped(&planned.projection.projection, &scenario.goal),
+        homotopy: scenario.homotopy.clone(),
+        limits: scenario.limits,
+        obstacles: Vec::new(),
+        clearance: scenario.clearance,
+    };
+    let mut parts = homotopy_plan_parts(&plane_scenario, &planned.plane, &law, timing.clone(), report.clone());
+    parts.dimension = 3;
+    parts.spatial = Some(SpatialSection {
+        projection: planned.projection.projection,
+        start: scenario.start.clone(),
+        goal: scenario.goal.clone(),
+        separation_factor: planned.projection.projection.separation_factor(),
+        mapped_closest: planned.projection.closest,
+        plane_separation: planned.plane_separation,
+        implied_separation: planned.implied_separation,
+        space_separation,
+    });
+    let file = HomotopyPlanFile::try_new(parts)?;
+    Ok(SpatialHomotopyOutcome {
+        planned,
+        space_separation,
+        law,
+        timing,
+        report,
+        file,
+        planning_seconds,
+        families,
+    })
 }
 
 /// [`run`] for a continuum scenario in `D` dimensions.
@@ -701,6 +852,7 @@ fn homotopy_plan_parts(
             straight_crossings: planned.straight_crossings.clone(),
         }),
         waypoints: planned.chain.clone(),
+        spatial: None,
         detour: planned.detour.clone(),
         disc: planned.disc.clone(),
         path: planned.path.clone(),

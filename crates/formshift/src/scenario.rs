@@ -19,6 +19,7 @@
 
 use crate::continuum::{GoalSpec, MapChoice};
 use crate::geometry::{closest_pair, diameter, Obstacle, ObstacleError};
+use crate::homotopy::spatial::{Projection, ProjectionChoice};
 use crate::homotopy::{Frame, GammaChoice, PathFamily};
 use crate::lines::Assignment;
 use crate::timing::{LawShape, TimeLaw, TimeLawError, MAX_DURATION, MIN_DURATION};
@@ -97,6 +98,33 @@ pub struct HomotopyScenario {
     pub clearance: f64,
 }
 
+/// A validated homotopy scenario in space (Sec. III.E): the points are mapped onto the
+/// plane and planned there ([`crate::homotopy::spatial`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpatialHomotopyScenario {
+    /// Display name.
+    pub name: String,
+    /// Time law with the duration.
+    pub time_law: TimeLaw,
+    /// Agent radius (0 for points).
+    pub radius: f64,
+    /// Start positions, in agent order.
+    pub start: Vec<[f64; 3]>,
+    /// Goal positions (a set).
+    pub goal: Vec<[f64; 3]>,
+    /// Homotopy settings, applied in the plane.
+    pub homotopy: HomotopySettings,
+    /// The map onto the plane (`homotopy.projection`).
+    pub projection: ProjectionChoice,
+    /// Speed and acceleration limits: the time law is then the time-optimal one.
+    pub limits: Option<LimitSettings>,
+    /// Stationary obstacles in space, clear of every start and goal agent by more than
+    /// radius + clearance (`[[obstacles]]`).
+    pub obstacles: Vec<Obstacle>,
+    /// The gap every agent keeps from every obstacle beyond its radius.
+    pub clearance: f64,
+}
+
 /// `[limits]`: the time law becomes the fastest one within them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LimitSettings {
@@ -112,6 +140,8 @@ pub struct LimitSettings {
 pub enum AnyScenario {
     /// `method = "homotopy"`.
     Homotopy(HomotopyScenario),
+    /// `method = "homotopy"` with points in space.
+    Homotopy3(SpatialHomotopyScenario),
     /// `method = "continuum"`.
     Continuum(ContinuumScenario),
     /// `method = "lines"`.
@@ -367,6 +397,9 @@ struct RawHomotopy {
     eta: Option<f64>,
     influence: Option<f64>,
     repulsion: Option<String>,
+    /// "auto" or [a, b] (3-D only): read as any value, so that a wrong type gets this
+    /// key's own message.
+    projection: Option<serde_json::Value>,
 }
 
 /// File format of a scenario.
@@ -409,7 +442,7 @@ impl AnyScenario {
     /// The `method` it was written for.
     pub fn method(&self) -> &'static str {
         match self {
-            AnyScenario::Homotopy(_) => "homotopy",
+            AnyScenario::Homotopy(_) | AnyScenario::Homotopy3(_) => "homotopy",
             AnyScenario::Continuum(_) => "continuum",
             AnyScenario::Lines(_) => "lines",
         }
@@ -419,6 +452,7 @@ impl AnyScenario {
     pub fn dimension(&self) -> usize {
         match self {
             AnyScenario::Homotopy(_) => 2,
+            AnyScenario::Homotopy3(_) => 3,
             AnyScenario::Continuum(c) => match c.problem {
                 ContinuumProblem::Planar(_) => 2,
                 ContinuumProblem::Spatial(_) => 3,
@@ -434,6 +468,7 @@ impl AnyScenario {
     pub fn radius(&self) -> f64 {
         match self {
             AnyScenario::Homotopy(h) => h.radius,
+            AnyScenario::Homotopy3(h) => h.radius,
             AnyScenario::Continuum(c) => c.radius,
             AnyScenario::Lines(l) => l.radius,
         }
@@ -443,6 +478,7 @@ impl AnyScenario {
     pub fn obstacles(&self) -> (&[Obstacle], f64) {
         match self {
             AnyScenario::Homotopy(h) => (&h.obstacles, h.clearance),
+            AnyScenario::Homotopy3(h) => (&h.obstacles, h.clearance),
             AnyScenario::Continuum(c) => (&c.obstacles, c.clearance),
             AnyScenario::Lines(l) => (&l.obstacles, l.clearance),
         }
@@ -452,6 +488,7 @@ impl AnyScenario {
     pub fn start_formation<const D: usize>(&self) -> Option<Vec<[f64; D]>> {
         match self {
             AnyScenario::Homotopy(h) => cast(&h.start),
+            AnyScenario::Homotopy3(h) => cast(&h.start),
             AnyScenario::Continuum(c) => match &c.problem {
                 ContinuumProblem::Planar(p) => cast(&p.start),
                 ContinuumProblem::Spatial(p) => cast(&p.start),
@@ -469,6 +506,7 @@ impl AnyScenario {
     pub fn goal_formation<const D: usize>(&self) -> Option<Vec<[f64; D]>> {
         match self {
             AnyScenario::Homotopy(h) => cast(&h.goal),
+            AnyScenario::Homotopy3(h) => cast(&h.goal),
             AnyScenario::Continuum(c) => match &c.problem {
                 ContinuumProblem::Planar(p) => cast(&p.goal_positions()?),
                 ContinuumProblem::Spatial(p) => cast(&p.goal_positions()?),
@@ -607,187 +645,290 @@ impl AnyScenario {
         if raw.continuum.is_some() {
             return Err(err("continuum", None, "only applies to method = \"continuum\"".into()));
         }
-        let Some(raw_goal) = &raw.agents.goal else {
+        if raw.agents.goal.is_none() {
             return Err(err(
                 "agents.goal",
                 None,
                 "is required: the goal positions (a set: any agent may take any goal point)".into(),
             ));
-        };
-        let start = points(&raw.agents.start, "agents.start", &err)?;
-        let goal = points(raw_goal, "agents.goal", &err)?;
-        check_pair(&start, &goal, radius, &err)?;
-        let homotopy = raw.homotopy.unwrap_or(RawHomotopy {
-            gamma: None,
-            frame: None,
-            candidates: None,
-            path: None,
-            legs: None,
-            xi: None,
-            eta: None,
-            influence: None,
-            repulsion: None,
-        });
-        let potential_key = [
-            ("homotopy.xi", homotopy.xi.is_some()),
-            ("homotopy.eta", homotopy.eta.is_some()),
-            ("homotopy.influence", homotopy.influence.is_some()),
-            ("homotopy.repulsion", homotopy.repulsion.is_some()),
-        ]
-        .into_iter()
-        .find(|(_, given)| *given)
-        .map(|(k, _)| k);
-        if let (Some(key), false) = (potential_key, homotopy.path.as_deref() == Some("potential")) {
-            return Err(err(key, None, "only applies to path = \"potential\"".into()));
         }
-        let path = match (homotopy.path.as_deref(), homotopy.legs) {
-            // Without γ settings the families are compared; with them, γ's family.
-            (None, None) if homotopy.gamma.is_none() && homotopy.candidates.is_none() => PathFamily::Auto,
-            (Some("auto"), None) => PathFamily::Auto,
-            (None | Some("gamma"), None) => PathFamily::Gamma,
-            (Some("waypoints"), legs) => {
-                if let Some(k) = legs {
-                    if k == 0 || k > crate::homotopy::MAX_LEGS {
-                        return Err(err(
-                            "homotopy.legs",
-                            None,
-                            format!("must be between 1 and {}, got {k}", crate::homotopy::MAX_LEGS),
-                        ));
-                    }
-                }
-                if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
-                    return Err(err(
-                        if homotopy.gamma.is_some() { "homotopy.gamma" } else { "homotopy.candidates" },
-                        None,
-                        "only applies to path = \"gamma\": every leg of a waypoint path is straight".into(),
-                    ));
-                }
-                PathFamily::Waypoints { legs }
-            }
-            (Some("potential"), None) => {
-                if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
-                    return Err(err(
-                        if homotopy.gamma.is_some() { "homotopy.gamma" } else { "homotopy.candidates" },
-                        None,
-                        "only applies to path = \"gamma\": the potential path is a chain of straight legs".into(),
-                    ));
-                }
-                let positive = |key: &str, v: Option<f64>, default: f64| match v {
-                    None => Ok(default),
-                    Some(x) if x.is_finite() && x > 0.0 && x <= 1e6 => Ok(x),
-                    Some(x) => Err(err(key, None, format!("must be a positive number up to 1e6, got {x}"))),
-                };
-                let xi = positive("homotopy.xi", homotopy.xi, 1.0)?;
-                let eta = match homotopy.eta {
-                    Some(0.0) => 0.0,
-                    v => positive("homotopy.eta", v, 1.0)?,
-                };
-                let closest = |f: &[[f64; 2]]| crate::geometry::closest_pair(f).map_or(f64::INFINITY, |(_, _, d)| d);
-                let end_closest = closest(&start).min(closest(&goal));
-                if let Some(rho) = homotopy.influence {
-                    if !(rho.is_finite() && rho > 2.0 * radius && rho < end_closest) {
-                        return Err(err(
-                            "homotopy.influence",
-                            None,
-                            format!(
-                                "must lie above twice the radius ({:.6}) and below the start's and the goal's closest distance ({end_closest:.6}), got {rho}",
-                                2.0 * radius
-                            ),
-                        ));
-                    }
-                }
-                let measure = match homotopy.repulsion.as_deref() {
-                    None | Some("local") => crate::homotopy::Measure::Local,
-                    Some("discriminant") => crate::homotopy::Measure::Discriminant,
-                    Some(other) => {
-                        return Err(err(
-                            "homotopy.repulsion",
-                            None,
-                            format!("unknown value \"{other}\"; use \"local\" (the pairs within the influence, from contact) or \"discriminant\" (the text's |Δ|)"),
-                        ))
-                    }
-                };
-                PathFamily::Potential(crate::homotopy::PotentialSettings {
-                    xi,
-                    eta,
-                    influence: homotopy.influence,
-                    radius,
-                    measure,
-                })
-            }
-            (None | Some("gamma") | Some("auto") | Some("potential"), Some(_)) => {
-                return Err(err("homotopy.legs", None, "only applies to path = \"waypoints\"".into()))
-            }
-            (Some(other), _) => {
+        let name = raw.name.clone().unwrap_or_else(|| file.to_string());
+        let three = match raw.agents.start.first().map_or(2, |p| p.len()) {
+            2 => false,
+            3 => true,
+            k => {
                 return Err(err(
-                    "homotopy.path",
-                    None,
-                    format!("unknown value \"{other}\"; use \"auto\" (every family compared), \"gamma\" (one homotopy bent by γ), \"waypoints\" (through the straight-line plan's formations) or \"potential\" (the potential-field flow, Sec. III.B.5)"),
+                    "agents.start",
+                    Some(0),
+                    format!("has {k} coordinates, expected 2 ([x, y]) or 3 ([x, y, z])"),
                 ))
             }
         };
-        let frame = match homotopy.frame.as_deref() {
-            None | Some("centroid") => Frame::Centroid,
-            Some("fixed") => Frame::Fixed,
-            Some(other) => {
-                return Err(err(
-                    "homotopy.frame",
-                    None,
-                    format!("unknown value \"{other}\"; use \"centroid\" or \"fixed\""),
-                ))
-            }
-        };
-        let gamma = match homotopy.gamma {
-            None => GammaChoice::Auto,
-            Some(serde_json::Value::String(n)) => match n.as_str() {
-                "auto" => GammaChoice::Auto,
-                "straight" => GammaChoice::Straight,
-                other => {
-                    return Err(err(
-                        "homotopy.gamma",
-                        None,
-                        format!("unknown value \"{other}\"; use \"auto\", \"straight\" or [re, im]"),
-                    ))
-                }
-            },
-            Some(value) => match numbers(&value) {
-                Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) && !(v[0] == 0.0 && v[1] == 0.0) => {
-                    GammaChoice::Fixed(C64::new(v[0], v[1]))
-                }
-                _ => {
-                    return Err(err(
-                        "homotopy.gamma",
-                        None,
-                        format!("must be \"auto\", \"straight\" or [re, im] (two finite numbers, not both zero); got {value}"),
-                    ))
-                }
-            },
-        };
-        let candidates = homotopy.candidates.unwrap_or(12);
-        if candidates == 0 || candidates > 360 {
+        if three {
+            let (start, goal) = formations_of::<3>(&raw, radius, err)?;
+            let closest = |f: &[[f64; 3]]| crate::geometry::closest_pair(f).map_or(f64::INFINITY, |(_, _, d)| d);
+            let (homotopy, projection) = homotopy_settings(raw.homotopy, radius, closest(&start).min(closest(&goal)), err)?;
+            let projection = projection_of(projection, &start, &goal, err)?;
+            return Ok(AnyScenario::Homotopy3(SpatialHomotopyScenario {
+                obstacles: Vec::new(),
+                clearance: 0.0,
+                name,
+                time_law,
+                radius,
+                start,
+                goal,
+                homotopy,
+                projection,
+                limits,
+            }));
+        }
+        let (start, goal) = formations_of::<2>(&raw, radius, err)?;
+        let closest = |f: &[[f64; 2]]| crate::geometry::closest_pair(f).map_or(f64::INFINITY, |(_, _, d)| d);
+        let (homotopy, projection) = homotopy_settings(raw.homotopy, radius, closest(&start).min(closest(&goal)), err)?;
+        if projection.is_some() {
             return Err(err(
-                "homotopy.candidates",
+                "homotopy.projection",
                 None,
-                format!("must be between 1 and 360, got {candidates}"),
+                "only applies to a 3-D group (points [x, y, z]): the plane needs no map".into(),
             ));
         }
         Ok(AnyScenario::Homotopy(HomotopyScenario {
             obstacles: Vec::new(),
             clearance: 0.0,
-            name: raw.name.unwrap_or_else(|| file.to_string()),
+            name,
             time_law,
             radius,
             start,
             goal,
-            homotopy: HomotopySettings {
-                path,
-                gamma,
-                frame,
-                candidates,
-            },
+            homotopy,
             limits,
         }))
     }
+}
+
+/// The `[homotopy]` table's settings (and its `projection`, read by the caller);
+/// `end_closest` is the start's and goal's closest distance, for `influence`.
+fn homotopy_settings(
+    raw: Option<RawHomotopy>,
+    radius: f64,
+    end_closest: f64,
+    err: &ErrFn,
+) -> Result<(HomotopySettings, Option<serde_json::Value>), ScenarioError> {
+    let homotopy = raw.unwrap_or(RawHomotopy {
+        projection: None,
+        gamma: None,
+        frame: None,
+        candidates: None,
+        path: None,
+        legs: None,
+        xi: None,
+        eta: None,
+        influence: None,
+        repulsion: None,
+    });
+    let potential_key = [
+        ("homotopy.xi", homotopy.xi.is_some()),
+        ("homotopy.eta", homotopy.eta.is_some()),
+        ("homotopy.influence", homotopy.influence.is_some()),
+        ("homotopy.repulsion", homotopy.repulsion.is_some()),
+    ]
+    .into_iter()
+    .find(|(_, given)| *given)
+    .map(|(k, _)| k);
+    if let (Some(key), false) = (potential_key, homotopy.path.as_deref() == Some("potential")) {
+        return Err(err(key, None, "only applies to path = \"potential\"".into()));
+    }
+    let path = match (homotopy.path.as_deref(), homotopy.legs) {
+        // Without γ settings the families are compared; with them, γ's family.
+        (None, None) if homotopy.gamma.is_none() && homotopy.candidates.is_none() => PathFamily::Auto,
+        (Some("auto"), None) => PathFamily::Auto,
+        (None | Some("gamma"), None) => PathFamily::Gamma,
+        (Some("waypoints"), legs) => {
+            if let Some(k) = legs {
+                if k == 0 || k > crate::homotopy::MAX_LEGS {
+                    return Err(err(
+                        "homotopy.legs",
+                        None,
+                        format!("must be between 1 and {}, got {k}", crate::homotopy::MAX_LEGS),
+                    ));
+                }
+            }
+            if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
+                return Err(err(
+                    if homotopy.gamma.is_some() { "homotopy.gamma" } else { "homotopy.candidates" },
+                    None,
+                    "only applies to path = \"gamma\": every leg of a waypoint path is straight".into(),
+                ));
+            }
+            PathFamily::Waypoints { legs }
+        }
+        (Some("potential"), None) => {
+            if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
+                return Err(err(
+                    if homotopy.gamma.is_some() { "homotopy.gamma" } else { "homotopy.candidates" },
+                    None,
+                    "only applies to path = \"gamma\": the potential path is a chain of straight legs".into(),
+                ));
+            }
+            let positive = |key: &str, v: Option<f64>, default: f64| match v {
+                None => Ok(default),
+                Some(x) if x.is_finite() && x > 0.0 && x <= 1e6 => Ok(x),
+                Some(x) => Err(err(key, None, format!("must be a positive number up to 1e6, got {x}"))),
+            };
+            let xi = positive("homotopy.xi", homotopy.xi, 1.0)?;
+            let eta = match homotopy.eta {
+                Some(0.0) => 0.0,
+                v => positive("homotopy.eta", v, 1.0)?,
+            };
+                    if let Some(rho) = homotopy.influence {
+                if !(rho.is_finite() && rho > 2.0 * radius && rho < end_closest) {
+                    return Err(err(
+                        "homotopy.influence",
+                        None,
+                        format!(
+                            "must lie above twice the radius ({:.6}) and below the start's and the goal's closest distance ({end_closest:.6}), got {rho}",
+                            2.0 * radius
+                        ),
+                    ));
+                }
+            }
+            let measure = match homotopy.repulsion.as_deref() {
+                None | Some("local") => crate::homotopy::Measure::Local,
+                Some("discriminant") => crate::homotopy::Measure::Discriminant,
+                Some(other) => {
+                    return Err(err(
+                        "homotopy.repulsion",
+                        None,
+                        format!("unknown value \"{other}\"; use \"local\" (the pairs within the influence, from contact) or \"discriminant\" (the text's |Δ|)"),
+                    ))
+                }
+            };
+            PathFamily::Potential(crate::homotopy::PotentialSettings {
+                xi,
+                eta,
+                influence: homotopy.influence,
+                radius,
+                measure,
+            })
+        }
+        (None | Some("gamma") | Some("auto") | Some("potential"), Some(_)) => {
+            return Err(err("homotopy.legs", None, "only applies to path = \"waypoints\"".into()))
+        }
+        (Some(other), _) => {
+            return Err(err(
+                "homotopy.path",
+                None,
+                format!("unknown value \"{other}\"; use \"auto\" (every family compared), \"gamma\" (one homotopy bent by γ), \"waypoints\" (through the straight-line plan's formations) or \"potential\" (the potential-field flow, Sec. III.B.5)"),
+            ))
+        }
+    };
+    let frame = match homotopy.frame.as_deref() {
+        None | Some("centroid") => Frame::Centroid,
+        Some("fixed") => Frame::Fixed,
+        Some(other) => {
+            return Err(err(
+                "homotopy.frame",
+                None,
+                format!("unknown value \"{other}\"; use \"centroid\" or \"fixed\""),
+            ))
+        }
+    };
+    let gamma = match homotopy.gamma {
+        None => GammaChoice::Auto,
+        Some(serde_json::Value::String(n)) => match n.as_str() {
+            "auto" => GammaChoice::Auto,
+            "straight" => GammaChoice::Straight,
+            other => {
+                return Err(err(
+                    "homotopy.gamma",
+                    None,
+                    format!("unknown value \"{other}\"; use \"auto\", \"straight\" or [re, im]"),
+                ))
+            }
+        },
+        Some(value) => match numbers(&value) {
+            Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) && !(v[0] == 0.0 && v[1] == 0.0) => {
+                GammaChoice::Fixed(C64::new(v[0], v[1]))
+            }
+            _ => {
+                return Err(err(
+                    "homotopy.gamma",
+                    None,
+                    format!("must be \"auto\", \"straight\" or [re, im] (two finite numbers, not both zero); got {value}"),
+                ))
+            }
+        },
+    };
+    let candidates = homotopy.candidates.unwrap_or(12);
+    if candidates == 0 || candidates > 360 {
+        return Err(err(
+            "homotopy.candidates",
+            None,
+            format!("must be between 1 and 360, got {candidates}"),
+        ));
+    }
+    Ok((
+        HomotopySettings {
+            path,
+            gamma,
+            frame,
+            candidates,
+        },
+        homotopy.projection,
+    ))
+}
+
+/// `homotopy.projection` of a 3-D group: "auto" (the default) or the text's [a, b]
+/// (ℓ = a x + b y, m = z), which must keep every start and every goal point apart.
+fn projection_of(
+    value: Option<serde_json::Value>,
+    start: &[[f64; 3]],
+    goal: &[[f64; 3]],
+    err: &ErrFn,
+) -> Result<ProjectionChoice, ScenarioError> {
+    let key = "homotopy.projection";
+    let (a, b) = match value {
+        None => return Ok(ProjectionChoice::Auto),
+        Some(serde_json::Value::String(v)) if v == "auto" => return Ok(ProjectionChoice::Auto),
+        Some(value) => match numbers(&value) {
+            Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) => (v[0], v[1]),
+            _ => {
+                return Err(err(
+                    key,
+                    None,
+                    format!("must be \"auto\" or [a, b], the text's map ℓ = a x + b y, m = z (two finite numbers); got {value}"),
+                ))
+            }
+        },
+    };
+    if a == 0.0 {
+        return Err(err(
+            key,
+            None,
+            format!(
+                "[{}, {}]: a must not be 0, or x = (ℓ − b y)/a cannot be recovered",
+                number(a),
+                number(b)
+            ),
+        ));
+    }
+    let projection = Projection::text(a, b).map_err(|m| err(key, None, m))?;
+    for (name, set) in [("agents.start", start), ("agents.goal", goal)] {
+        if let Some((i, j)) = projection.coincident(set) {
+            return Err(err(
+                name,
+                Some(j),
+                format!(
+                    "has the same (ℓ, z) = ({}, {}) as point {i} under homotopy.projection = [{}, {}]: choose another map, or \"auto\"",
+                    number(projection.plane(&set[j])[0]),
+                    number(projection.plane(&set[j])[1]),
+                    number(a),
+                    number(b)
+                ),
+            ));
+        }
+    }
+    Ok(ProjectionChoice::Text { a, b })
 }
 
 /// Reads `[[obstacles]]` and `planning.clearance` into the scenario: every obstacle in
@@ -833,6 +974,7 @@ fn attach_obstacles(
     }
     let (list, gap) = match scenario {
         AnyScenario::Homotopy(h) => (&mut h.obstacles, &mut h.clearance),
+        AnyScenario::Homotopy3(h) => (&mut h.obstacles, &mut h.clearance),
         AnyScenario::Continuum(c) => (&mut c.obstacles, &mut c.clearance),
         AnyScenario::Lines(l) => (&mut l.obstacles, &mut l.clearance),
     };
@@ -1044,36 +1186,6 @@ fn split_agent(path: &str) -> (String, Option<usize>) {
         }
     }
     (path.to_string(), None)
-}
-
-fn points(raw: &[Vec<f64>], key: &str, err: &dyn Fn(&str, Option<usize>, String) -> ScenarioError) -> Result<Vec<[f64; 2]>, ScenarioError> {
-    raw.iter()
-        .enumerate()
-        .map(|(i, p)| {
-            if p.len() != 2 {
-                let hint = if p.len() == 3 {
-                    "; the homotopy planner works in the plane: give [x, y] (3-D formations: method = \"continuum\")"
-                } else {
-                    ""
-                };
-                return Err(err(key, Some(i), format!("has {} coordinates, expected 2 ([x, y]){hint}", p.len())));
-            }
-            if let Some(c) = p.iter().position(|x| !x.is_finite()) {
-                return Err(err(key, Some(i), format!("coordinate {c} is {}, must be a finite number", p[c])));
-            }
-            if let Some(c) = p.iter().position(|x| x.abs() > MAX_PLAN_COORDINATE) {
-                return Err(err(
-                    key,
-                    Some(i),
-                    format!(
-                        "coordinate {c} is {:e}, larger than {MAX_PLAN_COORDINATE:e}: use larger units",
-                        p[c]
-                    ),
-                ));
-            }
-            Ok([p[0], p[1]])
-        })
-        .collect()
 }
 
 /// A number for a message: plain where that is short, in exponent form where it is

@@ -128,6 +128,12 @@ fn affordable_legs(n: usize) -> usize {
 /// straight-line plan's peak acceleration, 256 legs 1.3 times.
 pub(crate) const LEG_FRACTION: f64 = 1.0 / 16.0;
 
+/// The automatic number of legs for n agents whose longest move is `longest`, each leg
+/// moving an agent at most [`LEG_FRACTION`] of `reference`, within the planning budget.
+pub(crate) fn automatic_legs(n: usize, longest: f64, reference: f64) -> usize {
+    legs_for(longest, reference).min(affordable_legs(n)).clamp(1, MAX_LEGS)
+}
+
 /// Plans a chain through the straight-line plan's formations; `legs` overrides the
 /// automatic count.
 pub fn plan_chain(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) -> Result<ChainPlan, HomotopyError> {

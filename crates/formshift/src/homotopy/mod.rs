@@ -29,6 +29,7 @@ mod per_root;
 mod potential;
 mod problem;
 mod reparam;
+pub mod spatial;
 mod tracked;
 
 pub use agent::{agent_path, AgentError, AgentPath, GroupTranslation, SharedPlan, Tracking};
@@ -214,7 +215,7 @@ pub struct Candidate {
 }
 
 /// Serde helper: JSON has no infinity, so +∞ is written as `null` and read back.
-mod infinite_as_null {
+pub(crate) mod infinite_as_null {
     use serde::{Deserialize, Deserializer, Serializer};
 
     pub fn serialize<S: Serializer>(x: &f64, serializer: S) -> Result<S::Ok, S::Error> {
@@ -315,6 +316,9 @@ pub enum HomotopyError {
     /// The potential-field path failed (a local minimum, a stall, or a leg of its chain).
     #[error("the potential-field path failed: {0}")]
     Potential(String),
+    /// The map of a 3-D group onto the plane is unusable ([`spatial`]).
+    #[error("the map onto the plane: {0}")]
+    Projection(String),
     /// A start or goal point is not finite or beyond [`crate::geometry::MAX_PLAN_COORDINATE`].
     #[error(
         "{formation} point {index} is {point:?}: coordinates must be finite and within ±{:e}",

@@ -41,6 +41,35 @@ pub struct HomotopySection {
     pub straight_crossings: Option<Vec<CrossingReport>>,
 }
 
+/// What a 3-D homotopy plan adds (Sec. III.E, [`crate::homotopy::spatial`]): the map onto
+/// the plane and the points in space. The plan's `start`, `goal` and `path` are then the
+/// mapped points and their paths in the plane; every agent's path in space is the plane's
+/// lifted by the map ([`HomotopyPlanFile::space_path`]), so it is never stored.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpatialSection {
+    /// The map: rows ℓ, m (the root ℓ + i m) and w (the depth, run linearly).
+    pub projection: crate::homotopy::spatial::Projection,
+    /// Start positions in space, in agent order.
+    pub start: Vec<[f64; 3]>,
+    /// Goal set in space.
+    pub goal: Vec<[f64; 3]>,
+    /// |Δp| ≥ factor × |Δ(ℓ + i m)| for any two positions.
+    pub separation_factor: f64,
+    /// The smallest distance between two mapped start or goal points.
+    #[serde(with = "crate::homotopy::infinite_as_null")]
+    pub mapped_closest: f64,
+    /// The plane's certified separation along its path.
+    #[serde(with = "crate::homotopy::infinite_as_null")]
+    pub plane_separation: f64,
+    /// The 3-D separation it implies (plane separation × factor).
+    #[serde(with = "crate::homotopy::infinite_as_null")]
+    pub implied_separation: f64,
+    /// The verifier's certified separation of the path in space.
+    #[serde(with = "crate::homotopy::infinite_as_null")]
+    pub space_separation: f64,
+}
+
 /// The parts of a homotopy plan file as a planner fills them in or a reader finds them,
 /// unchecked: [`HomotopyPlanFile::try_new`] checks them.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -54,15 +83,15 @@ pub struct HomotopyPlanParts {
     pub name: String,
     /// Planner that produced it.
     pub method: String,
-    /// 2 (the plane).
+    /// 2 (the plane) or 3 (space, with a `spatial` section).
     pub dimension: usize,
     /// Time law with duration.
     pub time_law: TimeLaw,
     /// Agent radius the plan was checked for.
     pub radius: f64,
-    /// Start positions in agent order.
+    /// Start positions in agent order (in 3-D: the mapped points ℓ + i m).
     pub start: Vec<[f64; 2]>,
-    /// Goal set.
+    /// Goal set (in 3-D: the mapped points).
     pub goal: Vec<[f64; 2]>,
     /// Goal index reached by each agent.
     pub goal_of: Vec<usize>,
@@ -72,6 +101,9 @@ pub struct HomotopyPlanParts {
     /// `homotopy`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub waypoints: Option<SharedChain>,
+    /// The map onto the plane and the points in space (3-D plans only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spatial: Option<SpatialSection>,
     /// The group's route among obstacles: every agent adds it to its own path (absent:
     /// the straight line between the frame's ends).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -79,7 +111,7 @@ pub struct HomotopyPlanParts {
     /// The bounding disc about the group's frame (and, with obstacles, its route).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disc: Option<crate::homotopy::obstacles::BoundingDisc>,
-    /// Every agent's path in s.
+    /// Every agent's path in s (in 3-D: in the plane of the map).
     pub path: HermitePath<2>,
     /// The time-optimal law's figures, when `[limits]` were given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -353,11 +385,54 @@ impl HomotopyPlanParts {
         if self.method != "homotopy" {
             return Err(bad("method", format!("\"{}\" is not a homotopy plan's method", self.method)));
         }
-        if self.dimension != 2 {
-            return Err(bad("dimension", format!("must be 2 for a homotopy plan, got {}", self.dimension)));
+        match (self.dimension, &self.spatial) {
+            (2, None) | (3, Some(_)) => {}
+            (2 | 3, _) => {
+                return Err(bad(
+                    "spatial",
+                    format!(
+                        "a {}-D homotopy plan {}",
+                        self.dimension,
+                        if self.dimension == 3 {
+                            "needs its spatial section"
+                        } else {
+                            "has no spatial section"
+                        }
+                    ),
+                ))
+            }
+            (d, _) => return Err(bad("dimension", format!("must be 2 or 3 for a homotopy plan, got {d}"))),
         }
         check_radius(self.radius)?;
         let n = self.start.len();
+        if let Some(space) = &self.spatial {
+            space.projection.check().map_err(|m| bad("spatial.projection", m))?;
+            for (key, points, mapped) in [
+                ("spatial.start", &space.start, &self.start),
+                ("spatial.goal", &space.goal, &self.goal),
+            ] {
+                if points.len() != mapped.len() {
+                    return Err(bad(key, format!("has {} points for {} mapped ones", points.len(), mapped.len())));
+                }
+                for (i, (p, q)) in points.iter().zip(mapped.iter()).enumerate() {
+                    if p.iter().any(|x| !(x.abs() <= MAX_COORDINATE)) {
+                        return Err(bad(
+                            &format!("{key}[{i}]"),
+                            format!("{p:?} is not a finite number within ±{MAX_COORDINATE:e}"),
+                        ));
+                    }
+                    if space.projection.plane(p) != *q {
+                        return Err(bad(
+                            &format!("{key}[{i}]"),
+                            format!("the map sends it to {:?}, but the plan's point is {q:?}", space.projection.plane(p)),
+                        ));
+                    }
+                }
+            }
+            if self.detour.is_some() {
+                return Err(bad("detour", "a 3-D homotopy plan has no route in the plane".into()));
+            }
+        }
         if n == 0 {
             return Err(bad("start", "needs at least one agent".into()));
         }
@@ -532,6 +607,13 @@ impl HomotopyPlanParts {
         Ok(())
     }
 
+    /// Every agent's path in space for a 3-D plan: the plane's path lifted by the map
+    /// (`None` for a plan in the plane).
+    pub fn space_path(&self) -> Option<HermitePath<3>> {
+        let space = self.spatial.as_ref()?;
+        crate::homotopy::spatial::lift_path(&space.projection, &self.path, &space.start, &space.goal, &self.goal_of)
+    }
+
     /// The knots of the deformation: the path's, without those a detour added.
     pub fn deformation_knots(&self) -> &[f64] {
         self.detour.as_ref().map_or(self.path.knots(), |d| &d.path_knots)
@@ -556,4 +638,5 @@ impl HomotopyPlanParts {
 mod lines;
 mod motion;
 pub use lines::{LinesPlanFile, LinesPlanParts, LinesSection};
+
 pub use motion::{AgentMotion, AgentSpec, PlanMotion, UseError};

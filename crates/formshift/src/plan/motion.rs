@@ -266,7 +266,10 @@ impl AnyPlan {
     /// The goal set the plan reaches, if it holds one, in D dimensions.
     pub fn goal_set<const D: usize>(&self) -> Option<Vec<Point<D>>> {
         match self {
-            AnyPlan::Homotopy(p) => cast_points(&p.goal),
+            AnyPlan::Homotopy(p) => match &p.spatial {
+                Some(space) => cast_points(&space.goal),
+                None => cast_points(&p.goal),
+            },
             AnyPlan::Continuum(_) => None,
             AnyPlan::Lines(p) => p.goal_points::<D>(),
         }
@@ -277,10 +280,25 @@ impl AnyPlan {
     pub fn motion<const D: usize>(&self, start: Option<Vec<Point<D>>>) -> Result<PlanMotion<D>, UseError> {
         self.check_dimension(D)?;
         match (self, start) {
-            (AnyPlan::Homotopy(p), None) => Ok(PlanMotion::Path {
-                path: cast_path(&p.path).ok_or(UseError::Dimension { plan: 2, asked: D })?,
-                law: p.time_law.clone(),
-            }),
+            (AnyPlan::Homotopy(p), None) => {
+                let path = match p.space_path() {
+                    Some(space) => cast_path(&space),
+                    None if p.spatial.is_some() => {
+                        return Err(UseError::Plan(PlanError::Inconsistent {
+                            key: "spatial".into(),
+                            message: "the plane's path does not lift to a valid path in space".into(),
+                        }))
+                    }
+                    None => cast_path(&p.path),
+                };
+                Ok(PlanMotion::Path {
+                    path: path.ok_or(UseError::Dimension {
+                        plan: p.dimension,
+                        asked: D,
+                    })?,
+                    law: p.time_law.clone(),
+                })
+            }
             (AnyPlan::Lines(p), None) => Ok(PlanMotion::Path {
                 path: p.path::<D>().ok_or(UseError::Dimension {
                     plan: p.dimension,
@@ -369,21 +387,53 @@ impl AnyPlan {
                         })?;
                     }
                 }
-                let deviation = mine
-                    .positions
+                let goal = mine.goal;
+                let dimension = UseError::Dimension {
+                    plan: plan.dimension,
+                    asked: D,
+                };
+                // In space: its own root's path lifted by the map, with its own depth.
+                let (positions, derivatives, group): (Vec<Point<D>>, Vec<Point<D>>, HermitePath<D>) = match &plan.spatial {
+                    Some(space) => {
+                        let goal_point = space.goal.get(goal).ok_or(UseError::Agent {
+                            index,
+                            message: "its goal index is out of range".into(),
+                        })?;
+                        let (p, d) = homotopy::spatial::lift_agent(
+                            &space.projection,
+                            &space.projection.inverse(),
+                            &mine.knots,
+                            (&mine.positions, &mine.derivatives),
+                            (&space.start[index], goal_point),
+                        );
+                        let group = plan.space_path().ok_or(UseError::Plan(PlanError::Inconsistent {
+                            key: "spatial".into(),
+                            message: "the plane's path does not lift to a valid path in space".into(),
+                        }))?;
+                        (
+                            cast_points(&p).ok_or(dimension.clone())?,
+                            cast_points(&d).ok_or(dimension.clone())?,
+                            cast_path(&group).ok_or(dimension.clone())?,
+                        )
+                    }
+                    None => (
+                        cast_points(&mine.positions).ok_or(dimension.clone())?,
+                        cast_points(&mine.derivatives).ok_or(dimension.clone())?,
+                        cast_path(&plan.path).ok_or(dimension.clone())?,
+                    ),
+                };
+                let deviation = positions
                     .iter()
                     .enumerate()
                     .map(|(i, p)| {
-                        let q = plan.path.positions()[i * n + index];
-                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+                        let q = group.positions()[i * n + index];
+                        p.iter().zip(&q).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
                     })
                     .fold(0.0, f64::max);
-                let goal = mine.goal;
-                let path = HermitePath::try_new(mine.knots, 1, mine.positions, mine.derivatives).map_err(|e| UseError::Agent {
+                let path = HermitePath::try_new(mine.knots, 1, positions, derivatives).map_err(|e| UseError::Agent {
                     index,
                     message: format!("its own path is not valid: {e}"),
                 })?;
-                let path: HermitePath<D> = cast_path(&path).ok_or(UseError::Dimension { plan: 2, asked: D })?;
                 let motion = PlanMotion::Path {
                     path,
                     law: plan.time_law.clone(),

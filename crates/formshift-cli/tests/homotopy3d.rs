@@ -1,0 +1,199 @@
+//! The homotopy method in 3-D (Sec. III.E) through every command: the text's example,
+//! the map's refusals, finite-size agents, and plan files that must not be trusted.
+
+mod common;
+use common::{bin, example, run, scratch};
+
+/// A figure printed after `label` (the first number that follows it).
+fn figure_after(text: &str, label: &str) -> f64 {
+    let rest = &text[text.find(label).unwrap_or_else(|| panic!("{label} in {text}")) + label.len()..];
+    let number: String = rest
+        .trim_start()
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == '-' || *c == 'e')
+        .collect();
+    number.parse().unwrap_or_else(|_| panic!("a number after {label}: {rest}"))
+}
+
+#[test]
+fn the_texts_example_plans_in_space_and_says_where_its_straight_path_fails() {
+    let dir = scratch("homotopy3d", "text");
+    let (plan, csv, svg) = (dir.join("plan.json"), dir.join("traj.csv"), dir.join("paths.svg"));
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("homotopy-octahedron-3d.toml"))
+        .arg("--out")
+        .arg(&plan)
+        .arg("--csv")
+        .arg(&csv)
+        .arg("--svg")
+        .arg(&svg));
+    assert_eq!(code, 0, "{out}{err}");
+    // The text's straight path meets the discriminant variety twice.
+    assert!(out.contains("s* = 0.1182") && out.contains("s* = 0.9909"), "{out}");
+    assert!(out.contains("l = 3 x +2 y"), "{out}");
+    // The bound the plane implies holds in space and is below the verifier's figure.
+    let implied = figure_after(&out, "so in space at least");
+    let verified = figure_after(&out, "the verifier's in space");
+    assert!(implied > 0.0 && verified >= implied, "{implied} vs {verified}");
+    assert!((figure_after(&out, "separation factor") - 1.0 / 13f64.sqrt()).abs() < 1e-6, "{out}");
+    let header = std::fs::read_to_string(&csv).unwrap();
+    assert!(header.starts_with("t,agent,x,y,z\n"), "{}", &header[..40]);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("seen from above"));
+    let (code, out, err) = run(bin().arg("verify").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("PASS"), "{out}");
+    // Every agent rebuilds its path in space on board, to rounding, and ends at a goal.
+    let text = std::fs::read_to_string(&plan).unwrap();
+    let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let goals = file["spatial"]["goal"].as_array().unwrap().clone();
+    for k in 0..6 {
+        let own = dir.join(format!("agent{k}.csv"));
+        let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", &k.to_string(), "--csv"]).arg(&own));
+        assert_eq!(code, 0, "{out}{err}");
+        assert!(
+            figure_after(&out, "largest distance from the centralised plan at the knots:") < 1e-12,
+            "{out}"
+        );
+        let g = file["goal_of"][k].as_u64().unwrap() as usize;
+        let last = std::fs::read_to_string(&own).unwrap().lines().last().unwrap().to_string();
+        let end: Vec<f64> = last.split(',').skip(2).map(|x| x.parse().unwrap()).collect();
+        let goal: Vec<f64> = goals[g].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        assert!(
+            end.iter().zip(&goal).all(|(a, b)| (a - b).abs() < 1e-12),
+            "agent {k}: {end:?} vs {goal:?}"
+        );
+    }
+    // Unicycles live in the plane.
+    let (code, _, err) = run(bin().arg("track").arg(&plan));
+    assert_eq!(code, 2, "{err}");
+}
+
+/// A change made to a plan file.
+type Tamper = Box<dyn Fn(&mut serde_json::Value)>;
+
+#[test]
+fn a_tampered_3d_plan_file_is_refused_by_verify_and_agent() {
+    let dir = scratch("homotopy3d", "tampered");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("homotopy-octahedron-3d.toml"))
+        .arg("--out")
+        .arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    let original: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let cases: Vec<(&str, Tamper)> = vec![
+        // An agent moved in space off its mapped point.
+        (
+            "spatial.start[2]",
+            Box::new(|v| v["spatial"]["start"][2][0] = serde_json::json!(0.25)),
+        ),
+        // A map that cannot be inverted.
+        (
+            "spatial.projection",
+            Box::new(|v| v["spatial"]["projection"]["rows"][2] = serde_json::json!([3.0, 2.0, 0.0])),
+        ),
+        // A 3-D plan without its map.
+        (
+            "spatial",
+            Box::new(|v| v.as_object_mut().unwrap().remove("spatial").map(|_| ()).unwrap()),
+        ),
+        // A goal in space missing.
+        (
+            "spatial.goal",
+            Box::new(|v| v["spatial"]["goal"].as_array_mut().unwrap().truncate(5)),
+        ),
+    ];
+    for (key, tamper) in cases {
+        let mut v = original.clone();
+        tamper(&mut v);
+        let bad = dir.join("bad.json");
+        std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+        for command in ["verify", "agent"] {
+            let mut cmd = bin();
+            cmd.arg(command).arg(&bad);
+            if command == "agent" {
+                cmd.args(["--index", "0"]);
+            }
+            let (code, out, err) = run(&mut cmd);
+            assert_eq!(code, 2, "{command} {key}: {out}{err}");
+            assert!(err.contains(key), "{command} {key}: {err}");
+        }
+    }
+}
+
+#[test]
+fn bad_maps_are_refused_naming_the_key_and_the_agent() {
+    let dir = scratch("homotopy3d", "bad");
+    let out_file = dir.join("plan.json");
+    let three = "method = \"homotopy\"\nduration = 5.0\n[agents]\nstart = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\ngoal = [[3, 0, 0], [0, 3, 0], [0, 0, 3]]\n";
+    let cases = [
+        ("zero.toml", format!("{three}[homotopy]\nprojection = [0.0, 1.0]\n"), "homotopy.projection", "a must not be 0"),
+        ("merge.toml", format!("{three}[homotopy]\nprojection = [1.0, 1.0]\n"), "agents.start[1]", "same (ℓ, z)"),
+        ("word.toml", format!("{three}[homotopy]\nprojection = \"sideways\"\n"), "homotopy.projection", "\"auto\" or [a, b]"),
+        (
+            "plane.toml",
+            "method = \"homotopy\"\nduration = 5.0\n[agents]\nstart = [[1, 0], [0, 1]]\ngoal = [[3, 0], [0, 3]]\n[homotopy]\nprojection = [1.0, 2.0]\n"
+                .to_string(),
+            "homotopy.projection",
+            "3-D",
+        ),
+        (
+            "mixed.toml",
+            "method = \"homotopy\"\nduration = 5.0\n[agents]\nstart = [[1, 0, 0], [0, 1]]\ngoal = [[3, 0, 0], [0, 3, 0]]\n".to_string(),
+            "agents.start[1]",
+            "",
+        ),
+    ];
+    for (name, text, key, words) in cases {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let (code, out, err) = run(bin().arg("plan").arg(&file).arg("--out").arg(&out_file));
+        assert_eq!(code, 2, "{name}: {out}{err}");
+        assert!(err.contains(name) && err.contains(key) && err.contains(words), "{name}: {err}");
+        assert!(!out_file.exists(), "{name}: no plan written");
+    }
+}
+
+/// A 3 × 3 × 3 block (spacing 1) onto a sphere of radius 3, with agents of `radius`.
+fn block_to_sphere(radius: f64) -> String {
+    let block: Vec<String> = (0..27).map(|k| format!("[{}, {}, {}]", k / 9, (k / 3) % 3, k % 3)).collect();
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let sphere: Vec<String> = (0..27)
+        .map(|i| {
+            let z = 1.0 - (i as f64 + 0.5) / 27.0 * 2.0;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64;
+            format!("[{}, {}, {}]", 3.0 * r * phi.cos() + 8.0, 3.0 * r * phi.sin(), 3.0 * z)
+        })
+        .collect();
+    format!(
+        "method = \"homotopy\"\nduration = 20.0\n[agents]\nradius = {radius}\nstart = [{}]\ngoal = [{}]\n",
+        block.join(", "),
+        sphere.join(", ")
+    )
+}
+
+#[test]
+fn finite_size_agents_get_a_plan_certified_in_space_or_a_refusal_with_the_best_figure() {
+    let dir = scratch("homotopy3d", "radius");
+    let out_file = dir.join("plan.json");
+    let fits = dir.join("fits.toml");
+    std::fs::write(&fits, block_to_sphere(0.15)).unwrap();
+    let (code, out, err) = run(bin().arg("plan").arg(&fits).arg("--out").arg(&out_file));
+    assert_eq!(code, 0, "{out}{err}");
+    let certified = figure_after(&out, "(certified ≥");
+    assert!(certified > 0.3, "{out}");
+    assert!(out.contains("← chosen"), "{out}");
+    std::fs::remove_file(&out_file).unwrap();
+    let too_big = dir.join("too-big.toml");
+    std::fs::write(&too_big, block_to_sphere(0.49)).unwrap();
+    let (code, out, err) = run(bin().arg("plan").arg(&too_big).arg("--out").arg(&out_file));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("too-big.toml") && err.contains("best path family") && err.contains("separation in space"),
+        "{err}"
+    );
+    assert!(!out_file.exists(), "no plan written");
+}
