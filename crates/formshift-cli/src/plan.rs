@@ -86,54 +86,42 @@ fn run_plan(
     coefficients: Option<PathBuf>,
     json: bool,
 ) -> Result<(), Failure> {
+    let outputs = Outputs {
+        out,
+        csv,
+        samples,
+        svg,
+        json,
+    };
+    let rows = outputs.csv.as_ref().map_or(0, |_| samples);
     let scenario = match scenario {
         AnyScenario::Homotopy(s) => s,
         AnyScenario::Homotopy3(h) => {
-            let outputs = Outputs {
-                out,
-                csv,
-                samples,
-                svg,
-                json,
-            };
-            check_rows(outputs.csv.as_ref().map_or(0, |_| samples), h.start.len())?;
+            check_rows(rows, h.start.len())?;
             return run_plan_homotopy3(scenario_path, &h, outputs);
         }
         AnyScenario::Lines(l) => {
-            let outputs = Outputs {
-                out,
-                csv,
-                samples,
-                svg,
-                json,
-            };
-            check_rows(outputs.csv.as_ref().map_or(0, |_| samples), l.formations.agents())?;
+            check_rows(rows, l.formations.agents())?;
             return match &l.formations {
                 Formations::Planar { start, goal } => run_plan_lines(scenario_path, &l, start, goal, outputs),
                 Formations::Spatial { start, goal } => run_plan_lines(scenario_path, &l, start, goal, outputs),
             };
         }
         AnyScenario::Continuum(c) => {
-            let outputs = Outputs {
-                out,
-                csv,
-                samples,
-                svg,
-                json,
-            };
             return match &c.problem {
                 ContinuumProblem::Planar(setup) => {
-                    check_rows(outputs.csv.as_ref().map_or(0, |_| samples), setup.start.len())?;
+                    check_rows(rows, setup.start.len())?;
                     run_plan_continuum(scenario_path, &c, setup, outputs)
                 }
                 ContinuumProblem::Spatial(setup) => {
-                    check_rows(outputs.csv.as_ref().map_or(0, |_| samples), setup.start.len())?;
+                    check_rows(rows, setup.start.len())?;
                     run_plan_continuum(scenario_path, &c, setup, outputs)
                 }
             };
         }
     };
-    check_rows(csv.as_ref().map_or(0, |_| samples), scenario.start.len())?;
+    let Outputs { out, csv, svg, json, .. } = outputs;
+    check_rows(rows, scenario.start.len())?;
     let progress = progress::Spinner::start(format!(
         "planning {} (homotopy{})",
         count(scenario.start.len(), "agent"),
@@ -309,19 +297,15 @@ fn run_plan_homotopy3(
         "families": outcome.families,
         "verification": outcome.report,
     });
-    let plane = formshift::scenario::HomotopyScenario {
-        name: scenario.name.clone(),
-        time_law: outcome.law.clone(),
-        radius: scenario.radius,
-        start: outcome.file.start.clone(),
-        goal: outcome.file.goal.clone(),
-        homotopy: scenario.homotopy.clone(),
-        limits: scenario.limits,
-        obstacles: Vec::new(),
-        clearance: scenario.clearance,
-    };
+    let plane = scenario.in_plane(outcome.file.start.clone(), outcome.file.goal.clone(), outcome.law.clone());
     let goal: Vec<[f64; 2]> = scenario.goal.iter().map(|p| [p[0], p[1]]).collect();
     let best = outcome.families.iter().find(|f| f.chosen).map(|f| (f.family, f.separation));
+    let sphere_hint = outcome.sphere.straight_gap.filter(|(gap, _)| *gap <= 0.0).map(|(gap, k)| {
+        format!(
+            "; the group's bounding sphere (radius {:.6}) may touch obstacles[{k}] on the straight way (gap bound {:.6}): routes in space for the homotopy method are not built; method = \"continuum\" plans round obstacles in 3-D",
+            outcome.sphere.tight_radius, gap
+        )
+    });
     let finished = Finished {
         scenario_path,
         name: &scenario.name,
@@ -344,14 +328,18 @@ fn run_plan_homotopy3(
         scenario.radius,
         outputs,
     );
-    // A refusal names the best family, as in the plane.
-    match (result, best) {
-        (Err(f), Some((family, separation))) if f.code == 1 => Err(infeasible(format!(
-            "{}; the best path family was {family} (separation in space {})",
-            f.message,
-            separation_text(separation)
-        ))),
-        (r, _) => r,
+    // A refusal names the best family, as in the plane, and the sphere's way.
+    match result {
+        Err(f) if f.code == 1 => {
+            let family = best.map_or(String::new(), |(family, separation)| {
+                format!(
+                    "; the best path family was {family} (separation in space {})",
+                    separation_text(separation)
+                )
+            });
+            Err(infeasible(format!("{}{family}{}", f.message, sphere_hint.unwrap_or_default())))
+        }
+        r => r,
     }
 }
 

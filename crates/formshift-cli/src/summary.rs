@@ -400,6 +400,25 @@ pub(crate) fn print_spatial_summary(
         Num(planned.implied_separation),
         Num(outcome.space_separation)
     );
+    let sphere = &outcome.sphere;
+    println!(
+        "  bounding sphere about the line between the centroids: radius {:.6} (certified; {:.6} attained)",
+        Num(sphere.tight_radius),
+        Num(sphere.tight_radius_attained)
+    );
+    if let Some((gap, k)) = sphere.straight_gap {
+        if gap > 0.0 {
+            println!(
+                "    with the agents' size and the clearance, along the straight way it clears obstacles[{k}] by at least {:.6}",
+                Num(gap)
+            );
+        } else {
+            println!(
+                "    with the agents' size and the clearance, along the straight way it may touch obstacles[{k}] (gap bound {:.6}); the verifier checks every agent",
+                Num(gap)
+            );
+        }
+    }
     println!("  in the plane:");
     print_plane_plan(plane, &planned.plane);
 }

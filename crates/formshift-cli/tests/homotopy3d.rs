@@ -197,3 +197,41 @@ fn finite_size_agents_get_a_plan_certified_in_space_or_a_refusal_with_the_best_f
     );
     assert!(!out_file.exists(), "no plan written");
 }
+
+#[test]
+fn obstacles_in_space_are_checked_and_a_blocked_straight_way_is_refused_with_the_sphere() {
+    let dir = scratch("homotopy3d", "obstacles");
+    let out_file = dir.join("plan.json");
+    let cube = "method = \"homotopy\"\nduration = 20.0\n[agents]\nradius = 0.1\nstart = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [0, 0, 1], [1, 0, 1], [0, 1, 1], [1, 1, 1]]\ngoal = [[10, 0, 0], [11, 0, 0], [10, 1, 0], [11, 1, 0], [10, 0, 1], [11, 0, 1], [10, 1, 1], [11, 1, 1]]\n";
+    let aside = dir.join("aside.toml");
+    std::fs::write(
+        &aside,
+        format!("{cube}[[obstacles]]\nsphere = {{ center = [5.5, 4.5, 0.5], radius = 0.8 }}\n"),
+    )
+    .unwrap();
+    let (code, out, err) = run(bin().arg("plan").arg(&aside).arg("--out").arg(&out_file));
+    assert_eq!(code, 0, "{out}{err}");
+    // The cube's corners are √3/2 from its centre.
+    assert!(
+        (figure_after(&out, "bounding sphere about the line between the centroids: radius") - 0.866025).abs() < 1e-6,
+        "{out}"
+    );
+    assert!(out.contains("it clears obstacles[0] by at least 2.23"), "{out}");
+    std::fs::remove_file(&out_file).unwrap();
+    let across = dir.join("across.toml");
+    std::fs::write(
+        &across,
+        format!("{cube}[[obstacles]]\nsphere = {{ center = [5.5, 0.5, 0.5], radius = 0.8 }}\n"),
+    )
+    .unwrap();
+    let (code, out, err) = run(bin().arg("plan").arg(&across).arg("--out").arg(&out_file));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("across.toml")
+            && err.contains("obstacle clearance")
+            && err.contains("bounding sphere (radius 0.866025)")
+            && err.contains("continuum"),
+        "{err}"
+    );
+    assert!(!out_file.exists(), "no plan written");
+}

@@ -630,6 +630,8 @@ pub struct SpatialHomotopyOutcome {
     /// With `path = "auto"`: each family's figures (separations in space), and which
     /// was chosen.
     pub families: Vec<FamilyFigures>,
+    /// The group's bounding sphere, and among obstacles its gap along the straight way.
+    pub sphere: spatial::BoundingSphere,
 }
 
 /// [`run`] for a homotopy scenario in space: the map chosen, every family (with
@@ -673,6 +675,13 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         }
         family => (plan_one(family)?, Vec::new(), None),
     };
+    let sphere = spatial::bounding_sphere(
+        &planned.path,
+        &scenario.start,
+        &scenario.goal,
+        &scenario.obstacles,
+        scenario.radius + scenario.clearance,
+    );
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = match law {
         Some(timed_law) => timed_law,
@@ -686,17 +695,11 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         &scenario.goal,
         (&scenario.obstacles, scenario.clearance),
     );
-    let plane_scenario = HomotopyScenario {
-        name: scenario.name.clone(),
-        time_law: law.clone(),
-        radius: scenario.radius,
-        start: spatial::mapped(&planned.projection.projection, &scenario.start),
-        goal: spatial::mapped(&planned.projection.projection, &scenario.goal),
-        homotopy: scenario.homotopy.clone(),
-        limits: scenario.limits,
-        obstacles: Vec::new(),
-        clearance: scenario.clearance,
-    };
+    let plane_scenario = scenario.in_plane(
+        spatial::mapped(&planned.projection.projection, &scenario.start),
+        spatial::mapped(&planned.projection.projection, &scenario.goal),
+        law.clone(),
+    );
     let mut parts = homotopy_plan_parts(&plane_scenario, &planned.plane, &law, timing.clone(), report.clone());
     parts.dimension = 3;
     parts.spatial = Some(SpatialSection {
@@ -708,6 +711,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         plane_separation: planned.plane_separation,
         implied_separation: planned.implied_separation,
         space_separation,
+        sphere: Some(sphere.clone()),
     });
     let file = HomotopyPlanFile::try_new(parts)?;
     Ok(SpatialHomotopyOutcome {
@@ -719,6 +723,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         file,
         planning_seconds,
         families,
+        sphere,
     })
 }
 

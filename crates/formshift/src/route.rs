@@ -813,22 +813,23 @@ pub(crate) fn widest_passing(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle
 
 /// Certified largest distance of an agent from the line from `from` to `to` (in σ)
 /// over the path, and the largest distance actually attained.
-pub fn tight_radius(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2]) -> (f64, f64) {
+pub fn tight_radius<const D: usize>(path: &HermitePath<D>, from: [f64; D], to: [f64; D]) -> (f64, f64) {
     tight_radius_within(path, from, to, [0.0, 1.0])
 }
 
 /// [`tight_radius`] over the segments within `range` of σ only.
-pub fn tight_radius_within(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2], range: [f64; 2]) -> (f64, f64) {
+pub fn tight_radius_within<const D: usize>(path: &HermitePath<D>, from: [f64; D], to: [f64; D], range: [f64; 2]) -> (f64, f64) {
     let n = path.agents();
     let knots = path.knots();
     let inside = |s: f64| s >= range[0] && s <= range[1];
-    let line = |s: f64| [from[0] + s * (to[0] - from[0]), from[1] + s * (to[1] - from[1])];
+    let line = |s: f64| -> [f64; D] { std::array::from_fn(|c| from[c] + s * (to[c] - from[c])) };
+    let norm = |p: &[f64; D]| p.iter().map(|x| x * x).sum::<f64>().sqrt();
     let mut attained: f64 = 0.0;
     for (i, &s) in knots.iter().enumerate().filter(|(_, &s)| inside(s)) {
         let c = line(s);
         for j in 0..n {
             let p = path.positions()[i * n + j];
-            attained = attained.max((p[0] - c[0]).hypot(p[1] - c[1]));
+            attained = attained.max(norm(&std::array::from_fn(|k| p[k] - c[k])));
         }
     }
     let tol = 1e-9 * attained.max(1e-300);
@@ -842,15 +843,15 @@ pub fn tight_radius_within(path: &HermitePath<2>, from: [f64; 2], to: [f64; 2], 
         for j in 0..n {
             let cp = path.control_points(seg, j);
             // The line is a cubic too: its control points are at thirds.
-            let rel: [[f64; 2]; 4] = std::array::from_fn(|k| {
+            let rel: [[f64; D]; 4] = std::array::from_fn(|k| {
                 let f = k as f64 / 3.0;
-                [cp[k][0] - (c0[0] + f * (c1[0] - c0[0])), cp[k][1] - (c0[1] + f * (c1[1] - c0[1]))]
+                std::array::from_fn(|c| cp[k][c] - (c0[c] + f * (c1[c] - c0[c])))
             });
             let mut stack = vec![(rel, 0u32)];
             while let Some((piece, depth)) = stack.pop() {
-                let upper = piece.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
+                let upper = piece.iter().map(norm).fold(0.0, f64::max);
                 let mid = crate::path::bezier_point(&piece, 0.5);
-                attained = attained.max(mid[0].hypot(mid[1]));
+                attained = attained.max(norm(&mid));
                 if upper <= attained + tol || depth >= 40 {
                     bound = bound.max(upper);
                     continue;

@@ -125,6 +125,24 @@ pub struct SpatialHomotopyScenario {
     pub clearance: f64,
 }
 
+impl SpatialHomotopyScenario {
+    /// The scenario of the mapped points in the plane (`start`, `goal`), run by `law`,
+    /// without the obstacles (they are in space).
+    pub fn in_plane(&self, start: Vec<[f64; 2]>, goal: Vec<[f64; 2]>, law: TimeLaw) -> HomotopyScenario {
+        HomotopyScenario {
+            name: self.name.clone(),
+            time_law: law,
+            radius: self.radius,
+            start,
+            goal,
+            homotopy: self.homotopy.clone(),
+            limits: self.limits,
+            obstacles: Vec::new(),
+            clearance: self.clearance,
+        }
+    }
+}
+
 /// `[limits]`: the time law becomes the fastest one within them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LimitSettings {

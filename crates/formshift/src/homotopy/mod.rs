@@ -29,6 +29,7 @@ mod per_root;
 mod potential;
 mod problem;
 mod reparam;
+pub mod space_route;
 pub mod spatial;
 mod tracked;
 

@@ -207,25 +207,13 @@ pub fn choose_projection(start: &[[f64; 3]], goal: &[[f64; 3]]) -> ChosenProject
     choose_projection_by(start, goal, |p| mapped_closest(p, start, goal))
 }
 
-/// Samples of s at which [`choose_projection_for_lines`] measures the mapped lines.
-pub const LINE_SAMPLES: usize = 16;
-
-/// The rotation that maximises the smallest distance between the mapped points of the
-/// straight lines from `start` to `ends` (agent j's goal `ends[j]`) at
-/// s = 0, 1/16, …, 1, and of the goal set: the waypoint family follows the lines'
-/// images, and keeping them apart keeps its roots on them.
+/// The rotation that maximises the exact closest approach of the mapped straight lines
+/// from `start` to `ends` (agent j's goal `ends[j]`, all on one time law): the waypoint
+/// family follows the lines' images, and keeping them apart keeps its roots on them
+/// (two images that pass close bend the roots round each other within a leg).
 pub fn choose_projection_for_lines(start: &[[f64; 3]], ends: &[[f64; 3]], goal: &[[f64; 3]]) -> ChosenProjection {
     let mut chosen = choose_projection_by(start, goal, |p| {
-        let (a, b) = (mapped(p, start), mapped(p, ends));
-        let at = |s: f64| -> Vec<[f64; 2]> {
-            a.iter()
-                .zip(&b)
-                .map(|(p, q)| [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])])
-                .collect()
-        };
-        (0..=LINE_SAMPLES)
-            .map(|i| closest_pair(&at(i as f64 / LINE_SAMPLES as f64)).map_or(f64::INFINITY, |c| c.2))
-            .fold(mapped_closest(p, start, goal), f64::min)
+        crate::lines::closest_approach(&mapped(p, start), &mapped(p, ends)).map_or(f64::INFINITY, |c| c.distance)
     });
     // Its figure is the ends', as for any map.
     chosen.closest = mapped_closest(&chosen.projection, start, goal);
@@ -395,6 +383,55 @@ pub fn lift_path(
     HermitePath::try_new(knots.to_vec(), n, positions, derivatives).ok()
 }
 
+/// The group's bounding sphere in space (the text's "bounding the group by a sphere",
+/// Sec. III.E): about the straight line between the start's and the goal's centroids,
+/// the certified largest distance of an agent's centre from it over the whole motion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BoundingSphere {
+    /// Certified radius about the moving centre (agents' centres; add their radius).
+    pub tight_radius: f64,
+    /// A distance actually attained (≤ the true largest ≤ `tight_radius`).
+    pub tight_radius_attained: f64,
+    /// The centre at the start (the start's centroid).
+    pub from: [f64; 3],
+    /// The centre at the goal (the goal's centroid).
+    pub to: [f64; 3],
+    /// Among obstacles: a lower bound on the gap between the sphere grown by the agents'
+    /// radius and the clearance and the nearest obstacle along the straight way
+    /// (negative: the sphere may touch it), and that obstacle's index.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub straight_gap: Option<(f64, usize)>,
+}
+
+/// The bounding sphere of a path in space about its centroids' line, and its gap to the
+/// obstacles along that line (see [`BoundingSphere`]).
+pub fn bounding_sphere(
+    path: &HermitePath<3>,
+    start: &[[f64; 3]],
+    goal: &[[f64; 3]],
+    obstacles: &[crate::geometry::Obstacle],
+    grown_by: f64,
+) -> BoundingSphere {
+    let centroid = |p: &[[f64; 3]]| -> [f64; 3] {
+        let n = p.len().max(1) as f64;
+        std::array::from_fn(|c| p.iter().map(|x| x[c]).sum::<f64>() / n)
+    };
+    let (from, to) = (centroid(start), centroid(goal));
+    let (tight_radius, tight_radius_attained) = crate::route::tight_radius(path, from, to);
+    let straight_gap = obstacles
+        .iter()
+        .enumerate()
+        .map(|(k, o)| (o.segment_lower_bound(&from, &to) - tight_radius - grown_by, k))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    BoundingSphere {
+        tight_radius,
+        tight_radius_attained,
+        from,
+        to,
+        straight_gap,
+    }
+}
+
 /// A 3-D homotopy plan: the plane's plan and the agents' paths in space.
 #[derive(Clone, Debug)]
 pub struct SpatialPlan {
@@ -428,9 +465,6 @@ pub fn plan_spatial(
     plan_with(start, goal, chosen, options)
 }
 
-/// Samples of s at which [`plan_space_chain`] measures the mapped lines' spacing.
-const CHAIN_SPACING_SAMPLES: usize = 64;
-
 /// The waypoint family in space: a chain of straight homotopies through the mapped
 /// formations of the straight-line plan in space (the optimal assignment in 3-D, not in
 /// the plane), so that each root follows its line's image and, with the depth run
@@ -455,9 +489,10 @@ pub fn plan_space_chain(
             .collect()
     };
     let longest = a.iter().zip(&b).map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1])).fold(0.0, f64::max);
-    let reference = (0..=CHAIN_SPACING_SAMPLES)
-        .map(|i| closest_pair(&at(i as f64 / CHAIN_SPACING_SAMPLES as f64)).map_or(f64::INFINITY, |c| c.2))
-        .fold(f64::INFINITY, f64::min);
+    // The mapped lines' exact closest approach (and the goal set's own spacing).
+    let reference = crate::lines::closest_approach(&a, &b)
+        .map_or(f64::INFINITY, |c| c.distance)
+        .min(closest_pair(&mapped(projection, goal)).map_or(f64::INFINITY, |c| c.2));
     let k = legs
         .unwrap_or_else(|| super::chain::automatic_legs(n, longest, reference))
         .clamp(1, super::MAX_LEGS);

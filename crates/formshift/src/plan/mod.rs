@@ -68,6 +68,9 @@ pub struct SpatialSection {
     /// The verifier's certified separation of the path in space.
     #[serde(with = "crate::homotopy::infinite_as_null")]
     pub space_separation: f64,
+    /// The group's bounding sphere about its centroids' line.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sphere: Option<crate::homotopy::spatial::BoundingSphere>,
 }
 
 /// The parts of a homotopy plan file as a planner fills them in or a reader finds them,
