@@ -300,12 +300,10 @@ fn run_plan_homotopy3(
     let plane = scenario.in_plane(outcome.file.start.clone(), outcome.file.goal.clone(), outcome.law.clone());
     let goal: Vec<[f64; 2]> = scenario.goal.iter().map(|p| [p[0], p[1]]).collect();
     let best = outcome.families.iter().find(|f| f.chosen).map(|f| (f.family, f.separation));
-    let sphere_hint = outcome.sphere.straight_gap.filter(|(gap, _)| *gap <= 0.0).map(|(gap, k)| {
-        format!(
-            "; the group's bounding sphere (radius {:.6}) may touch obstacles[{k}] on the straight way (gap bound {:.6}): routes in space for the homotopy method are not built; method = \"continuum\" plans round obstacles in 3-D",
-            outcome.sphere.tight_radius, gap
-        )
-    });
+    let sphere_hint = outcome
+        .route_failure
+        .as_ref()
+        .map(|f| format!("; {f}: method = \"continuum\" plans round obstacles in 3-D too"));
     let finished = Finished {
         scenario_path,
         name: &scenario.name,
@@ -315,7 +313,21 @@ fn run_plan_homotopy3(
         agreement: None,
         plan: serde_json::to_vec_pretty(&outcome.file).expect("serialisable"),
         obstacles: &scenario.obstacles,
-        decorations: render::Decorations::default(),
+        // The travelling sphere at five instants (seen from above), and the obstacles
+        // grown by the clearance its centre keeps.
+        decorations: match &outcome.route {
+            Some(r) => render::Decorations {
+                rings: Vec::new(),
+                discs: (0..5)
+                    .map(|k| {
+                        let (c, _) = r.at(k as f64 / 4.0);
+                        ([c[0], c[1]], r.clear_by)
+                    })
+                    .collect(),
+                grown: Some(r.clear_by),
+            },
+            None => render::Decorations::default(),
+        },
     };
     let result = finished.finish(
         || {

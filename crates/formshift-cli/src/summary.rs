@@ -414,10 +414,22 @@ pub(crate) fn print_spatial_summary(
             );
         } else {
             println!(
-                "    with the agents' size and the clearance, along the straight way it may touch obstacles[{k}] (gap bound {:.6}); the verifier checks every agent",
+                "    with the agents' size and the clearance, along the straight way it may touch obstacles[{k}] (gap bound {:.6})",
                 Num(gap)
             );
         }
+    }
+    if let Some(r) = &outcome.route {
+        println!(
+            "    so it travels round them: route {:.6} long through {} (the straight line {:.6}), every piece at least {:.6} from every obstacle; the group rests at each corner",
+            Num(r.length),
+            count(r.points.len().saturating_sub(2), "corner"),
+            Num(r.straight_length),
+            Num(r.clear_by)
+        );
+    }
+    if let Some(f) = &outcome.route_failure {
+        println!("    {f}; the straight plan goes to the verifier");
     }
     println!("  in the plane:");
     print_plane_plan(plane, &planned.plane);

@@ -199,7 +199,7 @@ fn finite_size_agents_get_a_plan_certified_in_space_or_a_refusal_with_the_best_f
 }
 
 #[test]
-fn obstacles_in_space_are_checked_and_a_blocked_straight_way_is_refused_with_the_sphere() {
+fn the_bounding_sphere_travels_round_obstacles_in_space_or_is_refused_with_its_figures() {
     let dir = scratch("homotopy3d", "obstacles");
     let out_file = dir.join("plan.json");
     let cube = "method = \"homotopy\"\nduration = 20.0\n[agents]\nradius = 0.1\nstart = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [0, 0, 1], [1, 0, 1], [0, 1, 1], [1, 1, 1]]\ngoal = [[10, 0, 0], [11, 0, 0], [10, 1, 0], [11, 1, 0], [10, 0, 1], [11, 0, 1], [10, 1, 1], [11, 1, 1]]\n";
@@ -218,6 +218,7 @@ fn obstacles_in_space_are_checked_and_a_blocked_straight_way_is_refused_with_the
     );
     assert!(out.contains("it clears obstacles[0] by at least 2.23"), "{out}");
     std::fs::remove_file(&out_file).unwrap();
+    // A ball on the straight way: the sphere travels round it, and every agent follows.
     let across = dir.join("across.toml");
     std::fs::write(
         &across,
@@ -225,12 +226,48 @@ fn obstacles_in_space_are_checked_and_a_blocked_straight_way_is_refused_with_the
     )
     .unwrap();
     let (code, out, err) = run(bin().arg("plan").arg(&across).arg("--out").arg(&out_file));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("may touch obstacles[0]") && out.contains("so it travels round them"),
+        "{out}"
+    );
+    let clearance = figure_after(&out, "obstacle clearance");
+    assert!(clearance > 0.0, "{out}");
+    let (code, out, err) = run(bin().arg("verify").arg(&out_file));
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = run(bin().arg("agent").arg(&out_file).args(["--index", "5"]));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        figure_after(&out, "largest distance from the centralised plan at the knots:") < 1e-12,
+        "{out}"
+    );
+    // A route that does not start at the start's centroid is refused.
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+    v["spatial"]["route"]["points"][0][1] = serde_json::json!(3.0);
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+    let (code, _, err) = run(bin().arg("verify").arg(&bad));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("spatial.route"), "{err}");
+    std::fs::remove_file(&out_file).unwrap();
+    // A closed room round the start: refused with the sphere's figures.
+    let boxed = dir.join("boxed.toml");
+    let walls: String = [
+        ([-3.0, -3.0, -3.0], [4.0, 4.0, -2.0]),
+        ([-3.0, -3.0, 3.0], [4.0, 4.0, 4.0]),
+        ([-3.0, -3.0, -3.0], [-2.0, 4.0, 4.0]),
+        ([3.0, -3.0, -3.0], [4.0, 4.0, 4.0]),
+        ([-3.0, -3.0, -3.0], [4.0, -2.0, 4.0]),
+        ([-3.0, 3.0, -3.0], [4.0, 4.0, 4.0]),
+    ]
+    .iter()
+    .map(|(lo, hi)| format!("[[obstacles]]\nbox = {{ min = {lo:?}, max = {hi:?} }}\n"))
+    .collect();
+    std::fs::write(&boxed, format!("{cube}{walls}")).unwrap();
+    let (code, out, err) = run(bin().arg("plan").arg(&boxed).arg("--out").arg(&out_file));
     assert_eq!(code, 1, "{out}{err}");
     assert!(
-        err.contains("across.toml")
-            && err.contains("obstacle clearance")
-            && err.contains("bounding sphere (radius 0.866025)")
-            && err.contains("continuum"),
+        err.contains("boxed.toml") && err.contains("no route in space") && err.contains("radius 0.866025") && err.contains("continuum"),
         "{err}"
     );
     assert!(!out_file.exists(), "no plan written");

@@ -632,6 +632,10 @@ pub struct SpatialHomotopyOutcome {
     pub families: Vec<FamilyFigures>,
     /// The group's bounding sphere, and among obstacles its gap along the straight way.
     pub sphere: spatial::BoundingSphere,
+    /// The sphere's route among obstacles, when the straight way may touch one.
+    pub route: Option<homotopy::space_route::SpaceRoute>,
+    /// Why no route was found, when one was needed (the straight plan was verified).
+    pub route_failure: Option<homotopy::space_route::NoSpaceRoute>,
 }
 
 /// [`run`] for a homotopy scenario in space: the map chosen, every family (with
@@ -675,6 +679,8 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         }
         family => (plan_one(family)?, Vec::new(), None),
     };
+    let mut planned = planned;
+    let mut law = law;
     let sphere = spatial::bounding_sphere(
         &planned.path,
         &scenario.start,
@@ -682,6 +688,39 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         &scenario.obstacles,
         scenario.radius + scenario.clearance,
     );
+    // A sphere that may touch an obstacle on the straight way travels round them; the
+    // group follows (its law is found again). With no route the straight plan goes to
+    // the verifier, which checks every agent.
+    let mut route = None;
+    let mut route_failure = None;
+    if let Some((gap, _)) = sphere.straight_gap.filter(|(gap, _)| *gap <= 0.0) {
+        let need = sphere.tight_radius + scenario.radius + scenario.clearance;
+        match homotopy::space_route::plan_route(sphere.from, sphere.to, &scenario.obstacles, need, 0) {
+            Ok(r) => {
+                let path = spatial::lift_path(
+                    &planned.projection.projection,
+                    &planned.plane.path,
+                    &scenario.start,
+                    &scenario.goal,
+                    &planned.plane.goal_of,
+                    Some(&r),
+                );
+                if let Some(path) = path {
+                    planned.path = path;
+                    route = Some(r);
+                    law = None;
+                }
+            }
+            Err(reason) => {
+                route_failure = Some(homotopy::space_route::NoSpaceRoute {
+                    sphere: sphere.tight_radius,
+                    need,
+                    obstacles: scenario.obstacles.len(),
+                    reason: format!("{reason} (the straight way's gap bound is {gap:.6})"),
+                })
+            }
+        }
+    }
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = match law {
         Some(timed_law) => timed_law,
@@ -712,6 +751,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         implied_separation: planned.implied_separation,
         space_separation,
         sphere: Some(sphere.clone()),
+        route: route.clone(),
     });
     let file = HomotopyPlanFile::try_new(parts)?;
     Ok(SpatialHomotopyOutcome {
@@ -724,6 +764,8 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         planning_seconds,
         families,
         sphere,
+        route,
+        route_failure,
     })
 }
 

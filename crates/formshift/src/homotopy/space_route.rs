@@ -16,6 +16,9 @@ use serde::{Deserialize, Serialize};
 /// Samples of the roadmap.
 pub const ROUTE_SAMPLES: usize = 800;
 
+/// A route read from a plan file has at most this many corners.
+pub const MAX_CORNERS: usize = ROUTE_SAMPLES + 2;
+
 /// Neighbours each sample is joined to.
 const NEIGHBOURS: usize = 12;
 
@@ -250,7 +253,7 @@ mod tests {
     #[test]
     fn a_route_round_a_ball_keeps_its_clearance_and_is_shorter_than_a_wide_detour() {
         let ball = Obstacle::sphere([5.0, 0.0, 0.0], 2.0).unwrap();
-        let route = plan_route([0.0, 0.0, 0.0], [10.0, 0.0, 0.0], &[ball.clone()], 1.0, 1).expect("a way round");
+        let route = plan_route([0.0, 0.0, 0.0], [10.0, 0.0, 0.0], std::slice::from_ref(&ball), 1.0, 1).expect("a way round");
         assert!(route.points.len() >= 3, "{route:?}");
         for w in route.points.windows(2) {
             assert!(ball.segment_lower_bound(&w[0], &w[1]) > 1.0);

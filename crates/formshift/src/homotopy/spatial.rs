@@ -357,6 +357,7 @@ pub fn lift_path(
     start: &[[f64; 3]],
     goal: &[[f64; 3]],
     goal_of: &[usize],
+    route: Option<&super::space_route::SpaceRoute>,
 ) -> Option<HermitePath<3>> {
     let (knots, n) = (plane.knots(), plane.agents());
     if start.len() != n || goal_of.len() != n || goal_of.iter().any(|&g| g >= goal.len()) {
@@ -364,8 +365,9 @@ pub fn lift_path(
     }
     let inverse = projection.inverse();
     let m = knots.len();
-    let mut positions = vec![[0.0; 3]; m * n];
-    let mut derivatives = vec![[0.0; 3]; m * n];
+    let mut all_knots = knots.to_vec();
+    let mut positions = Vec::new();
+    let mut derivatives = Vec::new();
     let (mut own_p, mut own_d) = (Vec::with_capacity(m), Vec::with_capacity(m));
     for j in 0..n {
         own_p.clear();
@@ -374,13 +376,27 @@ pub fn lift_path(
             own_p.push(plane.positions()[i * n + j]);
             own_d.push(plane.derivatives()[i * n + j]);
         }
-        let (p, d) = lift_agent(projection, &inverse, knots, (&own_p, &own_d), (&start[j], &goal[goal_of[j]]));
-        for i in 0..m {
+        let (mut p, mut d) = lift_agent(projection, &inverse, knots, (&own_p, &own_d), (&start[j], &goal[goal_of[j]]));
+        if let Some(r) = route {
+            (all_knots, p, d) = r.apply(knots, &p, &d);
+        }
+        if j == 0 {
+            positions = vec![[0.0; 3]; all_knots.len() * n];
+            derivatives = vec![[0.0; 3]; all_knots.len() * n];
+        }
+        for i in 0..all_knots.len() {
             positions[i * n + j] = p[i];
             derivatives[i * n + j] = d[i];
         }
     }
-    HermitePath::try_new(knots.to_vec(), n, positions, derivatives).ok()
+    HermitePath::try_new(all_knots, n, positions, derivatives).ok()
+}
+
+/// The mean of a point set in space (the origin for an empty one): the bounding
+/// sphere's centre at the ends, and a route's.
+pub fn centroid3(points: &[[f64; 3]]) -> [f64; 3] {
+    let n = points.len().max(1) as f64;
+    std::array::from_fn(|c| points.iter().map(|x| x[c]).sum::<f64>() / n)
 }
 
 /// The group's bounding sphere in space (the text's "bounding the group by a sphere",
@@ -412,11 +428,7 @@ pub fn bounding_sphere(
     obstacles: &[crate::geometry::Obstacle],
     grown_by: f64,
 ) -> BoundingSphere {
-    let centroid = |p: &[[f64; 3]]| -> [f64; 3] {
-        let n = p.len().max(1) as f64;
-        std::array::from_fn(|c| p.iter().map(|x| x[c]).sum::<f64>() / n)
-    };
-    let (from, to) = (centroid(start), centroid(goal));
+    let (from, to) = (centroid3(start), centroid3(goal));
     let (tight_radius, tight_radius_attained) = crate::route::tight_radius(path, from, to);
     let straight_gap = obstacles
         .iter()
@@ -524,7 +536,7 @@ pub fn plan_with(
         super::PathFamily::Waypoints { legs } => plan_space_chain(start, goal, &projection, legs)?,
         _ => super::plan(&mapped(&projection, start), &mapped(&projection, goal), options)?,
     };
-    let path = lift_path(&projection, &plane.path, start, goal, &plane.goal_of)
+    let path = lift_path(&projection, &plane.path, start, goal, &plane.goal_of, None)
         .ok_or_else(|| HomotopyError::Projection("the lifted path is not valid".into()))?;
     let plane_separation = crate::verify::path_separation(&plane.path).map_or(f64::INFINITY, |s| s.min);
     Ok(SpatialPlan {

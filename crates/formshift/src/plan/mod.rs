@@ -71,6 +71,10 @@ pub struct SpatialSection {
     /// The group's bounding sphere about its centroids' line.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sphere: Option<crate::homotopy::spatial::BoundingSphere>,
+    /// The sphere's route among obstacles, when it is not the straight line: every agent
+    /// adds its offset from the line to its own path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub route: Option<crate::homotopy::space_route::SpaceRoute>,
 }
 
 /// The parts of a homotopy plan file as a planner fills them in or a reader finds them,
@@ -435,6 +439,23 @@ impl HomotopyPlanParts {
             if self.detour.is_some() {
                 return Err(bad("detour", "a 3-D homotopy plan has no route in the plane".into()));
             }
+            if let Some(route) = &space.route {
+                let ends = (
+                    crate::homotopy::spatial::centroid3(&space.start),
+                    crate::homotopy::spatial::centroid3(&space.goal),
+                );
+                route.check(&ends.0, &ends.1).map_err(|m| bad("spatial.route", m))?;
+                if route.points.len() > crate::homotopy::space_route::MAX_CORNERS {
+                    return Err(bad(
+                        "spatial.route",
+                        format!(
+                            "has {} corners, at most {}",
+                            route.points.len(),
+                            crate::homotopy::space_route::MAX_CORNERS
+                        ),
+                    ));
+                }
+            }
         }
         if n == 0 {
             return Err(bad("start", "needs at least one agent".into()));
@@ -614,7 +635,14 @@ impl HomotopyPlanParts {
     /// (`None` for a plan in the plane).
     pub fn space_path(&self) -> Option<HermitePath<3>> {
         let space = self.spatial.as_ref()?;
-        crate::homotopy::spatial::lift_path(&space.projection, &self.path, &space.start, &space.goal, &self.goal_of)
+        crate::homotopy::spatial::lift_path(
+            &space.projection,
+            &self.path,
+            &space.start,
+            &space.goal,
+            &self.goal_of,
+            space.route.as_ref(),
+        )
     }
 
     /// The knots of the deformation: the path's, without those a detour added.

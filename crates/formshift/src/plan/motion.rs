@@ -399,13 +399,19 @@ impl AnyPlan {
                             index,
                             message: "its goal index is out of range".into(),
                         })?;
-                        let (p, d) = homotopy::spatial::lift_agent(
+                        let (mut p, mut d) = homotopy::spatial::lift_agent(
                             &space.projection,
                             &space.projection.inverse(),
                             &mine.knots,
                             (&mine.positions, &mine.derivatives),
                             (&space.start[index], goal_point),
                         );
+                        // Its own path moved onto the sphere's route, as the group's.
+                        if let Some(route) = &space.route {
+                            let knots;
+                            (knots, p, d) = route.apply(&mine.knots, &p, &d);
+                            mine.knots = knots;
+                        }
                         let group = plan.space_path().ok_or(UseError::Plan(PlanError::Inconsistent {
                             key: "spatial".into(),
                             message: "the plane's path does not lift to a valid path in space".into(),
