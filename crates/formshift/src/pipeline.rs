@@ -268,8 +268,8 @@ pub fn plan_lines<const D: usize>(
     let mut route = None;
     if D == 2 && !scenario.obstacles.is_empty() {
         let centroid = |p: &[Point<D>]| -> [f64; 2] {
-            let n = p.len() as f64;
-            [p.iter().map(|x| x[0]).sum::<f64>() / n, p.iter().map(|x| x[1]).sum::<f64>() / n]
+            let c = homotopy::centroid(p);
+            [c[0], c[1]]
         };
         let ends: Vec<Point<D>> = planned.goal_of.iter().map(|&g| goal[g]).collect();
         let (from, to) = (centroid(start), centroid(&ends));

@@ -494,11 +494,11 @@ fn placeholder_path() -> HermitePath<2> {
     HermitePath::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2]; 2], vec![[0.0; 2]; 2]).expect("a path at rest at the origin")
 }
 
-/// Mean of a non-empty point set (the origin for an empty one).
-pub(crate) fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+/// Mean of a non-empty point set (the origin for an empty one), in any dimension.
+pub fn centroid<const D: usize>(points: &[[f64; D]]) -> [f64; D] {
     let n = points.len().max(1) as f64;
-    let sum = points.iter().fold([0.0; 2], |acc, p| [acc[0] + p[0], acc[1] + p[1]]);
-    [sum[0] / n, sum[1] / n]
+    let sum = points.iter().fold([0.0; D], |acc, p| std::array::from_fn(|c| acc[c] + p[c]));
+    sum.map(|x| x / n)
 }
 
 /// [`plan`] with the polynomial's roots at the given points (no translation split).

@@ -392,13 +392,6 @@ pub fn lift_path(
     HermitePath::try_new(all_knots, n, positions, derivatives).ok()
 }
 
-/// The mean of a point set in space (the origin for an empty one): the bounding
-/// sphere's centre at the ends, and a route's.
-pub fn centroid3(points: &[[f64; 3]]) -> [f64; 3] {
-    let n = points.len().max(1) as f64;
-    std::array::from_fn(|c| points.iter().map(|x| x[c]).sum::<f64>() / n)
-}
-
 /// The group's bounding sphere in space (the text's "bounding the group by a sphere",
 /// Sec. III.E): about the straight line between the start's and the goal's centroids,
 /// the certified largest distance of an agent's centre from it over the whole motion.
@@ -428,7 +421,7 @@ pub fn bounding_sphere(
     obstacles: &[crate::geometry::Obstacle],
     grown_by: f64,
 ) -> BoundingSphere {
-    let (from, to) = (centroid3(start), centroid3(goal));
+    let (from, to) = (super::centroid(start), super::centroid(goal));
     let (tight_radius, tight_radius_attained) = crate::route::tight_radius(path, from, to);
     let straight_gap = obstacles
         .iter()

@@ -440,10 +440,7 @@ impl HomotopyPlanParts {
                 return Err(bad("detour", "a 3-D homotopy plan has no route in the plane".into()));
             }
             if let Some(route) = &space.route {
-                let ends = (
-                    crate::homotopy::spatial::centroid3(&space.start),
-                    crate::homotopy::spatial::centroid3(&space.goal),
-                );
+                let ends = (crate::homotopy::centroid(&space.start), crate::homotopy::centroid(&space.goal));
                 route.check(&ends.0, &ends.1).map_err(|m| bad("spatial.route", m))?;
                 if route.points.len() > crate::homotopy::space_route::MAX_CORNERS {
                     return Err(bad(
