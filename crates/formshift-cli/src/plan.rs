@@ -20,7 +20,7 @@ pub(crate) struct PlanArgs {
     /// Write the plan (JSON) here.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Write sampled trajectories (t,agent,x,y) here.
+    /// Write sampled trajectories (t,agent,x,y, and z in 3-D) here.
     #[arg(long)]
     pub csv: Option<PathBuf>,
     /// Number of samples over [0, T] for --csv, both ends included.
@@ -36,6 +36,10 @@ pub(crate) struct PlanArgs {
     /// Print the summary as JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// For 3-D plans, which two coordinates --svg shows: top (x, y), front (x, z) or
+    /// side (y, z).
+    #[arg(long, value_enum, default_value_t = render::View::Top)]
+    pub view: render::View,
 }
 
 /// Runs `formshift plan`.
@@ -52,6 +56,12 @@ pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
     )?;
     let coefficients = a.coefficients;
     let scenario = load_scenario(&a.scenario)?;
+    if a.view != render::View::Top && scenario.dimension() == 2 {
+        return Err(bad_input(format!(
+            "--view draws a 3-D plan from the front or the side: {} is a 2-D scenario",
+            a.scenario.display()
+        )));
+    }
     if coefficients.is_some() {
         match &scenario {
             AnyScenario::Homotopy(h) if matches!(h.homotopy.path, homotopy::PathFamily::Potential(_)) => {
@@ -72,7 +82,7 @@ pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
             }
         }
     }
-    run_plan(&a.scenario, scenario, a.out, a.csv, a.samples, a.svg, coefficients, a.json)
+    run_plan(&a.scenario, scenario, a.out, a.csv, a.samples, a.svg, coefficients, a.json, a.view)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -85,6 +95,7 @@ fn run_plan(
     svg: Option<PathBuf>,
     coefficients: Option<PathBuf>,
     json: bool,
+    view: render::View,
 ) -> Result<(), Failure> {
     let outputs = Outputs {
         out,
@@ -92,6 +103,7 @@ fn run_plan(
         samples,
         svg,
         json,
+        view,
     };
     let rows = outputs.csv.as_ref().map_or(0, |_| samples);
     let scenario = match scenario {
@@ -207,6 +219,7 @@ pub(crate) struct Outputs {
     samples: usize,
     svg: Option<PathBuf>,
     json: bool,
+    view: render::View,
 }
 
 pub(crate) fn run_plan_continuum<const D: usize>(
@@ -245,7 +258,7 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         map: &planned.map,
         start: &setup.start,
     };
-    let goal: Vec<[f64; 2]> = setup.goal_positions().unwrap_or_default().iter().map(|p| [p[0], p[1]]).collect();
+    let goal = setup.goal_positions().unwrap_or_default();
     let finished = Finished {
         scenario_path,
         name: &scenario.name,
@@ -298,7 +311,6 @@ fn run_plan_homotopy3(
         "verification": outcome.report,
     });
     let plane = scenario.in_plane(outcome.file.start.clone(), outcome.file.goal.clone(), outcome.law.clone());
-    let goal: Vec<[f64; 2]> = scenario.goal.iter().map(|p| [p[0], p[1]]).collect();
     let best = outcome.families.iter().find(|f| f.chosen).map(|f| (f.family, f.separation));
     let sphere_hint = outcome
         .route_failure
@@ -336,7 +348,7 @@ fn run_plan_homotopy3(
         },
         &outcome.planned.path,
         &outcome.law,
-        &goal,
+        &scenario.goal,
         scenario.radius,
         outputs,
     );
@@ -443,7 +455,6 @@ pub(crate) fn run_plan_lines<const D: usize>(
         "lines": file.lines,
         "verification": report,
     });
-    let goal: Vec<[f64; 2]> = goal.iter().map(|p| [p[0], p[1]]).collect();
     let finished = Finished {
         scenario_path,
         name: &scenario.name,
@@ -459,7 +470,7 @@ pub(crate) fn run_plan_lines<const D: usize>(
         || print_lines_summary(scenario, &planned, D, planning_seconds, file.lines.route.as_ref()),
         &planned.path,
         &law,
-        &goal,
+        goal,
         scenario.radius,
         outputs,
     )
@@ -488,7 +499,7 @@ impl Finished<'_> {
         print_summary: impl FnOnce(),
         motion: &(impl formshift::path::GroupPath<D> + Sync),
         law: &formshift::timing::TimeLaw,
-        goal: &[[f64; 2]],
+        goal: &[Point<D>],
         radius: f64,
         outputs: Outputs,
     ) -> Result<(), Failure> {
@@ -520,21 +531,34 @@ impl Finished<'_> {
             files.push((path, buf));
         }
         if let Some(path) = outputs.svg {
+            let view = outputs.view;
             let title = if D == 3 {
-                format!("{} (seen from above: x, y)", self.name)
+                format!("{} ({})", self.name, view.words())
             } else {
                 self.name.to_string()
             };
+            let goal: Vec<[f64; 2]> = goal.iter().map(|p| view.of(p)).collect();
+            // Another view than from above shows the obstacles in its coordinates; the
+            // decorations are drawn from above only.
+            let (obstacles, decorations) = if D == 3 && view != render::View::Top {
+                (
+                    self.obstacles.iter().map(|o| view.obstacle(o)).collect(),
+                    render::Decorations::default(),
+                )
+            } else {
+                (self.obstacles.to_vec(), self.decorations)
+            };
+            let axes = if D == 3 { view.axes() } else { [0, 1] };
             files.push((
                 path,
                 render::svg_among(
                     &title,
-                    &render::TopView(motion),
-                    goal,
+                    &render::Projected(motion, axes),
+                    &goal,
                     radius,
                     Some(law),
-                    self.obstacles,
-                    &self.decorations,
+                    &obstacles,
+                    &decorations,
                 )
                 .into_bytes(),
             ));

@@ -328,24 +328,76 @@ pub fn svg_among(
     s
 }
 
-/// A group path seen from above (its x and y coordinates), for pictures of 3-D plans.
-pub struct TopView<'a, const D: usize, P: GroupPath<D>>(pub &'a P);
+/// Which two coordinates a picture of a 3-D plan shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum View {
+    /// Seen from above: x and y.
+    #[default]
+    Top,
+    /// Seen from the front: x and z.
+    Front,
+    /// Seen from the side: y and z.
+    Side,
+}
 
-impl<const D: usize, P: GroupPath<D>> GroupPath<2> for TopView<'_, D, P> {
+impl View {
+    /// The coordinates shown, across and up.
+    pub(crate) fn axes(self) -> [usize; 2] {
+        match self {
+            View::Top => [0, 1],
+            View::Front => [0, 2],
+            View::Side => [1, 2],
+        }
+    }
+
+    /// The picture's subtitle, e.g. "seen from above: x, y".
+    pub(crate) fn words(self) -> &'static str {
+        match self {
+            View::Top => "seen from above: x, y",
+            View::Front => "seen from the front: x, z",
+            View::Side => "seen from the side: y, z",
+        }
+    }
+
+    /// A point's two shown coordinates.
+    pub(crate) fn of<const D: usize>(self, p: &[f64; D]) -> [f64; 2] {
+        let [a, b] = self.axes();
+        [p[a], p[b.min(D - 1)]]
+    }
+
+    /// An obstacle in space with its shown coordinates first, so that its footprint is
+    /// the view's (the others are not shown).
+    pub(crate) fn obstacle(self, o: &formshift::geometry::Obstacle) -> formshift::geometry::Obstacle {
+        use formshift::geometry::{Obstacle, Shape};
+        let [a, b] = self.axes();
+        let c = 3 - a - b;
+        let order = |p: &[f64; 3]| [p[a], p[b], p[c]];
+        match o.shape() {
+            Shape::Sphere { center, radius } => Obstacle::sphere(order(center), *radius).unwrap_or_else(|_| o.clone()),
+            Shape::Box { min, max } => Obstacle::cuboid(order(min), order(max)).unwrap_or_else(|_| o.clone()),
+            _ => o.clone(),
+        }
+    }
+}
+
+/// A group path in space seen along one axis (two of its coordinates), for pictures.
+pub struct Projected<'a, const D: usize, P: GroupPath<D>>(pub &'a P, pub [usize; 2]);
+
+impl<const D: usize, P: GroupPath<D>> GroupPath<2> for Projected<'_, D, P> {
     fn agent_count(&self) -> usize {
         self.0.agent_count()
     }
     fn position(&self, agent: usize, s: f64) -> [f64; 2] {
         let p = self.0.position(agent, s);
-        [p[0], p[1]]
+        [p[self.1[0]], p[self.1[1]]]
     }
     fn velocity(&self, agent: usize, s: f64) -> [f64; 2] {
         let p = self.0.velocity(agent, s);
-        [p[0], p[1]]
+        [p[self.1[0]], p[self.1[1]]]
     }
     fn acceleration(&self, agent: usize, s: f64) -> [f64; 2] {
         let p = self.0.acceleration(agent, s);
-        [p[0], p[1]]
+        [p[self.1[0]], p[self.1[1]]]
     }
 }
 

@@ -272,3 +272,37 @@ fn the_bounding_sphere_travels_round_obstacles_in_space_or_is_refused_with_its_f
     );
     assert!(!out_file.exists(), "no plan written");
 }
+
+#[test]
+fn a_plan_in_space_is_drawn_from_the_front_or_the_side_and_a_planar_one_only_from_above() {
+    let dir = scratch("homotopy3d", "view");
+    for (view, words) in [
+        ("front", "seen from the front: x, z"),
+        ("side", "seen from the side: y, z"),
+        ("top", "seen from above: x, y"),
+    ] {
+        let svg = dir.join(format!("{view}.svg"));
+        let (code, out, err) = run(bin()
+            .arg("plan")
+            .arg(example("homotopy-drones-round-a-ball-3d.toml"))
+            .arg("--svg")
+            .arg(&svg)
+            .args(["--view", view]));
+        assert_eq!(code, 0, "{out}{err}");
+        let picture = std::fs::read_to_string(&svg).unwrap();
+        assert!(picture.contains(words), "{view}");
+        // The ball is drawn in every view; the travelling sphere only from above.
+        assert!(picture.contains("<circle"), "{view}");
+        assert_eq!(picture.contains("the group's disc"), view == "top", "{view}");
+    }
+    let svg = dir.join("plane.svg");
+    let (code, _, err) = run(bin()
+        .arg("plan")
+        .arg(example("square-to-line.toml"))
+        .arg("--svg")
+        .arg(&svg)
+        .args(["--view", "side"]));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--view") && err.contains("2-D"), "{err}");
+    assert!(!svg.exists());
+}
