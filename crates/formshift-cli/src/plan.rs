@@ -273,6 +273,7 @@ pub(crate) fn run_plan_continuum<const D: usize>(
             discs: Vec::new(),
             // Where no agent's centre may go.
             grown: (!scenario.obstacles.is_empty()).then_some(scenario.radius + scenario.clearance),
+            spheres: false,
         },
     };
     finished.finish(
@@ -337,6 +338,7 @@ fn run_plan_homotopy3(
                     })
                     .collect(),
                 grown: Some(r.clear_by),
+                spheres: true,
             },
             None => render::Decorations::default(),
         },
@@ -380,6 +382,7 @@ fn travelling_disc(detour: Option<&formshift::route::Detour>, route: Option<&for
             .map(|k| (d.frame_at(a + (b - a) * k as f64 / 4.0).0, r.disc_radius))
             .collect(),
         grown: Some(r.disc_radius),
+        spheres: false,
     }
 }
 

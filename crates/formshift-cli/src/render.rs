@@ -143,6 +143,8 @@ pub struct Decorations {
     /// The obstacles grown by this distance, drawn translucent under them: where the
     /// travelling disc's centre (or an agent's centre) may not go.
     pub grown: Option<f64>,
+    /// The discs are a sphere in space seen from above (the legend says so).
+    pub spheres: bool,
 }
 
 /// The stationary obstacles are drawn under the paths (seen from above in 3-D), with
@@ -189,7 +191,14 @@ pub fn svg_among(
         extras.push("dashed: the group's box at its poses".to_string());
     }
     if !decorations.discs.is_empty() {
-        extras.push("dashed: the group's disc".to_string());
+        extras.push(
+            if decorations.spheres {
+                "dashed: the group's sphere"
+            } else {
+                "dashed: the group's disc"
+            }
+            .to_string(),
+        );
     }
     if let Some(rho) = decorations.grown {
         extras.push(format!("shaded: obstacles grown by {rho:.3}"));

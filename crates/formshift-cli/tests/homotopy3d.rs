@@ -293,7 +293,7 @@ fn a_plan_in_space_is_drawn_from_the_front_or_the_side_and_a_planar_one_only_fro
         assert!(picture.contains(words), "{view}");
         // The ball is drawn in every view; the travelling sphere only from above.
         assert!(picture.contains("<circle"), "{view}");
-        assert_eq!(picture.contains("the group's disc"), view == "top", "{view}");
+        assert_eq!(picture.contains("the group's sphere"), view == "top", "{view}");
     }
     let svg = dir.join("plane.svg");
     let (code, _, err) = run(bin()

@@ -336,7 +336,7 @@ impl AnyPlan {
                         message: e.to_string(),
                     },
                 };
-                let (mine, how) = match &plan.waypoints {
+                let (mine, mut how) = match &plan.waypoints {
                     Some(chain) => {
                         let mine = homotopy::chain_agent_path(chain, index).map_err(own_error)?;
                         let how = format!(
@@ -406,8 +406,13 @@ impl AnyPlan {
                             (&mine.positions, &mine.derivatives),
                             (&space.start[index], goal_point),
                         );
+                        how.push_str("; lifted into space by the map with its own depth");
                         // Its own path moved onto the sphere's route, as the group's.
                         if let Some(route) = &space.route {
+                            how.push_str(&format!(
+                                ", then moved onto the group's route ({} corners)",
+                                route.points.len().saturating_sub(2)
+                            ));
                             let knots;
                             (knots, p, d) = route.apply(&mine.knots, &p, &d);
                             mine.knots = knots;
