@@ -386,13 +386,7 @@ fn timed<const D: usize>(
 pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> Result<HomotopyOutcome, PipelineError> {
     progress(Stage::Planning);
     let started = std::time::Instant::now();
-    let options = HomotopyOptions {
-        path: scenario.homotopy.path,
-        gamma: scenario.homotopy.gamma,
-        frame: scenario.homotopy.frame,
-        candidates: scenario.homotopy.candidates,
-        ..Default::default()
-    };
+    let options = scenario.homotopy.options();
     let (mut planned, families, mut law) = match options.path {
         PathFamily::Auto => choose_family(scenario, &options, progress)?,
         _ => (homotopy::plan(&scenario.start, &scenario.goal, &options)?, Vec::new(), None),
@@ -644,13 +638,7 @@ pub struct SpatialHomotopyOutcome {
 pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stage)) -> Result<SpatialHomotopyOutcome, PipelineError> {
     progress(Stage::Planning);
     let started = std::time::Instant::now();
-    let options = HomotopyOptions {
-        path: scenario.homotopy.path,
-        gamma: scenario.homotopy.gamma,
-        frame: scenario.homotopy.frame,
-        candidates: scenario.homotopy.candidates,
-        ..Default::default()
-    };
+    let options = scenario.homotopy.options();
     let plan_one = |path: PathFamily| -> Result<(SpatialPlan, f64), HomotopyError> {
         let chosen = spatial::projection_for_family(scenario.projection, &scenario.start, &scenario.goal, path)?;
         let p = spatial::plan_with(
@@ -662,7 +650,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         let separation = crate::verify::path_separation(&p.path).map_or(f64::INFINITY, |s| s.min);
         Ok((p, separation))
     };
-    let ((planned, space_separation), families, law) = match options.path {
+    let ((mut planned, space_separation), families, mut law) = match options.path {
         PathFamily::Auto => {
             let choice = FamilyChoice {
                 agents: scenario.start.len(),
@@ -679,8 +667,6 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         }
         family => (plan_one(family)?, Vec::new(), None),
     };
-    let mut planned = planned;
-    let mut law = law;
     let sphere = spatial::bounding_sphere(
         &planned.path,
         &scenario.start,

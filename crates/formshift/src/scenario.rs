@@ -73,6 +73,19 @@ pub struct HomotopySettings {
     pub candidates: usize,
 }
 
+impl HomotopySettings {
+    /// The planner's options for these settings (the rest at their defaults).
+    pub fn options(&self) -> crate::homotopy::HomotopyOptions {
+        crate::homotopy::HomotopyOptions {
+            path: self.path,
+            gamma: self.gamma,
+            frame: self.frame,
+            candidates: self.candidates,
+            ..Default::default()
+        }
+    }
+}
+
 /// A validated scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HomotopyScenario {
