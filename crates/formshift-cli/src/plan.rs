@@ -333,7 +333,9 @@ fn run_plan_homotopy3(
                 rings: Vec::new(),
                 discs: (0..5)
                     .map(|k| {
-                        let (c, _) = r.at(k as f64 / 4.0);
+                        // A travel formation's sphere while it travels.
+                        let [w0, w1] = outcome.travel.as_ref().map_or([0.0, 1.0], |t| t.window);
+                        let (c, _) = r.at(w0 + (w1 - w0) * k as f64 / 4.0);
                         ([c[0], c[1]], r.clear_by)
                     })
                     .collect(),
@@ -347,6 +349,9 @@ fn run_plan_homotopy3(
         || {
             print_spatial_summary(scenario, &plane, &outcome);
             print_families(&outcome.families, scenario.limits.is_some());
+            if outcome.travel.is_some() && !outcome.families.is_empty() {
+                println!("    (the chosen family's sphere travelled badly: the travel formation above replaced it)");
+            }
         },
         &outcome.planned.path,
         &outcome.law,

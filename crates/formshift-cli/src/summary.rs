@@ -419,7 +419,20 @@ pub(crate) fn print_spatial_summary(
             );
         }
     }
-    if let Some(r) = &outcome.route {
+    if let (Some(t), Some(r)) = (&outcome.travel, &outcome.route) {
+        println!("    {}", t.forced_by);
+        println!(
+            "    so the group gathers about the start's centroid (sphere {:.6}) into a flat hexagonal disc across the depth axis (agents {:.6} apart, sphere {:.6}), the disc travels a route {:.6} long through {} (the straight line {:.6}; every piece at least {:.6} from every obstacle), and the group spreads about the goal's centroid (sphere {:.6})",
+            Num(t.start_radius),
+            Num(t.spacing),
+            Num(t.radius),
+            Num(r.length),
+            count(r.points.len().saturating_sub(4), "corner"),
+            Num(r.straight_length),
+            Num(r.clear_by),
+            Num(t.goal_radius)
+        );
+    } else if let Some(r) = &outcome.route {
         println!(
             "    so it travels round them: route {:.6} long through {} (the straight line {:.6}), every piece at least {:.6} from every obstacle; the group rests at each corner",
             Num(r.length),
@@ -430,6 +443,10 @@ pub(crate) fn print_spatial_summary(
     }
     if let Some(f) = &outcome.route_failure {
         println!("    {f}; the straight plan goes to the verifier");
+    }
+    let touching = sphere.straight_gap.is_some_and(|(gap, _)| gap <= 0.0);
+    if touching && outcome.route.is_none() && outcome.route_failure.is_none() {
+        println!("    but the agents themselves keep the clearance from every obstacle on the straight way (certified), so they take it");
     }
     println!("  in the plane:");
     print_plane_plan(plane, &planned.plane);

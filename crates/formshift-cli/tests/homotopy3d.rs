@@ -306,3 +306,113 @@ fn a_plan_in_space_is_drawn_from_the_front_or_the_side_and_a_planar_one_only_fro
     assert!(err.contains("--view") && err.contains("2-D"), "{err}");
     assert!(!svg.exists());
 }
+
+#[test]
+fn a_group_too_wide_for_a_window_gathers_into_a_flat_disc_flies_through_and_every_agent_rebuilds_its_path() {
+    let dir = scratch("homotopy3d", "travel");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("homotopy-drones-through-a-window-3d.toml"))
+        .arg("--out")
+        .arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("goes") && out.contains("round where the straight way is 14.000000"),
+        "{out}"
+    );
+    assert!(out.contains("into a flat hexagonal disc across the depth axis"), "{out}");
+    // The disc's sphere is smaller than the window's half-width less the clearance kept.
+    let window_half = 1.5;
+    let disc_sphere = figure_after(&out, "agents 1.050000 apart, sphere");
+    assert!(disc_sphere + 0.2 + 0.1 < window_half, "{out}");
+    assert!(figure_after(&out, "obstacle clearance") >= 0.1, "{out}");
+    assert!(figure_after(&out, "min separation") > 0.4, "{out}");
+    let file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    let window = file["spatial"]["travel"]["window"].as_array().unwrap().clone();
+    assert!(window[0].as_f64().unwrap() > 0.0 && window[1].as_f64().unwrap() < 1.0, "{window:?}");
+    let (code, out, err) = run(bin().arg("verify").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    for k in 0..7 {
+        let (code, out, err) = run(bin().arg("agent").arg(&plan).args(["--index", &k.to_string()]));
+        assert_eq!(code, 0, "{out}{err}");
+        assert!(out.contains("gathered into the flat travel formation"), "{out}");
+        assert!(
+            figure_after(&out, "largest distance from the centralised plan at the knots:") < 1e-12,
+            "agent {k}: {out}"
+        );
+    }
+    // A travel plan read back must hold together: its window, its resting route, its
+    // points about their centroids.
+    let cases: Vec<(&str, Tamper)> = vec![
+        (
+            "spatial.travel",
+            Box::new(|v| v["spatial"]["travel"]["window"] = serde_json::json!([0.5, 0.4])),
+        ),
+        (
+            "spatial.route",
+            Box::new(|v| v["spatial"]["route"]["points"][1][2] = serde_json::json!(0.5)),
+        ),
+        (
+            "spatial.route",
+            Box::new(|v| {
+                v.as_object_mut().unwrap()["spatial"]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("route")
+                    .map(|_| ())
+                    .unwrap()
+            }),
+        ),
+        // One agent moved moves the centroid: every point about it is off.
+        ("spatial.start[", Box::new(|v| v["spatial"]["start"][3][1] = serde_json::json!(2.5))),
+    ];
+    for (key, tamper) in cases {
+        let mut v = file.clone();
+        tamper(&mut v);
+        let bad = dir.join("bad.json");
+        std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+        for command in ["verify", "agent"] {
+            let mut cmd = bin();
+            cmd.arg(command).arg(&bad);
+            if command == "agent" {
+                cmd.args(["--index", "1"]);
+            }
+            let (code, out, err) = run(&mut cmd);
+            assert_eq!(code, 2, "{command} {key}: {out}{err}");
+            assert!(err.contains(key), "{command} {key}: {err}");
+        }
+    }
+}
+
+#[test]
+fn a_window_too_small_for_the_travel_formation_is_refused_with_the_narrowest_passage() {
+    let dir = scratch("homotopy3d", "narrow");
+    let out_file = dir.join("plan.json");
+    // The example's window shrunk to 1.8 × 1.8, and a room closed round the start.
+    let text = std::fs::read_to_string(example("homotopy-drones-through-a-window-3d.toml"))
+        .unwrap()
+        .replace("1.5", "0.9")
+        .replace("[limits]\nmax_speed = 1.0\nmax_accel = 0.5\n", "");
+    let room: String = [
+        ([-6.0, -7.0, -7.0], [6.5, -6.0, 7.0]),
+        ([-6.0, 6.0, -7.0], [6.5, 7.0, 7.0]),
+        ([-6.0, -7.0, -7.0], [6.5, 7.0, -6.0]),
+        ([-6.0, -7.0, 6.0], [6.5, 7.0, 7.0]),
+        ([-7.0, -7.0, -7.0], [-6.0, 7.0, 7.0]),
+    ]
+    .iter()
+    .map(|(lo, hi)| format!("[[obstacles]]\nbox = {{ min = {lo:?}, max = {hi:?} }}\n"))
+    .collect();
+    let scenario = dir.join("room.toml");
+    std::fs::write(&scenario, format!("{text}{room}")).unwrap();
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&out_file));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("room.toml") && err.contains("gathered into a flat travel formation"),
+        "{err}"
+    );
+    let passage = figure_after(&err, "the narrowest passage on the best way is about");
+    assert!(passage <= 1.8 + 1e-9 && passage > 1.7, "{err}");
+    assert!(!out_file.exists(), "no plan written");
+}

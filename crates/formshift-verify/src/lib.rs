@@ -739,6 +739,18 @@ pub fn path_separation<const D: usize>(path: &HermitePath<D>) -> Option<Separati
     separation(&PlannedSegments { path, law: &law }, DEFAULT_RELATIVE_ACCURACY).map(|s| s.0)
 }
 
+/// Certified minimum clearance between a group path's agents of `radius` and the
+/// obstacles over s ∈ [0, 1] (`at_t` is then s; `None` without obstacles). Like the
+/// separation, it is the same for any monotone time law.
+pub fn path_clearance<const D: usize>(path: &HermitePath<D>, obstacles: &[Obstacle], radius: f64) -> Option<Clearance> {
+    let law = TimeLaw::new(formshift_motion::timing::LawShape::Linear, 1.0);
+    let src = PlannedSegments { path, law: &law };
+    let n = path.agents();
+    let (first, last): (Vec<Point<D>>, Vec<Point<D>>) = (0..n).map(|j| (src.knot(0, j), src.knot(src.segments(), j))).unzip();
+    let tol = DEFAULT_RELATIVE_ACCURACY * separation_scale(&first, &last).max(radius);
+    clearance::segments_clearance(&src, obstacles, radius, tol)
+}
+
 /// How far below the true minimum [`path_separation`] may report, for a path that
 /// starts at `start` and ends at `goal`: two certified separations closer than this
 /// are indistinguishable.

@@ -630,6 +630,9 @@ pub struct SpatialHomotopyOutcome {
     pub route: Option<homotopy::space_route::SpaceRoute>,
     /// Why no route was found, when one was needed (the straight plan was verified).
     pub route_failure: Option<homotopy::space_route::NoSpaceRoute>,
+    /// The compact travel formation, when the group's sphere had no route or a long one
+    /// (`route` is then the travelling disc's).
+    pub travel: Option<homotopy::space_travel::SpaceTravel>,
 }
 
 /// [`run`] for a homotopy scenario in space: the map chosen, every family (with
@@ -650,7 +653,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         let separation = crate::verify::path_separation(&p.path).map_or(f64::INFINITY, |s| s.min);
         Ok((p, separation))
     };
-    let ((mut planned, space_separation), families, mut law) = match options.path {
+    let ((mut planned, mut space_separation), families, mut law) = match options.path {
         PathFamily::Auto => {
             let choice = FamilyChoice {
                 agents: scenario.start.len(),
@@ -675,36 +678,94 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         scenario.radius + scenario.clearance,
     );
     // A sphere that may touch an obstacle on the straight way travels round them; the
-    // group follows (its law is found again). With no route the straight plan goes to
-    // the verifier, which checks every agent.
+    // group follows (its law is found again). With no way for it (or only a long one)
+    // the group gathers into a flat travel formation whose smaller sphere travels. With
+    // neither, the straight plan goes to the verifier, which checks every agent.
     let mut route = None;
     let mut route_failure = None;
-    if let Some((gap, _)) = sphere.straight_gap.filter(|(gap, _)| *gap <= 0.0) {
+    let mut travel = None;
+    // The sphere is a sufficient test: agents that clear every obstacle on the straight
+    // way themselves (the verifier's certified clearance) take it.
+    let agents_clear = |path: &HermitePath<3>| {
+        crate::verify::path_clearance(path, &scenario.obstacles, scenario.radius)
+            .is_some_and(|c| c.min >= scenario.clearance && c.min > 0.0)
+    };
+    let straight_gap = sphere.straight_gap.filter(|(gap, _)| *gap <= 0.0 && !agents_clear(&planned.path));
+    if let Some((gap, _)) = straight_gap {
         let need = sphere.tight_radius + scenario.radius + scenario.clearance;
-        match homotopy::space_route::plan_route(sphere.from, sphere.to, &scenario.obstacles, need, 0) {
+        let chosen = planned.projection;
+        let gather = |forced_by: String| {
+            homotopy::space_travel::plan_space_travel(
+                &scenario.start,
+                &scenario.goal,
+                &chosen,
+                &scenario.obstacles,
+                (scenario.radius, scenario.clearance),
+                forced_by,
+            )
+        };
+        let gathered = match homotopy::space_route::plan_route(sphere.from, sphere.to, &scenario.obstacles, need, 0) {
             Ok(r) => {
-                let path = spatial::lift_path(
-                    &planned.projection.projection,
-                    &planned.plane.path,
-                    &scenario.start,
-                    &scenario.goal,
-                    &planned.plane.goal_of,
-                    Some(&r),
-                );
-                if let Some(path) = path {
-                    planned.path = path;
-                    route = Some(r);
-                    law = None;
+                // A long way round for the whole group: the travel formation's sphere may
+                // take a much straighter one; only a much shorter way is worth it.
+                let shorter = if r.length > TRAVEL_DETOUR_RATIO * r.straight_length {
+                    gather(format!(
+                        "the whole group's sphere (radius {:.6}) goes {:.6} round where the straight way is {:.6}",
+                        sphere.tight_radius, r.length, r.straight_length
+                    ))
+                    .ok()
+                    .filter(|t| t.route.length * TRAVEL_DETOUR_RATIO < r.length)
+                } else {
+                    None
+                };
+                if shorter.is_none() {
+                    let path = spatial::lift_path(
+                        &planned.projection.projection,
+                        &planned.plane.path,
+                        &scenario.start,
+                        &scenario.goal,
+                        &planned.plane.goal_of,
+                        Some(&r),
+                        None,
+                    );
+                    if let Some(path) = path {
+                        planned.path = path;
+                        route = Some(r);
+                        law = None;
+                    }
                 }
+                shorter
             }
             Err(reason) => {
-                route_failure = Some(homotopy::space_route::NoSpaceRoute {
-                    sphere: sphere.tight_radius,
-                    need,
-                    obstacles: scenario.obstacles.len(),
-                    reason: format!("{reason} (the straight way's gap bound is {gap:.6})"),
-                })
+                let why = format!("{reason} (the straight way's gap bound is {gap:.6})");
+                match gather(format!(
+                    "the whole group's sphere (radius {:.6}) has no route: {why}",
+                    sphere.tight_radius
+                )) {
+                    Ok(t) => Some(t),
+                    Err(failed) => {
+                        let widest = homotopy::space_travel::widest_sphere(sphere.from, sphere.to, &scenario.obstacles, need);
+                        route_failure = Some(homotopy::space_route::NoSpaceRoute {
+                            sphere: sphere.tight_radius,
+                            need,
+                            obstacles: scenario.obstacles.len(),
+                            reason: format!(
+                                "{why}; gathered into a flat travel formation: {}; a centre keeping {widest:.6} from every obstacle has a route, so the narrowest passage on the best way is about {:.6} wide",
+                                failed.reason,
+                                2.0 * widest
+                            ),
+                        });
+                        None
+                    }
+                }
             }
+        };
+        if let Some(t) = gathered {
+            planned = t.planned;
+            space_separation = crate::verify::path_separation(&planned.path).map_or(f64::INFINITY, |s| s.min);
+            route = Some(t.route);
+            travel = Some(t.travel);
+            law = None;
         }
     }
     let planning_seconds = started.elapsed().as_secs_f64();
@@ -720,11 +781,19 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         &scenario.goal,
         (&scenario.obstacles, scenario.clearance),
     );
-    let plane_scenario = scenario.in_plane(
-        spatial::mapped(&planned.projection.projection, &scenario.start),
-        spatial::mapped(&planned.projection.projection, &scenario.goal),
-        law.clone(),
-    );
+    // A travel plan's plane holds the points about their centroids.
+    let projection = &planned.projection.projection;
+    let (plane_start, plane_goal) = match &travel {
+        Some(_) => (
+            homotopy::space_travel::mapped_about(projection, &scenario.start, &sphere.from),
+            homotopy::space_travel::mapped_about(projection, &scenario.goal, &sphere.to),
+        ),
+        None => (
+            spatial::mapped(projection, &scenario.start),
+            spatial::mapped(projection, &scenario.goal),
+        ),
+    };
+    let plane_scenario = scenario.in_plane(plane_start, plane_goal, law.clone());
     let mut parts = homotopy_plan_parts(&plane_scenario, &planned.plane, &law, timing.clone(), report.clone());
     parts.dimension = 3;
     parts.spatial = Some(SpatialSection {
@@ -738,6 +807,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         space_separation,
         sphere: Some(sphere.clone()),
         route: route.clone(),
+        travel: travel.clone(),
     });
     let file = HomotopyPlanFile::try_new(parts)?;
     Ok(SpatialHomotopyOutcome {
@@ -752,6 +822,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         sphere,
         route,
         route_failure,
+        travel,
     })
 }
 

@@ -137,6 +137,25 @@ pub(crate) fn automatic_legs(n: usize, longest: f64, reference: f64) -> usize {
 /// Plans a chain through the straight-line plan's formations; `legs` overrides the
 /// automatic count.
 pub fn plan_chain(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) -> Result<ChainPlan, HomotopyError> {
+    plan_chain_eased(start, goal, legs, false)
+}
+
+/// The cubic smoothstep 3u² − 2u³: from rest to rest.
+pub(crate) fn smoothstep(u: f64) -> f64 {
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// [`plan_chain`], with `eased` the formations at the smoothstep of i/K along the lines
+/// instead of at i/K, so that the group starts and stops at rest (for a chain that
+/// another follows: the travel formation's gathering and spreading). The automatic
+/// count takes 1.5 times the legs, the smoothstep's steepest slope, so that no leg moves
+/// an agent farther.
+pub(crate) fn plan_chain_eased(
+    start: &[[f64; 2]],
+    goal: &[[f64; 2]],
+    legs: Option<usize>,
+    eased: bool,
+) -> Result<ChainPlan, HomotopyError> {
     let n = start.len();
     let lines = lines::plan(start, goal, 0.0, Assignment::Optimal).map_err(|e| HomotopyError::Chain(e.to_string()))?;
     let ends: Vec<[f64; 2]> = lines.goal_of.iter().map(|&g| goal[g]).collect();
@@ -146,13 +165,15 @@ pub fn plan_chain(start: &[[f64; 2]], goal: &[[f64; 2]], legs: Option<usize>) ->
         .map(|(a, b)| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
         .fold(0.0, f64::max);
     let reference = lines.capt.spacing.min(lines.closest.map_or(f64::INFINITY, |c| c.distance));
+    let steepest = if eased { 1.5 } else { 1.0 };
     let k = legs
-        .unwrap_or_else(|| legs_for(longest, reference).min(affordable_legs(n)))
+        .unwrap_or_else(|| legs_for(steepest * longest, reference).min(affordable_legs(n)))
         .clamp(1, MAX_LEGS);
     let bend = bend_apart(start, &ends, lines.capt.spacing);
     let mut formations: Vec<Vec<[f64; 2]>> = vec![start.to_vec()];
     for i in 1..k {
-        let s = i as f64 / k as f64;
+        let u = i as f64 / k as f64;
+        let s = if eased { smoothstep(u) } else { u };
         formations.push(bent_formation(start, &ends, &bend, s));
     }
     formations.push(goal.to_vec());

@@ -30,6 +30,7 @@ mod potential;
 mod problem;
 mod reparam;
 pub mod space_route;
+pub mod space_travel;
 pub mod spatial;
 mod tracked;
 

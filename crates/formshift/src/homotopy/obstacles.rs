@@ -169,6 +169,77 @@ pub fn compact_formation(n: usize, spacing: f64) -> Vec<[f64; 2]> {
     points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect()
 }
 
+/// The travel formation's spacing: closer than the ends' closest pair `ends`, still
+/// clear of contact (a quarter of the way from 2r).
+pub(crate) fn travel_spacing(radius: f64, ends: f64) -> f64 {
+    if ends.is_finite() {
+        2.0 * radius + 0.25 * (ends - 2.0 * radius)
+    } else {
+        1.0
+    }
+}
+
+/// A travel plan's chain in the group's frame, and the σ window of its travel.
+pub(crate) struct TravelChain {
+    /// Gathering legs, stationary legs on the compact formation, spreading legs.
+    pub chain: super::ChainPlan,
+    /// The stationary legs' σ: the travel happens there.
+    pub window: [f64; 2],
+}
+
+/// The chain from `rel_start` into `compact`, resting there, and on into `rel_goal`
+/// (all about their centroids; the gathering and the spreading eased, so that the
+/// group comes to rest on the compact formation and starts from it smoothly). The rest takes as many legs as a travel of `distance`
+/// needs at the gathering's and the spreading's pace per leg, so that σ runs at a like
+/// speed throughout; beyond [`super::MAX_LEGS`] every phase is scaled down alike.
+pub(crate) fn travel_chain(
+    rel_start: &[[f64; 2]],
+    rel_goal: &[[f64; 2]],
+    compact: &[[f64; 2]],
+    distance: f64,
+) -> Result<TravelChain, HomotopyError> {
+    let chain_to =
+        |a: &[[f64; 2]], b: &[[f64; 2]], legs: Option<usize>| super::chain::plan_chain_eased(a, b, legs, true).map(|c| c.shared.formations);
+    let step = |f: &[Vec<[f64; 2]>]| -> f64 {
+        f.windows(2)
+            .take(f.len().saturating_sub(2))
+            .flat_map(|w| w[0].iter().zip(&w[1]).map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1])))
+            .fold(0.0, f64::max)
+    };
+    let travel_for = |pace: f64| {
+        if pace > 0.0 {
+            (distance / pace).ceil().min(1e9) as usize
+        } else {
+            1
+        }
+        .max(1)
+    };
+    let mut gather = chain_to(rel_start, compact, None)?;
+    let mut spread = chain_to(compact, rel_goal, None)?;
+    let legs = |f: &[Vec<[f64; 2]>]| f.len() - 1;
+    let mut travel_legs = travel_for(step(&gather).max(step(&spread)));
+    let wanted = legs(&gather) + travel_legs + legs(&spread);
+    if wanted > super::MAX_LEGS {
+        // Every phase scaled down alike, so that σ still runs at one pace throughout.
+        let share = super::MAX_LEGS as f64 / wanted as f64;
+        let scaled = |f: &[Vec<[f64; 2]>]| ((legs(f) as f64 * share).floor() as usize).max(1);
+        let (g, p) = (scaled(&gather), scaled(&spread));
+        gather = chain_to(rel_start, compact, Some(g))?;
+        spread = chain_to(compact, rel_goal, Some(p))?;
+        travel_legs = travel_for(step(&gather).max(step(&spread))).clamp(1, super::MAX_LEGS.saturating_sub(g + p).max(1));
+    }
+    let stationary = gather.len() - 1;
+    let mut formations = gather;
+    formations.extend(std::iter::repeat_n(compact.to_vec(), travel_legs));
+    formations.extend(spread.into_iter().skip(1));
+    let k = formations.len() - 1;
+    let chain = super::plan_chain_through(formations)?;
+    Ok(TravelChain {
+        chain,
+        window: [stationary as f64 / k as f64, (stationary + travel_legs) as f64 / k as f64],
+    })
+}
+
 /// The travel-formation plan for a group whose whole deformation's disc has no route:
 /// at the start the group gathers into a compact formation (a chain of certified legs
 /// about the start's centroid), the compact formation travels the route for its own
@@ -187,49 +258,17 @@ pub fn plan_travel(
     let relative = |points: &[[f64; 2]], c: [f64; 2]| -> Vec<[f64; 2]> { points.iter().map(|p| [p[0] - c[0], p[1] - c[1]]).collect() };
     let (rel_start, rel_goal) = (relative(start, from), relative(goal, to));
     let closest = |f: &[[f64; 2]]| crate::geometry::closest_pair(f).map_or(f64::INFINITY, |(_, _, d)| d);
-    let ends = closest(start).min(closest(goal));
-    // Closer than the ends, still clear of contact: a quarter of the way from 2r.
-    let spacing = if ends.is_finite() {
-        2.0 * radius + 0.25 * (ends - 2.0 * radius)
-    } else {
-        1.0
-    };
+    let spacing = travel_spacing(radius, closest(start).min(closest(goal)));
     let compact = compact_formation(n, spacing);
-    let chain_to = |a: &[[f64; 2]], b: &[[f64; 2]], legs: Option<usize>| super::plan_chain(a, b, legs).map(|c| c.shared.formations);
-    let budget = (super::MAX_LEGS - 1) / 2;
-    let mut gather = chain_to(&rel_start, &compact, None)?;
-    let mut spread = chain_to(&compact, &rel_goal, None)?;
-    if gather.len() + spread.len() - 1 > super::MAX_LEGS {
-        gather = chain_to(&rel_start, &compact, Some(budget.min(gather.len() - 1)))?;
-        spread = chain_to(&compact, &rel_goal, Some(budget.min(spread.len() - 1)))?;
-    }
-    // The travel takes as many (stationary) legs as its length needs at the gathering's
-    // and the spreading's pace per leg, so that σ runs at a like speed throughout.
-    let step = |f: &[Vec<[f64; 2]>]| -> f64 {
-        f.windows(2)
-            .take(f.len().saturating_sub(2))
-            .flat_map(|w| w[0].iter().zip(&w[1]).map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1])))
-            .fold(0.0, f64::max)
-    };
-    let pace = step(&gather).max(step(&spread));
-    let (straight_from, straight_to) = (from, to);
-    let rough = (straight_to[0] - straight_from[0]).hypot(straight_to[1] - straight_from[1]);
-    let room = super::MAX_LEGS.saturating_sub(gather.len() + spread.len() - 2).max(1);
-    let travel_legs = if pace > 0.0 {
-        ((rough / pace).ceil() as usize).clamp(1, room)
-    } else {
-        1
-    };
-    let stationary = gather.len() - 1;
-    let mut formations = gather;
-    formations.extend(std::iter::repeat_n(compact.clone(), travel_legs));
-    formations.extend(spread.into_iter().skip(1));
-    let k = formations.len() - 1;
-    let chain = super::plan_chain_through(formations)?;
-    let window = [stationary as f64 / k as f64, (stationary + travel_legs) as f64 / k as f64];
+    let TravelChain { chain, window } = travel_chain(&rel_start, &rel_goal, &compact, (to[0] - from[0]).hypot(to[1] - from[1]))?;
     let (start_radius, _) = tight_radius_within(&chain.path, [0.0; 2], [0.0; 2], [0.0, window[0]]);
     let (goal_radius, _) = tight_radius_within(&chain.path, [0.0; 2], [0.0; 2], [window[1], 1.0]);
-    let travel_radius = compact.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
+    // Certified over the travel's legs (the Hermite pieces next to the gathering and the
+    // spreading may bulge past the formation's points).
+    let travel_radius = compact
+        .iter()
+        .map(|p| p[0].hypot(p[1]))
+        .fold(tight_radius_within(&chain.path, [0.0; 2], [0.0; 2], window).0, f64::max);
     let keep = radius + clearance;
     let slack = 1e-4 * (start_radius.max(goal_radius).max(travel_radius) + keep).max(1e-300);
     // The gathering and the spreading happen in place: their discs must be clear.

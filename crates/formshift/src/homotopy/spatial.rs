@@ -322,15 +322,55 @@ pub fn projection_for(choice: ProjectionChoice, start: &[[f64; 3]], goal: &[[f64
     }
 }
 
+/// A travel plan's frame ([`super::space_travel`]): the plane's roots and the depth are
+/// about the group's centre, which rests at `from` (the start's centroid) until σ =
+/// `window[0]`, travels, and rests at `to` (the goal's centroid) from σ = `window[1]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TravelFrame {
+    /// σ of the travel.
+    pub window: [f64; 2],
+    /// The start's centroid.
+    pub from: [f64; 3],
+    /// The goal's centroid.
+    pub to: [f64; 3],
+}
+
+/// A knot within this of a window's end is at it.
+const AT_WINDOW: f64 = 1e-12;
+
+impl TravelFrame {
+    /// The relative depth and its d/dσ at σ for an agent whose relative depth is `d0`
+    /// at the start and `d1` at the goal: from `d0` to 0 while the group gathers, 0 on
+    /// the flat travel formation, from 0 to `d1` while it spreads, each on the
+    /// smoothstep the gathering's and the spreading's formations are placed on.
+    fn depth(&self, s: f64, d0: f64, d1: f64) -> (f64, f64) {
+        let [w0, w1] = self.window;
+        let slope = |u: f64| 6.0 * u * (1.0 - u);
+        if s < w0 - AT_WINDOW {
+            let u = s / w0;
+            (d0 * (1.0 - super::chain::smoothstep(u)), -d0 * slope(u) / w0)
+        } else if s > w1 + AT_WINDOW {
+            let u = (s - w1) / (1.0 - w1);
+            (d1 * super::chain::smoothstep(u), d1 * slope(u) / (1.0 - w1))
+        } else {
+            (0.0, 0.0)
+        }
+    }
+}
+
 /// One agent's path in space from its root's path: (ℓ, m) at every knot with its
 /// derivative, the depth run linearly in s from its start's to its goal's, mapped back
-/// by M⁻¹; the ends are its start and goal exactly.
+/// by M⁻¹; the ends are its start and goal exactly. In a travel plan (`travel`) the
+/// root and the depth are about the group's centre ([`TravelFrame::depth`]), and the
+/// straight line between the centroids is added, which the route's offset then turns
+/// into the route ([`super::space_route::SpaceRoute::apply`]).
 pub fn lift_agent(
     projection: &Projection,
     inverse: &[[f64; 3]; 3],
     knots: &[f64],
     plane: (&[[f64; 2]], &[[f64; 2]]),
     ends: (&[f64; 3], &[f64; 3]),
+    travel: Option<&TravelFrame>,
 ) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let (start, goal) = ends;
     let (w0, w1) = (projection.depth(start), projection.depth(goal));
@@ -340,10 +380,26 @@ pub fn lift_agent(
     let mut positions = Vec::with_capacity(knots.len());
     let mut derivatives = Vec::with_capacity(knots.len());
     for (i, &s) in knots.iter().enumerate() {
-        let w = w0 + (w1 - w0) * ((s - s0) / span);
         let (p, d) = (plane.0[i], plane.1[i]);
-        positions.push(matrix::apply(inverse, &[p[0], p[1], w]));
-        derivatives.push(matrix::apply(inverse, &[d[0], d[1], rate]));
+        match travel {
+            None => {
+                let w = w0 + (w1 - w0) * ((s - s0) / span);
+                positions.push(matrix::apply(inverse, &[p[0], p[1], w]));
+                derivatives.push(matrix::apply(inverse, &[d[0], d[1], rate]));
+            }
+            Some(frame) => {
+                let relative = |q: &[f64; 3], c: &[f64; 3]| -> [f64; 3] { std::array::from_fn(|k| q[k] - c[k]) };
+                let (d0, d1) = (
+                    projection.depth(&relative(start, &frame.from)),
+                    projection.depth(&relative(goal, &frame.to)),
+                );
+                let (w, dw) = frame.depth(s, d0, d1);
+                let (x, v) = (matrix::apply(inverse, &[p[0], p[1], w]), matrix::apply(inverse, &[d[0], d[1], dw]));
+                let (a, b) = (frame.from, frame.to);
+                positions.push(std::array::from_fn(|k| x[k] + a[k] + s * (b[k] - a[k])));
+                derivatives.push(std::array::from_fn(|k| v[k] + (b[k] - a[k])));
+            }
+        }
     }
     positions[0] = *start;
     *positions.last_mut().expect("a path has two knots at least") = *goal;
@@ -358,6 +414,7 @@ pub fn lift_path(
     goal: &[[f64; 3]],
     goal_of: &[usize],
     route: Option<&super::space_route::SpaceRoute>,
+    travel: Option<&TravelFrame>,
 ) -> Option<HermitePath<3>> {
     let (knots, n) = (plane.knots(), plane.agents());
     if start.len() != n || goal_of.len() != n || goal_of.iter().any(|&g| g >= goal.len()) {
@@ -376,7 +433,14 @@ pub fn lift_path(
             own_p.push(plane.positions()[i * n + j]);
             own_d.push(plane.derivatives()[i * n + j]);
         }
-        let (mut p, mut d) = lift_agent(projection, &inverse, knots, (&own_p, &own_d), (&start[j], &goal[goal_of[j]]));
+        let (mut p, mut d) = lift_agent(
+            projection,
+            &inverse,
+            knots,
+            (&own_p, &own_d),
+            (&start[j], &goal[goal_of[j]]),
+            travel,
+        );
         if let Some(r) = route {
             (all_knots, p, d) = r.apply(knots, &p, &d);
         }
@@ -529,7 +593,7 @@ pub fn plan_with(
         super::PathFamily::Waypoints { legs } => plan_space_chain(start, goal, &projection, legs)?,
         _ => super::plan(&mapped(&projection, start), &mapped(&projection, goal), options)?,
     };
-    let path = lift_path(&projection, &plane.path, start, goal, &plane.goal_of, None)
+    let path = lift_path(&projection, &plane.path, start, goal, &plane.goal_of, None, None)
         .ok_or_else(|| HomotopyError::Projection("the lifted path is not valid".into()))?;
     let plane_separation = crate::verify::path_separation(&plane.path).map_or(f64::INFINITY, |s| s.min);
     Ok(SpatialPlan {
@@ -544,6 +608,36 @@ pub fn plan_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_travel_depth_runs_from_the_start_to_zero_and_on_to_the_goal_smoothly() {
+        let frame = TravelFrame {
+            window: [0.2, 0.7],
+            from: [0.0; 3],
+            to: [0.0; 3],
+        };
+        let (d0, d1) = (1.5, -0.8);
+        assert_eq!(frame.depth(0.0, d0, d1).0, d0);
+        assert!((frame.depth(1.0, d0, d1).0 - d1).abs() < 1e-15);
+        // Finite differences away from the window's ends (where the second derivative
+        // jumps, and the rest is checked below).
+        for k in 1..200 {
+            let s = k as f64 / 200.0;
+            if frame.window.iter().any(|w| (s - w).abs() < 1e-3) {
+                continue;
+            }
+            let h = 1e-6;
+            let fd = (frame.depth(s + h, d0, d1).0 - frame.depth(s - h, d0, d1).0) / (2.0 * h);
+            assert!((fd - frame.depth(s, d0, d1).1).abs() < 1e-5, "s {s}: {fd}");
+        }
+        // At rest and flat on both sides of each end of the window.
+        for w in frame.window {
+            for s in [w - 1e-9, w, w + 1e-9] {
+                let (x, v) = frame.depth(s, d0, d1);
+                assert!(x.abs() < 1e-12 && v.abs() < 1e-6, "s {s}: {x} {v}");
+            }
+        }
+    }
 
     fn example() -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
         let s3 = 3f64.sqrt();

@@ -75,6 +75,18 @@ pub struct SpatialSection {
     /// adds its offset from the line to its own path.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub route: Option<crate::homotopy::space_route::SpaceRoute>,
+    /// The compact travel formation, when the group's sphere had no route (or a long
+    /// one): the plan's points and path in the plane are then about the start's and the
+    /// goal's centroids, and `route` is the travelling disc's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travel: Option<crate::homotopy::space_travel::SpaceTravel>,
+}
+
+impl SpatialSection {
+    /// The frame the paths are lifted in, for a travel plan.
+    pub fn travel_frame(&self) -> Option<crate::homotopy::spatial::TravelFrame> {
+        self.travel.as_ref().map(|t| t.frame(&self.start, &self.goal))
+    }
 }
 
 /// The parts of a homotopy plan file as a planner fills them in or a reader finds them,
@@ -414,26 +426,55 @@ impl HomotopyPlanParts {
         let n = self.start.len();
         if let Some(space) = &self.spatial {
             space.projection.check().map_err(|m| bad("spatial.projection", m))?;
-            for (key, points, mapped) in [
-                ("spatial.start", &space.start, &self.start),
-                ("spatial.goal", &space.goal, &self.goal),
+            // A travel plan's plane holds the points about their centroids.
+            let frame = space.travel_frame();
+            let centres = frame.map_or(([0.0; 3], [0.0; 3]), |f| (f.from, f.to));
+            for (key, points, mapped, centre) in [
+                ("spatial.start", &space.start, &self.start, centres.0),
+                ("spatial.goal", &space.goal, &self.goal, centres.1),
             ] {
                 if points.len() != mapped.len() {
                     return Err(bad(key, format!("has {} points for {} mapped ones", points.len(), mapped.len())));
                 }
-                for (i, (p, q)) in points.iter().zip(mapped.iter()).enumerate() {
+                for (i, p) in points.iter().enumerate() {
                     if p.iter().any(|x| !(x.abs() <= MAX_COORDINATE)) {
                         return Err(bad(
                             &format!("{key}[{i}]"),
                             format!("{p:?} is not a finite number within ±{MAX_COORDINATE:e}"),
                         ));
                     }
-                    if space.projection.plane(p) != *q {
+                }
+                let sent = match frame {
+                    Some(_) => crate::homotopy::space_travel::mapped_about(&space.projection, points, &centre),
+                    None => crate::homotopy::spatial::mapped(&space.projection, points),
+                };
+                for (i, (p, q)) in sent.iter().zip(mapped.iter()).enumerate() {
+                    if p != q {
+                        let about = if frame.is_some() { " about its centroid" } else { "" };
                         return Err(bad(
                             &format!("{key}[{i}]"),
-                            format!("the map sends it to {:?}, but the plan's point is {q:?}", space.projection.plane(p)),
+                            format!("the map sends it{about} to {p:?}, but the plan's point is {q:?}"),
                         ));
                     }
+                }
+            }
+            if let Some(travel) = &space.travel {
+                travel.check().map_err(|m| bad("spatial.travel", m))?;
+                let Some(route) = &space.route else {
+                    return Err(bad("spatial.route", "a travel plan needs the travelling disc's route".into()));
+                };
+                let (p, k, last) = (&route.points, &route.knots, route.points.len().saturating_sub(1));
+                let rests = last >= 3
+                    && k.len() == p.len()
+                    && p[0] == p[1]
+                    && p[last] == p[last - 1]
+                    && k[1] == travel.window[0]
+                    && k[last - 1] == travel.window[1];
+                if !rests {
+                    return Err(bad(
+                        "spatial.route",
+                        "a travel plan's route must rest at the start's centroid until the travel window and at the goal's after it".into(),
+                    ));
                 }
             }
             if self.detour.is_some() {
@@ -639,6 +680,7 @@ impl HomotopyPlanParts {
             &space.goal,
             &self.goal_of,
             space.route.as_ref(),
+            space.travel_frame().as_ref(),
         )
     }
 

@@ -405,8 +405,12 @@ impl AnyPlan {
                             &mine.knots,
                             (&mine.positions, &mine.derivatives),
                             (&space.start[index], goal_point),
+                            space.travel_frame().as_ref(),
                         );
                         how.push_str("; lifted into space by the map with its own depth");
+                        if space.travel.is_some() {
+                            how.push_str(", gathered into the flat travel formation and spread from it about the centroids");
+                        }
                         // Its own path moved onto the sphere's route, as the group's.
                         if let Some(route) = &space.route {
                             how.push_str(&format!(
