@@ -16,9 +16,15 @@
 //!
 //! Each leg runs in s over an equal share of the group parameter σ. The leg's own root
 //! path is sampled at `samples_per_leg` equal steps of s; at a formation the path
-//! takes the formation's exact point, with dz/ds the mean of the arriving leg's
-//! γ/e_k and the leaving leg's −c_j/γ (the first-order end expansions, equal to
-//! first order for the straight-line formations).
+//! takes the formation's exact point. With one sample per leg (the planner's), the
+//! path is the C² cubic spline through the agent's own formation points
+//! ([`clamped_spline_slopes`]), clamped to its root's tangents at the start and the
+//! goal: the tracking certifies which point the agent reaches at every formation, the
+//! verifier certifies the spline, and the spline has no corner at any formation (the
+//! arriving and the leaving roots' tangents differ at second order, and the mean of the
+//! two, used before, left a corner the time law had to slow down for). With more
+//! samples, dz/ds at a formation is the mean of the arriving leg's γ/e_k and the
+//! leaving leg's −c_j/γ (the first-order end expansions).
 
 use super::kernel::Endpoints;
 use super::per_root::{track_root, RootProblem, RootStart};
@@ -461,6 +467,12 @@ fn assemble(shared: &SharedChain, index: usize, tracks: &[&LegTrack]) -> AgentPa
     knots.push(1.0);
     positions.push(shared.formations[k][at]);
     derivatives.push(times(tracks[k - 1].ends[1]));
+    // With one sample per leg the path is the C² spline through the agent's own
+    // formation points, clamped to its root's tangents at the ends: no corner at any
+    // formation, so the time law need not slow down for one.
+    if m == 1 {
+        derivatives = clamped_spline_slopes(&positions, derivatives[0], derivatives[k], 1.0 / scale);
+    }
     AgentPath {
         knots,
         positions,
@@ -468,6 +480,39 @@ fn assemble(shared: &SharedChain, index: usize, tracks: &[&LegTrack]) -> AgentPa
         goal: at,
         newton_iterations: tracks.iter().map(|t| t.passes).sum(),
     }
+}
+
+/// The slopes at equally spaced knots (step `h`) of the C² cubic spline through
+/// `points` with the end slopes given (a tridiagonal solve, Thomas's algorithm).
+pub(crate) fn clamped_spline_slopes(points: &[[f64; 2]], first: [f64; 2], last: [f64; 2], h: f64) -> Vec<[f64; 2]> {
+    let k = points.len() - 1;
+    let mut slopes = vec![[0.0; 2]; k + 1];
+    slopes[0] = first;
+    slopes[k] = last;
+    if k < 2 {
+        return slopes;
+    }
+    // Interior rows: d_{i−1} + 4 d_i + d_{i+1} = 3 (p_{i+1} − p_{i−1}) / h.
+    let mut upper = vec![0.0; k + 1];
+    let mut rhs = vec![[0.0; 2]; k + 1];
+    for i in 1..k {
+        let mut r: [f64; 2] = std::array::from_fn(|c| 3.0 * (points[i + 1][c] - points[i - 1][c]) / h);
+        if i == 1 {
+            r = std::array::from_fn(|c| r[c] - first[c]);
+        }
+        if i == k - 1 {
+            r = std::array::from_fn(|c| r[c] - last[c]);
+        }
+        let below = if i == 1 { 0.0 } else { 1.0 };
+        let pivot = 4.0 - below * upper[i - 1];
+        upper[i] = 1.0 / pivot;
+        rhs[i] = std::array::from_fn(|c| (r[c] - below * rhs[i - 1][c]) / pivot);
+    }
+    slopes[k - 1] = rhs[k - 1];
+    for i in (1..k - 1).rev() {
+        slopes[i] = std::array::from_fn(|c| rhs[i][c] - upper[i] * slopes[i + 1][c]);
+    }
+    slopes
 }
 
 /// What tracking any root of one leg needs, computed from the two formations (O(n);
@@ -640,6 +685,46 @@ mod tests {
     use super::*;
     use crate::path::GroupPath;
     use crate::verify::{verify, Trajectories, VerifyOptions};
+
+    #[test]
+    fn the_clamped_spline_reproduces_cubics_and_has_no_corner() {
+        // A clamped cubic spline reproduces any cubic exactly: p(σ) = (σ³ − 2σ, 1 + σ − σ²).
+        let k = 9;
+        let h = 1.0 / k as f64;
+        let p = |x: f64| [x * x * x - 2.0 * x, 1.0 + x - x * x];
+        let dp = |x: f64| [3.0 * x * x - 2.0, 1.0 - 2.0 * x];
+        let points: Vec<[f64; 2]> = (0..=k).map(|i| p(i as f64 * h)).collect();
+        let slopes = clamped_spline_slopes(&points, dp(0.0), dp(1.0), h);
+        for (i, d) in slopes.iter().enumerate() {
+            let want = dp(i as f64 * h);
+            assert!(
+                (d[0] - want[0]).abs() < 1e-12 && (d[1] - want[1]).abs() < 1e-12,
+                "knot {i}: {d:?} vs {want:?}"
+            );
+        }
+        // Any data: the second derivative of the Hermite pieces agrees on both sides of
+        // every interior knot (6(p₁ − p₀)/h² − (4d₀ + 2d₁)/h at a piece's start, and
+        // −6(p₁ − p₀)/h² + (2d₀ + 4d₁)/h at its end).
+        let mut state = 7u64;
+        let mut next = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let points: Vec<[f64; 2]> = (0..=k).map(|_| [next(), next()]).collect();
+        let slopes = clamped_spline_slopes(&points, [next(), next()], [next(), next()], h);
+        for i in 1..k {
+            for c in 0..2 {
+                let end = -6.0 * (points[i][c] - points[i - 1][c]) / (h * h) + (2.0 * slopes[i - 1][c] + 4.0 * slopes[i][c]) / h;
+                let start = 6.0 * (points[i + 1][c] - points[i][c]) / (h * h) - (4.0 * slopes[i][c] + 2.0 * slopes[i + 1][c]) / h;
+                assert!((end - start).abs() < 1e-9 * (1.0 + end.abs()), "knot {i}: {end} vs {start}");
+            }
+        }
+        // Two or three points: the ends are kept.
+        assert_eq!(
+            clamped_spline_slopes(&points[..2], [1.0, 2.0], [3.0, 4.0], h),
+            vec![[1.0, 2.0], [3.0, 4.0]]
+        );
+    }
 
     fn grid_to_circle(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         let side = (n as f64).sqrt().ceil() as usize;
