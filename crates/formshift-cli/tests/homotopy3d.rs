@@ -72,6 +72,26 @@ fn the_texts_example_plans_in_space_and_says_where_its_straight_path_fails() {
 /// A change made to a plan file.
 type Tamper = Box<dyn Fn(&mut serde_json::Value)>;
 
+/// Each change to `original` makes `verify` and `agent` exit 2 naming its key.
+fn refused_when_tampered(dir: &std::path::Path, original: &serde_json::Value, cases: Vec<(&str, Tamper)>) {
+    for (key, tamper) in cases {
+        let mut v = original.clone();
+        tamper(&mut v);
+        let bad = dir.join("bad.json");
+        std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+        for command in ["verify", "agent"] {
+            let mut cmd = bin();
+            cmd.arg(command).arg(&bad);
+            if command == "agent" {
+                cmd.args(["--index", "1"]);
+            }
+            let (code, out, err) = run(&mut cmd);
+            assert_eq!(code, 2, "{command} {key}: {out}{err}");
+            assert!(err.contains(key), "{command} {key}: {err}");
+        }
+    }
+}
+
 #[test]
 fn a_tampered_3d_plan_file_is_refused_by_verify_and_agent() {
     let dir = scratch("homotopy3d", "tampered");
@@ -105,22 +125,7 @@ fn a_tampered_3d_plan_file_is_refused_by_verify_and_agent() {
             Box::new(|v| v["spatial"]["goal"].as_array_mut().unwrap().truncate(5)),
         ),
     ];
-    for (key, tamper) in cases {
-        let mut v = original.clone();
-        tamper(&mut v);
-        let bad = dir.join("bad.json");
-        std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
-        for command in ["verify", "agent"] {
-            let mut cmd = bin();
-            cmd.arg(command).arg(&bad);
-            if command == "agent" {
-                cmd.args(["--index", "0"]);
-            }
-            let (code, out, err) = run(&mut cmd);
-            assert_eq!(code, 2, "{command} {key}: {out}{err}");
-            assert!(err.contains(key), "{command} {key}: {err}");
-        }
-    }
+    refused_when_tampered(&dir, &original, cases);
 }
 
 #[test]
@@ -367,22 +372,7 @@ fn a_group_too_wide_for_a_window_gathers_into_a_flat_disc_flies_through_and_ever
         // One agent moved moves the centroid: every point about it is off.
         ("spatial.start[", Box::new(|v| v["spatial"]["start"][3][1] = serde_json::json!(2.5))),
     ];
-    for (key, tamper) in cases {
-        let mut v = file.clone();
-        tamper(&mut v);
-        let bad = dir.join("bad.json");
-        std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
-        for command in ["verify", "agent"] {
-            let mut cmd = bin();
-            cmd.arg(command).arg(&bad);
-            if command == "agent" {
-                cmd.args(["--index", "1"]);
-            }
-            let (code, out, err) = run(&mut cmd);
-            assert_eq!(code, 2, "{command} {key}: {out}{err}");
-            assert!(err.contains(key), "{command} {key}: {err}");
-        }
-    }
+    refused_when_tampered(&dir, &file, cases);
 }
 
 #[test]
