@@ -677,97 +677,20 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         &scenario.obstacles,
         scenario.radius + scenario.clearance,
     );
-    // A sphere that may touch an obstacle on the straight way travels round them; the
-    // group follows (its law is found again). With no way for it (or only a long one)
-    // the group gathers into a flat travel formation whose smaller sphere travels. With
-    // neither, the straight plan goes to the verifier, which checks every agent.
-    let mut route = None;
-    let mut route_failure = None;
-    let mut travel = None;
-    // The sphere is a sufficient test: agents that clear every obstacle on the straight
-    // way themselves (the verifier's certified clearance) take it.
-    let agents_clear = |path: &HermitePath<3>| {
-        crate::verify::path_clearance(path, &scenario.obstacles, scenario.radius)
-            .is_some_and(|c| c.min >= scenario.clearance && c.min > 0.0)
-    };
-    let straight_gap = sphere.straight_gap.filter(|(gap, _)| *gap <= 0.0 && !agents_clear(&planned.path));
-    if let Some((gap, _)) = straight_gap {
-        let need = sphere.tight_radius + scenario.radius + scenario.clearance;
-        let chosen = planned.projection;
-        let gather = |forced_by: String| {
-            homotopy::space_travel::plan_space_travel(
-                &scenario.start,
-                &scenario.goal,
-                &chosen,
-                &scenario.obstacles,
-                (scenario.radius, scenario.clearance),
-                forced_by,
-            )
-        };
-        let gathered = match homotopy::space_route::plan_route(sphere.from, sphere.to, &scenario.obstacles, need, 0) {
-            Ok(r) => {
-                // A long way round for the whole group: the travel formation's sphere may
-                // take a much straighter one; only a much shorter way is worth it.
-                let shorter = if r.length > TRAVEL_DETOUR_RATIO * r.straight_length {
-                    gather(format!(
-                        "the whole group's sphere (radius {:.6}) goes {:.6} round where the straight way is {:.6}",
-                        sphere.tight_radius, r.length, r.straight_length
-                    ))
-                    .ok()
-                    .filter(|t| t.route.length * TRAVEL_DETOUR_RATIO < r.length)
-                } else {
-                    None
-                };
-                if shorter.is_none() {
-                    let path = spatial::lift_path(
-                        &planned.projection.projection,
-                        &planned.plane.path,
-                        &scenario.start,
-                        &scenario.goal,
-                        &planned.plane.goal_of,
-                        Some(&r),
-                        None,
-                    );
-                    if let Some(path) = path {
-                        planned.path = path;
-                        route = Some(r);
-                        law = None;
-                    }
-                }
-                shorter
-            }
-            Err(reason) => {
-                let why = format!("{reason} (the straight way's gap bound is {gap:.6})");
-                match gather(format!(
-                    "the whole group's sphere (radius {:.6}) has no route: {why}",
-                    sphere.tight_radius
-                )) {
-                    Ok(t) => Some(t),
-                    Err(failed) => {
-                        let widest = homotopy::space_travel::widest_sphere(sphere.from, sphere.to, &scenario.obstacles, need);
-                        route_failure = Some(homotopy::space_route::NoSpaceRoute {
-                            sphere: sphere.tight_radius,
-                            need,
-                            obstacles: scenario.obstacles.len(),
-                            reason: format!(
-                                "{why}; gathered into a flat travel formation: {}; a centre keeping {widest:.6} from every obstacle has a route, so the narrowest passage on the best way is about {:.6} wide",
-                                failed.reason,
-                                2.0 * widest
-                            ),
-                        });
-                        None
-                    }
-                }
-            }
-        };
-        if let Some(t) = gathered {
-            planned = t.planned;
+    let among = among_obstacles_in_space(scenario, &mut planned, &sphere);
+    if among.replanned {
+        // Routed or gathered: the law is found again, and a travel plan is a new plan.
+        law = None;
+        if among.travel.is_some() {
             space_separation = crate::verify::path_separation(&planned.path).map_or(f64::INFINITY, |s| s.min);
-            route = Some(t.route);
-            travel = Some(t.travel);
-            law = None;
         }
     }
+    let SpaceObstacles {
+        route,
+        route_failure,
+        travel,
+        ..
+    } = among;
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = match law {
         Some(timed_law) => timed_law,
@@ -824,6 +747,119 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         route_failure,
         travel,
     })
+}
+
+/// What the obstacles in space did to a 3-D homotopy plan.
+#[derive(Default)]
+struct SpaceObstacles {
+    /// The plan changed (routed or gathered): its law must be found again.
+    replanned: bool,
+    /// The sphere's route (or, with `travel`, the travelling disc's).
+    route: Option<homotopy::space_route::SpaceRoute>,
+    /// Why no route was found, when one was needed.
+    route_failure: Option<homotopy::space_route::NoSpaceRoute>,
+    /// The flat travel formation, when the group gathered.
+    travel: Option<homotopy::space_travel::SpaceTravel>,
+}
+
+/// The obstacles in space: the plan as it is where the sphere (or else every agent)
+/// clears them on the straight way; else moved onto the sphere's route, or replaced by
+/// the flat travel formation; with neither, the reason.
+fn among_obstacles_in_space(
+    scenario: &SpatialHomotopyScenario,
+    planned: &mut SpatialPlan,
+    sphere: &spatial::BoundingSphere,
+) -> SpaceObstacles {
+    // A sphere that may touch an obstacle on the straight way travels round them; the
+    // group follows (its law is found again). With no way for it (or only a long one)
+    // the group gathers into a flat travel formation whose smaller sphere travels. With
+    // neither, the straight plan goes to the verifier, which checks every agent.
+    let mut out = SpaceObstacles::default();
+    // The sphere is a sufficient test: agents that clear every obstacle on the straight
+    // way themselves (the verifier's certified clearance) take it.
+    let agents_clear = |path: &HermitePath<3>| {
+        crate::verify::path_clearance(path, &scenario.obstacles, scenario.radius)
+            .is_some_and(|c| c.min >= scenario.clearance && c.min > 0.0)
+    };
+    let straight_gap = sphere.straight_gap.filter(|(gap, _)| *gap <= 0.0 && !agents_clear(&planned.path));
+    let Some((gap, _)) = straight_gap else {
+        return out;
+    };
+    let need = sphere.tight_radius + scenario.radius + scenario.clearance;
+    let chosen = planned.projection;
+    let gather = |forced_by: String| {
+        homotopy::space_travel::plan_space_travel(
+            &scenario.start,
+            &scenario.goal,
+            &chosen,
+            &scenario.obstacles,
+            (scenario.radius, scenario.clearance),
+            forced_by,
+        )
+    };
+    let gathered = match homotopy::space_route::plan_route(sphere.from, sphere.to, &scenario.obstacles, need, 0) {
+        Ok(r) => {
+            // A long way round for the whole group: the travel formation's sphere may
+            // take a much straighter one; only a much shorter way is worth it.
+            let shorter = if r.length > TRAVEL_DETOUR_RATIO * r.straight_length {
+                gather(format!(
+                    "the whole group's sphere (radius {:.6}) goes {:.6} round where the straight way is {:.6}",
+                    sphere.tight_radius, r.length, r.straight_length
+                ))
+                .ok()
+                .filter(|t| t.route.length * TRAVEL_DETOUR_RATIO < r.length)
+            } else {
+                None
+            };
+            if shorter.is_none() {
+                let path = spatial::lift_path(
+                    &planned.projection.projection,
+                    &planned.plane.path,
+                    &scenario.start,
+                    &scenario.goal,
+                    &planned.plane.goal_of,
+                    Some(&r),
+                    None,
+                );
+                if let Some(path) = path {
+                    planned.path = path;
+                    out.route = Some(r);
+                    out.replanned = true;
+                }
+            }
+            shorter
+        }
+        Err(reason) => {
+            let why = format!("{reason} (the straight way's gap bound is {gap:.6})");
+            match gather(format!(
+                "the whole group's sphere (radius {:.6}) has no route: {why}",
+                sphere.tight_radius
+            )) {
+                Ok(t) => Some(t),
+                Err(failed) => {
+                    let widest = homotopy::space_travel::widest_sphere(sphere.from, sphere.to, &scenario.obstacles, need);
+                    out.route_failure = Some(homotopy::space_route::NoSpaceRoute {
+                            sphere: sphere.tight_radius,
+                            need,
+                            obstacles: scenario.obstacles.len(),
+                            reason: format!(
+                                "{why}; gathered into a flat travel formation: {}; a centre keeping {widest:.6} from every obstacle has a route, so the narrowest passage on the best way is about {:.6} wide",
+                                failed.reason,
+                                2.0 * widest
+                            ),
+                        });
+                    None
+                }
+            }
+        }
+    };
+    if let Some(t) = gathered {
+        *planned = t.planned;
+        out.route = Some(t.route);
+        out.travel = Some(t.travel);
+        out.replanned = true;
+    }
+    out
 }
 
 /// [`run`] for a continuum scenario in `D` dimensions.
