@@ -26,11 +26,8 @@
 //! samples, dz/ds at a formation is the mean of the arriving leg's γ/e_k and the
 //! leaving leg's −c_j/γ (the first-order end expansions).
 
-use super::kernel::Endpoints;
 use super::per_root::{track_root, RootProblem, RootStart};
-use super::problem::{
-    end_residue, mu_window, nearest_of, nearest_other_distance, start_residue, Prepared, Reduced, RootTrackingOptions, END_FRACTION,
-};
+use super::problem::{mu_window, nearest_of, Prepared, Reduced, RootTrackingOptions, END_FRACTION};
 use super::tracked::RootPath;
 use super::{AgentError, AgentPath, HomotopyError, Normalisation};
 use crate::lines::{self, Assignment};
@@ -323,16 +320,16 @@ pub fn plan_chain_through(formations: Vec<Vec<[f64; 2]>>) -> Result<ChainPlan, H
     let mut at: Vec<usize> = (0..n).collect();
     for w in formations.windows(2) {
         let normalisation = Normalisation::of(w[0].iter().chain(&w[1]).copied());
-        let data_for_window = leg_data(
+        let data = leg_data(
             &w[0],
             &w[1],
             &ChainLeg {
                 normalisation,
                 window: [0.0, 0.0],
             },
+            true,
         );
-        let prepared = Prepared::new(&data_for_window.reduced);
-        let (mu0, mu1) = mu_window(C64::new(1.0, 0.0), &prepared, END_FRACTION);
+        let (mu0, mu1) = mu_window(C64::new(1.0, 0.0), &data.prepared, END_FRACTION);
         // A leg on which nobody moves has no window (none is tracked): any will do.
         let (mu0, mu1) = if mu0.is_finite() && mu1.is_finite() {
             (mu0, mu1)
@@ -343,7 +340,6 @@ pub fn plan_chain_through(formations: Vec<Vec<[f64; 2]>>) -> Result<ChainPlan, H
             normalisation,
             window: [mu0, mu1],
         };
-        let data = data_for_window;
         // Tracks by point of this leg's first formation (agent j is at point at[j]).
         let mut by_point: Vec<Option<LegTrack>> = (0..n).map(|_| None).collect();
         let computed: Vec<(usize, LegTrack)> = at
@@ -426,7 +422,7 @@ pub fn chain_agent_path(shared: &SharedChain, index: usize) -> Result<AgentPath,
     let mut point = index;
     let mut tracks = Vec::with_capacity(k);
     for (i, leg) in shared.legs.iter().enumerate() {
-        let data = leg_data(&shared.formations[i], &shared.formations[i + 1], leg);
+        let data = leg_data(&shared.formations[i], &shared.formations[i + 1], leg, false);
         let track = leg_track(leg_root(&data, leg, point)?, leg, m);
         point = track.reached;
         tracks.push(track);
@@ -520,27 +516,22 @@ pub(crate) fn clamped_spline_slopes(points: &[[f64; 2]], first: [f64; 2], last: 
 struct LegData {
     a_all: Vec<C64>,
     reduced: Reduced,
-    a: Vec<C64>,
-    b: Vec<C64>,
-    fixed: Vec<C64>,
-    ends: Endpoints,
+    /// The moving points; with every root's residues and gaps for the planner, which
+    /// tracks all roots, and without for an agent, which computes its own.
+    prepared: Prepared,
 }
 
-fn leg_data(from: &[[f64; 2]], to: &[[f64; 2]], leg: &ChainLeg) -> LegData {
+fn leg_data(from: &[[f64; 2]], to: &[[f64; 2]], leg: &ChainLeg, tables: bool) -> LegData {
     let norm = leg.normalisation;
     let a_all: Vec<C64> = from.iter().map(|&p| norm.to_complex(p)).collect();
     let b_all: Vec<C64> = to.iter().map(|&p| norm.to_complex(p)).collect();
     let reduced = Reduced::new(&a_all, &b_all);
-    let (a, b, fixed) = (reduced.moving_start(), reduced.moving_goal(), reduced.fixed_points());
-    let ends = Endpoints::new(&a, &b);
-    LegData {
-        a_all,
-        reduced,
-        a,
-        b,
-        fixed,
-        ends,
-    }
+    let prepared = if tables {
+        Prepared::new(&reduced)
+    } else {
+        Prepared::without_tables(&reduced)
+    };
+    LegData { a_all, reduced, prepared }
 }
 
 /// One agent's root on one leg, tracked, in the leg's normalised coordinates.
@@ -568,32 +559,39 @@ fn leg_root(data: &LegData, leg: &ChainLeg, me: usize) -> Result<LegRoot, AgentE
             end: data.a_all[me],
         });
     }
-    let (a, b, fixed) = (&data.a, &data.b, &data.fixed);
+    let prepared = &data.prepared;
+    let (a, b) = (&prepared.a, &prepared.b);
     let own = reduced.moving_agents.iter().position(|&j| j == me).expect("a moving agent");
     let gamma = C64::new(1.0, 0.0);
     let problem = RootProblem {
         a,
         b,
-        fixed,
-        ends: &data.ends,
+        fixed: &prepared.fixed,
+        ends: &prepared.ends,
         gamma,
         window: (leg.window[0], leg.window[1]),
     };
-    let residue = start_residue(a, b, own);
+    let residue = prepared.start_residue(own);
     let start = RootStart {
         index: own,
         residue,
-        gap: nearest_other_distance(a, fixed, own),
+        gap: prepared.start_gap(own),
     };
-    let goal_gap = |g: usize| nearest_other_distance(b, fixed, g);
-    let goal_residue = |g: usize| end_residue(a, b, g);
-    let path = track_root(&problem, &start, &goal_gap, &goal_residue, &RootTrackingOptions::default(), None)
+    let goal_gap = |g: usize| prepared.goal_gap(g);
+    let goal_residue = |g: usize| prepared.end_residue(g);
+    // Only the point reached matters: the agent's trajectory is its spline through the
+    // formations ([`SAMPLES_PER_LEG`] is 1).
+    let options = RootTrackingOptions {
+        trajectory_from_knots: SAMPLES_PER_LEG > 1,
+        ..RootTrackingOptions::default()
+    };
+    let path = track_root(&problem, &start, &goal_gap, &goal_residue, &options, None)
         .map_err(|f| AgentError::NoConvergence { s: super::s_of_mu(f.mu) })?;
     let last = *path.z.last().expect("a path has a knot");
     let (reached, _) = nearest_of(b, last);
     Ok(LegRoot {
         reached: reduced.moving_goals[reached],
-        velocities: [-residue.value() / gamma, gamma * end_residue(a, b, reached).value()],
+        velocities: [-residue.value() / gamma, gamma * prepared.end_residue(reached).value()],
         path: Some(path),
         start: data.a_all[me],
         end: b[reached],

@@ -853,23 +853,52 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
 }
 
 /// `Π_k (x - p_k) / Π_{k≠skip} (x - r_k)` for the tangents at the exact ends of the path.
+///
+/// The numerator and the denominator run as products of their own in [`LANES`]
+/// lanes, renormalised every [`RENORM_CHUNKS`] chunks like the pass's products, and
+/// divide once at the end: a division and a renormalisation per factor cost several
+/// times the pass itself (every root needs two of these per leg).
 pub(crate) fn ratio_product(x: C64, numer: &[C64], denom: &[C64], skip: usize) -> ScaledComplex {
-    let mut acc = ScaledComplex::ONE;
-    for (k, &p) in numer.iter().enumerate() {
-        let mut f = x - p;
-        if let Some(&r) = denom.get(k) {
-            if k != skip {
-                f /= x - r;
+    let one = ([1.0; LANES], [0.0; LANES], [0; LANES]);
+    let (mut num, mut den) = (one, one);
+    let count = numer.len().max(denom.len());
+    let factor = |points: &[C64], k: usize| match points.get(k) {
+        Some(&p) => x - p,
+        None => C64::new(1.0, 0.0),
+    };
+    let multiply = |acc: &mut ([f64; LANES], [f64; LANES], [i64; LANES]), f: [C64; LANES]| {
+        for ((re, im), f) in acc.0.iter_mut().zip(acc.1.iter_mut()).zip(f) {
+            let (pr, pi) = (*re, *im);
+            *re = fma(pr, f.re, -pi * f.im);
+            *im = fma(pr, f.im, pi * f.re);
+        }
+    };
+    let whole = count / LANES;
+    for chunk in 0..count.div_ceil(LANES) {
+        let base = chunk * LANES;
+        let (mut nf, mut df) = ([C64::new(1.0, 0.0); LANES], [C64::new(1.0, 0.0); LANES]);
+        if chunk < whole && base + LANES <= numer.len() && base + LANES <= denom.len() {
+            for l in 0..LANES {
+                nf[l] = x - numer[base + l];
+                df[l] = x - denom[base + l];
+            }
+        } else {
+            for l in 0..LANES {
+                nf[l] = factor(numer, base + l);
+                df[l] = factor(denom, base + l);
             }
         }
-        acc = acc.mul_c(f);
-    }
-    for (k, &r) in denom.iter().enumerate().skip(numer.len()) {
-        if k != skip {
-            acc = acc.mul_c((x - r).inv());
+        if skip / LANES == chunk {
+            df[skip % LANES] = C64::new(1.0, 0.0);
+        }
+        multiply(&mut num, nf);
+        multiply(&mut den, df);
+        if chunk % RENORM_CHUNKS == RENORM_CHUNKS - 1 {
+            renormalize_lanes(&mut num.0, &mut num.1, &mut num.2);
+            renormalize_lanes(&mut den.0, &mut den.1, &mut den.2);
         }
     }
-    acc
+    product_lanes(num.0, num.1, num.2).mul(product_lanes(den.0, den.1, den.2).recip())
 }
 
 #[cfg(test)]
@@ -905,6 +934,44 @@ mod tests {
                 C64::new(2.0 * x - 1.0, 2.0 * y - 1.0)
             })
             .collect()
+    }
+
+    /// The lanes' ratio against the plain product of the quotients, for sizes with and
+    /// without a partial last chunk and every skipped index; and with more factors
+    /// than a plain product can hold (ln |ratio| against the sum of the logarithms).
+    #[test]
+    fn ratio_product_matches_the_plain_product() {
+        for n in [1, 2, 3, 4, 5, 13, 16, 67, 70] {
+            let numer = sample_points(n, 7 + n as u64);
+            let denom = sample_points(n, 1000 + n as u64);
+            for skip in 0..n {
+                let x = denom[skip];
+                let plain: C64 = (0..n)
+                    .map(|k| if k == skip { x - numer[k] } else { (x - numer[k]) / (x - denom[k]) })
+                    .product();
+                let lanes = ratio_product(x, &numer, &denom, skip).value();
+                assert!(
+                    (lanes - plain).norm() <= 1e-12 * plain.norm(),
+                    "n {n}, skip {skip}: {lanes} against {plain}"
+                );
+            }
+        }
+        // 3000 factors of about 10 over factors of about 0.1: |ratio| near 10^6000.
+        let n = 3000;
+        let denom = sample_points(n, 5).into_iter().map(|p| p * 0.01).collect::<Vec<_>>();
+        let numer = sample_points(n, 6)
+            .into_iter()
+            .map(|p| p * 5.0 + C64::new(10.0, 0.0))
+            .collect::<Vec<_>>();
+        let x = denom[17];
+        let ln_plain: f64 = (0..n)
+            .map(|k| (x - numer[k]).norm().ln() - if k == 17 { 0.0 } else { (x - denom[k]).norm().ln() })
+            .sum();
+        let ln_lanes = ratio_product(x, &numer, &denom, 17).ln_abs();
+        assert!(
+            ln_plain > 1000.0 && (ln_lanes - ln_plain).abs() <= 1e-9 * ln_plain,
+            "{ln_lanes} against {ln_plain}"
+        );
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 use super::kernel::{ratio_product, Endpoints, ScaledComplex};
 use num_complex::Complex64 as C64;
+use rayon::prelude::*;
 
 /// Tuning of the tracker. All lengths are in normalised units (formation radius 1).
 #[derive(Clone, Debug)]
@@ -45,6 +46,13 @@ pub struct RootTrackingOptions {
     /// sweep is cheaper (grid → circle, n = 100: 0.035 s to plan against 0.065 s), from
     /// two hundred up per-root tracking wins (n = 1000: 3 to 4 times faster).
     pub per_root_from: usize,
+    /// Whether the agents' trajectories are the cubic pieces between the knots (a γ
+    /// path), or only the point each root reaches matters (the legs of a waypoint
+    /// chain, whose agents run splines through the formations). In the second case a
+    /// per-root step next to a start or goal point that a tube certifies is bounded by
+    /// the tube alone, not by how closely a cubic follows the root's exponential
+    /// motion there: about half the passes next to the points.
+    pub trajectory_from_knots: bool,
 }
 
 impl Default for RootTrackingOptions {
@@ -70,6 +78,7 @@ impl Default for RootTrackingOptions {
             max_corrector_sweeps: 8,
             max_steps: 200_000,
             per_root_from: 128,
+            trajectory_from_knots: true,
         }
     }
 }
@@ -175,22 +184,72 @@ impl Prepared {
         self.a.len()
     }
 
-    /// Computes everything [`track`] needs of `reduced` that does not depend on γ.
+    /// Computes everything [`track`] needs of `reduced` that does not depend on γ (the
+    /// O(n²) tables on every thread: each entry is an O(n) pass of its own).
     pub fn new(reduced: &Reduced) -> Self {
+        let mut prepared = Self::without_tables(reduced);
+        let (a, b, fixed) = (&prepared.a, &prepared.b, &prepared.fixed);
+        let with_fixed = |points: &[C64]| -> Vec<f64> {
+            (0..points.len())
+                .into_par_iter()
+                .map(|j| nearest_other_distance(points, fixed, j))
+                .collect()
+        };
+        prepared.gap_start = with_fixed(a);
+        prepared.gap_goal = with_fixed(b);
+        prepared.start_residues = (0..a.len()).into_par_iter().map(|j| start_residue(a, b, j)).collect();
+        prepared.end_residues = (0..b.len()).into_par_iter().map(|k| end_residue(a, b, k)).collect();
+        prepared
+    }
+
+    /// The points alone, with empty tables: for one agent on board, which needs the
+    /// figures of the few points it meets ([`Self::start_gap`] and the others compute
+    /// them), not all of them.
+    pub fn without_tables(reduced: &Reduced) -> Self {
         let a = reduced.moving_start();
         let b = reduced.moving_goal();
-        let fixed = reduced.fixed_points();
-        let with_fixed = |points: &[C64]| -> Vec<f64> { (0..points.len()).map(|j| nearest_other_distance(points, &fixed, j)).collect() };
         Prepared {
             ends: Endpoints::new(&a, &b),
-            gap_start: with_fixed(&a),
-            gap_goal: with_fixed(&b),
-            start_residues: (0..a.len()).map(|j| start_residue(&a, &b, j)).collect(),
-            end_residues: (0..b.len()).map(|k| end_residue(&a, &b, k)).collect(),
+            gap_start: Vec::new(),
+            gap_goal: Vec::new(),
+            start_residues: Vec::new(),
+            end_residues: Vec::new(),
             a,
             b,
-            fixed,
+            fixed: reduced.fixed_points(),
         }
+    }
+
+    /// `gap_start[j]`, computed if the table is empty.
+    pub fn start_gap(&self, j: usize) -> f64 {
+        self.gap_start
+            .get(j)
+            .copied()
+            .unwrap_or_else(|| nearest_other_distance(&self.a, &self.fixed, j))
+    }
+
+    /// `gap_goal[k]`, computed if the table is empty.
+    pub fn goal_gap(&self, k: usize) -> f64 {
+        self.gap_goal
+            .get(k)
+            .copied()
+            .unwrap_or_else(|| nearest_other_distance(&self.b, &self.fixed, k))
+    }
+
+    /// `start_residues[j]`, computed if the table is empty.
+    pub fn start_residue(&self, j: usize) -> ScaledComplex {
+        self.start_residues
+            .get(j)
+            .copied()
+            .unwrap_or_else(|| start_residue(&self.a, &self.b, j))
+    }
+
+    /// `end_residues[k]`, computed if the table is empty.
+    pub fn end_residue(&self, k: usize) -> ScaledComplex {
+        self.end_residues
+            .get(k)
+            .copied()
+            .unwrap_or_else(|| end_residue(&self.a, &self.b, k))
     }
 }
 
@@ -279,11 +338,13 @@ pub(crate) fn assign_goals(
 
 /// The nearest of `points` (non-empty) to z and its distance.
 pub(crate) fn nearest_of(points: &[C64], z: C64) -> (usize, f64) {
-    points
+    // Squared distances: the square root is monotone, so taking it once gives the same.
+    let (best, squared) = points
         .iter()
         .enumerate()
-        .map(|(k, &p)| (k, abs(p - z)))
-        .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc })
+        .map(|(k, &p)| (k, (p - z).norm_sqr()))
+        .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+    (best, squared.sqrt())
 }
 
 /// Distance from `points[own]` to the nearest other of `points` and `extra` (1, the
@@ -291,17 +352,60 @@ pub(crate) fn nearest_of(points: &[C64], z: C64) -> (usize, f64) {
 /// their gaps from this one function, so that an agent's steps are the planner's.
 pub(crate) fn nearest_other_distance(points: &[C64], extra: &[C64], own: usize) -> f64 {
     let p = points[own];
-    let d = points
-        .iter()
-        .enumerate()
-        .filter(|&(k, _)| k != own)
-        .map(|(_, &q)| q)
-        .chain(extra.iter().copied())
-        .map(|q| abs(q - p))
-        .fold(f64::INFINITY, f64::min);
+    // Squared distances, slice by slice (a loop each, which vectorises), and one
+    // square root (monotone: the same minimum).
+    let nearest2 = |q: &[C64]| q.iter().map(|&q| (q - p).norm_sqr()).fold(f64::INFINITY, f64::min);
+    let d = nearest2(&points[..own])
+        .min(nearest2(&points[own + 1..]))
+        .min(nearest2(extra))
+        .sqrt();
     if d.is_finite() {
         d
     } else {
         1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn points(n: usize) -> impl Strategy<Value = Vec<C64>> {
+        prop::collection::vec((-1.0..1.0f64, -1.0..1.0f64).prop_map(|(x, y)| C64::new(x, y)), n)
+    }
+
+    proptest! {
+        /// The planner's tables and an agent's figures computed one at a time agree to
+        /// the bit (an agent's steps are the planner's), and the gaps are the brute-force
+        /// nearest distances; some start points double as goal points (fixed agents).
+        #[test]
+        fn tables_match_the_figures_computed_one_at_a_time(
+            (a, b) in (2usize..20).prop_flat_map(|n| (points(n), points(n))),
+            shared in 0usize..3,
+        ) {
+            let mut b = b;
+            let shared = shared.min(b.len() - 1);
+            b[..shared].copy_from_slice(&a[..shared]);
+            let reduced = Reduced::new(&a, &b);
+            let (full, light) = (Prepared::new(&reduced), Prepared::without_tables(&reduced));
+            prop_assert!(light.gap_start.is_empty() && light.start_residues.is_empty());
+            for j in 0..full.moving() {
+                prop_assert_eq!(full.start_gap(j).to_bits(), light.start_gap(j).to_bits());
+                prop_assert_eq!(full.goal_gap(j).to_bits(), light.goal_gap(j).to_bits());
+                let (s, t) = (full.start_residue(j), light.start_residue(j));
+                prop_assert!(s.mantissa == t.mantissa && s.exp == t.exp);
+                let (s, t) = (full.end_residue(j), light.end_residue(j));
+                prop_assert!(s.mantissa == t.mantissa && s.exp == t.exp);
+                let brute = full.a.iter().enumerate().filter(|&(k, _)| k != j).map(|(_, &q)| q).chain(full.fixed.iter().copied())
+                    .map(|q| (q - full.a[j]).norm())
+                    .fold(f64::INFINITY, f64::min);
+                let brute = if brute.is_finite() { brute } else { 1.0 };
+                prop_assert!((full.start_gap(j) - brute).abs() <= 1e-15 * brute);
+                let (k, d) = nearest_of(&full.b, full.a[j]);
+                let best = full.b.iter().map(|&q| (q - full.a[j]).norm()).fold(f64::INFINITY, f64::min);
+                prop_assert!((d - best).abs() <= 1e-15 * best && (full.b[k] - full.a[j]).norm() <= best * (1.0 + 1e-15));
+            }
+        }
     }
 }

@@ -2,6 +2,7 @@
 //! from which an isolating disc (Rouché) and a tube along the path are built.
 
 use super::super::kernel::{root_pass, Endpoints};
+use super::super::problem::abs;
 use num_complex::Complex64 as C64;
 use std::f64::consts::{PI, TAU};
 
@@ -72,7 +73,7 @@ impl Local {
             _ => (self.residual / self.g1, curvature),
         };
         let half = 0.5 * newton * bend;
-        if half.norm() <= 0.5 {
+        if abs(half) <= 0.5 {
             (newton / (1.0 - half), true)
         } else {
             (newton, false)
@@ -158,9 +159,9 @@ fn largest_where(ok: impl Fn(f64) -> bool, hi: f64, lowest: f64) -> f64 {
 }
 
 fn radius_off_points(l: &Local, cap: f64) -> f64 {
-    let g1 = l.g1.norm();
-    let g2 = l.g2.norm();
-    let r = l.residual.norm();
+    let g1 = abs(l.g1);
+    let g2 = abs(l.g2);
+    let r = abs(l.residual);
     let d1 = l.d1;
     let s3 = l.s3_rest + 1.0 / (d1 * d1 * d1);
     let ok = |rho: f64| {
@@ -182,7 +183,7 @@ fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
         EndPoint::Start(_) => (l.g1 + l.nearest_inv, d1 * l.residual.re.exp()),
         EndPoint::Goal(_) => (l.nearest_inv - l.g1, d1 * (-l.residual.re).exp()),
     };
-    let e1 = e1.norm();
+    let e1 = abs(e1);
     let ok = |rho: f64| {
         let m2 = l.s2_rest / (1.0 - rho / d2).powi(2);
         let bound = c * (rho * e1 + 0.5 * rho * rho * m2).exp();
@@ -301,7 +302,7 @@ impl Tube {
     /// `2 Σ 1/(|q - c| - δ)³` for the others (all at least the second-nearest distance
     /// from c): W is long where φ is nearly linear along it.
     fn plain(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
-        let (g1, g2, r, d2) = (l.g1.norm(), l.g2.norm(), l.residual.norm(), l.d2);
+        let (g1, g2, r, d2) = (abs(l.g1), abs(l.g2), abs(l.residual), l.d2);
         if !(g1 > 0.0 && g1.is_finite() && cap > 0.0) {
             return None;
         }
@@ -335,12 +336,14 @@ impl Tube {
     /// The tube in ξ = ln(ζ - p). With φ = ±ln(ζ - p) + ψ(ζ), `Φ''' = qψ' + 3q²ψ'' + q³ψ'''`
     /// (q = ζ - p), bounded on W through `|q| ≤ |c - p| e^δ`, `|ζ - c| ≤ |c - p|(e^δ - 1)`
     /// and the other points' sums (ψ'(c) is exact: φ'(c) less the nearest point's term).
-    /// W must keep clear of the other points, and δ < π makes ξ ↦ ζ one-to-one on it.
+    /// W must keep clear of the other points, and |Im(ξ - ξ_c)| < π on W makes ξ ↦ ζ
+    /// one-to-one on it (W is long along the root's path, the real axis of w, and
+    /// narrow across it: its bounding disc may be far wider than π).
     fn about_nearest(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
         let q = centre - nearest;
-        let q_abs = q.norm();
+        let q_abs = abs(q);
         let slope = q * l.g1;
-        let (s1, s2, r, d2) = (slope.norm(), (slope + q * q * l.g2).norm(), l.residual.norm(), l.d2);
+        let (s1, s2, r, d2) = (abs(slope), abs(slope + q * q * l.g2), abs(l.residual), l.d2);
         if !(s1 > 0.0 && s1.is_finite() && q_abs > 0.0 && cap > 0.0) {
             return None;
         }
@@ -348,14 +351,27 @@ impl Tube {
         let rest_slope = match l.nearest {
             EndPoint::Start(_) => l.g1 + l.nearest_inv,
             EndPoint::Goal(_) => l.g1 - l.nearest_inv,
-        }
-        .norm();
+        };
+        let rest_slope = abs(rest_slope);
+        // W's largest |Im(ξ - ξ_c)|, at a corner (ξ - ξ_c = (w - φ(c))/Φ'(ξ_c)).
+        let turn = slope.inv();
+        let across = |step: f64, margin: f64| {
+            [
+                C64::new(-step - margin, margin),
+                C64::new(-step - margin, -margin),
+                C64::new(margin, margin),
+                C64::new(margin, -margin),
+            ]
+            .iter()
+            .map(|&w| ((w - l.residual) * turn).im.abs())
+            .fold(0.0, f64::max)
+        };
         let ok = |step: f64, margin: f64| {
             let delta = (corner(step, margin) + r) / s1;
             let grown = delta.exp();
             let reach = q_abs * (grown - 1.0);
             let rest = 1.0 - reach / d2;
-            if !(delta < SAFETY * PI && reach < SAFETY * cap && rest > 0.0 && r < margin) {
+            if !(across(step, margin) < SAFETY * PI && reach < SAFETY * cap && rest > 0.0 && r < margin) {
                 return false;
             }
             let q_max = q_abs * grown;
@@ -366,8 +382,8 @@ impl Tube {
             0.5 * delta * delta * s2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
         };
         // The bounding disc in ξ may reach ln(1 + min(d2, cap)/|q|) (there ζ reaches
-        // the other points) and π.
-        let clear = (SAFETY * d2.min(cap) / q_abs).ln_1p().min(SAFETY * PI) * s1;
+        // the other points).
+        let clear = (SAFETY * d2.min(cap) / q_abs).ln_1p() * s1;
         let (margin, reach) = longest_tube(clear, r, enough, ok)?;
         Some(Tube {
             pivot: Some(nearest),
@@ -376,7 +392,7 @@ impl Tube {
             slope,
             margin,
             reach,
-            speed: l.g1.norm(),
+            speed: abs(l.g1),
         })
     }
 
@@ -394,11 +410,11 @@ impl Tube {
                 let xi = q.ln();
                 // The branch next to the centre's.
                 let turns = ((xi.im - self.centre.im) / TAU).round();
-                (xi - C64::new(0.0, TAU * turns), error / (q.norm() - error).max(0.0))
+                (xi - C64::new(0.0, TAU * turns), error / (abs(q) - error).max(0.0))
             }
         };
         let w = self.residual + self.slope * (xi - self.centre);
-        let inner = self.margin - self.slope.norm() * error;
+        let inner = self.margin - abs(self.slope) * error;
         step <= self.reach && w.re > -step - inner && w.re < inner && w.im.abs() < inner
     }
 }

@@ -34,7 +34,9 @@
 mod isolation;
 
 use super::kernel::{Endpoints, ScaledComplex};
-use super::problem::{agent_goals, assign_goals, mu_window, s_of_mu, Prepared, Reduced, RootTrackingOptions, TrackFailure, END_FRACTION};
+use super::problem::{
+    abs, agent_goals, assign_goals, mu_window, s_of_mu, Prepared, Reduced, RootTrackingOptions, TrackFailure, END_FRACTION,
+};
 use super::tracked::{hermite, knot_separation, quintic, EndExpansion, RootPath, TrackStats, Tracked, TrackedRoots};
 pub(crate) use isolation::{isolating_radius, local, EndPoint, Local, Tube, SAFETY};
 use num_complex::Complex64 as C64;
@@ -156,7 +158,7 @@ pub(crate) fn track_root(
             let (l, nudge) = eval(mu, z, passes).ok_or(Refusal::Corrector)?;
             let (correction, cubic) = l.correction();
             let delta = correction - nudge;
-            let size = delta.norm();
+            let size = abs(delta);
             if !size.is_finite() {
                 return Err(Refusal::Corrector);
             }
@@ -176,7 +178,7 @@ pub(crate) fn track_root(
             } else {
                 options.root_corrector_tolerance
             };
-            if size <= (tolerance * scale).max(1e-15 * (1.0 + z.norm())) {
+            if size <= (tolerance * scale).max(1e-15 * (1.0 + abs(z))) {
                 // The tangent -1/φ' moved to the corrected point to first order.
                 let t = -l.g1.inv() - delta * l.g2 / (l.g1 * l.g1);
                 let cap = fixed_cap(z);
@@ -224,12 +226,18 @@ pub(crate) fn track_root(
     // Only whether the tube reaches the discs' reach (which decides between them) and
     // the next step matters, not how much further it goes.
     let tube_from = |knot: &Knot, next_step: f64| {
-        let wanted = disc_reach(knot.radius, knot.pass.g1.norm());
+        let wanted = disc_reach(knot.radius, abs(knot.pass.g1));
         let enough = next_step.max(wanted);
         Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap, wanted, enough).filter(|t| t.holds(knot.z, 0.0, knot.error))
     };
     let mut h = options.max_step.min(0.25);
     let mut tube = tube_from(&first, h);
+    // Where only the point reached matters, the first step is the first tube's reach
+    // (the root sits on its start point's exponential, which the predictor in
+    // ln(z - p) follows exactly).
+    if let Some(c) = tube.filter(|c| !options.trajectory_from_knots && c.about_point()) {
+        h = h.max(c.reach.min(options.max_tube_step));
+    }
     let mut bends = [C64::new(0.0, 0.0), first.bend];
 
     let mut mu = mu0;
@@ -255,18 +263,22 @@ pub(crate) fn track_root(
         // (a move of 0.8 ρ, to first order 0.8 ρ |φ'| in μ, and at most
         // DOMINATED_MAX_STEP next to a point); elsewhere, next to a start or goal
         // point, the discs at both ends of the step do.
+        // Where only the point reached matters, next to a point a tube is taken
+        // whenever it reaches forward (the discs there hold the step to
+        // DOMINATED_MAX_STEP and are often refused).
         let step_tube = tube.filter(|c| {
             let disc_reach = disc_reach(radius, c.speed);
             c.reach
-                >= if anchors[1].is_some() {
-                    disc_reach.min(DOMINATED_MAX_STEP)
-                } else {
-                    disc_reach
+                >= match anchors[1] {
+                    Some(_) if !options.trajectory_from_knots => 0.0,
+                    Some(_) => disc_reach.min(DOMINATED_MAX_STEP),
+                    None => disc_reach,
                 }
         });
         match step_tube {
             // About a point the cubic pieces follow the exponential motion only over
-            // short steps.
+            // short steps; where they are not the trajectory, the tube alone bounds it.
+            Some(c) if c.about_point() && !options.trajectory_from_knots => h = h.min(c.reach),
             Some(c) if c.about_point() => h = h.min(c.reach).min(DOMINATED_MAX_STEP),
             Some(c) => h = h.min(c.reach),
             None if anchors[1].is_some() => h = h.min(DOMINATED_MAX_STEP),
@@ -318,7 +330,7 @@ pub(crate) fn track_root(
                 }
             }
             None => {
-                let predicted_move = (predicted - z).norm() / (options.move_fraction * radius);
+                let predicted_move = abs(predicted - z) / (options.move_fraction * radius);
                 if !(predicted_move <= 1.0) {
                     path.rejected_move += 1;
                     h *= (0.8 / predicted_move).clamp(0.1, 0.8);
@@ -342,15 +354,17 @@ pub(crate) fn track_root(
         };
         // The path between the knots is the cubic: it must follow the quintic (which
         // also matches d²z/dμ², and is far closer to the root path) at the midpoint.
+        // (A tube certifies where the root goes whatever the path between.)
         let mid = 0.5 * (mu + mu_new);
         let cubic_mid = hermite(mu, z, t, mu_new, knot.z, knot.t, mid);
         let quintic_mid = quintic(mu, z, t, bends[1], mu_new, knot.z, knot.t, knot.bend, mid);
-        if !((cubic_mid - quintic_mid).norm() <= INTERPOLATION_FRACTION * first_limit) {
+        let path_matters = options.trajectory_from_knots || step_tube.is_none();
+        if path_matters && !(abs(cubic_mid - quintic_mid) <= INTERPOLATION_FRACTION * first_limit) {
             path.rejected_predictor += 1;
             h *= 0.5;
             continue;
         }
-        let moved = (knot.z - z).norm();
+        let moved = abs(knot.z - z);
         let move_ratio = moved / (options.move_fraction * radius.min(knot.radius));
         let certified = knot.radius > 0.0
             && match step_tube {
@@ -397,8 +411,10 @@ pub(crate) fn track_root(
             2.0
         };
         h = if step_tube.is_some() {
-            // The next knot's tube bounds the next step.
-            (h * predictor_growth.clamp(0.5, 2.0)).min(options.max_tube_step)
+            // The next knot's tube bounds the next step; where the cubic pieces are
+            // not the trajectory, the predictor's accuracy alone may grow it faster.
+            let most = if options.trajectory_from_knots { 2.0 } else { 4.0 };
+            (h * predictor_growth.clamp(0.5, most)).min(options.max_tube_step)
         } else {
             let move_growth = if move_ratio > 0.0 { 0.7 / move_ratio } else { 2.0 };
             (h * predictor_growth.min(move_growth).clamp(0.5, 2.0)).min(options.max_step)
@@ -734,6 +750,64 @@ mod tests {
                     prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
                 }
             }
+        }
+    }
+
+    /// The tube about the root's own start point when the root has just left it (μ
+    /// from -14 to -9): `None` if the root is not on its own point's exponential there.
+    fn tube_next_to_start(a: &[C64], b: &[C64], angle: f64, mu: f64, pick: usize) -> Option<(Tube, C64)> {
+        let gamma = C64::from_polar(1.0, angle);
+        let j = pick % a.len();
+        let root = all_roots(a, b, gamma, mu.exp())
+            .into_iter()
+            .min_by(|x, y| (x - a[j]).norm().total_cmp(&(y - a[j]).norm()))
+            .expect("a root");
+        let l = local(&Endpoints::new(a, b), mu - gamma.norm().ln(), PI - gamma.arg(), root, 2 * j)?;
+        if l.nearest != EndPoint::Start(j) || !(l.d1 < 1e-3 * l.d2) {
+            return None;
+        }
+        Tube::of(&l, root, a[j], f64::INFINITY, f64::INFINITY, f64::INFINITY).map(|t| (t, root))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Next to its start point a root moves as e^μ away from it, and the tube in
+        /// ln(ζ - p) is long and narrow: its reach may pass π (its bounding disc then
+        /// winds round p; W itself is narrow across the path, which keeps ξ ↦ ζ one to
+        /// one). It still holds exactly one root at every μ of its reach (all roots by
+        /// the independent solver at 17 values of μ).
+        #[test]
+        fn tubes_next_to_a_point_hold_one_root_however_long(
+            (a, b) in (3usize..8).prop_flat_map(|n| (points(n), points(n))),
+            angle in -3.0..3.0f64,
+            mu in -14.0..-9.0f64,
+            pick in 0usize..8,
+        ) {
+            let gamma = C64::from_polar(1.0, angle);
+            let Some((tube, root)) = tube_next_to_start(&a, &b, angle, mu, pick) else { return Ok(()) };
+            prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
+            for k in 0..=16 {
+                let tau = tube.reach * k as f64 / 16.0;
+                let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
+                    .into_iter()
+                    .filter(|&r| tube.holds(r, tube.reach, 0.0))
+                    .count();
+                prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
+            }
+        }
+    }
+
+    /// Well-spaced points: a root that has just left its start point gets a tube in
+    /// ln(ζ - p) of more than π in μ (the bound of its bounding disc), so that the
+    /// tracker crosses the start point's exponential stretch in a few steps.
+    #[test]
+    fn tubes_next_to_a_point_reach_beyond_pi() {
+        let a: Vec<C64> = (0..6).map(|k| C64::from_polar(0.8, TAU * k as f64 / 6.0)).collect();
+        let b: Vec<C64> = (0..6).map(|k| C64::from_polar(0.5, 0.3 + TAU * k as f64 / 6.0)).collect();
+        for pick in 0..6 {
+            let (tube, _) = tube_next_to_start(&a, &b, 0.4, -12.0, pick).expect("a tube about the start point");
+            assert!(tube.about_point() && tube.reach > PI, "root {pick}: reach {}", tube.reach);
         }
     }
 
