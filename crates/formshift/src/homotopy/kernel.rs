@@ -589,6 +589,8 @@ pub(crate) struct RootPass {
     pub ratio: ScaledComplex,
     /// The nearest point: 2k for a_k, 2k + 1 for b_k.
     pub nearest: usize,
+    /// The second-nearest point, coded alike (the nearest's code if there is none).
+    pub second: usize,
     /// Squared distances of the nearest and second-nearest points.
     pub nearest_q: f64,
     pub second_q: f64,
@@ -829,11 +831,11 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
     } else {
         (z - C64::new(br[k], bi[k])).norm_sqr()
     };
-    let (nearest, nearest_q, second_q) = if hint_q <= other_q {
-        (hint, hint_q, other_q)
+    let (nearest, second, nearest_q, second_q) = if hint_q <= other_q {
+        (hint, other, hint_q, other_q)
     } else {
         // Not the nearest: the caller's pass runs again with `other` as the hint.
-        (other, other_q, hint_q)
+        (other, hint, other_q, hint_q)
     };
     let pa = product_lanes(acc.pa_re, acc.pa_im, acc.pa_exp);
     let pb = product_lanes(acc.pb_re, acc.pb_im, acc.pb_exp);
@@ -845,6 +847,7 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
         g2: C64::new(sum_lanes(&acc.g2_re), 2.0 * sum_lanes(&acc.g2_half_im)),
         ratio: pb.mul(pa.recip()),
         nearest,
+        second,
         nearest_q,
         second_q,
         s2_rest: s2,
@@ -1098,6 +1101,9 @@ mod tests {
             let s2: f64 = rest().map(|d| d.powi(-2)).sum();
             let s3: f64 = rest().map(|d| d.powi(-3)).sum();
             let second = rest().fold(f64::INFINITY, f64::min);
+            let second_code = (0..2 * n)
+                .filter(|&c| c != nearest)
+                .min_by(|&i, &j| (z - points[i]).norm().total_cmp(&(z - points[j]).norm()));
             for hint in 0..2 * n {
                 let pass = root_pass(&ends, z, hint);
                 let close = |x: C64, y: C64| (x - y).norm() <= 1e-12 * (1.0 + y.norm());
@@ -1112,6 +1118,9 @@ mod tests {
                     "nearest distance"
                 );
                 assert!((pass.second_q.sqrt() - second).abs() <= 1e-15 || n == 1, "second distance");
+                if let Some(code) = second_code {
+                    assert_eq!(pass.second, code, "n {n} hint {hint}: second");
+                }
                 assert!(
                     (pass.s2_rest - s2).abs() <= 1e-12 * s2.max(1.0),
                     "n {n} hint {hint}: s2 {} vs {s2}",

@@ -32,6 +32,8 @@ pub(crate) struct Local {
     pub nearest: EndPoint,
     /// Its term 1/(z - p) (as it enters Σ 1/(z - ·), without φ's sign).
     pub nearest_inv: C64,
+    /// The second-nearest start or goal point (the nearest if there is none).
+    pub second: EndPoint,
     /// Its distance.
     pub d1: f64,
     /// Distance of the second-nearest start or goal point.
@@ -95,6 +97,11 @@ pub(crate) fn local(ends: &Endpoints, ln_kappa: f64, arg_kappa: f64, z: C64, hin
     } else {
         (EndPoint::Goal(k), C64::new(ends.b_re[k], ends.b_im[k]))
     };
+    let second = if pass.second % 2 == 0 {
+        EndPoint::Start(pass.second / 2)
+    } else {
+        EndPoint::Goal(pass.second / 2)
+    };
     let finite = |c: C64| c.re.is_finite() && c.im.is_finite();
     if !(finite(residual) && finite(g1) && finite(pass.g2) && pass.nearest_q > 0.0 && pass.s3_rest.is_finite()) {
         return None;
@@ -105,6 +112,7 @@ pub(crate) fn local(ends: &Endpoints, ln_kappa: f64, arg_kappa: f64, z: C64, hin
         g2: pass.g2,
         nearest,
         nearest_inv: (z - p).inv(),
+        second,
         d1: pass.nearest_q.sqrt(),
         d2: pass.second_q.sqrt(),
         s2_rest: pass.s2_rest,
@@ -213,8 +221,8 @@ fn radius_around_nearest(l: &Local, cap: f64) -> f64 {
 /// to π/|φ'| by the neighbours, and a step can move the root many gaps along its path.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Tube {
-    /// The coordinate ξ: `None` for ζ itself, `Some(p)` for `ln(ζ - p)`.
-    pivot: Option<C64>,
+    /// The coordinate ξ.
+    coordinate: Coordinate,
     /// ξ at the pass point c.
     centre: C64,
     /// φ(c) at μ₀.
@@ -228,6 +236,45 @@ pub(crate) struct Tube {
     /// |φ'(c)|: the root moves about 1/|φ'| per unit of μ.
     pub speed: f64,
 }
+
+/// The conformal coordinate ξ of a [`Tube`].
+#[derive(Clone, Copy, Debug)]
+enum Coordinate {
+    /// ζ itself.
+    Plane,
+    /// `ln(ζ - p)` about a start or goal point p.
+    Point(C64),
+    /// `ln((ζ - b)/(ζ - a))` about a start point a and a goal point b next to each
+    /// other: the root going from a to b moves nearly linearly in ξ (the two points'
+    /// factors of the homotopy are exactly `e^ξ`), along Im ξ = π, where ζ lies
+    /// between them.
+    Pair { start: C64, goal: C64 },
+}
+
+impl Coordinate {
+    /// ξ at z, on the branch nearest `near` (imaginary part within π of `near`'s), and
+    /// a bound on |ξ(z') - ξ(z)| for |z' - z| ≤ `error` (∞ if the disc reaches a point).
+    fn at(&self, z: C64, near: C64, error: f64) -> (C64, f64) {
+        let branch = |xi: C64| xi - C64::new(0.0, TAU * ((xi.im - near.im) / TAU).round());
+        match *self {
+            Coordinate::Plane => (z, error),
+            Coordinate::Point(p) => {
+                let q = z - p;
+                (branch(q.ln()), error / (abs(q) - error).max(0.0))
+            }
+            Coordinate::Pair { start, goal } => {
+                let (qa, qb) = (z - start, z - goal);
+                // |dξ/dz| = |b - a| / (|z - a| |z - b|), bounded over the disc.
+                let bound = abs(goal - start) * error / ((abs(qa) - error).max(0.0) * (abs(qb) - error).max(0.0));
+                (branch((qb / qa).ln()), bound)
+            }
+        }
+    }
+}
+
+/// How far in ξ from ξ_c a tube about a pair of points is searched: W has no other
+/// bound along the path (the two points are at Re ξ = ±∞).
+const PAIR_CLEAR: f64 = 64.0;
 
 /// Margins tried for a tube: a wide one where the Taylor remainder limits the length,
 /// narrower ones where the nearest start or goal point does (each needs `m < π`).
@@ -285,15 +332,24 @@ impl Tube {
     /// reaches `wanted`, else the longer of it and the tube in ln(ζ - p) (which costs
     /// exponentials to build); `None` if neither reaches forward at all. A reach of
     /// `enough` (at least `wanted`) is not searched beyond.
-    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, cap: f64, wanted: f64, enough: f64) -> Option<Tube> {
+    ///
+    /// `pair`, the start and the goal point when the nearest two are one of each, adds
+    /// the tube in `ln((ζ - b)/(ζ - a))` ([`Self::about_pair`]) to the choice.
+    pub(crate) fn of(l: &Local, centre: C64, nearest: C64, pair: Option<(C64, C64)>, cap: f64, wanted: f64, enough: f64) -> Option<Tube> {
         let plain = Self::plain(l, centre, nearest, cap, enough);
         if plain.is_some_and(|t| t.reach >= wanted) {
             return plain;
         }
-        let log = Self::about_nearest(l, centre, nearest, cap, enough);
-        match (plain, log) {
+        let longer = |x: Option<Tube>, y: Option<Tube>| match (x, y) {
             (Some(a), Some(b)) => Some(if b.reach > a.reach { b } else { a }),
             (a, b) => a.or(b),
+        };
+        let log = longer(plain, Self::about_nearest(l, centre, nearest, cap, enough));
+        match pair {
+            Some((start, goal)) if !log.is_some_and(|t| t.reach >= enough) => {
+                longer(log, Self::about_pair(l, centre, start, goal, cap, enough))
+            }
+            _ => log,
         }
     }
 
@@ -323,7 +379,7 @@ impl Tube {
         };
         let (margin, reach) = longest_tube(SAFETY * d2.min(cap) * g1, r, enough, ok)?;
         Some(Tube {
-            pivot: None,
+            coordinate: Coordinate::Plane,
             centre,
             residual: l.residual,
             slope: l.g1,
@@ -386,8 +442,101 @@ impl Tube {
         let clear = (SAFETY * d2.min(cap) / q_abs).ln_1p() * s1;
         let (margin, reach) = longest_tube(clear, r, enough, ok)?;
         Some(Tube {
-            pivot: Some(nearest),
+            coordinate: Coordinate::Point(nearest),
             centre: q.ln(),
+            residual: l.residual,
+            slope,
+            margin,
+            reach,
+            speed: abs(l.g1),
+        })
+    }
+
+    /// The tube in ξ = ln((ζ - b)/(ζ - a)) for a start point a and a goal point b, the
+    /// nearest two: φ = ξ + ψ(ζ) with ψ the other points' terms, and
+    /// `ζ(ξ) = (b - a e^ξ)/(1 - e^ξ)`, `dζ/dξ = (ζ - a)(ζ - b)/(b - a)`. On
+    /// |Im ξ - π| ≤ π/2, where `|1 - e^ξ|² ≥ 1 + e^{2x}` (x = Re ξ), ζ lies within
+    /// L = |b - a| of both points and, with `κ = 1/(2 cosh x)`, the first three
+    /// derivatives of ζ are at most Lκ, √2 Lκ and 2Lκ(1 + κ): small next to either
+    /// point (|x| large); the strip holds no pole of ζ and ξ ↦ ζ is one to one on it. So
+    /// `Φ''' = ψ''' ζ_ξ³ + 3 ψ'' ζ_ξ ζ_ξξ + ψ' ζ_ξξξ` is bounded on W through the other
+    /// points' sums (the nearest two's terms taken out, every other point at least
+    /// `(s2_rest - 1/d2²)^{-1/2}` from c, the size of one term of that sum; ζ on W
+    /// within the lens and within |ξ - ξ_c| Lκ of c), and W may
+    /// be as long in Re ξ as the remainder allows: a and b themselves are at
+    /// Re ξ = ±∞. For a root going from its start point to a goal point next to it (a
+    /// waypoint leg) the tube spans much of the move in one step.
+    pub(super) fn about_pair(l: &Local, centre: C64, start: C64, goal: C64, cap: f64, enough: f64) -> Option<Tube> {
+        let (qa, qb) = (centre - start, centre - goal);
+        let span = abs(goal - start);
+        // dζ/dξ and d²ζ/dξ² at c.
+        let zeta1 = qa * qb / (goal - start);
+        let zeta2 = zeta1 * (qa + qb) / (goal - start);
+        let slope = l.g1 * zeta1;
+        let (s1, s2, r) = (abs(slope), abs(l.g2 * zeta1 * zeta1 + l.g1 * zeta2), abs(l.residual));
+        if !(s1 > 0.0 && s1.is_finite() && s2.is_finite() && span > 0.0 && cap > 0.0) {
+            return None;
+        }
+        let xi_c = {
+            let xi = (qb / qa).ln();
+            if xi.im < 0.0 {
+                xi + C64::new(0.0, TAU)
+            } else {
+                xi
+            }
+        };
+        // The other points' sums: the second-nearest's term out of the bounds.
+        let d2 = l.d2;
+        let s2_others = (l.s2_rest - 1.0 / (d2 * d2)).max(0.0);
+        let s3_others = (l.s3_rest - 1.0 / (d2 * d2 * d2)).max(0.0);
+        let d3 = d2.max(if s2_others > 0.0 { 1.0 / s2_others.sqrt() } else { f64::INFINITY });
+        // ζ on the lens is within this of c.
+        let lens = abs(qa).min(abs(qb)) + span;
+        // ψ'(c) is φ'(c) less the two points' terms 1/(c - b) - 1/(c - a).
+        let psi1 = abs(l.g1 - qb.inv() + qa.inv());
+        // The bound on |Φ'''| over W, with κ where W's x comes closest to 0 (at most 1/2)
+        // and ζ on W within `spread` of c; `None` if W may reach another point.
+        let m3 = |kappa: f64, spread: f64| {
+            let rest = 1.0 - spread / d3;
+            if !(spread < SAFETY * cap && rest > 0.0) {
+                return None;
+            }
+            let b2 = s2_others / (rest * rest);
+            let b3 = 2.0 * s3_others / (rest * rest * rest);
+            let b1 = psi1 + spread * b2;
+            let d1 = span * kappa;
+            Some(b3 * d1 * d1 * d1 + 3.0 * b2 * d1 * (std::f64::consts::SQRT_2 * d1) + b1 * 2.0 * d1 * (1.0 + kappa))
+        };
+        let turn = slope.inv();
+        let ok = |step: f64, margin: f64| {
+            if !(r < margin) {
+                return false;
+            }
+            let corners = [
+                C64::new(-step - margin, margin),
+                C64::new(-step - margin, -margin),
+                C64::new(margin, margin),
+                C64::new(margin, -margin),
+            ];
+            let xi = corners.map(|w| xi_c + (w - l.residual) * turn);
+            let in_strip = xi.iter().all(|x| (x.im - PI).abs() < SAFETY * 0.5 * PI);
+            let (lo, hi) = xi
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x.re), hi.max(x.re)));
+            if !(lo <= hi) {
+                return false;
+            }
+            let kappa = 0.5 / 0.0f64.clamp(lo, hi).cosh();
+            let delta = (corner(step, margin) + r) / s1;
+            // |ζ(ξ) - c| ≤ |ξ - ξ_c| sup |dζ/dξ| along the segment, which W holds.
+            let spread = lens.min(delta * span * kappa);
+            in_strip && m3(kappa, spread).is_some_and(|m3| 0.5 * delta * delta * s2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin)
+        };
+        // Searched within PAIR_CLEAR of ξ_c (far longer than any step the tracker takes).
+        let (margin, reach) = longest_tube(PAIR_CLEAR * s1, r, enough, ok)?;
+        Some(Tube {
+            coordinate: Coordinate::Pair { start, goal },
+            centre: xi_c,
             residual: l.residual,
             slope,
             margin,
@@ -398,21 +547,21 @@ impl Tube {
 
     /// Whether the tube is in ln(ζ - p): the root then moves as e^{±μ} about p.
     pub(crate) fn about_point(&self) -> bool {
-        self.pivot.is_some()
+        matches!(self.coordinate, Coordinate::Point(_))
+    }
+
+    /// The start and the goal point of a tube in `ln((ζ - b)/(ζ - a))`.
+    pub(crate) fn pair(&self) -> Option<(C64, C64)> {
+        match self.coordinate {
+            Coordinate::Pair { start, goal } => Some((start, goal)),
+            _ => None,
+        }
     }
 
     /// Whether a point within `error` of z is inside the tube of a step `step ≤ reach`.
     pub(crate) fn holds(&self, z: C64, step: f64, error: f64) -> bool {
-        let (xi, error) = match self.pivot {
-            None => (z, error),
-            Some(p) => {
-                let q = z - p;
-                let xi = q.ln();
-                // The branch next to the centre's.
-                let turns = ((xi.im - self.centre.im) / TAU).round();
-                (xi - C64::new(0.0, TAU * turns), error / (abs(q) - error).max(0.0))
-            }
-        };
+        // On the branch next to the centre's.
+        let (xi, error) = self.coordinate.at(z, self.centre, error);
         let w = self.residual + self.slope * (xi - self.centre);
         let inner = self.margin - abs(self.slope) * error;
         step <= self.reach && w.re > -step - inner && w.re < inner && w.im.abs() < inner

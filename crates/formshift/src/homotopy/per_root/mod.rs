@@ -228,14 +228,22 @@ pub(crate) fn track_root(
     let tube_from = |knot: &Knot, next_step: f64| {
         let wanted = disc_reach(knot.radius, abs(knot.pass.g1));
         let enough = next_step.max(wanted);
-        Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), knot.cap, wanted, enough).filter(|t| t.holds(knot.z, 0.0, knot.error))
+        // Where only the point reached matters, a start and a goal point next to each
+        // other (a root's own two on a waypoint leg) give the tube in their coordinate.
+        let pair = match (knot.pass.nearest, knot.pass.second) {
+            _ if options.trajectory_from_knots => None,
+            (EndPoint::Start(j), EndPoint::Goal(k)) | (EndPoint::Goal(k), EndPoint::Start(j)) => Some((problem.a[j], problem.b[k])),
+            _ => None,
+        };
+        Tube::of(&knot.pass, knot.centre, point(knot.pass.nearest), pair, knot.cap, wanted, enough)
+            .filter(|t| t.holds(knot.z, 0.0, knot.error))
     };
     let mut h = options.max_step.min(0.25);
     let mut tube = tube_from(&first, h);
     // Where only the point reached matters, the first step is the first tube's reach
     // (the root sits on its start point's exponential, which the predictor in
     // ln(z - p) follows exactly).
-    if let Some(c) = tube.filter(|c| !options.trajectory_from_knots && c.about_point()) {
+    if let Some(c) = tube.filter(|c| !options.trajectory_from_knots && (c.about_point() || c.pair().is_some())) {
         h = h.max(c.reach.min(options.max_tube_step));
     }
     let mut bends = [C64::new(0.0, 0.0), first.bend];
@@ -298,6 +306,26 @@ pub(crate) fn track_root(
         let step = mu_new - mu;
         let predicted = match anchors {
             _ if last == 0 => z + t * step + bends[1] * (0.5 * step * step),
+            // A step in the tube about a start and a goal point: cubic in
+            // ln((z - b)/(z - a)), exact for the two points' own motion.
+            _ if step_tube.and_then(|c| c.pair()).is_some() => {
+                let (pa, pb) = step_tube.and_then(|c| c.pair()).expect("a pair");
+                let xi = |z: C64| ((z - pb) / (z - pa)).ln();
+                let dxi = |z: C64, t: C64| t * (pb - pa) / ((z - pa) * (z - pb));
+                let (w0, w1) = (xi(path.z[last - 1]), xi(z));
+                let w0 = w0 + C64::new(0.0, TAU * ((w1.im - w0.im) / TAU).round());
+                let u = hermite(
+                    path.knots[last - 1],
+                    w0,
+                    dxi(path.z[last - 1], path.t[last - 1]),
+                    mu,
+                    w1,
+                    dxi(z, t),
+                    mu_new,
+                )
+                .exp();
+                (pb - pa * u) / (1.0 - u)
+            }
             // Both knots next to the same point: cubic in ln(z - p), exact for the
             // exponential motion there.
             [Some(p0), Some(p1)] if p0 == p1 => {
@@ -735,9 +763,9 @@ mod tests {
                 EndPoint::Start(k) => a[k],
                 EndPoint::Goal(k) => b[k],
             };
-            let Some(full) = Tube::of(&l, centre, nearest, f64::INFINITY, f64::INFINITY, f64::INFINITY) else { return Ok(()) };
+            let Some(full) = Tube::of(&l, centre, nearest, None, f64::INFINITY, f64::INFINITY, f64::INFINITY) else { return Ok(()) };
             let enough = fraction * full.reach;
-            let short = Tube::of(&l, centre, nearest, f64::INFINITY, enough, enough).expect("a shorter tube exists");
+            let short = Tube::of(&l, centre, nearest, None, f64::INFINITY, enough, enough).expect("a shorter tube exists");
             prop_assert_eq!(short.reach, enough, "searched up to the reach wanted");
             for tube in [full, short] {
                 prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
@@ -766,7 +794,7 @@ mod tests {
         if l.nearest != EndPoint::Start(j) || !(l.d1 < 1e-3 * l.d2) {
             return None;
         }
-        Tube::of(&l, root, a[j], f64::INFINITY, f64::INFINITY, f64::INFINITY).map(|t| (t, root))
+        Tube::of(&l, root, a[j], None, f64::INFINITY, f64::INFINITY, f64::INFINITY).map(|t| (t, root))
     }
 
     proptest! {
@@ -795,6 +823,71 @@ mod tests {
                     .count();
                 prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
             }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// A tube in ln((ζ - b)/(ζ - a)) about a start and a goal point that are the
+        /// nearest two (every start point with its goal a short move away, as on a
+        /// waypoint leg) holds exactly one root at every μ of its reach (up to 12; all roots by the
+        /// independent solver at 17 values of μ), and the root it was built about at
+        /// the start; so does one not searched beyond half its reach.
+        #[test]
+        fn pair_tubes_hold_exactly_one_root_along_the_step(
+            a in (3usize..8).prop_flat_map(points),
+            moves in prop::collection::vec((-0.2..0.2f64, -0.2..0.2f64), 8),
+            angle in -3.0..3.0f64,
+            mu in -6.0..6.0f64,
+            pick in 0usize..8,
+            shift in (-1.0..1.0f64, -1.0..1.0f64),
+        ) {
+            let b: Vec<C64> = a.iter().zip(&moves).map(|(&p, &(x, y))| p + C64::new(x, y)).collect();
+            let gamma = C64::from_polar(1.0, angle);
+            let roots = all_roots(&a, &b, gamma, mu.exp());
+            let root = roots[pick % a.len()];
+            let centre = root + C64::new(shift.0, shift.1) * 1e-6;
+            let Some(l) = local(&Endpoints::new(&a, &b), mu - gamma.norm().ln(), PI - gamma.arg(), centre, 0) else { return Ok(()) };
+            let (start, goal) = match (l.nearest, l.second) {
+                (EndPoint::Start(j), EndPoint::Goal(k)) | (EndPoint::Goal(k), EndPoint::Start(j)) => (a[j], b[k]),
+                _ => return Ok(()),
+            };
+            // Up to 12 in μ (a leg's window is about ±12): further on the roots sit
+            // closer to the goal points than the oracle resolves.
+            let Some(full) = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 12.0) else { return Ok(()) };
+            let half = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 0.5 * full.reach).expect("a shorter tube");
+            for tube in [full, half] {
+                prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
+                for k in 0..=16 {
+                    let tau = tube.reach * k as f64 / 16.0;
+                    let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
+                        .into_iter()
+                        .filter(|&r| tube.holds(r, tube.reach, 0.0))
+                        .count();
+                    prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
+                }
+            }
+        }
+    }
+
+    /// A waypoint leg's root between its start point and its goal point, with the
+    /// other points far: the tube about the pair reaches further than the one about the
+    /// nearest point alone, by several times.
+    #[test]
+    fn pair_tubes_reach_further_than_point_tubes_between_the_two_points() {
+        let a: Vec<C64> = (0..6).map(|k| C64::from_polar(0.8, TAU * k as f64 / 6.0)).collect();
+        let b: Vec<C64> = a.iter().map(|&p| p + C64::new(0.02, 0.01)).collect();
+        let roots = all_roots(&a, &b, C64::new(1.0, 0.0), 1.0);
+        for (j, &root) in roots.iter().enumerate() {
+            let l = local(&Endpoints::new(&a, &b), 0.0, PI, root, 2 * j).expect("off the points");
+            let k = match l.nearest {
+                EndPoint::Start(k) | EndPoint::Goal(k) => k,
+            };
+            let pair = Tube::about_pair(&l, root, a[k], b[k], f64::INFINITY, f64::INFINITY).expect("a pair tube");
+            let nearest = if matches!(l.nearest, EndPoint::Start(_)) { a[k] } else { b[k] };
+            let single = Tube::of(&l, root, nearest, None, f64::INFINITY, f64::INFINITY, f64::INFINITY).map_or(0.0, |t| t.reach);
+            assert!(pair.reach > 3.0 * single, "root {j}: pair {} against {single}", pair.reach);
         }
     }
 
@@ -841,7 +934,7 @@ mod tests {
                     EndPoint::Start(k) => a[k],
                     EndPoint::Goal(k) => b[k],
                 };
-                let Some(tube) = Tube::of(&l, root, nearest, f64::INFINITY, f64::INFINITY, f64::INFINITY) else {
+                let Some(tube) = Tube::of(&l, root, nearest, None, f64::INFINITY, f64::INFINITY, f64::INFINITY) else {
                     continue;
                 };
                 let mut end = root;
