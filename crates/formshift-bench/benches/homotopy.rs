@@ -54,15 +54,14 @@ fn families(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("lines", n), &n, |b, _| {
             b.iter(|| black_box(lines::plan(&start, &goal, 0.0, Assignment::Optimal).expect("plans")))
         });
-        if n <= 100 {
-            let options = HomotopyOptions {
-                path: PathFamily::Waypoints { legs: None },
-                ..Default::default()
-            };
-            group.bench_with_input(BenchmarkId::new("waypoints", n), &n, |b, _| {
-                b.iter(|| black_box(plan(&start, &goal, &options).expect("plans")))
-            });
-        }
+        // n = 1000 (100 legs) is the planning-time goal's case: under 5 s.
+        let options = HomotopyOptions {
+            path: PathFamily::Waypoints { legs: None },
+            ..Default::default()
+        };
+        group.bench_with_input(BenchmarkId::new("waypoints", n), &n, |b, _| {
+            b.iter(|| black_box(plan(&start, &goal, &options).expect("plans")))
+        });
     }
     let (start, goal) = grid_to_circle(9);
     let options = HomotopyOptions {

@@ -696,6 +696,19 @@ mod tests {
         z
     }
 
+    /// The first μ offset τ (of `samples + 1` equally spaced over the tube's reach) at
+    /// which the tube does not hold exactly one root of γ P_a + e^{μ+τ} P_b (all roots by
+    /// the independent solver), with the count there; `None` if it holds one at all.
+    fn tube_miscount(tube: &Tube, a: &[C64], b: &[C64], gamma: C64, mu: f64, samples: usize) -> Option<(f64, usize)> {
+        (0..=samples).map(|k| tube.reach * k as f64 / samples as f64).find_map(|tau| {
+            let inside = all_roots(a, b, gamma, (mu + tau).exp())
+                .into_iter()
+                .filter(|&r| tube.holds(r, tube.reach, 0.0))
+                .count();
+            (inside != 1).then_some((tau, inside))
+        })
+    }
+
     /// Start and goal points (2 to 8 of each), γ's angle, μ, which root, and a shift of
     /// the certificate's centre off it.
     #[allow(clippy::type_complexity)]
@@ -769,14 +782,8 @@ mod tests {
             prop_assert_eq!(short.reach, enough, "searched up to the reach wanted");
             for tube in [full, short] {
                 prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
-                for k in 0..=8 {
-                    let tau = tube.reach * k as f64 / 8.0;
-                    let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
-                        .into_iter()
-                        .filter(|&r| tube.holds(r, tube.reach, 0.0))
-                        .count();
-                    prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
-                }
+                let miscount = tube_miscount(&tube, &a, &b, gamma, mu, 8);
+                prop_assert!(miscount.is_none(), "(τ, roots) {:?} of reach {}", miscount, tube.reach);
             }
         }
     }
@@ -815,14 +822,8 @@ mod tests {
             let gamma = C64::from_polar(1.0, angle);
             let Some((tube, root)) = tube_next_to_start(&a, &b, angle, mu, pick) else { return Ok(()) };
             prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
-            for k in 0..=16 {
-                let tau = tube.reach * k as f64 / 16.0;
-                let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
-                    .into_iter()
-                    .filter(|&r| tube.holds(r, tube.reach, 0.0))
-                    .count();
-                prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
-            }
+            let miscount = tube_miscount(&tube, &a, &b, gamma, mu, 16);
+            prop_assert!(miscount.is_none(), "(τ, roots) {:?} of reach {}", miscount, tube.reach);
         }
     }
 
@@ -859,14 +860,8 @@ mod tests {
             let half = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 0.5 * full.reach).expect("a shorter tube");
             for tube in [full, half] {
                 prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
-                for k in 0..=16 {
-                    let tau = tube.reach * k as f64 / 16.0;
-                    let inside = all_roots(&a, &b, gamma, (mu + tau).exp())
-                        .into_iter()
-                        .filter(|&r| tube.holds(r, tube.reach, 0.0))
-                        .count();
-                    prop_assert_eq!(inside, 1, "at τ = {} of reach {}", tau, tube.reach);
-                }
+                let miscount = tube_miscount(&tube, &a, &b, gamma, mu, 16);
+                prop_assert!(miscount.is_none(), "(τ, roots) {:?} of reach {}", miscount, tube.reach);
             }
         }
     }
