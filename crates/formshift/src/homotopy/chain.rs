@@ -342,9 +342,15 @@ pub fn plan_chain_through(formations: Vec<Vec<[f64; 2]>>) -> Result<ChainPlan, H
         };
         // Tracks by point of this leg's first formation (agent j is at point at[j]).
         let mut by_point: Vec<Option<LegTrack>> = (0..n).map(|_| None).collect();
-        let computed: Vec<(usize, LegTrack)> = at
+        // Every root, then the first failure in agent order: a parallel collect into
+        // Result would report whichever failing root a thread reached first, and the
+        // message would change from run to run.
+        let computed: Vec<Result<(usize, LegTrack), AgentError>> = at
             .par_iter()
             .map(|&p| leg_root(&data, &leg, p).map(|r| (p, leg_track(r, &leg, SAMPLES_PER_LEG))))
+            .collect();
+        let computed: Vec<(usize, LegTrack)> = computed
+            .into_iter()
             .collect::<Result<_, _>>()
             .map_err(|e| HomotopyError::Chain(e.to_string()))?;
         let mut reached = vec![false; n];

@@ -598,6 +598,8 @@ pub(crate) struct RootPass {
     /// its terms dwarf the rest), and an upper bound on Σ 1/|z - p|³ over the same.
     pub s2_rest: f64,
     pub s3_rest: f64,
+    /// Σ 1/|z - p|⁴ over the same points.
+    pub s4_rest: f64,
 }
 
 /// Accumulator lanes of [`root_pass`].
@@ -852,6 +854,7 @@ fn root_pass_with(ends: &Endpoints, z: C64, hint: usize) -> RootPass {
         second_q,
         s2_rest: s2,
         s3_rest: s3,
+        s4_rest: s4,
     }
 }
 
@@ -1100,6 +1103,7 @@ mod tests {
             let rest = || (0..2 * n).filter(|&c| c != nearest).map(|c| (z - points[c]).norm());
             let s2: f64 = rest().map(|d| d.powi(-2)).sum();
             let s3: f64 = rest().map(|d| d.powi(-3)).sum();
+            let s4: f64 = rest().map(|d| d.powi(-4)).sum();
             let second = rest().fold(f64::INFINITY, f64::min);
             let second_code = (0..2 * n)
                 .filter(|&c| c != nearest)
@@ -1127,6 +1131,11 @@ mod tests {
                     pass.s2_rest
                 );
                 assert!(pass.s3_rest >= s3 * (1.0 - 1e-12), "n {n}: s3 bound {} below {s3}", pass.s3_rest);
+                assert!(
+                    (pass.s4_rest - s4).abs() <= 1e-12 * s4.max(1.0),
+                    "n {n}: s4 {} vs {s4}",
+                    pass.s4_rest
+                );
             }
         }
     }

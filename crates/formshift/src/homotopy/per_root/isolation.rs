@@ -42,6 +42,8 @@ pub(crate) struct Local {
     pub s2_rest: f64,
     /// An upper bound on Σ 1/|z - p|³ over all start and goal points but the nearest.
     pub s3_rest: f64,
+    /// Σ 1/|z - p|⁴ over the same points.
+    pub s4_rest: f64,
 }
 
 impl Local {
@@ -117,6 +119,7 @@ pub(crate) fn local(ends: &Endpoints, ln_kappa: f64, arg_kappa: f64, z: C64, hin
         d2: pass.second_q.sqrt(),
         s2_rest: pass.s2_rest,
         s3_rest: pass.s3_rest,
+        s4_rest: pass.s4_rest,
     })
 }
 
@@ -461,7 +464,7 @@ impl Tube {
     /// point (|x| large); the strip holds no pole of ζ and ξ ↦ ζ is one to one on it. So
     /// `Φ''' = ψ''' ζ_ξ³ + 3 ψ'' ζ_ξ ζ_ξξ + ψ' ζ_ξξξ` is bounded on W through the other
     /// points' sums (the nearest two's terms taken out, every other point at least
-    /// `(s2_rest - 1/d2²)^{-1/2}` from c, the size of one term of that sum; ζ on W
+    /// `(s4_rest - 1/d2⁴)^{-1/4}` from c, as one term is at most the sum; ζ on W
     /// within the lens and within |ξ - ξ_c| Lκ of c), and W may
     /// be as long in Re ξ as the remainder allows: a and b themselves are at
     /// Re ξ = ±∞. For a root going from its start point to a goal point next to it (a
@@ -485,11 +488,18 @@ impl Tube {
                 xi
             }
         };
-        // The other points' sums: the second-nearest's term out of the bounds.
+        // The other points' sums: the second-nearest's term taken out of each, plus a
+        // rounding allowance (the sum's terms may dwarf what is left), so that each
+        // stays an upper bound.
         let d2 = l.d2;
-        let s2_others = (l.s2_rest - 1.0 / (d2 * d2)).max(0.0);
-        let s3_others = (l.s3_rest - 1.0 / (d2 * d2 * d2)).max(0.0);
-        let d3 = d2.max(if s2_others > 0.0 { 1.0 / s2_others.sqrt() } else { f64::INFINITY });
+        let others = |sum: f64, own: f64| (sum - own).max(0.0) + 1e-10 * sum;
+        let s2_others = others(l.s2_rest, d2.powi(-2));
+        let s3_others = others(l.s3_rest, d2.powi(-3));
+        let s4_others = others(l.s4_rest, d2.powi(-4));
+        // Every other point's term is at most their sum: in the fourth powers (dominated
+        // by the nearest few) and in the squares, a bound on the third-nearest distance.
+        let beyond = |sum: f64, power: f64| if sum > 0.0 { sum.powf(-1.0 / power) } else { f64::INFINITY };
+        let d3 = d2.max(beyond(s4_others, 4.0).max(beyond(s2_others, 2.0)));
         // ζ on the lens is within this of c.
         let lens = abs(qa).min(abs(qb)) + span;
         // ψ'(c) is φ'(c) less the two points' terms 1/(c - b) - 1/(c - a).
@@ -503,7 +513,8 @@ impl Tube {
             }
             let b2 = s2_others / (rest * rest);
             let b3 = 2.0 * s3_others / (rest * rest * rest);
-            let b1 = psi1 + spread * b2;
+            // |ψ'(ζ) - ψ'(c)| ≤ Σ |ζ - c| / (|ζ - p| |c - p|), with |ζ - p| ≥ rest |c - p|.
+            let b1 = psi1 + spread * s2_others / rest;
             let d1 = span * kappa;
             Some(b3 * d1 * d1 * d1 + 3.0 * b2 * d1 * (std::f64::consts::SQRT_2 * d1) + b1 * 2.0 * d1 * (1.0 + kappa))
         };
