@@ -879,11 +879,10 @@ pub(crate) fn ratio_product(x: C64, numer: &[C64], denom: &[C64], skip: usize) -
             *im = fma(pr, f.im, pi * f.re);
         }
     };
-    let whole = count / LANES;
     for chunk in 0..count.div_ceil(LANES) {
         let base = chunk * LANES;
         let (mut nf, mut df) = ([C64::new(1.0, 0.0); LANES], [C64::new(1.0, 0.0); LANES]);
-        if chunk < whole && base + LANES <= numer.len() && base + LANES <= denom.len() {
+        if base + LANES <= numer.len().min(denom.len()) {
             for l in 0..LANES {
                 nf[l] = x - numer[base + l];
                 df[l] = x - denom[base + l];
