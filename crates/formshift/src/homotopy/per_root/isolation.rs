@@ -46,13 +46,20 @@ pub(crate) struct Local {
     pub s4_rest: f64,
 }
 
-impl Local {
-    /// The nearest point's code for [`root_pass`]: 2k for a_k, 2k + 1 for b_k.
-    pub fn code(&self) -> usize {
-        match self.nearest {
+impl EndPoint {
+    /// The point's code for [`root_pass`]: 2k for a_k, 2k + 1 for b_k.
+    pub(crate) fn code(self) -> usize {
+        match self {
             EndPoint::Start(k) => 2 * k,
             EndPoint::Goal(k) => 2 * k + 1,
         }
+    }
+}
+
+impl Local {
+    /// The nearest point's code for [`root_pass`]: 2k for a_k, 2k + 1 for b_k.
+    pub fn code(&self) -> usize {
+        self.nearest.code()
     }
 
     /// Halley's correction at z (cubic convergence: the pass gives φ'' anyway, and
@@ -283,11 +290,13 @@ const PAIR_CLEAR: f64 = 64.0;
 /// narrower ones where the nearest start or goal point does (each needs `m < π`).
 const TUBE_MARGINS: [f64; 4] = [0.98 * PI, 0.5 * PI, 0.25 * PI, 0.125 * PI];
 
-/// The best (margin, reach) over [`TUBE_MARGINS`]: `clear` is the largest distance in w
-/// from φ(c) that W's bounding disc may reach, `r = |φ(c)|`, and `ok(step, margin)` is
-/// the remainder condition (which only fails more as the step grows). A reach of
-/// `enough` is not searched beyond: the widest margin that reaches it is taken.
-fn longest_tube(clear: f64, r: f64, enough: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f64, f64)> {
+/// The best (margin, reach) over [`TUBE_MARGINS`] with a reach beyond `floor` (the
+/// reach of a tube already at hand; `None` if no margin passes it): `clear` is the
+/// largest distance in w from φ(c) that W's bounding disc may reach, `r = |φ(c)|`, and
+/// `ok(step, margin)` is the remainder condition (which only fails more as the step
+/// grows). A reach of `enough` is not searched beyond: the widest margin that reaches
+/// it is taken.
+fn longest_tube(clear: f64, r: f64, enough: f64, floor: f64, ok: impl Fn(f64, f64) -> bool) -> Option<(f64, f64)> {
     let mut best: Option<(f64, f64)> = None;
     for margin in TUBE_MARGINS {
         // The step at which W's farthest corner (-Δ - m, ±m), |w| ≤ corner + r from
@@ -295,7 +304,7 @@ fn longest_tube(clear: f64, r: f64, enough: f64, ok: impl Fn(f64, f64) -> bool) 
         let corner = clear - r;
         let cleared = (corner * corner - margin * margin).max(0.0).sqrt() - margin;
         // A margin that cannot reach past the best so far is not searched.
-        let best_reach = best.map_or(0.0, |b| b.1);
+        let best_reach = best.map_or(floor, |b| b.1);
         if !(cleared > best_reach) || !ok(best_reach, margin) {
             continue;
         }
@@ -306,7 +315,7 @@ fn longest_tube(clear: f64, r: f64, enough: f64, ok: impl Fn(f64, f64) -> bool) 
             }
             far
         } else {
-            let (mut lo, mut hi) = (0.0, far);
+            let (mut lo, mut hi) = (best_reach, far);
             for _ in 0..7 {
                 let mid = 0.5 * (lo + hi);
                 if ok(mid, margin) {
@@ -337,30 +346,36 @@ impl Tube {
     /// `enough` (at least `wanted`) is not searched beyond.
     ///
     /// `pair`, the start and the goal point when the nearest two are one of each, adds
-    /// the tube in `ln((ζ - b)/(ζ - a))` ([`Self::about_pair`]) to the choice.
+    /// the tube in `ln((ζ - b)/(ζ - a))` ([`Self::about_pair`]), and the longest of
+    /// the three is taken. The pair's tube is built first: it is the longest at most
+    /// knots of a waypoint leg, and the others then search only the margins that could
+    /// pass it.
     pub(crate) fn of(l: &Local, centre: C64, nearest: C64, pair: Option<(C64, C64)>, cap: f64, wanted: f64, enough: f64) -> Option<Tube> {
-        let plain = Self::plain(l, centre, nearest, cap, enough);
-        if plain.is_some_and(|t| t.reach >= wanted) {
-            return plain;
-        }
-        let longer = |x: Option<Tube>, y: Option<Tube>| match (x, y) {
-            (Some(a), Some(b)) => Some(if b.reach > a.reach { b } else { a }),
-            (a, b) => a.or(b),
-        };
-        let log = longer(plain, Self::about_nearest(l, centre, nearest, cap, enough));
-        match pair {
-            Some((start, goal)) if !log.is_some_and(|t| t.reach >= enough) => {
-                longer(log, Self::about_pair(l, centre, start, goal, cap, enough))
+        let reach = |t: Option<Tube>| t.map_or(0.0, |t| t.reach);
+        // Each search returns only a tube longer than the best so far.
+        let longer = |x: Option<Tube>, y: Option<Tube>| y.or(x);
+        let Some((start, goal)) = pair else {
+            let plain = Self::plain(l, centre, nearest, cap, enough, 0.0);
+            if reach(plain) >= wanted {
+                return plain;
             }
-            _ => log,
+            return longer(plain, Self::about_nearest(l, centre, nearest, cap, enough, reach(plain)));
+        };
+        let mut best = Self::about_pair(l, centre, start, goal, cap, enough, 0.0);
+        if reach(best) < enough {
+            best = longer(best, Self::about_nearest(l, centre, nearest, cap, enough, reach(best)));
         }
+        if reach(best) < enough {
+            best = longer(best, Self::plain(l, centre, nearest, cap, enough, reach(best)));
+        }
+        best
     }
 
     /// The tube in ζ. |φ'''| on W is bounded by `2/dist(p, W)³` for the nearest point p
     /// (its exact distance from the rectangle, which may pass it by) and by
     /// `2 Σ 1/(|q - c| - δ)³` for the others (all at least the second-nearest distance
     /// from c): W is long where φ is nearly linear along it.
-    fn plain(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
+    fn plain(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64, floor: f64) -> Option<Tube> {
         let (g1, g2, r, d2) = (abs(l.g1), abs(l.g2), abs(l.residual), l.d2);
         if !(g1 > 0.0 && g1.is_finite() && cap > 0.0) {
             return None;
@@ -380,7 +395,7 @@ impl Tube {
             let m3 = 2.0 / (to_nearest2 * to_nearest2.sqrt()) + 2.0 * l.s3_rest / (rest * rest * rest);
             0.5 * delta * delta * g2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin
         };
-        let (margin, reach) = longest_tube(SAFETY * d2.min(cap) * g1, r, enough, ok)?;
+        let (margin, reach) = longest_tube(SAFETY * d2.min(cap) * g1, r, enough, floor, ok)?;
         Some(Tube {
             coordinate: Coordinate::Plane,
             centre,
@@ -398,7 +413,7 @@ impl Tube {
     /// W must keep clear of the other points, and |Im(ξ - ξ_c)| < π on W makes ξ ↦ ζ
     /// one-to-one on it (W is long along the root's path, the real axis of w, and
     /// narrow across it: its bounding disc may be far wider than π).
-    fn about_nearest(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64) -> Option<Tube> {
+    fn about_nearest(l: &Local, centre: C64, nearest: C64, cap: f64, enough: f64, floor: f64) -> Option<Tube> {
         let q = centre - nearest;
         let q_abs = abs(q);
         let slope = q * l.g1;
@@ -443,7 +458,7 @@ impl Tube {
         // The bounding disc in ξ may reach ln(1 + min(d2, cap)/|q|) (there ζ reaches
         // the other points).
         let clear = (SAFETY * d2.min(cap) / q_abs).ln_1p() * s1;
-        let (margin, reach) = longest_tube(clear, r, enough, ok)?;
+        let (margin, reach) = longest_tube(clear, r, enough, floor, ok)?;
         Some(Tube {
             coordinate: Coordinate::Point(nearest),
             centre: q.ln(),
@@ -469,7 +484,7 @@ impl Tube {
     /// be as long in Re ξ as the remainder allows: a and b themselves are at
     /// Re ξ = ±∞. For a root going from its start point to a goal point next to it (a
     /// waypoint leg) the tube spans much of the move in one step.
-    pub(super) fn about_pair(l: &Local, centre: C64, start: C64, goal: C64, cap: f64, enough: f64) -> Option<Tube> {
+    pub(super) fn about_pair(l: &Local, centre: C64, start: C64, goal: C64, cap: f64, enough: f64, floor: f64) -> Option<Tube> {
         let (qa, qb) = (centre - start, centre - goal);
         let span = abs(goal - start);
         // dζ/dξ and d²ζ/dξ² at c.
@@ -544,7 +559,7 @@ impl Tube {
             in_strip && m3(kappa, spread).is_some_and(|m3| 0.5 * delta * delta * s2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin)
         };
         // Searched within PAIR_CLEAR of ξ_c (far longer than any step the tracker takes).
-        let (margin, reach) = longest_tube(PAIR_CLEAR * s1, r, enough, ok)?;
+        let (margin, reach) = longest_tube(PAIR_CLEAR * s1, r, enough, floor, ok)?;
         Some(Tube {
             coordinate: Coordinate::Pair { start, goal },
             centre: xi_c,

@@ -121,20 +121,30 @@ pub(crate) fn track_root(
     let offset_ln = start.residue.ln_abs() - ln_gamma;
     let offset_arg = start.residue.mantissa.arg() - gamma.arg() + PI;
     let mut path = RootPath::new(a_j, offset_ln, C64::from_polar(1.0, offset_arg));
-    // The nearest start or goal point at the last pass: the next pass's hint.
-    let hint = std::cell::Cell::new(2 * start.index);
+    // The nearest and the second-nearest start or goal point at the last pass: the
+    // next pass's hint is the one of them nearer its z. A wrong hint costs the pass
+    // again, and on a waypoint leg every root passes from its start point to its goal
+    // point, the nearest two for most of the way.
+    let hint = std::cell::Cell::new((2 * start.index, 2 * start.index));
+    let code_point = |code: usize| if code % 2 == 0 { problem.a[code / 2] } else { problem.b[code / 2] };
     let eval = |mu: f64, z: C64, passes: &mut usize| -> Option<(Local, C64)> {
         *passes += 1;
-        let found = match local(problem.ends, mu - ln_gamma, arg_kappa, z, hint.get()) {
+        let (nearest, second) = hint.get();
+        let guess = if (z - code_point(second)).norm_sqr() < (z - code_point(nearest)).norm_sqr() {
+            second
+        } else {
+            nearest
+        };
+        let found = match local(problem.ends, mu - ln_gamma, arg_kappa, z, guess) {
             Some(l) => Some((l, C64::new(0.0, 0.0))),
             None => {
                 // Exactly on a start or goal point: evaluate a hair away.
                 let nudge = C64::from_polar(1e-13 * (1.0 + z.norm()), 0.7);
-                local(problem.ends, mu - ln_gamma, arg_kappa, z + nudge, hint.get()).map(|l| (l, nudge))
+                local(problem.ends, mu - ln_gamma, arg_kappa, z + nudge, guess).map(|l| (l, nudge))
             }
         };
         if let Some((l, _)) = &found {
-            hint.set(l.code());
+            hint.set((l.code(), l.second.code()));
         }
         found
     };
@@ -856,8 +866,8 @@ mod tests {
             };
             // Up to 12 in μ (a leg's window is about ±12): further on the roots sit
             // closer to the goal points than the oracle resolves.
-            let Some(full) = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 12.0) else { return Ok(()) };
-            let half = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 0.5 * full.reach).expect("a shorter tube");
+            let Some(full) = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 12.0, 0.0) else { return Ok(()) };
+            let half = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 0.5 * full.reach, 0.0).expect("a shorter tube");
             for tube in [full, half] {
                 prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
                 let miscount = tube_miscount(&tube, &a, &b, gamma, mu, 16);
@@ -879,7 +889,7 @@ mod tests {
             let k = match l.nearest {
                 EndPoint::Start(k) | EndPoint::Goal(k) => k,
             };
-            let pair = Tube::about_pair(&l, root, a[k], b[k], f64::INFINITY, f64::INFINITY).expect("a pair tube");
+            let pair = Tube::about_pair(&l, root, a[k], b[k], f64::INFINITY, f64::INFINITY, 0.0).expect("a pair tube");
             let nearest = if matches!(l.nearest, EndPoint::Start(_)) { a[k] } else { b[k] };
             let single = Tube::of(&l, root, nearest, None, f64::INFINITY, f64::INFINITY, f64::INFINITY).map_or(0.0, |t| t.reach);
             assert!(pair.reach > 3.0 * single, "root {j}: pair {} against {single}", pair.reach);
