@@ -844,7 +844,8 @@ mod tests {
         /// nearest two (every start point with its goal a short move away, as on a
         /// waypoint leg) holds exactly one root at every μ of its reach (up to 12; all roots by the
         /// independent solver at 17 values of μ), and the root it was built about at
-        /// the start; so does one not searched beyond half its reach.
+        /// the start; so does one not searched beyond half its reach, and the tube
+        /// chosen among it and the others, which reaches at least as far as each.
         #[test]
         fn pair_tubes_hold_exactly_one_root_along_the_step(
             a in (3usize..8).prop_flat_map(points),
@@ -868,7 +869,18 @@ mod tests {
             // closer to the goal points than the oracle resolves.
             let Some(full) = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 12.0, 0.0) else { return Ok(()) };
             let half = Tube::about_pair(&l, centre, start, goal, f64::INFINITY, 0.5 * full.reach, 0.0).expect("a shorter tube");
-            for tube in [full, half] {
+            // The choice with the pair: the pair's tube first, then the others only where
+            // they could pass it; the longest of the three, to within the bisection's
+            // last interval (at most 12/2⁷: each search bisects up to its own `enough`).
+            let nearest = match l.nearest {
+                EndPoint::Start(k) => a[k],
+                EndPoint::Goal(k) => b[k],
+            };
+            let chosen = Tube::of(&l, centre, nearest, Some((start, goal)), f64::INFINITY, f64::INFINITY, 12.0).expect("the pair's tube at least");
+            let alone = Tube::of(&l, centre, nearest, None, f64::INFINITY, f64::INFINITY, 12.0).map_or(0.0, |t| t.reach);
+            prop_assert!(chosen.reach >= full.reach, "chosen {} against the pair's {}", chosen.reach, full.reach);
+            prop_assert!(chosen.reach >= alone - 12.0 / 128.0, "chosen {} against {} without the pair", chosen.reach, alone);
+            for tube in [full, half, chosen] {
                 prop_assert!(tube.holds(root, tube.reach, 0.0), "the tube misses its own root");
                 let miscount = tube_miscount(&tube, &a, &b, gamma, mu, 16);
                 prop_assert!(miscount.is_none(), "(τ, roots) {:?} of reach {}", miscount, tube.reach);
