@@ -526,37 +526,42 @@ impl Tube {
             if !(spread < SAFETY * cap && rest > 0.0) {
                 return None;
             }
-            let b2 = s2_others / (rest * rest);
-            let b3 = 2.0 * s3_others / (rest * rest * rest);
+            let inv_rest = 1.0 / rest;
+            let b2 = s2_others * inv_rest * inv_rest;
+            let b3 = 2.0 * s3_others * inv_rest * inv_rest * inv_rest;
             // |ψ'(ζ) - ψ'(c)| ≤ Σ |ζ - c| / (|ζ - p| |c - p|), with |ζ - p| ≥ rest |c - p|.
-            let b1 = psi1 + spread * s2_others / rest;
+            let b1 = psi1 + spread * s2_others * inv_rest;
             let d1 = span * kappa;
             Some(b3 * d1 * d1 * d1 + 3.0 * b2 * d1 * (std::f64::consts::SQRT_2 * d1) + b1 * 2.0 * d1 * (1.0 + kappa))
         };
         let turn = slope.inv();
+        // ξ at w = x + iy of W is base + x turn + y i turn: the corners (-Δ - m, ±m) and
+        // (m, ±m) span Re ξ and Im ξ by |m Im turn| and |m Re turn| about the ends of
+        // the centre line.
+        let base = xi_c - l.residual * turn;
         let ok = |step: f64, margin: f64| {
             if !(r < margin) {
                 return false;
             }
-            let corners = [
-                C64::new(-step - margin, margin),
-                C64::new(-step - margin, -margin),
-                C64::new(margin, margin),
-                C64::new(margin, -margin),
-            ];
-            let xi = corners.map(|w| xi_c + (w - l.residual) * turn);
-            let in_strip = xi.iter().all(|x| (x.im - PI).abs() < SAFETY * 0.5 * PI);
-            let (lo, hi) = xi
+            let (back, ahead) = (base + turn * (-step - margin), base + turn * margin);
+            let (across_re, across_im) = (margin * turn.im.abs(), margin * turn.re.abs());
+            let in_strip = [back.im, ahead.im]
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x.re), hi.max(x.re)));
-            if !(lo <= hi) {
+                .all(|&im| (im - PI).abs() + across_im < SAFETY * 0.5 * PI);
+            let (lo, hi) = (back.re.min(ahead.re) - across_re, back.re.max(ahead.re) + across_re);
+            if !(in_strip && lo <= hi) {
                 return false;
             }
-            let kappa = 0.5 / 0.0f64.clamp(lo, hi).cosh();
+            // κ = 1/(2 cosh x) is largest where W's x comes closest to 0.
+            let kappa = if lo <= 0.0 && hi >= 0.0 {
+                0.5
+            } else {
+                0.5 / lo.abs().min(hi.abs()).cosh()
+            };
             let delta = (corner(step, margin) + r) / s1;
             // |ζ(ξ) - c| ≤ |ξ - ξ_c| sup |dζ/dξ| along the segment, which W holds.
             let spread = lens.min(delta * span * kappa);
-            in_strip && m3(kappa, spread).is_some_and(|m3| 0.5 * delta * delta * s2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin)
+            m3(kappa, spread).is_some_and(|m3| 0.5 * delta * delta * s2 + delta * delta * delta * m3 / 6.0 < SAFETY * margin)
         };
         // Searched within PAIR_CLEAR of ξ_c (far longer than any step the tracker takes).
         let (margin, reach) = longest_tube(PAIR_CLEAR * s1, r, enough, floor, ok)?;
