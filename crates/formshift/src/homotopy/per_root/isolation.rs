@@ -480,7 +480,8 @@ impl Tube {
     /// `Φ''' = ψ''' ζ_ξ³ + 3 ψ'' ζ_ξ ζ_ξξ + ψ' ζ_ξξξ` is bounded on W through the other
     /// points' sums (the nearest two's terms taken out, every other point at least
     /// `(s4_rest - 1/d2⁴)^{-1/4}` from c, as one term is at most the sum; ζ on W
-    /// within the lens and within |ξ - ξ_c| Lκ of c), and W may
+    /// within the lens and within |ξ - ξ_c| Lκ of c; ψ' and ψ'' also through their
+    /// values at c and |ψ'''|, where that is smaller), and W may
     /// be as long in Re ξ as the remainder allows: a and b themselves are at
     /// Re ξ = ±∞. For a root going from its start point to a goal point next to it (a
     /// waypoint leg) the tube spans much of the move in one step.
@@ -517,8 +518,12 @@ impl Tube {
         let d3 = d2.max(beyond(s4_others, 4.0).max(beyond(s2_others, 2.0)));
         // ζ on the lens is within this of c.
         let lens = abs(qa).min(abs(qb)) + span;
-        // ψ'(c) is φ'(c) less the two points' terms 1/(c - b) - 1/(c - a).
+        // ψ'(c) is φ'(c) less the two points' terms 1/(c - b) - 1/(c - a), and ψ''(c)
+        // is φ''(c) less 1/(c - a)² - 1/(c - b)²; each with a rounding allowance (the
+        // two points' terms may dwarf what is left).
+        let all_squares = l.s2_rest + 1.0 / (l.d1 * l.d1);
         let psi1 = abs(l.g1 - qb.inv() + qa.inv());
+        let psi2 = abs(l.g2 - qa.inv() * qa.inv() + qb.inv() * qb.inv()) + 1e-10 * all_squares;
         // The bound on |Φ'''| over W, with κ where W's x comes closest to 0 (at most 1/2)
         // and ζ on W within `spread` of c; `None` if W may reach another point.
         let m3 = |kappa: f64, spread: f64| {
@@ -527,10 +532,13 @@ impl Tube {
                 return None;
             }
             let inv_rest = 1.0 / rest;
-            let b2 = s2_others * inv_rest * inv_rest;
+            // |ψ'''| ≤ 2 Σ 1/|ζ - p|³, with |ζ - p| ≥ rest |c - p|.
             let b3 = 2.0 * s3_others * inv_rest * inv_rest * inv_rest;
-            // |ψ'(ζ) - ψ'(c)| ≤ Σ |ζ - c| / (|ζ - p| |c - p|), with |ζ - p| ≥ rest |c - p|.
-            let b1 = psi1 + spread * s2_others * inv_rest;
+            // |ψ''| term by term, or from ψ''(c) and |ψ'''| (the other points' terms
+            // cancel in part: a row of points on one side of c nearly sums to zero).
+            let b2 = (s2_others * inv_rest * inv_rest).min(psi2 + spread * b3);
+            // |ψ'(ζ) - ψ'(c)| ≤ Σ |ζ - c| / (|ζ - p| |c - p|), or to second order.
+            let b1 = (psi1 + spread * s2_others * inv_rest).min(psi1 + spread * psi2 + 0.5 * spread * spread * b3);
             let d1 = span * kappa;
             Some(b3 * d1 * d1 * d1 + 3.0 * b2 * d1 * (std::f64::consts::SQRT_2 * d1) + b1 * 2.0 * d1 * (1.0 + kappa))
         };

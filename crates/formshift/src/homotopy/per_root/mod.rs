@@ -908,6 +908,40 @@ mod tests {
         }
     }
 
+    /// A waypoint leg onto a dense ring: every agent moves 0.7 of the ring's spacing
+    /// along it, so the neighbours on the ring bound the tube about the pair (where
+    /// their terms in ψ' and ψ'' nearly cancel, through ψ's values at the centre).
+    /// Each tube, at several points of each root's move, holds exactly one root all
+    /// along its reach (all roots by the independent solver at 17 values of μ).
+    #[test]
+    fn pair_tubes_along_a_dense_ring_hold_exactly_one_root() {
+        let n = 40;
+        let a: Vec<C64> = (0..n).map(|k| C64::from_polar(0.9, TAU * k as f64 / n as f64)).collect();
+        let b: Vec<C64> = (0..n).map(|k| C64::from_polar(0.9, TAU * (k as f64 + 0.7) / n as f64)).collect();
+        let gamma = C64::new(1.0, 0.0);
+        let ends = Endpoints::new(&a, &b);
+        let mut checked = 0;
+        for mu in [-2.0, -0.5, 0.0, 0.5, 2.0] {
+            for (i, &root) in all_roots(&a, &b, gamma, f64::exp(mu)).iter().enumerate().step_by(7) {
+                let l = local(&ends, mu, PI, root, 0).expect("off the points");
+                let (start, goal) = match (l.nearest, l.second) {
+                    (EndPoint::Start(j), EndPoint::Goal(k)) | (EndPoint::Goal(k), EndPoint::Start(j)) => (a[j], b[k]),
+                    _ => continue,
+                };
+                let tube = Tube::about_pair(&l, root, start, goal, f64::INFINITY, 12.0, 0.0).expect("a pair tube");
+                assert!(tube.holds(root, tube.reach, 0.0), "μ = {mu}, root {i}: the tube misses its root");
+                let miscount = tube_miscount(&tube, &a, &b, gamma, mu, 16);
+                assert!(
+                    miscount.is_none(),
+                    "μ = {mu}, root {i}: (τ, roots) {miscount:?} of reach {}",
+                    tube.reach
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 20, "only {checked} tubes about a pair");
+    }
+
     /// Well-spaced points: a root that has just left its start point gets a tube in
     /// ln(ζ - p) of more than π in μ (the bound of its bounding disc), so that the
     /// tracker crosses the start point's exponential stretch in a few steps.
