@@ -333,6 +333,19 @@ fn longest_tube(clear: f64, r: f64, enough: f64, floor: f64, ok: impl Fn(f64, f6
     best
 }
 
+/// The bound κ of a tube about a pair, `|ζ_ξ| ≤ Lκ` (see [`Tube::about_pair`]), for
+/// ξ with Re ξ in `[lo, hi]` and `|Im ξ - π| ≤ width ≤ π/2`: `1/(2 (cosh x + cos w))`
+/// is largest where x comes closest to 0 and w is widest (cos w ≥ 1 - w²/2, and
+/// cos w ≥ 0 on the strip).
+pub(super) fn pair_kappa(lo: f64, hi: f64, width: f64) -> f64 {
+    let cosh_x = if lo <= 0.0 && hi >= 0.0 {
+        1.0
+    } else {
+        lo.abs().min(hi.abs()).cosh()
+    };
+    0.5 / (cosh_x + (1.0 - 0.5 * width * width).max(0.0))
+}
+
 /// Distance in w from φ(c) to the farthest corner of W for a step Δ.
 fn corner(step: f64, margin: f64) -> f64 {
     ((step + margin) * (step + margin) + margin * margin).sqrt()
@@ -471,11 +484,13 @@ impl Tube {
     }
 
     /// The tube in ξ = ln((ζ - b)/(ζ - a)) for a start point a and a goal point b, the
-    /// nearest two: φ = ξ + ψ(ζ) with ψ the other points' terms, and
-    /// `ζ(ξ) = (b - a e^ξ)/(1 - e^ξ)`, `dζ/dξ = (ζ - a)(ζ - b)/(b - a)`. On
-    /// |Im ξ - π| ≤ π/2, where `|1 - e^ξ|² ≥ 1 + e^{2x}` (x = Re ξ), ζ lies within
-    /// L = |b - a| of both points and, with `κ = 1/(2 cosh x)`, the first three
-    /// derivatives of ζ are at most Lκ, √2 Lκ and 2Lκ(1 + κ): small next to either
+    /// nearest two: φ = ξ + ψ(ζ) with ψ the other points' terms, and, with u = e^ξ,
+    /// `ζ(ξ) = (b - a u)/(1 - u)`, `ζ_ξ = (b - a) u/(1 - u)²`,
+    /// `ζ_ξξ = ζ_ξ (1 + u)/(1 - u)` and `ζ_ξξξ = ζ_ξ ((1 + u)² + 2u)/(1 - u)²`. On
+    /// |Im ξ - π| ≤ w ≤ π/2, Re u ≤ 0, so |1 + u| ≤ |1 - u|, |1 - u| ≥ 1 and
+    /// `|1 - u|² ≥ 1 + 2 e^x cos w + e^{2x}` (x = Re ξ): ζ lies within L = |b - a| of
+    /// both points and, with `κ = |u|/|1 - u|² ≤ 1/(2 (cosh x + cos w))`, the first three
+    /// derivatives of ζ are at most Lκ, Lκ and Lκ(1 + 2κ): small next to either
     /// point (|x| large); the strip holds no pole of ζ and ξ ↦ ζ is one to one on it. So
     /// `Φ''' = ψ''' ζ_ξ³ + 3 ψ'' ζ_ξ ζ_ξξ + ψ' ζ_ξξξ` is bounded on W through the other
     /// points' sums (the nearest two's terms taken out, every other point at least
@@ -524,8 +539,8 @@ impl Tube {
         let all_squares = l.s2_rest + 1.0 / (l.d1 * l.d1);
         let psi1 = abs(l.g1 - qb.inv() + qa.inv());
         let psi2 = abs(l.g2 - qa.inv() * qa.inv() + qb.inv() * qb.inv()) + 1e-10 * all_squares;
-        // The bound on |Φ'''| over W, with κ where W's x comes closest to 0 (at most 1/2)
-        // and ζ on W within `spread` of c; `None` if W may reach another point.
+        // The bound on |Φ'''| over W, with κ bounding |ζ_ξ|/L on W (at most 1/2) and ζ
+        // on W within `spread` of c; `None` if W may reach another point.
         let m3 = |kappa: f64, spread: f64| {
             let rest = 1.0 - spread / d3;
             if !(spread < SAFETY * cap && rest > 0.0) {
@@ -539,8 +554,9 @@ impl Tube {
             let b2 = (s2_others * inv_rest * inv_rest).min(psi2 + spread * b3);
             // |ψ'(ζ) - ψ'(c)| ≤ Σ |ζ - c| / (|ζ - p| |c - p|), or to second order.
             let b1 = (psi1 + spread * s2_others * inv_rest).min(psi1 + spread * psi2 + 0.5 * spread * spread * b3);
+            // |ζ_ξ| and |ζ_ξξ| are at most Lκ, |ζ_ξξξ| at most Lκ(1 + 2κ).
             let d1 = span * kappa;
-            Some(b3 * d1 * d1 * d1 + 3.0 * b2 * d1 * (std::f64::consts::SQRT_2 * d1) + b1 * 2.0 * d1 * (1.0 + kappa))
+            Some(b3 * d1 * d1 * d1 + 3.0 * b2 * d1 * d1 + b1 * d1 * (1.0 + 2.0 * kappa))
         };
         let turn = slope.inv();
         // ξ at w = x + iy of W is base + x turn + y i turn: the corners (-Δ - m, ±m) and
@@ -553,19 +569,13 @@ impl Tube {
             }
             let (back, ahead) = (base + turn * (-step - margin), base + turn * margin);
             let (across_re, across_im) = (margin * turn.im.abs(), margin * turn.re.abs());
-            let in_strip = [back.im, ahead.im]
-                .iter()
-                .all(|&im| (im - PI).abs() + across_im < SAFETY * 0.5 * PI);
+            // W's widest departure from Im ξ = π.
+            let width = (back.im - PI).abs().max((ahead.im - PI).abs()) + across_im;
             let (lo, hi) = (back.re.min(ahead.re) - across_re, back.re.max(ahead.re) + across_re);
-            if !(in_strip && lo <= hi) {
+            if !(width < SAFETY * 0.5 * PI && lo <= hi) {
                 return false;
             }
-            // κ = 1/(2 cosh x) is largest where W's x comes closest to 0.
-            let kappa = if lo <= 0.0 && hi >= 0.0 {
-                0.5
-            } else {
-                0.5 / lo.abs().min(hi.abs()).cosh()
-            };
+            let kappa = pair_kappa(lo, hi, width);
             let delta = (corner(step, margin) + r) / s1;
             // |ζ(ξ) - c| ≤ |ξ - ξ_c| sup |dζ/dξ| along the segment, which W holds.
             let spread = lens.min(delta * span * kappa);

@@ -38,6 +38,8 @@ use super::problem::{
     abs, agent_goals, assign_goals, mu_window, s_of_mu, Prepared, Reduced, RootTrackingOptions, TrackFailure, END_FRACTION,
 };
 use super::tracked::{hermite, knot_separation, quintic, EndExpansion, RootPath, TrackStats, Tracked, TrackedRoots};
+#[cfg(test)]
+use isolation::pair_kappa;
 pub(crate) use isolation::{isolating_radius, local, EndPoint, Local, Tube, SAFETY};
 use num_complex::Complex64 as C64;
 use rayon::prelude::*;
@@ -905,6 +907,41 @@ mod tests {
             let nearest = if matches!(l.nearest, EndPoint::Start(_)) { a[k] } else { b[k] };
             let single = Tube::of(&l, root, nearest, None, f64::INFINITY, f64::INFINITY, f64::INFINITY).map_or(0.0, |t| t.reach);
             assert!(pair.reach > 3.0 * single, "root {j}: pair {} against {single}", pair.reach);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        /// The bounds of the pair coordinate's map ζ(ξ) = (b - a e^ξ)/(1 - e^ξ) on the
+        /// strip: |ζ_ξ| and |ζ_ξξ| at most Lκ and |ζ_ξξξ| at most Lκ(1 + 2κ), with κ
+        /// from [`pair_kappa`] for ranges of Re ξ and |Im ξ - π| that hold the point;
+        /// the derivatives by central finite differences of the closed form.
+        #[test]
+        fn pair_coordinate_derivatives_are_within_their_bounds(
+            a in (-1.0..1.0f64, -1.0..1.0f64),
+            move_by in (-0.5..0.5f64, -0.5..0.5f64),
+            x in -4.0..4.0f64,
+            (width, y) in (0.0..1.5f64).prop_flat_map(|w| (Just(w), -w..=w)),
+            below in 0.0..2.0f64,
+            above in 0.0..2.0f64,
+        ) {
+            let a = C64::new(a.0, a.1);
+            let b = a + C64::new(move_by.0, move_by.1) + C64::new(1e-3, 0.0);
+            let zeta = |xi: C64| (b - a * xi.exp()) / (1.0 - xi.exp());
+            let xi = C64::new(x, PI + y);
+            let h = 1e-3;
+            let at = |k: f64| zeta(xi + C64::new(k * h, 0.0));
+            let d1 = (at(1.0) - at(-1.0)) / (2.0 * h);
+            let d2 = (at(1.0) - 2.0 * at(0.0) + at(-1.0)) / (h * h);
+            let d3 = (at(2.0) - 2.0 * at(1.0) + 2.0 * at(-1.0) - at(-2.0)) / (2.0 * h * h * h);
+            let span = (b - a).norm();
+            let kappa = pair_kappa(x - below, x + above, width);
+            let bounds = [span * kappa, span * kappa, span * kappa * (1.0 + 2.0 * kappa)];
+            // The differences' own error is O(h²) of the next derivatives.
+            for (k, (d, bound)) in [d1, d2, d3].iter().zip(bounds).enumerate() {
+                prop_assert!(d.norm() <= bound * (1.0 + 1e-3), "derivative {}: {} above {}", k + 1, d.norm(), bound);
+            }
         }
     }
 
