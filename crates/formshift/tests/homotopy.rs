@@ -448,9 +448,9 @@ proptest! {
                 let g = report.goal.expect("goal checked");
                 let diameter = scale * 4.0;
                 prop_assert!(g.max_error <= 1e-9 * diameter, "on the goal set: {}", g.max_error);
-                // The reported length is the path's in σ (joint tracking) or that of the
-                // roots' own cubic pieces (per root), which differ by at most a few 1e-5
-                // from it; both without the translation.
+                // The reported length is the path's in σ, without the translation (per
+                // root too: the candidates' own figures, from the roots' cubic pieces,
+                // are replaced for the chosen one).
                 let mut deformation = planned.path.clone();
                 if let Some(t) = planned.shared.translation {
                     let back = GroupTranslation { from: t.from.map(|x| -x), to: t.to.map(|x| -x) };
@@ -458,7 +458,7 @@ proptest! {
                 }
                 let length = deformation.total_arc_length();
                 prop_assert!(
-                    (planned.chosen.length - length).abs() <= 2e-4 * length,
+                    (planned.chosen.length - length).abs() <= 1e-9 * length,
                     "reported length {} against the path's {}", planned.chosen.length, length
                 );
             }

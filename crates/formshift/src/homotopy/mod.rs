@@ -586,6 +586,15 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
         mu_knots,
         speed_factors,
     } = built;
+    // Tracked per root, a candidate's length is that of its roots' own cubic pieces
+    // (the search builds no path in σ); the chosen one reports its path's own.
+    let (mut chosen, mut candidates) = (chosen, candidates);
+    if tracked.length.is_some() {
+        chosen.length = path.total_arc_length();
+        for c in candidates.iter_mut().filter(|c| c.angle == chosen.angle) {
+            c.length = chosen.length;
+        }
+    }
     let (goal_of, stats) = (tracked.goal_of, tracked.stats);
     Ok(HomotopyPlan {
         shared: SharedPlan {
