@@ -57,11 +57,6 @@ impl EndPoint {
 }
 
 impl Local {
-    /// The nearest point's code for [`root_pass`]: 2k for a_k, 2k + 1 for b_k.
-    pub fn code(&self) -> usize {
-        self.nearest.code()
-    }
-
     /// Halley's correction at z (cubic convergence: the pass gives φ'' anyway, and
     /// from a predictor error of a tenth of the gap two passes reach 1e-12 where
     /// Newton's method needs four). It is applied to φ itself away from the start and
@@ -364,22 +359,22 @@ impl Tube {
     /// knots of a waypoint leg, and the others then search only the margins that could
     /// pass it.
     pub(crate) fn of(l: &Local, centre: C64, nearest: C64, pair: Option<(C64, C64)>, cap: f64, wanted: f64, enough: f64) -> Option<Tube> {
+        // Each search after the first returns only a tube longer than the best so far
+        // (its floor), so `or` keeps the longest.
         let reach = |t: Option<Tube>| t.map_or(0.0, |t| t.reach);
-        // Each search returns only a tube longer than the best so far.
-        let longer = |x: Option<Tube>, y: Option<Tube>| y.or(x);
         let Some((start, goal)) = pair else {
             let plain = Self::plain(l, centre, nearest, cap, enough, 0.0);
             if reach(plain) >= wanted {
                 return plain;
             }
-            return longer(plain, Self::about_nearest(l, centre, nearest, cap, enough, reach(plain)));
+            return Self::about_nearest(l, centre, nearest, cap, enough, reach(plain)).or(plain);
         };
         let mut best = Self::about_pair(l, centre, start, goal, cap, enough, 0.0);
         if reach(best) < enough {
-            best = longer(best, Self::about_nearest(l, centre, nearest, cap, enough, reach(best)));
+            best = Self::about_nearest(l, centre, nearest, cap, enough, reach(best)).or(best);
         }
         if reach(best) < enough {
-            best = longer(best, Self::plain(l, centre, nearest, cap, enough, reach(best)));
+            best = Self::plain(l, centre, nearest, cap, enough, reach(best)).or(best);
         }
         best
     }
@@ -537,8 +532,9 @@ impl Tube {
         // is φ''(c) less 1/(c - a)² - 1/(c - b)²; each with a rounding allowance (the
         // two points' terms may dwarf what is left).
         let all_squares = l.s2_rest + 1.0 / (l.d1 * l.d1);
-        let psi1 = abs(l.g1 - qb.inv() + qa.inv());
-        let psi2 = abs(l.g2 - qa.inv() * qa.inv() + qb.inv() * qb.inv()) + 1e-10 * all_squares;
+        let (ia, ib) = (qa.inv(), qb.inv());
+        let psi1 = abs(l.g1 - ib + ia);
+        let psi2 = abs(l.g2 - ia * ia + ib * ib) + 1e-10 * all_squares;
         // The bound on |Φ'''| over W, with κ bounding |ζ_ξ|/L on W (at most 1/2) and ζ
         // on W within `spread` of c; `None` if W may reach another point.
         let m3 = |kappa: f64, spread: f64| {

@@ -127,16 +127,20 @@ pub(crate) fn track_root(
     // next pass's hint is the one of them nearer its z. A wrong hint costs the pass
     // again, and on a waypoint leg every root passes from its start point to its goal
     // point, the nearest two for most of the way.
-    let hint = std::cell::Cell::new((2 * start.index, 2 * start.index));
-    let code_point = |code: usize| if code % 2 == 0 { problem.a[code / 2] } else { problem.b[code / 2] };
+    let hint = std::cell::Cell::new((EndPoint::Start(start.index), EndPoint::Start(start.index)));
+    let point = |p: EndPoint| match p {
+        EndPoint::Start(k) => problem.a[k],
+        EndPoint::Goal(k) => problem.b[k],
+    };
     let eval = |mu: f64, z: C64, passes: &mut usize| -> Option<(Local, C64)> {
         *passes += 1;
         let (nearest, second) = hint.get();
-        let guess = if (z - code_point(second)).norm_sqr() < (z - code_point(nearest)).norm_sqr() {
+        let guess = if (z - point(second)).norm_sqr() < (z - point(nearest)).norm_sqr() {
             second
         } else {
             nearest
-        };
+        }
+        .code();
         let found = match local(problem.ends, mu - ln_gamma, arg_kappa, z, guess) {
             Some(l) => Some((l, C64::new(0.0, 0.0))),
             None => {
@@ -146,7 +150,7 @@ pub(crate) fn track_root(
             }
         };
         if let Some((l, _)) = &found {
-            hint.set((l.code(), l.second.code()));
+            hint.set((l.nearest, l.second));
         }
         found
     };
@@ -158,10 +162,6 @@ pub(crate) fn track_root(
                 .map(|&f| (f - z).norm_sqr())
                 .fold(f64::INFINITY, f64::min)
                 .sqrt()
-    };
-    let point = |p: EndPoint| match p {
-        EndPoint::Start(k) => problem.a[k],
-        EndPoint::Goal(k) => problem.b[k],
     };
     // Newton's method at μ from z; the last pass's data certify the result.
     let correct = |mu: f64, mut z: C64, passes: &mut usize, first_limit: f64| -> Result<Knot, Refusal> {
