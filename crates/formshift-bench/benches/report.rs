@@ -29,7 +29,7 @@ fn row<'a>(t: &'a Comparison, method: &str) -> Option<&'a Figures> {
 /// One case's rows: every method beside the straight-line plan.
 fn print_rows(name: &str, n: usize, t: &Comparison) {
     let lines = row(t, "lines").cloned();
-    for method in ["lines", "homotopy γ", "homotopy waypoints", "homotopy potential"] {
+    for method in ["lines", "homotopy γ", "homotopy waypoints", "homotopy potential", "homotopy auto"] {
         let Some(f) = row(t, method) else {
             let reason = t
                 .rows

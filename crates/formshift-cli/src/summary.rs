@@ -27,12 +27,16 @@ pub(crate) fn print_families(families: &[formshift::pipeline::FamilyFigures], li
         match &f.failure {
             Some(reason) => println!("    {:<10} failed: {reason}", f.family),
             None => println!(
-                "    {:<10} separation {}{}, {speed} {}, length {:.4}{}",
+                "    {:<10} separation {}{}, {speed} {}, length {:.4}{}{}",
                 f.family,
                 separation_text(f.separation),
                 if f.safe { "" } else { " (not safe for the radius)" },
                 f.speed_figure.map_or("n/a".into(), |v| format!("{v:.4}")),
                 f.length.unwrap_or(f64::NAN),
+                f.stopped_early.as_ref().map_or(String::new(), |s| format!(
+                    " ({} of {} angles stopped early: an agent path over {:.4} cannot win)",
+                    s.stopped, s.tried, s.length
+                )),
                 if f.chosen { "  ← chosen" } else { "" }
             ),
         }

@@ -152,6 +152,23 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
             "the potential-field flow (Sec. III.B.5) as straight homotopies".into(),
             planned(&potential),
         ));
+        // The default, as a user's scenario runs it: every family, chosen for the
+        // radius and under the limits (so its planning time is the default's).
+        let mut auto = homotopy_scenario(start, goal, &law, PathFamily::Auto, world);
+        let limit_settings = limits.map(|limits| LimitSettings {
+            limits,
+            duration: given_duration,
+        });
+        match &mut auto {
+            AnyScenario::Homotopy(h) => (h.radius, h.limits) = (radius, limit_settings),
+            AnyScenario::Homotopy3(h) => (h.radius, h.limits) = (radius, limit_settings),
+            _ => {}
+        }
+        runs.push((
+            "homotopy auto".into(),
+            "the default: each family planned, the safe and faster one taken".into(),
+            planned(&auto),
+        ));
     }
     // The continuum method needs labelled goals: give it the assignment's order.
     let ordered: Option<Vec<Point<D>>> = match &runs[0].2 {
@@ -457,6 +474,7 @@ mod tests {
         assert_eq!(table.rows[0].method, "lines");
         assert_eq!(table.rows[1].method, "homotopy γ");
         assert_eq!(table.rows[2].method, "homotopy waypoints");
+        assert_eq!(table.rows[4].method, "homotopy auto");
         let lines = table.rows[0].figures.as_ref().expect("lines plan");
         // Without a duration the common one is the straight-line plan's fastest.
         assert_eq!(Some(table.duration), lines.fastest_duration);

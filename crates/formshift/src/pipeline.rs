@@ -127,6 +127,20 @@ pub struct FamilyFigures {
     pub failure: Option<String>,
     /// Whether it was chosen.
     pub chosen: bool,
+    /// The γ family's candidates stopped early as too long to win, if any were.
+    pub stopped_early: Option<StoppedEarly>,
+}
+
+/// The γ candidates of `path = "auto"` that stopped early: each had an agent path
+/// longer than `length`, which cannot beat the waypoint plan's speed figure.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StoppedEarly {
+    /// The agent path length (world units) beyond which a candidate stopped.
+    pub length: f64,
+    /// How many candidates stopped.
+    pub stopped: usize,
+    /// How many were tried.
+    pub tried: usize,
 }
 
 /// The planner's exact closest approach against the verifier's certified bracket.
@@ -501,10 +515,84 @@ fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progres
     };
     choose_family_with(
         &choice,
-        |path| homotopy::plan(&scenario.start, &scenario.goal, &HomotopyOptions { path, ..options.clone() }),
-        |p: &HomotopyPlan| (&p.path, p.chosen.separation.unwrap_or(0.0), p.chosen.length),
+        |path, outpace_length| {
+            homotopy::plan(
+                &scenario.start,
+                &scenario.goal,
+                &HomotopyOptions {
+                    path,
+                    outpace_length,
+                    ..options.clone()
+                },
+            )
+        },
+        |p: &HomotopyPlan| {
+            let stopped = p
+                .candidates
+                .iter()
+                .filter(|c| c.failure.as_deref().is_some_and(is_outpaced))
+                .count();
+            (
+                &p.path,
+                p.chosen.separation.unwrap_or(0.0),
+                p.chosen.length,
+                (stopped, p.candidates.len()),
+            )
+        },
         progress,
     )
+}
+
+/// Whether a candidate's failure is a stop as too long to win.
+fn is_outpaced(failure: &str) -> bool {
+    failure.starts_with("outpaced")
+}
+
+/// How much slower than the best other family a family must certainly be before it is
+/// dropped: the choice's tie (1%), with room for the gap between a root's chords and
+/// its agent's path in σ (far below this).
+const OUTPACE_MARGIN: f64 = 1.05;
+
+/// The agent path length beyond which a plan cannot beat a safe plan whose speed figure
+/// is `figure` (the choice's [`FamilyChoice`] figure: duration under the limits, else
+/// peak acceleration under the law), by more than the choice's 1% tie: `None` where no
+/// such length exists (a law that leaves or reaches s = 1 at speed bounds no
+/// acceleration by length).
+///
+/// One agent's speed v(t) is Lipschitz with constant its peak acceleration A (|d|ẋ|/dt|
+/// ≤ |ẍ|), so from rest to rest over T it covers at most A T²/4 (A T²/2 when only the
+/// start is at rest): a path of length L needs A ≥ 4L/T². Under limits on speed v and
+/// acceleration a, from rest to rest, it needs at least L/v + v/a (L ≥ v²/a) or
+/// 2√(L/a). Any law shared by the group is such a law for each agent.
+fn outpace_length(choice: &FamilyChoice, figure: f64) -> Option<f64> {
+    if !(figure.is_finite() && figure > 0.0) {
+        return None;
+    }
+    let bar = 1.01 * figure;
+    let length = match choice.limits {
+        Some(settings) => {
+            let (v, a) = (settings.limits.max_speed, settings.limits.max_accel);
+            match (v.is_finite(), a.is_finite()) {
+                // The shortest time over L: L/v + v/a once the top speed is reached.
+                (true, true) if bar >= 2.0 * v / a => v * (bar - v / a),
+                (_, true) => 0.25 * a * bar * bar,
+                (true, false) => v * bar,
+                (false, false) => return None,
+            }
+        }
+        None => {
+            let law = choice.time_law;
+            let t = law.duration();
+            let at_rest = [law.rate(0.0) == 0.0, law.rate(t) == 0.0];
+            let per_square = match at_rest {
+                [true, true] => 4.0,
+                [true, false] | [false, true] => 2.0,
+                [false, false] => return None,
+            };
+            bar * t * t / per_square
+        }
+    };
+    Some(OUTPACE_MARGIN * length)
 }
 
 /// What [`choose_family_with`] judges the families by.
@@ -517,28 +605,42 @@ struct FamilyChoice<'a> {
 
 /// The choice of `path = "auto"` for plans of any kind: `plan_one` plans a family,
 /// `measure` gives a plan's group path, certified separation and length.
+///
+/// The γ family is planned last: once the waypoint plan is safe, a γ candidate stops
+/// as soon as one of its agents' paths is long enough that its speed figure must lose
+/// to the waypoints' by more than the tie ([`outpace_length`]); it could not be chosen.
+/// `plan_one` takes that length (`None`: track every candidate to the end).
 fn choose_family_with<T, const D: usize>(
     choice: &FamilyChoice,
-    plan_one: impl Fn(PathFamily) -> Result<T, HomotopyError>,
-    measure: impl Fn(&T) -> (&HermitePath<D>, f64, f64),
+    plan_one: impl Fn(PathFamily, Option<f64>) -> Result<T, HomotopyError>,
+    measure: impl Fn(&T) -> (&HermitePath<D>, f64, f64, (usize, usize)),
     progress: &dyn Fn(Stage),
 ) -> Result<(T, Vec<FamilyFigures>, Option<TimedLaw>), PipelineError> {
     let potential = PathFamily::Potential(homotopy::PotentialSettings {
         radius: choice.radius,
         ..Default::default()
     });
-    let mut families = vec![("gamma", PathFamily::Gamma), ("waypoints", PathFamily::Waypoints { legs: None })];
+    let mut families = vec![("waypoints", PathFamily::Waypoints { legs: None })];
     // The potential flow is tried where it works (see homotopy::POTENTIAL_MAX_AGENTS).
     if choice.agents <= homotopy::POTENTIAL_MAX_AGENTS {
         families.push(("potential", potential));
     }
+    families.push(("gamma", PathFamily::Gamma));
     let mut planned: Vec<(T, FamilyFigures, Option<TimedLaw>)> = Vec::new();
     let mut figures: Vec<FamilyFigures> = Vec::new();
-    let mut first_error = None;
+    let mut errors = Vec::new();
     for (name, path) in families {
-        match plan_one(path) {
+        let outpace = match path {
+            PathFamily::Gamma => planned
+                .iter()
+                .find(|(_, f, _)| f.family == "waypoints" && f.safe)
+                .and_then(|(_, f, _)| f.speed_figure)
+                .and_then(|figure| outpace_length(choice, figure)),
+            _ => None,
+        };
+        match plan_one(path, outpace) {
             Ok(p) => {
-                let (group, separation, length) = measure(&p);
+                let (group, separation, length, (stopped, tried)) = measure(&p);
                 let law = match choice.limits {
                     Some(_) => timed(group, choice.time_law, choice.limits, progress).ok(),
                     None => None,
@@ -556,20 +658,44 @@ fn choose_family_with<T, const D: usize>(
                     length: Some(length),
                     failure: None,
                     chosen: false,
+                    stopped_early: outpace
+                        .filter(|_| stopped > 0)
+                        .map(|length| StoppedEarly { length, stopped, tried }),
                 };
                 planned.push((p, f, law));
             }
             Err(e) => {
+                let stopped_early = match (&e, outpace) {
+                    (HomotopyError::NoPath { candidates }, Some(length))
+                        if candidates.iter().any(|c| c.failure.as_deref().is_some_and(is_outpaced)) =>
+                    {
+                        let stopped = candidates.iter().filter(|c| c.failure.as_deref().is_some_and(is_outpaced)).count();
+                        Some(StoppedEarly {
+                            length,
+                            stopped,
+                            tried: candidates.len(),
+                        })
+                    }
+                    _ => None,
+                };
+                let failure = match &stopped_early {
+                    Some(s) if s.stopped == s.tried => format!(
+                        "every one of the {} candidates stopped early: each had an agent path longer than {:.4}, too long to beat the waypoints",
+                        s.tried, s.length
+                    ),
+                    _ => e.to_string(),
+                };
                 figures.push(FamilyFigures {
                     family: name,
                     separation: None,
                     safe: false,
                     speed_figure: None,
                     length: None,
-                    failure: Some(e.to_string()),
+                    failure: Some(failure),
                     chosen: false,
+                    stopped_early,
                 });
-                first_error.get_or_insert(e);
+                errors.push((name, e));
             }
         }
     }
@@ -587,8 +713,13 @@ fn choose_family_with<T, const D: usize>(
         }
         a.length < b.length
     };
+    // In the families' order of old (γ first): ties go the same way.
+    let order = |f: &FamilyFigures| ["gamma", "waypoints", "potential"].iter().position(|&n| n == f.family);
+    planned.sort_by_key(|(_, f, _)| order(f));
     let Some(best) = (0..planned.len()).reduce(|i, j| if better(&planned[j].1, &planned[i].1) { j } else { i }) else {
-        return Err(first_error.expect("a family failed").into());
+        // Every family failed: the first in the families' order speaks.
+        errors.sort_by_key(|(name, _)| ["gamma", "waypoints", "potential"].iter().position(|n| n == name));
+        return Err(errors.into_iter().next().expect("a family failed").1.into());
     };
     let mut chosen = None;
     for (i, (p, mut f, law)) in planned.into_iter().enumerate() {
@@ -598,7 +729,7 @@ fn choose_family_with<T, const D: usize>(
         }
         figures.push(f);
     }
-    figures.sort_by_key(|f| ["gamma", "waypoints", "potential"].iter().position(|&n| n == f.family));
+    figures.sort_by_key(order);
     let (plan, law) = chosen.expect("the best exists");
     Ok((plan, figures, law))
 }
@@ -661,10 +792,11 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
                 time_law: &scenario.time_law,
                 limits: scenario.limits.as_ref(),
             };
+            // No early stop in space: the map to space can shorten a path.
             choose_family_with(
                 &choice,
-                plan_one,
-                |(p, separation): &(SpatialPlan, f64)| (&p.path, *separation, p.path.total_arc_length()),
+                |family, _| plan_one(family),
+                |(p, separation): &(SpatialPlan, f64)| (&p.path, *separation, p.path.total_arc_length(), (0, 0)),
                 progress,
             )?
         }
@@ -1025,5 +1157,140 @@ fn continuum_plan_parts<const D: usize>(
         boxes: None,
         timing: None,
         summary,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Format;
+    use crate::timing::optimal::Limits;
+    use crate::timing::LawShape;
+
+    /// One agent on a straight line of length `length`.
+    fn straight(length: f64) -> HermitePath<2> {
+        HermitePath::try_new(vec![0.0, 1.0], 1, vec![[0.0, 0.0], [length, 0.0]], vec![[length, 0.0]; 2]).expect("a straight path")
+    }
+
+    /// The length beyond which a plan is dropped, against the time laws themselves: a
+    /// straight path of that length (the margin taken off) needs exactly the figure's
+    /// 1% more under the limits (the time-optimal law of one straight agent is the
+    /// bound's), at least that under the smooth law, and exactly that under s = u²
+    /// (its acceleration 2L/T² is constant); a linear law bounds nothing.
+    #[test]
+    fn outpace_length_is_where_a_straight_agent_needs_the_figure() {
+        let smooth = TimeLaw::new(LawShape::Smooth, 10.0);
+        for (v, a, figure) in [
+            (2.0, 1.0, 3.0),
+            (2.0, 1.0, 9.0),
+            (0.5, 4.0, 2.0),
+            (100.0, 1.0, 5.0),
+            (3.0, f64::INFINITY, 2.0),
+        ] {
+            let settings = LimitSettings {
+                limits: Limits {
+                    max_speed: v,
+                    max_accel: a,
+                },
+                duration: None,
+            };
+            let choice = FamilyChoice {
+                agents: 1,
+                radius: 0.0,
+                time_law: &smooth,
+                limits: Some(&settings),
+            };
+            let length = outpace_length(&choice, figure).expect("a length") / OUTPACE_MARGIN;
+            let (law, _) = timed(&straight(length), &smooth, Some(&settings), &|_| {}).expect("a law");
+            let wanted = 1.01 * figure;
+            // Never below the bound; above it by the grid's resolution (1000 intervals in
+            // s, the jumps to full speed spread over the first and last).
+            assert!(
+                (law.duration() - wanted).abs() <= 5e-3 * wanted && law.duration() >= wanted * (1.0 - 1e-9),
+                "v {v}, a {a}: {} against {wanted}",
+                law.duration()
+            );
+        }
+        let choice = |law: &TimeLaw| {
+            let law = law.clone();
+            move |figure: f64| {
+                let c = FamilyChoice {
+                    agents: 1,
+                    radius: 0.0,
+                    time_law: &law,
+                    limits: None,
+                };
+                outpace_length(&c, figure).map(|l| (l / OUTPACE_MARGIN, motion_bounds(&straight(l / OUTPACE_MARGIN), &law).1.bound))
+            }
+        };
+        let (_, peak) = choice(&smooth)(0.3).expect("the smooth law is at rest at both ends");
+        assert!(peak >= 1.01 * 0.3, "smooth: {peak}");
+        let square = TimeLaw::new(LawShape::Power { exponent: 2.0 }, 4.0);
+        let (_, peak) = choice(&square)(0.3).expect("s = u² starts at rest");
+        // The certified bound is the exact 2L/T² plus its rounding allowance.
+        assert!(
+            (1.01 * 0.3 * (1.0 - 1e-12)..=1.01 * 0.3 * (1.0 + 1e-5)).contains(&peak),
+            "s = u²: {peak}"
+        );
+        assert!(
+            choice(&TimeLaw::new(LawShape::Linear, 4.0))(0.3).is_none(),
+            "a linear law bounds nothing"
+        );
+    }
+
+    /// `path = "auto"` with the γ candidates stopped early chooses the same plan as
+    /// with every candidate tracked to the end, and some did stop.
+    #[test]
+    fn auto_chooses_the_same_with_early_stops() {
+        // 150 agents (tracked per root): a 15 × 10 grid to a circle, under limits.
+        let start: Vec<[f64; 2]> = (0..150).map(|k| [(k % 15) as f64, (k / 15) as f64]).collect();
+        let goal: Vec<[f64; 2]> = (0..150)
+            .map(|k| {
+                let angle = std::f64::consts::TAU * k as f64 / 150.0;
+                [7.0 + 14.0 * angle.cos(), 4.5 + 14.0 * angle.sin()]
+            })
+            .collect();
+        let text =
+            format!("method = \"homotopy\"\n[limits]\nmax_speed = 2.0\nmax_accel = 1.0\n[agents]\nstart = {start:?}\ngoal = {goal:?}\n");
+        let AnyScenario::Homotopy(scenario) = AnyScenario::parse(&text, Format::Toml, "t.toml").expect("a scenario") else {
+            panic!("a homotopy scenario");
+        };
+        let options = scenario.homotopy.options();
+        let (stopping, figures, _) = choose_family(&scenario, &options, &|_| {}).expect("a plan");
+        let gamma = figures.iter().find(|f| f.family == "gamma").expect("the γ row");
+        let stopped = gamma.stopped_early.as_ref().expect("some γ candidates stopped early");
+        assert!(stopped.stopped >= 1 && stopped.stopped <= stopped.tried, "{stopped:?}");
+        let choice = FamilyChoice {
+            agents: scenario.start.len(),
+            radius: scenario.radius,
+            time_law: &scenario.time_law,
+            limits: scenario.limits.as_ref(),
+        };
+        let (full, full_figures, _) = choose_family_with(
+            &choice,
+            |path, _| homotopy::plan(&scenario.start, &scenario.goal, &HomotopyOptions { path, ..options.clone() }),
+            |p: &HomotopyPlan| {
+                (
+                    &p.path,
+                    p.chosen.separation.unwrap_or(0.0),
+                    p.chosen.length,
+                    (0, p.candidates.len()),
+                )
+            },
+            &|_| {},
+        )
+        .expect("a plan");
+        let chosen = |f: &[FamilyFigures]| f.iter().find(|f| f.chosen).map(|f| f.family);
+        assert_eq!(chosen(&figures), chosen(&full_figures));
+        assert_eq!(stopping.path, full.path, "the same plan, bit for bit");
+        let waypoints = |f: &[FamilyFigures]| f.iter().find(|f| f.family == "waypoints").cloned();
+        assert_eq!(waypoints(&figures), waypoints(&full_figures));
+        // The full γ family loses to the waypoints by more than the tie.
+        let full_gamma = full_figures.iter().find(|f| f.family == "gamma").expect("the γ row");
+        let bar = waypoints(&full_figures).and_then(|f| f.speed_figure).expect("a duration");
+        assert!(
+            full_gamma.speed_figure.is_none_or(|d| d > 1.01 * bar),
+            "{full_gamma:?} against {bar}"
+        );
     }
 }

@@ -142,6 +142,23 @@ pub(super) fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &Roo
                 result: Some(result),
             }
         }
+        Err(f) if f.outpaced => Trial {
+            candidate: Candidate {
+                angle,
+                gamma: [gamma.re, gamma.im],
+                separation: Some(0.0),
+                knot_separation: 0.0,
+                length: f64::INFINITY,
+                knots: 0,
+                failure: Some(format!(
+                    "outpaced: agent {}'s root path is already {:.4} long at s = {:.6}, too long to win (tracking stopped)",
+                    f.agents.0,
+                    f.distance * norm.scale,
+                    f.s
+                )),
+            },
+            result: None,
+        },
         Err(f) => {
             let at = norm.to_point(f.z);
             Trial {
@@ -174,8 +191,11 @@ pub(super) fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &Roo
 /// report names the two agents that meet).
 pub(super) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &RootTrackingOptions) -> Result<Tracked, TrackFailure> {
     if prepared.moving() >= options.per_root_from.max(1) {
-        if let Ok(tracked) = per_root::track(reduced, prepared, gamma, options) {
-            return Ok(tracked);
+        match per_root::track(reduced, prepared, gamma, options) {
+            Ok(tracked) => return Ok(tracked),
+            // Not a failure of the path: it is only too long to be wanted.
+            Err(failure) if failure.outpaced => return Err(failure),
+            Err(_) => {}
         }
     }
     joint::track(reduced, prepared, gamma, options)
@@ -395,6 +415,39 @@ mod tests {
         assert_eq!(kept_path, lean_path, "the same path, bit for bit");
         let losers_with_paths = (0..lean.len()).filter(|&i| i != lean_best && built(&lean[i]).is_some()).count();
         assert_eq!(losers_with_paths, 0, "certified losers drop their paths again");
+    }
+
+    /// A root longer than `longest_root` stops per-root tracking as outpaced (no joint
+    /// tracking after it), and the candidate fails so; a limit no root reaches changes
+    /// nothing.
+    #[test]
+    fn an_outpaced_root_stops_its_candidate() {
+        let start = [[0.0, 0.0], [3.0, 0.5], [1.0, 2.0], [-1.0, 2.5], [2.0, -2.0], [4.0, 1.0]];
+        let goal = [[5.0, 5.0], [7.0, 5.5], [6.0, 7.5], [4.0, 6.0], [8.0, 7.0], [5.5, 3.0]];
+        let problem = Problem::new(&start, &goal);
+        let per_root = RootTrackingOptions {
+            per_root_from: 0,
+            ..RootTrackingOptions::default()
+        };
+        let gamma = C64::from_polar(1.0, 0.7);
+        let free = track(&problem.reduced, &problem.prepared, gamma, &per_root).expect("tracked");
+        let total = free.length.expect("per root");
+        let limit = |longest: f64| RootTrackingOptions {
+            longest_root: Some(longest),
+            ..per_root.clone()
+        };
+        let stopped = track(&problem.reduced, &problem.prepared, gamma, &limit(0.05 * total)).expect_err("outpaced");
+        assert!(stopped.outpaced, "{stopped:?}");
+        assert!(stopped.distance > 0.05 * total, "the length reached: {}", stopped.distance);
+        let trial = try_gamma(&problem, gamma, 0.7, &limit(0.05 * total));
+        assert!(
+            trial.candidate.failure.as_deref().is_some_and(|f| f.starts_with("outpaced")),
+            "{:?}",
+            trial.candidate
+        );
+        // The whole length bounds every root's chords.
+        let same = track(&problem.reduced, &problem.prepared, gamma, &limit(total)).expect("no root is that long");
+        assert_eq!((same.knots, same.length), (free.knots, free.length));
     }
 
     #[test]

@@ -115,6 +115,7 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
             agents: (agent_of(i), agent_of(k)),
             distance: d,
             reason,
+            outpaced: false,
         }
     };
 

@@ -128,6 +128,13 @@ pub struct HomotopyOptions {
     /// again from them; one tracked jointly is tracked again if it must be certified or
     /// wins.
     pub keep_paths_below: usize,
+    /// A γ candidate tracked per root stops early, and fails as outpaced, once one of
+    /// its agents' paths is certainly longer than this (world units): `path = "auto"`
+    /// sets it where so long a path cannot beat the waypoint plan
+    /// ([`crate::pipeline`]). In the centroid frame the root's own path is compared
+    /// with this plus the centroid's move (the agent's path is at least the root's
+    /// less that move). `None`: every candidate is tracked to the end.
+    pub outpace_length: Option<f64>,
 }
 
 impl Default for HomotopyOptions {
@@ -141,6 +148,7 @@ impl Default for HomotopyOptions {
             length_slack: 0.25,
             exact_check_max_agents: EXACT_CHECK_MAX_AGENTS,
             keep_paths_below: KEEP_PATHS_BELOW,
+            outpace_length: None,
         }
     }
 }
@@ -419,7 +427,12 @@ pub fn plan(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) ->
         return plan_in_frame(start, goal, options);
     };
     let (local_start, local_goal) = translation.relative(start, goal);
-    let mut planned = plan_in_frame(&local_start, &local_goal, options)?;
+    let centroid_move = (translation.to[0] - translation.from[0]).hypot(translation.to[1] - translation.from[1]);
+    let local_options = HomotopyOptions {
+        outpace_length: options.outpace_length.map(|l| l + centroid_move),
+        ..options.clone()
+    };
+    let mut planned = plan_in_frame(&local_start, &local_goal, &local_options)?;
     let path = std::mem::replace(&mut planned.path, placeholder_path());
     // To world coordinates, with the ends exactly as given (adding the centroids back
     // can round the last bit), checked once.
@@ -506,6 +519,10 @@ pub fn centroid<const D: usize>(points: &[[f64; D]]) -> [f64; D] {
 fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) -> Result<HomotopyPlan, HomotopyError> {
     let problem = Problem::new(start, goal);
     let norm = problem.norm;
+    let track = RootTrackingOptions {
+        longest_root: options.outpace_length.map(|l| l / norm.scale),
+        ..options.track.clone()
+    };
     // The exact check stands only if every zero of the Wronskian converged.
     let exact_limit = match options.gamma {
         GammaChoice::Auto => options.exact_check_max_agents.min(EXACT_CHECK_AUTO_MAX_AGENTS),
@@ -545,7 +562,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
                 });
             }
         }
-        Ok(try_gamma(&problem, gamma, gamma.arg(), &options.track))
+        Ok(try_gamma(&problem, gamma, gamma.arg(), &track))
     };
 
     let (mut trials, straight_index) = match options.gamma {
@@ -557,7 +574,7 @@ fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOption
     let retracked = std::cell::Cell::new(0);
     let retrack = |c: &Candidate| {
         retracked.set(retracked.get() + 1);
-        try_gamma(&problem, C64::new(c.gamma[0], c.gamma[1]), c.angle, &options.track).result
+        try_gamma(&problem, C64::new(c.gamma[0], c.gamma[1]), c.angle, &track).result
     };
     let best = choose(
         &mut trials,

@@ -53,6 +53,12 @@ pub struct RootTrackingOptions {
     /// the tube alone, not by how closely a cubic follows the root's exponential
     /// motion there: about half the passes next to the points.
     pub trajectory_from_knots: bool,
+    /// Per-root tracking stops, with a failure marked [`TrackFailure::outpaced`], once
+    /// one root's path is longer than this (normalised): the sum of the chords between
+    /// its accepted knots, which its cubic pieces are at least as long as. `path =
+    /// "auto"` sets it where a path with an agent that long cannot win (see
+    /// [`super::HomotopyOptions::outpace_length`]).
+    pub longest_root: Option<f64>,
 }
 
 impl Default for RootTrackingOptions {
@@ -79,6 +85,7 @@ impl Default for RootTrackingOptions {
             max_steps: 200_000,
             per_root_from: 128,
             trajectory_from_knots: true,
+            longest_root: None,
         }
     }
 }
@@ -96,6 +103,10 @@ pub struct TrackFailure {
     pub distance: f64,
     /// What went wrong.
     pub reason: String,
+    /// Whether tracking stopped because a root's path grew longer than
+    /// [`RootTrackingOptions::longest_root`] (`agents` names that agent twice and
+    /// `distance` is the length reached): not a failure of the path.
+    pub outpaced: bool,
 }
 
 /// Normalised homotopy problem: agents whose start is also a goal point are

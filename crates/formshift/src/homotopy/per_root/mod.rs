@@ -55,6 +55,9 @@ pub(crate) struct RootFailure {
     pub z: C64,
     /// What went wrong.
     pub reason: String,
+    /// The length of the root's chords, if they passed
+    /// [`RootTrackingOptions::longest_root`].
+    pub outpaced: Option<f64>,
 }
 
 /// What tracking one root needs: the homotopy's data, shared by all roots.
@@ -221,15 +224,19 @@ pub(crate) fn track_root(
         mu: mu0,
         z: z0,
         reason: "the root next to its start point did not converge".into(),
+        outpaced: None,
     })?;
     if !(first.radius > 0.0) {
         return Err(RootFailure {
             mu: mu0,
             z: first.z,
             reason: "no isolating disc next to the start point".into(),
+            outpaced: None,
         });
     }
     path.push(mu0, first.z, first.t, first.radius);
+    // The chords so far, from the start point, for `longest_root`.
+    let mut chords = (first.z - a_j).norm();
     let mut anchors = [None, first.anchor];
     // A tube is used where it reaches further than the discs would let the root move
     // (0.8 ρ, to first order 0.8 ρ |φ'| in μ).
@@ -265,7 +272,12 @@ pub(crate) fn track_root(
     while mu < mu_end {
         let last = path.knots.len() - 1;
         let (z, t, radius) = (path.z[last], path.t[last], path.radius[last]);
-        let fail = |reason: String| RootFailure { mu, z, reason };
+        let fail = |reason: String| RootFailure {
+            mu,
+            z,
+            reason,
+            outpaced: None,
+        };
         if abort.is_some_and(|a| a.load(Ordering::Relaxed)) {
             return Err(fail("stopped: another root failed".into()));
         }
@@ -426,6 +438,15 @@ pub(crate) fn track_root(
         } else {
             path.worst_disc_ratio = path.worst_disc_ratio.max(move_ratio);
         }
+        chords += (knot.z - z).norm();
+        if let Some(limit) = options.longest_root.filter(|&limit| chords > limit) {
+            return Err(RootFailure {
+                mu,
+                z,
+                reason: format!("the path is longer than {limit:.6} (normalised) at s = {:.6}", s_of_mu(mu_new)),
+                outpaced: Some(chords),
+            });
+        }
         path.push(mu_new, knot.z, knot.t, knot.radius);
         anchors = [anchors[1], knot.anchor];
         bends = [bends[1], knot.bend];
@@ -524,8 +545,10 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
     };
     let goal_gap = |k: usize| prepared.gap_goal[k];
     let goal_residue = |k: usize| prepared.end_residues[k];
-    // One root's failure fails the whole: the others stop at their next step.
+    // One root's failure fails the whole: the others stop at their next step. A root
+    // that outpaces the limit is reported as such whichever root's failure comes back.
     let abort = AtomicBool::new(false);
+    let outpaced = std::sync::Mutex::new(None::<(usize, RootFailure)>);
     let results: Result<Vec<RootPath>, (usize, RootFailure)> = (0..m)
         .into_par_iter()
         .with_min_len(4)
@@ -537,11 +560,27 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
             };
             track_root(&problem, &start, &goal_gap, &goal_residue, options, Some(&abort)).map_err(|f| {
                 abort.store(true, Ordering::Relaxed);
+                if f.outpaced.is_some() {
+                    let mut first = outpaced.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+                    if first.is_none() {
+                        *first = Some((j, f.clone()));
+                    }
+                }
                 (j, f)
             })
         })
         .collect();
     let paths = results.map_err(|(j, f)| {
+        if let Some((j, f)) = outpaced.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).take() {
+            return TrackFailure {
+                s: s_of_mu(f.mu),
+                z: f.z,
+                agents: (reduced.moving_agents[j], reduced.moving_agents[j]),
+                distance: f.outpaced.unwrap_or(f64::INFINITY),
+                reason: f.reason,
+                outpaced: true,
+            };
+        }
         let (other, distance) = nearest_other_point(prepared, f.z, j);
         TrackFailure {
             s: s_of_mu(f.mu),
@@ -552,6 +591,7 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
             ),
             distance,
             reason: f.reason,
+            outpaced: false,
         }
     })?;
     let goal_of_root = assign_goals(
@@ -565,6 +605,7 @@ pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options:
         agents: (reduced.moving_agents[j], reduced.moving_agents[j]),
         distance,
         reason: format!("an agent did not end next to a free goal point (distance {distance:.3e})"),
+        outpaced: false,
     })?;
     let knots = shared_knots(&paths, window);
     let knot_separation = knot_separation(&paths, &knots, &prepared.fixed);
