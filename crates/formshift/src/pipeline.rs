@@ -545,7 +545,7 @@ fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progres
 
 /// Whether a candidate's failure is a stop as too long to win.
 fn is_outpaced(failure: &str) -> bool {
-    failure.starts_with("outpaced")
+    failure.starts_with(homotopy::OUTPACED)
 }
 
 /// How much slower than the best other family a family must certainly be before it is
@@ -766,6 +766,45 @@ pub struct SpatialHomotopyOutcome {
     pub travel: Option<homotopy::space_travel::SpaceTravel>,
 }
 
+/// One family of a homotopy scenario in space: its map chosen, planned in the plane
+/// and lifted, with the certified separation in space. `outpace` is the early stop's
+/// length in space ([`outpace_length`]): an agent's path in space is at least its
+/// root's over σ_max of the map's top rows (the root is z = M_top x, so
+/// |z′| ≤ σ_max |x′|), so in the plane the length is the one in space over the map's
+/// separation factor, 1/σ_max.
+fn plan_in_space(
+    scenario: &SpatialHomotopyScenario,
+    options: &HomotopyOptions,
+    path: PathFamily,
+    outpace: Option<f64>,
+) -> Result<(SpatialPlan, f64), HomotopyError> {
+    let chosen = spatial::projection_for_family(scenario.projection, &scenario.start, &scenario.goal, path)?;
+    let outpace_length = outpace.map(|l| l / chosen.projection.separation_factor());
+    let p = spatial::plan_with(
+        &scenario.start,
+        &scenario.goal,
+        chosen,
+        &HomotopyOptions {
+            path,
+            outpace_length,
+            ..options.clone()
+        },
+    )?;
+    let separation = crate::verify::path_separation(&p.path).map_or(f64::INFINITY, |s| s.min);
+    Ok((p, separation))
+}
+
+/// What the choice judges a family in space by (see [`choose_family_with`]).
+fn measure_in_space((p, separation): &(SpatialPlan, f64)) -> (&HermitePath<3>, f64, f64, (usize, usize)) {
+    let stopped = p
+        .plane
+        .candidates
+        .iter()
+        .filter(|c| c.failure.as_deref().is_some_and(is_outpaced))
+        .count();
+    (&p.path, *separation, p.path.total_arc_length(), (stopped, p.plane.candidates.len()))
+}
+
 /// [`run`] for a homotopy scenario in space: the map chosen, every family (with
 /// `path = "auto"`) planned in the plane, lifted, and judged by its certified separation
 /// in space; then timed and verified in space like any plan.
@@ -773,17 +812,7 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
     progress(Stage::Planning);
     let started = std::time::Instant::now();
     let options = scenario.homotopy.options();
-    let plan_one = |path: PathFamily| -> Result<(SpatialPlan, f64), HomotopyError> {
-        let chosen = spatial::projection_for_family(scenario.projection, &scenario.start, &scenario.goal, path)?;
-        let p = spatial::plan_with(
-            &scenario.start,
-            &scenario.goal,
-            chosen,
-            &HomotopyOptions { path, ..options.clone() },
-        )?;
-        let separation = crate::verify::path_separation(&p.path).map_or(f64::INFINITY, |s| s.min);
-        Ok((p, separation))
-    };
+    let plan_one = |path: PathFamily, outpace: Option<f64>| plan_in_space(scenario, &options, path, outpace);
     let ((mut planned, mut space_separation), families, mut law) = match options.path {
         PathFamily::Auto => {
             let choice = FamilyChoice {
@@ -792,15 +821,9 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
                 time_law: &scenario.time_law,
                 limits: scenario.limits.as_ref(),
             };
-            // No early stop in space: the map to space can shorten a path.
-            choose_family_with(
-                &choice,
-                |family, _| plan_one(family),
-                |(p, separation): &(SpatialPlan, f64)| (&p.path, *separation, p.path.total_arc_length(), (0, 0)),
-                progress,
-            )?
+            choose_family_with(&choice, plan_one, measure_in_space, progress)?
         }
-        family => (plan_one(family)?, Vec::new(), None),
+        family => (plan_one(family, None)?, Vec::new(), None),
     };
     let sphere = spatial::bounding_sphere(
         &planned.path,
@@ -1236,6 +1259,48 @@ mod tests {
             choice(&TimeLaw::new(LawShape::Linear, 4.0))(0.3).is_none(),
             "a linear law bounds nothing"
         );
+    }
+
+    /// In space too: the same plan with the γ candidates stopped early (through the
+    /// map's separation factor) as with every candidate tracked to the end.
+    #[test]
+    fn auto_in_space_chooses_the_same_with_early_stops() {
+        // 150 agents from a 6 × 5 × 5 block to a ring in the plane z = 2, under limits.
+        let start: Vec<[f64; 3]> = (0..150).map(|k| [(k % 6) as f64, ((k / 6) % 5) as f64, (k / 30) as f64]).collect();
+        let goal: Vec<[f64; 3]> = (0..150)
+            .map(|k| {
+                let angle = std::f64::consts::TAU * k as f64 / 150.0;
+                [2.5 + 14.0 * angle.cos(), 2.0 + 14.0 * angle.sin(), 2.0]
+            })
+            .collect();
+        let text =
+            format!("method = \"homotopy\"\n[limits]\nmax_speed = 2.0\nmax_accel = 1.0\n[agents]\nstart = {start:?}\ngoal = {goal:?}\n");
+        let AnyScenario::Homotopy3(scenario) = AnyScenario::parse(&text, Format::Toml, "t.toml").expect("a scenario") else {
+            panic!("a homotopy scenario in space");
+        };
+        let options = scenario.homotopy.options();
+        let choice = FamilyChoice {
+            agents: scenario.start.len(),
+            radius: scenario.radius,
+            time_law: &scenario.time_law,
+            limits: scenario.limits.as_ref(),
+        };
+        let run = |early: bool| {
+            choose_family_with(
+                &choice,
+                |path, outpace| plan_in_space(&scenario, &options, path, outpace.filter(|_| early)),
+                measure_in_space,
+                &|_| {},
+            )
+            .expect("a plan")
+        };
+        let ((stopping, _), figures, _) = run(true);
+        let ((full, _), full_figures, _) = run(false);
+        let gamma = figures.iter().find(|f| f.family == "gamma").expect("the γ row");
+        assert!(gamma.stopped_early.as_ref().is_some_and(|s| s.stopped >= 1), "{gamma:?}");
+        let chosen = |f: &[FamilyFigures]| f.iter().find(|f| f.chosen).map(|f| f.family);
+        assert_eq!(chosen(&figures), chosen(&full_figures));
+        assert_eq!(stopping.path, full.path, "the same plan, bit for bit");
     }
 
     /// `path = "auto"` with the γ candidates stopped early chooses the same plan as

@@ -142,25 +142,28 @@ pub(super) fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &Roo
                 result: Some(result),
             }
         }
-        Err(f) if f.outpaced => Trial {
-            candidate: Candidate {
-                angle,
-                gamma: [gamma.re, gamma.im],
-                separation: Some(0.0),
-                knot_separation: 0.0,
-                length: f64::INFINITY,
-                knots: 0,
-                failure: Some(format!(
-                    "outpaced: agent {}'s root path is already {:.4} long at s = {:.6}, too long to win (tracking stopped)",
+        Err(f) => {
+            let failure = if f.outpaced {
+                format!(
+                    "{}: agent {}'s root path is already {:.4} long at s = {:.6}, too long to win (tracking stopped)",
+                    super::OUTPACED,
                     f.agents.0,
                     f.distance * norm.scale,
                     f.s
-                )),
-            },
-            result: None,
-        },
-        Err(f) => {
-            let at = norm.to_point(f.z);
+                )
+            } else {
+                let at = norm.to_point(f.z);
+                format!(
+                    "{} (agents {} and {} at distance {:.3e} near ({:.4}, {:.4}), s = {:.6})",
+                    f.reason,
+                    f.agents.0,
+                    f.agents.1,
+                    f.distance * norm.scale,
+                    at[0],
+                    at[1],
+                    f.s
+                )
+            };
             Trial {
                 candidate: Candidate {
                     angle,
@@ -169,16 +172,7 @@ pub(super) fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &Roo
                     knot_separation: 0.0,
                     length: f64::INFINITY,
                     knots: 0,
-                    failure: Some(format!(
-                        "{} (agents {} and {} at distance {:.3e} near ({:.4}, {:.4}), s = {:.6})",
-                        f.reason,
-                        f.agents.0,
-                        f.agents.1,
-                        f.distance * norm.scale,
-                        at[0],
-                        at[1],
-                        f.s
-                    )),
+                    failure: Some(failure),
                 },
                 result: None,
             }
@@ -188,7 +182,8 @@ pub(super) fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &Roo
 
 /// Tracks per root for large enough groups ([`RootTrackingOptions::per_root_from`]), falling
 /// back to tracking all roots together if any root fails (the joint tracker's failure
-/// report names the two agents that meet).
+/// report names the two agents that meet), but not after a root outpaced
+/// [`RootTrackingOptions::longest_root`].
 pub(super) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &RootTrackingOptions) -> Result<Tracked, TrackFailure> {
     if prepared.moving() >= options.per_root_from.max(1) {
         match per_root::track(reduced, prepared, gamma, options) {
@@ -441,7 +436,11 @@ mod tests {
         assert!(stopped.distance > 0.05 * total, "the length reached: {}", stopped.distance);
         let trial = try_gamma(&problem, gamma, 0.7, &limit(0.05 * total));
         assert!(
-            trial.candidate.failure.as_deref().is_some_and(|f| f.starts_with("outpaced")),
+            trial
+                .candidate
+                .failure
+                .as_deref()
+                .is_some_and(|f| f.starts_with(crate::homotopy::OUTPACED)),
             "{:?}",
             trial.candidate
         );

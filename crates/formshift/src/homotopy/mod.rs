@@ -53,6 +53,10 @@ use serde::{Deserialize, Serialize};
 /// beyond, each candidate's tracking certificates and the verifier stand alone.
 pub const EXACT_CHECK_AUTO_MAX_AGENTS: usize = 32;
 
+/// How the failure of a γ candidate that stopped early begins
+/// ([`HomotopyOptions::outpace_length`]).
+pub const OUTPACED: &str = "outpaced";
+
 /// Default of [`HomotopyOptions::keep_paths_below`].
 pub const KEEP_PATHS_BELOW: usize = 400;
 
