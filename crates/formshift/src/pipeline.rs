@@ -527,25 +527,23 @@ fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progres
             )
         },
         |p: &HomotopyPlan| {
-            let stopped = p
-                .candidates
-                .iter()
-                .filter(|c| c.failure.as_deref().is_some_and(is_outpaced))
-                .count();
             (
                 &p.path,
                 p.chosen.separation.unwrap_or(0.0),
                 p.chosen.length,
-                (stopped, p.candidates.len()),
+                (stopped_early(&p.candidates), p.candidates.len()),
             )
         },
         progress,
     )
 }
 
-/// Whether a candidate's failure is a stop as too long to win.
-fn is_outpaced(failure: &str) -> bool {
-    failure.starts_with(homotopy::OUTPACED)
+/// How many γ candidates stopped early as too long to win.
+fn stopped_early(candidates: &[homotopy::Candidate]) -> usize {
+    candidates
+        .iter()
+        .filter(|c| c.failure.as_deref().is_some_and(|f| f.starts_with(homotopy::OUTPACED)))
+        .count()
 }
 
 /// How much slower than the best other family a family must certainly be before it is
@@ -604,7 +602,8 @@ struct FamilyChoice<'a> {
 }
 
 /// The choice of `path = "auto"` for plans of any kind: `plan_one` plans a family,
-/// `measure` gives a plan's group path, certified separation and length.
+/// `measure` gives a plan's group path, certified separation, length, and how many of
+/// its γ candidates stopped early of how many were tried.
 ///
 /// The γ family is planned last: once the waypoint plan is safe, a γ candidate stops
 /// as soon as one of its agents' paths is long enough that its speed figure must lose
@@ -665,20 +664,15 @@ fn choose_family_with<T, const D: usize>(
                 planned.push((p, f, law));
             }
             Err(e) => {
-                let stopped_early = match (&e, outpace) {
-                    (HomotopyError::NoPath { candidates }, Some(length))
-                        if candidates.iter().any(|c| c.failure.as_deref().is_some_and(is_outpaced)) =>
-                    {
-                        let stopped = candidates.iter().filter(|c| c.failure.as_deref().is_some_and(is_outpaced)).count();
-                        Some(StoppedEarly {
-                            length,
-                            stopped,
-                            tried: candidates.len(),
-                        })
-                    }
+                let stopped = match (&e, outpace) {
+                    (HomotopyError::NoPath { candidates }, Some(length)) if stopped_early(candidates) > 0 => Some(StoppedEarly {
+                        length,
+                        stopped: stopped_early(candidates),
+                        tried: candidates.len(),
+                    }),
                     _ => None,
                 };
-                let failure = match &stopped_early {
+                let failure = match &stopped {
                     Some(s) if s.stopped == s.tried => format!(
                         "every one of the {} candidates stopped early: each had an agent path longer than {:.4}, too long to beat the waypoints",
                         s.tried, s.length
@@ -693,7 +687,7 @@ fn choose_family_with<T, const D: usize>(
                     length: None,
                     failure: Some(failure),
                     chosen: false,
-                    stopped_early,
+                    stopped_early: stopped,
                 });
                 errors.push((name, e));
             }
@@ -796,13 +790,13 @@ fn plan_in_space(
 
 /// What the choice judges a family in space by (see [`choose_family_with`]).
 fn measure_in_space((p, separation): &(SpatialPlan, f64)) -> (&HermitePath<3>, f64, f64, (usize, usize)) {
-    let stopped = p
-        .plane
-        .candidates
-        .iter()
-        .filter(|c| c.failure.as_deref().is_some_and(is_outpaced))
-        .count();
-    (&p.path, *separation, p.path.total_arc_length(), (stopped, p.plane.candidates.len()))
+    let candidates = &p.plane.candidates;
+    (
+        &p.path,
+        *separation,
+        p.path.total_arc_length(),
+        (stopped_early(candidates), candidates.len()),
+    )
 }
 
 /// [`run`] for a homotopy scenario in space: the map chosen, every family (with
