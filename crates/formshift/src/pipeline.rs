@@ -593,6 +593,14 @@ fn outpace_length(choice: &FamilyChoice, figure: f64) -> Option<f64> {
     Some(OUTPACE_MARGIN * length)
 }
 
+/// A family's place in the choice's order (and the summary's): γ, waypoints, potential.
+fn family_rank(name: &str) -> usize {
+    ["gamma", "waypoints", "potential"]
+        .iter()
+        .position(|&n| n == name)
+        .unwrap_or(usize::MAX)
+}
+
 /// What [`choose_family_with`] judges the families by.
 struct FamilyChoice<'a> {
     agents: usize,
@@ -707,12 +715,12 @@ fn choose_family_with<T, const D: usize>(
         }
         a.length < b.length
     };
-    // In the families' order of old (γ first): ties go the same way.
-    let order = |f: &FamilyFigures| ["gamma", "waypoints", "potential"].iter().position(|&n| n == f.family);
-    planned.sort_by_key(|(_, f, _)| order(f));
+    // Compared in the order γ, waypoints, potential (γ is planned last, for its early
+    // stop): a tie keeps the earlier.
+    planned.sort_by_key(|(_, f, _)| family_rank(f.family));
     let Some(best) = (0..planned.len()).reduce(|i, j| if better(&planned[j].1, &planned[i].1) { j } else { i }) else {
         // Every family failed: the first in the families' order speaks.
-        errors.sort_by_key(|(name, _)| ["gamma", "waypoints", "potential"].iter().position(|n| n == name));
+        errors.sort_by_key(|&(name, _)| family_rank(name));
         return Err(errors.into_iter().next().expect("a family failed").1.into());
     };
     let mut chosen = None;
@@ -723,7 +731,7 @@ fn choose_family_with<T, const D: usize>(
         }
         figures.push(f);
     }
-    figures.sort_by_key(order);
+    figures.sort_by_key(|f| family_rank(f.family));
     let (plan, law) = chosen.expect("the best exists");
     Ok((plan, figures, law))
 }
@@ -1184,6 +1192,13 @@ mod tests {
     use crate::timing::optimal::Limits;
     use crate::timing::LawShape;
 
+    /// A homotopy scenario of these formations under speed 2 and acceleration 1.
+    fn under_limits<const D: usize>(start: &[[f64; D]], goal: &[[f64; D]]) -> AnyScenario {
+        let text =
+            format!("method = \"homotopy\"\n[limits]\nmax_speed = 2.0\nmax_accel = 1.0\n[agents]\nstart = {start:?}\ngoal = {goal:?}\n");
+        AnyScenario::parse(&text, Format::Toml, "t.toml").expect("a scenario")
+    }
+
     /// One agent on a straight line of length `length`.
     fn straight(length: f64) -> HermitePath<2> {
         HermitePath::try_new(vec![0.0, 1.0], 1, vec![[0.0, 0.0], [length, 0.0]], vec![[length, 0.0]; 2]).expect("a straight path")
@@ -1267,9 +1282,7 @@ mod tests {
                 [2.5 + 14.0 * angle.cos(), 2.0 + 14.0 * angle.sin(), 2.0]
             })
             .collect();
-        let text =
-            format!("method = \"homotopy\"\n[limits]\nmax_speed = 2.0\nmax_accel = 1.0\n[agents]\nstart = {start:?}\ngoal = {goal:?}\n");
-        let AnyScenario::Homotopy3(scenario) = AnyScenario::parse(&text, Format::Toml, "t.toml").expect("a scenario") else {
+        let AnyScenario::Homotopy3(scenario) = under_limits(&start, &goal) else {
             panic!("a homotopy scenario in space");
         };
         let options = scenario.homotopy.options();
@@ -1309,9 +1322,7 @@ mod tests {
                 [7.0 + 14.0 * angle.cos(), 4.5 + 14.0 * angle.sin()]
             })
             .collect();
-        let text =
-            format!("method = \"homotopy\"\n[limits]\nmax_speed = 2.0\nmax_accel = 1.0\n[agents]\nstart = {start:?}\ngoal = {goal:?}\n");
-        let AnyScenario::Homotopy(scenario) = AnyScenario::parse(&text, Format::Toml, "t.toml").expect("a scenario") else {
+        let AnyScenario::Homotopy(scenario) = under_limits(&start, &goal) else {
             panic!("a homotopy scenario");
         };
         let options = scenario.homotopy.options();
