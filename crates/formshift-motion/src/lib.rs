@@ -5,7 +5,10 @@
 //!   and small matrices;
 //! - motion: [`path`] (the [`path::GroupPath`] trait and cubic Hermite group paths),
 //!   [`affine`] (affine maps x = Q(s) X + b(s)), [`timing`] (time laws s(t), the
-//!   time-optimal one included) and [`trajectory`] (sampled trajectories and their CSV).
+//!   time-optimal one included) and [`trajectory`] (sampled trajectories and their CSV);
+//! - the motion data plan files store besides paths: [`route`] (a group frame's route
+//!   among obstacles and the detour onto it) and [`lift`] (the 3-D homotopy plan's map
+//!   onto the plane and the lift back).
 //!
 //! Values that carry invariants are built by checked constructors (`try_new`): a value
 //! that exists is valid, whoever built it.
@@ -15,6 +18,8 @@
 
 pub mod affine;
 pub mod geometry;
+pub mod lift;
 pub mod path;
+pub mod route;
 pub mod timing;
 pub mod trajectory;

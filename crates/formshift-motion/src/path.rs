@@ -115,6 +115,25 @@ impl<const D: usize> TryFrom<UncheckedHermitePath<D>> for HermitePath<D> {
 }
 
 impl<const D: usize> HermitePath<D> {
+    /// The group path of agents moving on straight lines from `start` to `ends` (agent
+    /// j to `ends[j]`), linear in s: a cubic Hermite piece whose tangents both equal the
+    /// chord is the chord itself. An error if the counts differ, there is no agent, or
+    /// a point or chord is out of range.
+    pub fn straight_lines(start: &[Point<D>], ends: &[Point<D>]) -> Result<Self, PathError> {
+        if start.len() != ends.len() {
+            return Err(PathError::new(
+                "ends",
+                None,
+                format!("{} end points for {} start points", ends.len(), start.len()),
+            ));
+        }
+        let n = start.len();
+        let chords: Vec<Point<D>> = start.iter().zip(ends).map(|(a, b)| std::array::from_fn(|i| b[i] - a[i])).collect();
+        let positions = start.iter().chain(ends).copied().collect();
+        let derivatives = chords.iter().chain(&chords).copied().collect();
+        HermitePath::try_new(vec![0.0, 1.0], n, positions, derivatives)
+    }
+
     /// A path, if it is valid: one agent or more; two knots or more, from 0 to 1,
     /// each at least [`MIN_KNOT_GAP`] after the one before; one position and one
     /// derivative per knot per agent (`[knot * agents + agent]`), all finite and

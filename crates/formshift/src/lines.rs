@@ -203,12 +203,7 @@ pub fn plan<const D: usize>(
 /// to `ends[j]`), linear in s: a cubic Hermite piece whose tangents both equal the
 /// chord is the chord itself.
 pub fn line_path<const D: usize>(start: &[Point<D>], ends: &[Point<D>]) -> HermitePath<D> {
-    let n = start.len();
-    let chords: Vec<Point<D>> = start.iter().zip(ends).map(|(a, b)| std::array::from_fn(|i| b[i] - a[i])).collect();
-    let positions = start.iter().chain(ends).copied().collect();
-    let derivatives = chords.iter().chain(&chords).copied().collect();
-    HermitePath::try_new(vec![0.0, 1.0], n, positions, derivatives)
-        .expect("points within the planners' range give chords within the readers' range")
+    HermitePath::straight_lines(start, ends).expect("points within the planners' range give chords within the readers' range")
 }
 
 /// One agent's line, computed on board from the shared start and goal sets and its own

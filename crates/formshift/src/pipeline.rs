@@ -865,8 +865,8 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
     let projection = &planned.projection.projection;
     let (plane_start, plane_goal) = match &travel {
         Some(_) => (
-            homotopy::space_travel::mapped_about(projection, &scenario.start, &sphere.from),
-            homotopy::space_travel::mapped_about(projection, &scenario.goal, &sphere.to),
+            homotopy::spatial::mapped_about(projection, &scenario.start, &sphere.from),
+            homotopy::spatial::mapped_about(projection, &scenario.goal, &sphere.to),
         ),
         None => (
             spatial::mapped(projection, &scenario.start),

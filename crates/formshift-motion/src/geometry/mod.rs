@@ -31,6 +31,13 @@ pub fn norm<const D: usize>(v: &Point<D>) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
+/// The points' mean (the origin for no point).
+pub fn centroid<const D: usize>(points: &[Point<D>]) -> Point<D> {
+    let n = points.len().max(1) as f64;
+    let sum = points.iter().fold([0.0; D], |acc, p| std::array::from_fn(|c| acc[c] + p[c]));
+    sum.map(|x| x / n)
+}
+
 /// Length of the diagonal of the points' bounding box (0 for no point or one).
 pub fn diameter<const D: usize>(points: &[Point<D>]) -> f64 {
     if points.is_empty() {

@@ -512,12 +512,7 @@ fn placeholder_path() -> HermitePath<2> {
     HermitePath::try_new(vec![0.0, 1.0], 1, vec![[0.0; 2]; 2], vec![[0.0; 2]; 2]).expect("a path at rest at the origin")
 }
 
-/// Mean of a non-empty point set (the origin for an empty one), in any dimension.
-pub fn centroid<const D: usize>(points: &[[f64; D]]) -> [f64; D] {
-    let n = points.len().max(1) as f64;
-    let sum = points.iter().fold([0.0; D], |acc, p| std::array::from_fn(|c| acc[c] + p[c]));
-    sum.map(|x| x / n)
-}
+pub use crate::geometry::centroid;
 
 /// [`plan`] with the polynomial's roots at the given points (no translation split).
 fn plan_in_frame(start: &[[f64; 2]], goal: &[[f64; 2]], options: &HomotopyOptions) -> Result<HomotopyPlan, HomotopyError> {

@@ -10,8 +10,8 @@
 //! every knot interval: the agents' paths stay exact cubic Hermite paths.
 
 use crate::geometry::Obstacle;
+pub use formshift_motion::route::SpaceRoute;
 use rand_chacha::rand_core::{Rng, SeedableRng};
-use serde::{Deserialize, Serialize};
 
 /// Samples of the roadmap.
 pub const ROUTE_SAMPLES: usize = 800;
@@ -22,21 +22,8 @@ pub const MAX_CORNERS: usize = ROUTE_SAMPLES + 2;
 /// Neighbours each sample is joined to.
 const NEIGHBOURS: usize = 12;
 
-/// A route of straight pieces for the group's centre, with the σ of every corner.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SpaceRoute {
-    /// Corners, from the start's centroid to the goal's.
-    pub points: Vec<[f64; 3]>,
-    /// σ at each corner: 0 to 1, strictly increasing.
-    pub knots: Vec<f64>,
-    /// The sphere's radius grown by the agents' radius and the clearance: no obstacle is
-    /// closer than this to any piece.
-    pub clear_by: f64,
-    /// The route's length, and the straight line's.
-    pub length: f64,
-    /// The straight line's length.
-    pub straight_length: f64,
+fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (0..3).map(|c| (a[c] - b[c]).powi(2)).sum::<f64>().sqrt()
 }
 
 /// Why no route.
@@ -51,81 +38,6 @@ pub struct NoSpaceRoute {
     pub obstacles: usize,
     /// What failed.
     pub reason: String,
-}
-
-fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    (0..3).map(|c| (a[c] - b[c]).powi(2)).sum::<f64>().sqrt()
-}
-
-impl SpaceRoute {
-    /// Checks a route read from a file: two points at least, as many knots, from 0 to 1
-    /// strictly increasing, finite points starting at `from` and ending at `to`.
-    pub fn check(&self, from: &[f64; 3], to: &[f64; 3]) -> Result<(), String> {
-        let (p, k) = (&self.points, &self.knots);
-        if p.len() < 2 || p.len() != k.len() {
-            return Err(format!(
-                "needs two corners at least and one knot each; got {} and {}",
-                p.len(),
-                k.len()
-            ));
-        }
-        if p.iter().flatten().any(|x| !x.is_finite()) || k.iter().any(|x| !x.is_finite()) {
-            return Err("must be finite".into());
-        }
-        if k[0] != 0.0 || k[k.len() - 1] != 1.0 || k.windows(2).any(|w| !(w[1] > w[0] + 1e-12)) {
-            return Err("knots must run from 0 to 1, strictly increasing".into());
-        }
-        if p[0] != *from || p[p.len() - 1] != *to {
-            return Err("must start at the start's centroid and end at the goal's".into());
-        }
-        Ok(())
-    }
-
-    /// The centre and its d/dσ at σ.
-    pub fn at(&self, s: f64) -> ([f64; 3], [f64; 3]) {
-        let k = &self.knots;
-        let i = k.partition_point(|&x| x <= s).clamp(1, k.len() - 1) - 1;
-        let h = k[i + 1] - k[i];
-        let u = ((s - k[i]) / h).clamp(0.0, 1.0);
-        let (a, b) = (self.points[i], self.points[i + 1]);
-        let (f, df) = (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / h);
-        (
-            std::array::from_fn(|c| a[c] + f * (b[c] - a[c])),
-            std::array::from_fn(|c| df * (b[c] - a[c])),
-        )
-    }
-
-    /// One agent's path (knots, positions, d/dσ) moved onto the route: the route's knots
-    /// inserted (the agent's cubic evaluated there, exactly), and at every knot the
-    /// route's offset from the straight line `from` → `to` added; the ends stay the
-    /// agent's own.
-    pub fn apply(&self, knots: &[f64], positions: &[[f64; 3]], derivatives: &[[f64; 3]]) -> (Vec<f64>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
-        let (from, to) = (self.points[0], self.points[self.points.len() - 1]);
-        let own = crate::path::HermitePath::try_new(knots.to_vec(), 1, positions.to_vec(), derivatives.to_vec());
-        let mut all: Vec<f64> = knots.iter().chain(&self.knots).copied().collect();
-        all.sort_by(f64::total_cmp);
-        all.dedup();
-        let (mut p, mut d) = (Vec::with_capacity(all.len()), Vec::with_capacity(all.len()));
-        for &s in &all {
-            let (x, v) = match knots.iter().position(|&k| k == s) {
-                Some(i) => (positions[i], derivatives[i]),
-                None => match &own {
-                    Ok(path) => {
-                        use crate::path::GroupPath;
-                        (path.position(0, s), path.velocity(0, s))
-                    }
-                    Err(_) => (positions[0], [0.0; 3]),
-                },
-            };
-            let (c, dc) = self.at(s);
-            p.push(std::array::from_fn(|k| x[k] + (c[k] - (from[k] + s * (to[k] - from[k])))));
-            d.push(std::array::from_fn(|k| v[k] + (dc[k] - (to[k] - from[k]))));
-        }
-        let last = p.len() - 1;
-        p[0] = positions[0];
-        p[last] = positions[positions.len() - 1];
-        (all, p, d)
-    }
 }
 
 /// The clearance of the segment from `a` to `b`: the least lower bound over obstacles.

@@ -17,7 +17,7 @@
 
 use super::obstacles::{compact_formation, travel_chain, travel_spacing, TravelChain};
 use super::space_route::{plan_route, NoSpaceRoute, SpaceRoute};
-use super::spatial::{lift_path, space_closest, ChosenProjection, Projection, SpatialPlan, TravelFrame};
+use super::spatial::{lift_path, mapped_about, space_closest, ChosenProjection, SpatialPlan, TravelFrame};
 use crate::geometry::{matrix, Obstacle};
 use serde::{Deserialize, Serialize};
 
@@ -75,16 +75,6 @@ pub struct SpaceTravelPlan {
     pub route: SpaceRoute,
     /// The figures.
     pub travel: SpaceTravel,
-}
-
-/// The points about `centre`.
-fn about(points: &[[f64; 3]], centre: &[f64; 3]) -> Vec<[f64; 3]> {
-    points.iter().map(|p| std::array::from_fn(|k| p[k] - centre[k])).collect()
-}
-
-/// The mapped points of `points` about `centre`: what a travel plan's plane holds.
-pub fn mapped_about(projection: &Projection, points: &[[f64; 3]], centre: &[f64; 3]) -> Vec<[f64; 2]> {
-    about(points, centre).iter().map(|p| projection.plane(p)).collect()
 }
 
 /// Plans the travel formation in space for agents of `radius` that keep `clearance`

@@ -445,7 +445,7 @@ impl HomotopyPlanParts {
                     }
                 }
                 let sent = match frame {
-                    Some(_) => crate::homotopy::space_travel::mapped_about(&space.projection, points, &centre),
+                    Some(_) => crate::homotopy::spatial::mapped_about(&space.projection, points, &centre),
                     None => crate::homotopy::spatial::mapped(&space.projection, points),
                 };
                 for (i, (p, q)) in sent.iter().zip(mapped.iter()).enumerate() {
