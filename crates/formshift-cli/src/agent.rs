@@ -115,12 +115,16 @@ impl Who<'_> {
     }
 }
 
+/// Largest distance, relative to the coordinates' size (at least 1), of an agent's own
+/// path from the plan's at the knots: the planner's own rounding is below 1e-9.
+const DEVIATION_TOLERANCE: f64 = 1e-6;
+
 /// One agent's motion from the shared plan and its own start, printed and written.
 fn run_agent_in<const D: usize>(plan_path: &Path, plan: &AnyPlan, who: Who, csv: Option<PathBuf>, samples: usize) -> Result<(), Failure> {
     let spec = who.spec::<D>(plan_path, plan)?;
     let name = plan_path.display();
     let started = std::time::Instant::now();
-    let mine = plan.agent_motion::<D>(spec).map_err(|e| match e {
+    let mine = formshift::onboard::agent_motion::<D>(plan, spec).map_err(|e| match e {
         UseError::Agent { .. } => infeasible(format!("{name}: {e}")),
         _ => bad_input(format!("{name}: {e}")),
     })?;
@@ -144,6 +148,21 @@ fn run_agent_in<const D: usize>(plan_path: &Path, plan: &AnyPlan, who: Who, csv:
     );
     if let Some(d) = mine.deviation {
         println!("  largest distance from the centralised plan at the knots: {d:.3e}");
+        // An agent's own path is the plan's to rounding: more means the shared data and
+        // the path in the file disagree (one was edited), and neither can be trusted.
+        let scale = mine.start.iter().chain(&mine.end).fold(1.0f64, |m, x| m.max(x.abs()));
+        let tolerance = DEVIATION_TOLERANCE * scale;
+        if d.is_nan() || d > tolerance {
+            let key = match plan {
+                AnyPlan::Homotopy(p) if p.waypoints.is_some() => "waypoints",
+                AnyPlan::Homotopy(_) => "homotopy",
+                _ => "lines",
+            };
+            return Err(bad_input(format!(
+                "{name}: {key}: agent {}'s own path from the shared data is {d:.3e} from the plan's path (at most {tolerance:.1e}): the file's shared data and path disagree",
+                mine.index.unwrap_or(0)
+            )));
+        }
     }
     if let (Some(own), Some(planned)) = (mine.goal, mine.planned_goal) {
         if own != planned {

@@ -4,6 +4,7 @@ use crate::{bad_input, Failure};
 use formshift::path::GroupPath;
 use formshift::timing::TimeLaw;
 use formshift::trajectory::write_csv;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Where a file is, for comparing two names of it: its directory resolved (links,
@@ -37,6 +38,10 @@ pub(crate) fn distinct_outputs(inputs: &[&Path], outputs: &[(&str, &Option<PathB
     }
     for (option, path) in outputs {
         let Some(path) = path else { continue };
+        if written_through(path) {
+            // A device takes any number of outputs (`--out /dev/null --csv /dev/null`).
+            continue;
+        }
         let full = identity(path, option)?;
         if let Some((other, _)) = seen.iter().find(|(_, p)| *p == full) {
             return Err(bad_input(format!("{option} {}: is the same file as {other}", path.display())));
@@ -46,8 +51,16 @@ pub(crate) fn distinct_outputs(inputs: &[&Path], outputs: &[(&str, &Option<PathB
     Ok(())
 }
 
-/// Writes every output only after all of them are rendered, each through a
-/// temporary file beside it renamed into place, so a failure leaves no partial file.
+/// Whether `path` names something that exists and is not a regular file (a device such
+/// as /dev/null, a pipe): it is written through, never replaced by a regular file.
+fn written_through(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
+/// Writes every output only after all of them are rendered: a regular file through a
+/// temporary file beside it renamed into place, so a failure leaves no partial file; a
+/// device or pipe (`--out /dev/null`) written through, before any file is renamed, so
+/// a failure there (/dev/full) leaves nothing either.
 pub(crate) fn write_all(outputs: Vec<(PathBuf, Vec<u8>)>) -> Result<(), Failure> {
     let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
     let discard = |staged: &[(PathBuf, PathBuf)]| {
@@ -55,7 +68,8 @@ pub(crate) fn write_all(outputs: Vec<(PathBuf, Vec<u8>)>) -> Result<(), Failure>
             let _ = std::fs::remove_file(tmp);
         }
     };
-    for (path, bytes) in &outputs {
+    let (through, regular): (Vec<_>, Vec<_>) = outputs.iter().partition(|(path, _)| written_through(path));
+    for (path, bytes) in regular {
         // The process id keeps two runs writing the same target apart.
         let tmp = path.with_file_name(format!(
             ".{}.{}.formshift-tmp",
@@ -68,6 +82,16 @@ pub(crate) fn write_all(outputs: Vec<(PathBuf, Vec<u8>)>) -> Result<(), Failure>
             return Err(bad_input(format!("{}: cannot write: {e}", path.display())));
         }
         staged.push((tmp, path.clone()));
+    }
+    for (path, bytes) in through {
+        let written = std::fs::OpenOptions::new().write(true).open(path).and_then(|mut f| {
+            f.write_all(bytes)?;
+            f.flush()
+        });
+        if let Err(e) = written {
+            discard(&staged);
+            return Err(bad_input(format!("{}: cannot write: {e}", path.display())));
+        }
     }
     for (i, (tmp, path)) in staged.iter().enumerate() {
         if let Err(e) = std::fs::rename(tmp, path) {

@@ -201,7 +201,10 @@ fn run_plan(
                 scenario.radius,
                 Some(&law),
                 &scenario.obstacles,
-                &travelling_disc(planned.detour.as_ref(), planned.disc.as_ref().and_then(|d| d.route.as_ref())),
+                &travelling_disc(
+                    planned.detour.as_ref(),
+                    planned.disc.as_ref().and_then(|d| d.route.as_ref()).map(|r| r.disc_radius),
+                ),
             )
             .into_bytes(),
         ));
@@ -376,17 +379,15 @@ fn run_plan_homotopy3(
 
 /// The travelling disc at five instants of its route, and the obstacles grown by its
 /// radius (where its centre may not go), for a plan that travels round obstacles.
-fn travelling_disc(detour: Option<&formshift::route::Detour>, route: Option<&formshift::route::RouteReport>) -> render::Decorations {
-    let (Some(d), Some(r)) = (detour, route) else {
+fn travelling_disc(detour: Option<&formshift::route::Detour>, disc_radius: Option<f64>) -> render::Decorations {
+    let (Some(d), Some(radius)) = (detour, disc_radius) else {
         return render::Decorations::default();
     };
     let [a, b] = d.window.unwrap_or([0.0, 1.0]);
     render::Decorations {
         rings: Vec::new(),
-        discs: (0..5)
-            .map(|k| (d.frame_at(a + (b - a) * k as f64 / 4.0).0, r.disc_radius))
-            .collect(),
-        grown: Some(r.disc_radius),
+        discs: (0..5).map(|k| (d.frame_at(a + (b - a) * k as f64 / 4.0).0, radius)).collect(),
+        grown: Some(radius),
         spheres: false,
     }
 }
@@ -472,7 +473,7 @@ pub(crate) fn run_plan_lines<const D: usize>(
         agreement: agreement.map(|a| agreement_text(&a)),
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
-        decorations: travelling_disc(file.detour.as_ref(), file.lines.route.as_ref()),
+        decorations: travelling_disc(file.detour.as_ref(), file.lines.route.as_ref().map(|r| r.disc_radius)),
     };
     finished.finish(
         || print_lines_summary(scenario, &planned, D, planning_seconds, file.lines.route.as_ref()),

@@ -50,7 +50,7 @@ pub(crate) fn print_lines_summary<const D: usize>(
     planned: &LinesPlan<D>,
     dimension: usize,
     seconds: f64,
-    route: Option<&formshift::route::RouteReport>,
+    route: Option<&formshift::plan::sections::RouteReport>,
 ) {
     let n = planned.goal_of.len();
     println!(
@@ -301,6 +301,28 @@ pub(crate) fn failure_reason(file: &Path, report: &Report) -> String {
                 g.max_error,
                 g.unmatched.first().copied().unwrap_or(0)
             ));
+        }
+    }
+    if let Some(l) = &report.limits {
+        for (what, bound, extremum, limit, ok) in [
+            ("speed", report.speed.bound, &report.speed, l.max_speed, l.speed_ok),
+            (
+                "acceleration",
+                report.acceleration.bound,
+                &report.acceleration,
+                l.max_accel,
+                l.accel_ok,
+            ),
+        ] {
+            if let (Some(limit), false) = (limit, ok) {
+                reasons.push(format!(
+                    "the {what} bound {:.6} is above the limit {} (agent {} at t = {:.4} s)",
+                    Num(bound),
+                    short(limit),
+                    extremum.agent,
+                    extremum.at_t
+                ));
+            }
         }
     }
     format!("{}: {}", file.display(), reasons.join("; "))
@@ -766,6 +788,17 @@ pub(crate) fn print_report(r: &Report, title: &str) {
         r.acceleration.agent,
         r.acceleration.at_t
     );
+    if let Some(l) = &r.limits {
+        let verdict = |limit: Option<f64>, ok: bool| match limit {
+            Some(v) => format!("{} {}", short(v), if ok { "ok" } else { "EXCEEDED" }),
+            None => "none".to_string(),
+        };
+        println!(
+            "  limits: speed {}, acceleration {}",
+            verdict(l.max_speed, l.speed_ok),
+            verdict(l.max_accel, l.accel_ok)
+        );
+    }
     println!("  result: {}", if r.passed() { "PASS" } else { "FAIL" });
 }
 

@@ -3,7 +3,6 @@
 use crate::input::*;
 use crate::summary::*;
 use crate::{bad_input, infeasible, Failure};
-use formshift::path::Point;
 use formshift::plan::{AnyPlan, UseError};
 use formshift::scenario::AnyScenario;
 use formshift::trajectory::{read_csv, AnySampled};
@@ -78,27 +77,36 @@ fn verify_plan<const D: usize>(
         obstacles: scenario.map(|(_, s)| s.obstacles().0.to_vec()).unwrap_or_default(),
         clearance: scenario.map_or(0.0, |(_, s)| s.obstacles().1),
     };
-    Ok(verify(&motion.into_trajectories(), &options))
+    let mut report = verify(&motion.into_trajectories(), &options);
+    // The scenario's limits, else those the plan was timed for.
+    let limits = match scenario {
+        Some((_, s)) => s.limits().map(|l| (Some(l.max_speed), Some(l.max_accel))),
+        None => plan.timing().map(|t| (t.max_speed, t.max_accel)),
+    };
+    if let Some((speed, accel)) = limits {
+        report.check_limits(speed, accel);
+    }
+    Ok(report)
 }
 
-/// Verifies sampled trajectories in D dimensions against the scenario's goal, if any;
-/// `other_dimension_goal` says the scenario was of the other dimension.
+/// Verifies sampled trajectories in D dimensions against the scenario, if one is given:
+/// its goal set, obstacles and clearance, limits, and its agents' radius (unless
+/// `radius` says otherwise).
 pub(crate) fn verify_sampled<const D: usize>(
     input: &Path,
     sampled: formshift::verify::Sampled<D>,
-    goal: Option<Vec<Point<D>>>,
-    world: (Vec<formshift::geometry::Obstacle>, f64),
-    other_dimension_goal: bool,
+    scenario: Option<&AnyScenario>,
     radius: Option<f64>,
     goal_tolerance: Option<f64>,
 ) -> Result<Report, Failure> {
-    if other_dimension_goal {
+    if let Some(s) = scenario.filter(|s| s.dimension() != D) {
         return Err(bad_input(format!(
             "{}: {D}-D trajectories cannot be checked against a {}-D scenario's goal",
             input.display(),
-            5 - D
+            s.dimension()
         )));
     }
+    let goal = scenario.and_then(|s| s.goal_formation::<D>());
     if let Some(g) = &goal {
         if sampled.agents() != g.len() {
             return Err(bad_input(format!(
@@ -110,13 +118,17 @@ pub(crate) fn verify_sampled<const D: usize>(
         }
     }
     let options = VerifyOptions {
-        radius: radius.unwrap_or(0.0),
+        radius: radius.or_else(|| scenario.map(|s| s.radius())).unwrap_or(0.0),
         goal,
         goal_tolerance,
-        obstacles: world.0,
-        clearance: world.1,
+        obstacles: scenario.map(|s| s.obstacles().0.to_vec()).unwrap_or_default(),
+        clearance: scenario.map_or(0.0, |s| s.obstacles().1),
     };
-    Ok(verify(&Trajectories::Sampled(sampled), &options))
+    let mut report = verify(&Trajectories::Sampled(sampled), &options);
+    if let Some(l) = scenario.and_then(|s| s.limits()) {
+        report.check_limits(Some(l.max_speed), Some(l.max_accel));
+    }
+    Ok(report)
 }
 
 /// Runs `formshift verify`.
@@ -147,17 +159,9 @@ fn run_verify(input: &Path, radius: Option<f64>, scenario: Option<&Path>, goal_t
     } else {
         let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", input.display())))?;
         let scenario = loaded.as_ref().map(|(_, s)| s);
-        let other = |d: usize| scenario.is_some_and(|s| s.dimension() != d);
-        let world = || scenario.map_or((Vec::new(), 0.0), |s| (s.obstacles().0.to_vec(), s.obstacles().1));
         match sampled {
-            AnySampled::Planar(s) => {
-                let goal = scenario.and_then(|s| s.goal_formation::<2>());
-                verify_sampled(input, s, goal, world(), other(2), radius, goal_tolerance)?
-            }
-            AnySampled::Spatial(s) => {
-                let goal = scenario.and_then(|s| s.goal_formation::<3>());
-                verify_sampled(input, s, goal, world(), other(3), radius, goal_tolerance)?
-            }
+            AnySampled::Planar(s) => verify_sampled(input, s, scenario, radius, goal_tolerance)?,
+            AnySampled::Spatial(s) => verify_sampled(input, s, scenario, radius, goal_tolerance)?,
         }
     };
     if json {

@@ -313,3 +313,162 @@ fn huge_scenario_coordinates_are_bad_input_not_a_panic() {
         "{refused:?}"
     );
 }
+
+/// `verify` checks the speed and acceleration limits: the plan's own (its `timing`),
+/// or the scenario's for a plan or a CSV; a plan run twice as fast, or a CSV at speed
+/// 10, fails against limits of 2 (exit 1, the bound and the limit named).
+#[test]
+fn verify_checks_speed_and_acceleration_limits() {
+    let dir = scratch("defects", "limits");
+    let scenario = example("square-to-circle-limits.toml");
+    let plan = dir.join("plan.json");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    for with_scenario in [false, true] {
+        let mut cmd = bin();
+        cmd.arg("verify").arg(&plan);
+        if with_scenario {
+            cmd.arg("--scenario").arg(&scenario);
+        }
+        let (code, out, err) = run(&mut cmd);
+        assert_eq!(code, 0, "the plan as written keeps its limits: {out}{err}");
+        assert!(out.contains("limits: speed 2 ok, acceleration 1 ok"), "{out}");
+    }
+    let mut fast: Value = serde_json::from_str(&std::fs::read_to_string(&plan).expect("plan")).expect("json");
+    let duration = fast["time_law"]["duration"].as_f64().expect("a duration");
+    fast["time_law"]["duration"] = json!(duration / 2.0);
+    let fast_plan = dir.join("fast.json");
+    std::fs::write(&fast_plan, serde_json::to_string(&fast).expect("json")).expect("write");
+    for with_scenario in [false, true] {
+        let mut cmd = bin();
+        cmd.arg("verify").arg(&fast_plan);
+        if with_scenario {
+            cmd.arg("--scenario").arg(&scenario);
+        }
+        let (code, out, err) = run(&mut cmd);
+        assert_eq!(code, 1, "twice as fast breaks the limits: {out}{err}");
+        assert!(out.contains("EXCEEDED") && out.contains("result: FAIL"), "{out}");
+        assert!(
+            err.contains("fast.json") && err.contains("speed bound") && err.contains("above the limit 2"),
+            "{err}"
+        );
+    }
+    // Two agents 10 apart per second, against a scenario's limit of speed 2.
+    let limited = dir.join("limited.toml");
+    std::fs::write(
+        &limited,
+        "method = \"lines\"\nduration = 1.0\n[limits]\nmax_speed = 2.0\n[agents]\nstart = [[0, 0], [0, 5]]\ngoal = [[10, 0], [10, 5]]\n",
+    )
+    .expect("write");
+    let csv = dir.join("fast.csv");
+    std::fs::write(&csv, "t,agent,x,y\n0,0,0,0\n0,1,0,5\n1,0,10,0\n1,1,10,5\n").expect("write");
+    let (code, out, err) = run(bin().arg("verify").arg(&csv).arg("--scenario").arg(&limited));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(err.contains("speed bound 10") && err.contains("above the limit 2"), "{err}");
+}
+
+/// `verify traj.csv --scenario s.toml` checks the scenario's agents at its radius
+/// (unless --radius says otherwise), as it takes its obstacles and clearance.
+#[test]
+fn verify_of_a_csv_takes_the_scenarios_radius() {
+    let dir = scratch("defects", "csv-radius");
+    let scenario = dir.join("wide.toml");
+    std::fs::write(
+        &scenario,
+        "method = \"lines\"\nduration = 1.0\n[agents]\nradius = 0.6\nstart = [[0, 0], [0, 2]]\ngoal = [[10, 0], [10, 2]]\n",
+    )
+    .expect("write");
+    let csv = dir.join("close.csv");
+    // They come within 1 of each other half-way.
+    std::fs::write(&csv, "t,agent,x,y\n0,0,0,0\n0,1,0,2\n0.5,0,5,0\n0.5,1,5,1\n1,0,10,0\n1,1,10,2\n").expect("write");
+    let (code, out, err) = run(bin().arg("verify").arg(&csv).arg("--scenario").arg(&scenario));
+    assert_eq!(code, 1, "1 apart is too close for radius 0.6: {out}{err}");
+    assert!(err.contains("2 × radius = 1.2"), "{err}");
+    let (code, out, err) = run(bin()
+        .arg("verify")
+        .arg(&csv)
+        .arg("--scenario")
+        .arg(&scenario)
+        .args(["--radius", "0.4"]));
+    assert_eq!(code, 0, "--radius overrides the scenario's: {out}{err}");
+}
+
+/// `agent` refuses a plan whose shared data no longer gives its path (γ edited): its
+/// own path is far from the plan's, so the file cannot be trusted (exit 2, no CSV).
+#[test]
+fn agent_refuses_a_plan_whose_shared_data_disagrees_with_its_path() {
+    let dir = scratch("defects", "edited-gamma");
+    let mut plan = square_plan(&dir);
+    let gamma = plan["homotopy"]["gamma"].clone();
+    plan["homotopy"]["gamma"] = json!([gamma[1].as_f64().expect("im") - 1.0, gamma[0].as_f64().expect("re") + 0.7]);
+    let file = dir.join("edited.json");
+    std::fs::write(&file, serde_json::to_string(&plan).expect("json")).expect("write");
+    let csv = dir.join("agent.csv");
+    let (code, out, err) = run(bin().arg("agent").arg(&file).args(["--index", "1", "--csv"]).arg(&csv));
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("edited.json: homotopy: agent 1") && err.contains("disagree"), "{err}");
+    assert!(!csv.exists(), "no CSV from a plan that cannot be trusted");
+}
+
+/// A straight-line plan of one agent (CAPT spacing infinite, written `null`) reads back.
+#[test]
+fn a_straight_line_plan_of_one_agent_reads_back() {
+    let dir = scratch("defects", "one-agent-lines");
+    for (name, points) in [("plane", "[[0, 0]]\ngoal = [[3, 4]]"), ("space", "[[0, 0, 0]]\ngoal = [[3, 4, 5]]")] {
+        let scenario = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &scenario,
+            format!("method = \"lines\"\nduration = 2.0\n[agents]\nstart = {points}\n"),
+        )
+        .expect("write");
+        let plan = dir.join(format!("{name}.json"));
+        let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan));
+        assert_eq!(code, 0, "{out}{err}");
+        assert!(std::fs::read_to_string(&plan).expect("plan").contains("\"spacing\": null"));
+        for args in [vec!["verify"], vec!["agent", "--index", "0"]] {
+            let (code, out, err) = run(bin().args(&args[..1]).arg(&plan).args(&args[1..]));
+            assert_eq!(code, 0, "{name}, {}: {out}{err}", args[0]);
+        }
+    }
+}
+
+/// Outputs on a device are written through, never replaced by a regular file; a full
+/// device is bad input (exit 2) and leaves the other outputs unwritten. The devices are
+/// made in a scratch folder (as root; skipped where mknod is not allowed).
+#[test]
+fn outputs_on_devices_are_written_through() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = scratch("defects", "devices");
+    let (null, full) = (dir.join("null"), dir.join("full"));
+    let made = [(&null, "3"), (&full, "7")].iter().all(|(path, minor)| {
+        std::process::Command::new("mknod")
+            .arg(path)
+            .args(["c", "1", minor])
+            .status()
+            .is_ok_and(|s| s.success())
+    });
+    if !made {
+        eprintln!("mknod is not allowed here: skipped");
+        return;
+    }
+    let scenario = example("square-to-line.toml");
+    let csv = dir.join("traj.csv");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&null).arg("--csv").arg(&csv));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        std::fs::metadata(&null).expect("there").file_type().is_char_device(),
+        "still a device"
+    );
+    assert!(csv.exists(), "the regular output is written");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&null).arg("--csv").arg(&null));
+    assert_eq!(code, 0, "a device takes several outputs: {out}{err}");
+    let other = dir.join("other.csv");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&full).arg("--csv").arg(&other));
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("full: cannot write"), "{err}");
+    assert!(
+        std::fs::metadata(&full).expect("there").file_type().is_char_device(),
+        "still a device"
+    );
+    assert!(!other.exists(), "nothing else written after the failure");
+}

@@ -196,3 +196,35 @@ fn every_example_gives_its_reference_outputs() {
     let _ = std::fs::remove_dir_all(&scratch);
     assert!(failures.is_empty(), "outputs differ from the references:\n{}", failures.join("\n"));
 }
+
+/// The plan crate's golden files are what `formshift plan` writes for the scenario
+/// beside each (numbers to 1e-9): the writer and the reader's golden file stay one format.
+#[test]
+fn every_golden_scenario_gives_its_golden_plan() {
+    let golden = root().join("crates/formshift-plan/tests/golden");
+    let scratch = std::env::temp_dir().join(format!("formshift-golden-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&scratch);
+    std::fs::create_dir_all(&scratch).expect("scratch");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&golden)
+        .expect("golden")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 11, "the golden scenarios: {names:?}");
+    let mut failures = Vec::new();
+    for scenario in &names {
+        let stem = scenario.file_stem().expect("name").to_string_lossy().into_owned();
+        let plan = scratch.join(format!("{stem}.json"));
+        let output = bin().arg("plan").arg(scenario).arg("--out").arg(&plan).output().expect("runs");
+        assert_eq!(output.status.code(), Some(0), "{stem}: {}", String::from_utf8_lossy(&output.stderr));
+        check(
+            &golden.join(format!("{stem}.json")),
+            &std::fs::read_to_string(&plan).expect("plan"),
+            "json",
+            &mut failures,
+        );
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    assert!(failures.is_empty(), "plans differ from the golden files:\n{}", failures.join("\n"));
+}

@@ -35,6 +35,7 @@ pub fn verify_affine<const D: usize>(
         radius: options.radius,
         clearance,
         required_clearance: options.clearance,
+        limits: None,
     }
 }
 

@@ -162,14 +162,51 @@ pub struct Report {
     /// The gap required between an agent and an obstacle.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub required_clearance: f64,
+    /// The speed and acceleration limits checked, when given ([`Report::check_limits`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<LimitCheck>,
+}
+
+/// Speed and acceleration limits against the motion's bounds.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct LimitCheck {
+    /// Largest speed allowed (`None`: no limit).
+    pub max_speed: Option<f64>,
+    /// Largest acceleration allowed (`None`: no limit).
+    pub max_accel: Option<f64>,
+    /// The speed bound is within `max_speed`.
+    pub speed_ok: bool,
+    /// The acceleration bound is within `max_accel`.
+    pub accel_ok: bool,
 }
 
 impl Report {
     /// Certified: no two agents (discs of `radius`) ever touch, no agent comes closer to
-    /// an obstacle than the required clearance (nor touches one), and the goal (if
-    /// given) is reached.
+    /// an obstacle than the required clearance (nor touches one), the goal (if given) is
+    /// reached, and the limits (if checked) hold.
     pub fn passed(&self) -> bool {
-        self.separation_ok() && self.clearance_ok() && self.goal.as_ref().is_none_or(|g| g.reached)
+        self.separation_ok()
+            && self.clearance_ok()
+            && self.goal.as_ref().is_none_or(|g| g.reached)
+            && self.limits.as_ref().is_none_or(|l| l.speed_ok && l.accel_ok)
+    }
+
+    /// Checks the motion's speed and acceleration bounds (certified for planned
+    /// motions; for samples, exact speeds and finite-difference accelerations) against
+    /// the limits given; a limit that is `None` or infinite is no limit.
+    pub fn check_limits(&mut self, max_speed: Option<f64>, max_accel: Option<f64>) {
+        let limit = |x: Option<f64>| x.filter(|v| v.is_finite());
+        let (max_speed, max_accel) = (limit(max_speed), limit(max_accel));
+        if max_speed.is_none() && max_accel.is_none() {
+            return;
+        }
+        let within = |bound: f64, limit: Option<f64>| limit.is_none_or(|l| bound <= l);
+        self.limits = Some(LimitCheck {
+            max_speed,
+            max_accel,
+            speed_ok: within(self.speed.bound, max_speed),
+            accel_ok: within(self.acceleration.bound, max_accel),
+        });
     }
 
     /// The certified clearance is at least the required one, and positive.
@@ -801,6 +838,7 @@ pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>
         radius: options.radius,
         clearance,
         required_clearance: options.clearance,
+        limits: None,
     }
 }
 

@@ -40,9 +40,10 @@
 pub mod compare;
 pub mod continuum;
 pub mod homotopy;
+mod into_plan;
 pub mod lines;
+pub mod onboard;
 pub mod pipeline;
-pub mod plan;
 pub mod route;
 pub mod scenario;
 pub mod track;
@@ -51,6 +52,7 @@ pub mod track;
 // (Cargo then enforces that the verifier uses no planner code); their modules are
 // re-exported here under the names they have always had.
 pub use formshift_motion::{affine, geometry, path, timing, trajectory};
+pub use formshift_plan as plan;
 pub use formshift_verify as verify;
 
 // The main types, by the names a user reaches for first.

@@ -30,10 +30,7 @@ use crate::homotopy::spatial::{self, SpatialPlan};
 use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
 use crate::lines::{self, LinesError, LinesPlan};
 use crate::path::HermitePath;
-use crate::plan::{
-    ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, HomotopySection, PlanError, SpatialSection, PLAN_FORMAT,
-    PLAN_VERSION,
-};
+use crate::plan::{ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, PlanError, PLAN_FORMAT, PLAN_VERSION};
 use crate::plan::{LinesPlanFile, LinesPlanParts, LinesSection};
 use crate::scenario::{
     AnyScenario, ContinuumProblem, ContinuumScenario, ContinuumSetup, Formations, HomotopyScenario, LimitSettings, LinesScenario,
@@ -313,13 +310,14 @@ pub fn plan_lines<const D: usize>(
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
     progress(Stage::Verifying);
-    let report = verify_planned(
+    let mut report = verify_planned(
         &planned.path,
         &law,
         scenario.radius,
         goal,
         (&scenario.obstacles, scenario.clearance),
     );
+    check_limits(&mut report, timing.as_ref());
     let agreement = planned.closest.and_then(|c| agreement_with(c.distance, &report));
     let file = LinesPlanFile::try_new(LinesPlanParts {
         format: PLAN_FORMAT.into(),
@@ -333,16 +331,16 @@ pub fn plan_lines<const D: usize>(
         goal: goal.iter().map(|p| p.to_vec()).collect(),
         goal_of: planned.goal_of.clone(),
         lines: LinesSection {
-            assignment: planned.assignment,
+            assignment: planned.assignment.into(),
             cost: planned.cost,
             length: planned.length,
-            capt: planned.capt,
-            closest: planned.closest,
-            route,
+            capt: planned.capt.into(),
+            closest: planned.closest.map(Into::into),
+            route: route.as_ref().map(Into::into),
         },
         detour,
         timing: timing.clone(),
-        summary: report.clone(),
+        summary: (&report).into(),
     })?;
     Ok(LinesOutcome {
         planned,
@@ -376,6 +374,13 @@ fn verify_planned<const D: usize>(
             clearance: world.1,
         },
     )
+}
+
+/// The verifier's check of the limits a law was timed for, when it was.
+fn check_limits(report: &mut Report, timing: Option<&TimingReport>) {
+    if let Some(t) = timing {
+        report.check_limits(t.max_speed, t.max_accel);
+    }
 }
 
 /// The law a path runs with: the scenario's, or under `[limits]` the time-optimal one.
@@ -480,14 +485,15 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
     };
     progress(Stage::Verifying);
-    let report = verify_planned(
+    let mut report = verify_planned(
         &planned.path,
         &law,
         scenario.radius,
         &scenario.goal,
         (&scenario.obstacles, scenario.clearance),
     );
-    let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), report.clone()))?;
+    check_limits(&mut report, timing.as_ref());
+    let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), &report))?;
     Ok(HomotopyOutcome {
         planned,
         law,
@@ -854,13 +860,14 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
     };
     progress(Stage::Verifying);
-    let report = verify_planned(
+    let mut report = verify_planned(
         &planned.path,
         &law,
         scenario.radius,
         &scenario.goal,
         (&scenario.obstacles, scenario.clearance),
     );
+    check_limits(&mut report, timing.as_ref());
     // A travel plan's plane holds the points about their centroids.
     let projection = &planned.projection.projection;
     let (plane_start, plane_goal) = match &travel {
@@ -874,9 +881,9 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         ),
     };
     let plane_scenario = scenario.in_plane(plane_start, plane_goal, law.clone());
-    let mut parts = homotopy_plan_parts(&plane_scenario, &planned.plane, &law, timing.clone(), report.clone());
+    let mut parts = homotopy_plan_parts(&plane_scenario, &planned.plane, &law, timing.clone(), &report);
     parts.dimension = 3;
-    parts.spatial = Some(SpatialSection {
+    parts.spatial = Some(crate::plan::sections::SpatialSection {
         projection: planned.projection.projection,
         start: scenario.start.clone(),
         goal: scenario.goal.clone(),
@@ -885,9 +892,9 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         plane_separation: planned.plane_separation,
         implied_separation: planned.implied_separation,
         space_separation,
-        sphere: Some(sphere.clone()),
+        sphere: Some((&sphere).into()),
         route: route.clone(),
-        travel: travel.clone(),
+        travel: travel.as_ref().map(Into::into),
     });
     let file = HomotopyPlanFile::try_new(parts)?;
     Ok(SpatialHomotopyOutcome {
@@ -1072,7 +1079,7 @@ pub fn plan_continuum<const D: usize>(
     }
     let planning_seconds = started.elapsed().as_secs_f64();
     progress(Stage::Verifying);
-    let report = verify(
+    let mut report = verify(
         &Trajectories::Affine {
             map: planned.map.clone(),
             start: setup.start.clone(),
@@ -1086,10 +1093,11 @@ pub fn plan_continuum<const D: usize>(
             clearance: scenario.clearance,
         },
     );
+    check_limits(&mut report, timing.as_ref());
     let agreement = agreement(&planned, &report);
-    let mut parts = continuum_plan_parts(scenario, setup.start.len(), &planned, report.clone());
+    let mut parts = continuum_plan_parts(scenario, setup.start.len(), &planned, &report);
     parts.timing = timing.clone();
-    parts.boxes = boxes.clone();
+    parts.boxes = boxes.as_ref().map(Into::into);
     let file = ContinuumPlanFile::try_new(parts)?;
     Ok(ContinuumOutcome {
         planned,
@@ -1123,7 +1131,7 @@ fn homotopy_plan_parts(
     planned: &HomotopyPlan,
     law: &TimeLaw,
     timing: Option<TimingReport>,
-    summary: Report,
+    summary: &Report,
 ) -> HomotopyPlanParts {
     HomotopyPlanParts {
         format: PLAN_FORMAT.into(),
@@ -1136,25 +1144,14 @@ fn homotopy_plan_parts(
         start: scenario.start.clone(),
         goal: scenario.goal.clone(),
         goal_of: planned.goal_of.clone(),
-        homotopy: planned.chain.is_none().then(|| HomotopySection {
-            gamma: planned.shared.gamma,
-            normalisation: planned.shared.normalisation,
-            mu_knots: planned.shared.mu_knots.clone(),
-            speed_factors: planned.shared.speed_factors.clone(),
-            translation: planned.shared.translation,
-            tracking: planned.shared.tracking,
-            chosen: planned.chosen.clone(),
-            straight: planned.straight.clone(),
-            candidates: planned.candidates.clone(),
-            straight_crossings: planned.straight_crossings.clone(),
-        }),
-        waypoints: planned.chain.clone(),
+        homotopy: planned.chain.is_none().then(|| crate::into_plan::homotopy_section(planned)),
+        waypoints: planned.chain.as_ref().map(Into::into),
         spatial: None,
         detour: planned.detour.clone(),
-        disc: planned.disc.clone(),
+        disc: planned.disc.as_ref().map(Into::into),
         path: planned.path.clone(),
         timing,
-        summary,
+        summary: summary.into(),
     }
 }
 
@@ -1162,7 +1159,7 @@ fn continuum_plan_parts<const D: usize>(
     scenario: &ContinuumScenario,
     agents: usize,
     planned: &ContinuumPlan<D>,
-    summary: Report,
+    summary: &Report,
 ) -> ContinuumPlanParts {
     ContinuumPlanParts {
         format: PLAN_FORMAT.into(),
@@ -1177,11 +1174,11 @@ fn continuum_plan_parts<const D: usize>(
         final_matrix: planned.final_matrix.iter().map(|r| r.to_vec()).collect(),
         final_translation: planned.final_translation.to_vec(),
         fit_residual: planned.fit_residual,
-        certificates: planned.certificates.clone(),
-        quadratic: planned.quadratic.clone(),
+        certificates: (&planned.certificates).into(),
+        quadratic: planned.quadratic.as_ref().map(Into::into),
         boxes: None,
         timing: None,
-        summary,
+        summary: summary.into(),
     }
 }
 

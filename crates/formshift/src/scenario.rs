@@ -505,6 +505,17 @@ impl AnyScenario {
         }
     }
 
+    /// The speed and acceleration limits of `[limits]`, if given.
+    pub fn limits(&self) -> Option<crate::timing::optimal::Limits> {
+        let settings = match self {
+            AnyScenario::Homotopy(h) => h.limits,
+            AnyScenario::Homotopy3(h) => h.limits,
+            AnyScenario::Continuum(c) => c.limits,
+            AnyScenario::Lines(l) => l.limits,
+        };
+        settings.map(|s| s.limits)
+    }
+
     /// The stationary obstacles and the clearance kept from them.
     pub fn obstacles(&self) -> (&[Obstacle], f64) {
         match self {

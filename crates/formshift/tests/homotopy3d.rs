@@ -72,7 +72,7 @@ proptest! {
         let plan = AnyPlan::from_json(&outcome.plan_json()).expect("the file reads back");
         let group = plan.motion::<3>(None).expect("a motion in space");
         for k in [0, n / 2, n - 1] {
-            let own = plan.agent_motion::<3>(AgentSpec::Index(k)).expect("the agent's own path");
+            let own = formshift::onboard::agent_motion::<3>(&plan, AgentSpec::Index(k)).expect("the agent's own path");
             prop_assert!(own.deviation.expect("measured") < 1e-9, "agent {k}: {:?}", own.deviation);
             let end = group.final_positions()[k];
             prop_assert!((0..3).all(|c| (own.end[c] - end[c]).abs() < 1e-9));

@@ -22,7 +22,7 @@
 pub mod boxes;
 pub mod poly;
 
-pub use crate::affine::{AffineMap, Jet, MapSpec, PolarMap, PolynomialMap};
+pub use crate::affine::{AffineFormation, AffineMap, Jet, MapSpec, PolarMap, PolynomialMap};
 pub use crate::geometry::matrix::{self, Mat};
 
 use crate::geometry::{closest_pair, hull_vertices, Aabb, Grid};
@@ -854,38 +854,6 @@ impl<'a, const D: usize> PairMinimiser<'a, D> {
             // |R E(h) Vᵀ d|: convex along each leg.
             AffineMap::Boxes(c) => c.min_stretched(d),
         }
-    }
-}
-
-/// A map applied to a formation, as a group path in s (for CSV, pictures and tracking).
-pub struct AffineFormation<'a, const D: usize> {
-    /// The map.
-    pub map: &'a AffineMap<D>,
-    /// The formation X.
-    pub start: &'a [Point<D>],
-}
-
-impl<const D: usize> crate::path::GroupPath<D> for AffineFormation<'_, D> {
-    fn agent_count(&self) -> usize {
-        self.start.len()
-    }
-
-    fn position(&self, agent: usize, s: f64) -> Point<D> {
-        let (q, b) = self.map.at(s);
-        let x = matrix::apply(&q, &self.start[agent]);
-        std::array::from_fn(|i| x[i] + b[i])
-    }
-
-    fn velocity(&self, agent: usize, s: f64) -> Point<D> {
-        let j = self.map.jet(s);
-        let x = matrix::apply(&j.q[1], &self.start[agent]);
-        std::array::from_fn(|i| x[i] + j.b[1][i])
-    }
-
-    fn acceleration(&self, agent: usize, s: f64) -> Point<D> {
-        let j = self.map.jet(s);
-        let x = matrix::apply(&j.q[2], &self.start[agent]);
-        std::array::from_fn(|i| x[i] + j.b[2][i])
     }
 }
 

@@ -1,13 +1,50 @@
 //! The plan file of straight lines with an assignment: the two formations and the
 //! assignment are the whole plan (every agent's line follows from them).
 
-use super::{check_radius, PlanError};
-use crate::geometry::Point;
-use crate::lines::{line_path, Assignment, CaptCondition, LinesClosest};
-use crate::path::{HermitePath, MAX_COORDINATE};
-use crate::timing::TimeLaw;
-use crate::verify::Report;
+use crate::sections::RouteReport;
+use crate::{bad, check_radius, infinite_as_null, PlanError, Summary};
+use formshift_motion::path::{HermitePath, Point, MAX_COORDINATE};
+use formshift_motion::route::Detour;
+use formshift_motion::timing::optimal::TimingReport;
+use formshift_motion::timing::TimeLaw;
 use serde::{Deserialize, Serialize};
+
+/// How goals are given to agents.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Assignment {
+    /// Minimum Σ‖start − goal‖² over all assignments (anonymous goals).
+    #[default]
+    Optimal,
+    /// Agent i goes to goal i.
+    Labelled,
+}
+
+/// The CAPT condition: start and goal points each more than 2√2·R apart.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaptCondition {
+    /// The smaller closest-pair distance of the start and of the goal formation (∞ for
+    /// one agent, `null` in JSON).
+    #[serde(with = "infinite_as_null")]
+    pub spacing: f64,
+    /// 2√2·R.
+    pub needed: f64,
+    /// `spacing > needed` (and the assignment optimal): then no two agents meet.
+    pub holds: bool,
+}
+
+/// The closest approach of two agents over the whole motion, computed exactly.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinesClosest {
+    /// The distance between their centres.
+    pub distance: f64,
+    /// The two agents.
+    pub agents: (usize, usize),
+    /// The path parameter s where they are closest.
+    pub s: f64,
+}
 
 /// What a straight-line plan adds: how goals were assigned, and its figures.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -26,7 +63,7 @@ pub struct LinesSection {
     /// With obstacles in the plane: the disc about the group's centroid that holds every
     /// agent, and its route among them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub route: Option<crate::route::RouteReport>,
+    pub route: Option<RouteReport>,
 }
 
 /// The parts of a straight-line plan file, unchecked: [`LinesPlanFile::try_new`]
@@ -34,9 +71,9 @@ pub struct LinesSection {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LinesPlanParts {
-    /// Always [`super::PLAN_FORMAT`].
+    /// Always [`crate::PLAN_FORMAT`].
     pub format: String,
-    /// [`super::PLAN_VERSION`] when written by this version.
+    /// [`crate::PLAN_VERSION`] when written by this version.
     pub version: u32,
     /// Scenario name.
     pub name: String,
@@ -59,12 +96,12 @@ pub struct LinesPlanParts {
     /// The group's route among obstacles (2-D): every agent adds it to its own line
     /// (absent: the lines are straight).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub detour: Option<crate::route::Detour>,
+    pub detour: Option<Detour>,
     /// The time-optimal law's figures, when `[limits]` were given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub timing: Option<crate::timing::optimal::TimingReport>,
+    pub timing: Option<TimingReport>,
     /// The verifier's report at planning time.
-    pub summary: Report,
+    pub summary: Summary,
 }
 
 /// A straight-line plan file: a value that exists is consistent (see
@@ -91,7 +128,6 @@ impl LinesPlanFile {
     /// the plan's dimension with finite coordinates within ±5e99 (the chords then stay within ±1e100), `goal_of` a
     /// permutation (the identity for a labelled plan), a finite radius ≥ 0.
     pub fn try_new(parts: LinesPlanParts) -> Result<Self, PlanError> {
-        let bad = |key: &str, message: String| PlanError::Inconsistent { key: key.into(), message };
         if parts.method != "lines" {
             return Err(bad("method", format!("\"{}\" is not a straight-line plan's method", parts.method)));
         }
@@ -167,7 +203,7 @@ impl LinesPlanFile {
         let start = self.start_points::<D>()?;
         let goal = self.goal_points::<D>()?;
         let ends: Vec<Point<D>> = self.goal_of.iter().map(|&g| goal[g]).collect();
-        self.detoured(line_path(&start, &ends))
+        self.detoured(HermitePath::straight_lines(&start, &ends).ok()?)
     }
 
     /// Lines moved onto the plan's route, if it has one.
