@@ -9,7 +9,7 @@ use formshift::verify::Report;
 use std::path::Path;
 
 pub(crate) fn fmt_vec(v: &[f64]) -> String {
-    format!("({})", v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", "))
+    format!("({})", v.iter().map(|x| format!("{:.6}", Num(*x))).collect::<Vec<_>>().join(", "))
 }
 
 /// The path families compared by `path = "auto"`, and the one chosen.
@@ -361,9 +361,9 @@ pub(crate) fn fmt_c(z: [f64; 2]) -> String {
         return "(not a finite number)".into();
     }
     if z[1] >= 0.0 {
-        format!("{:.4}+{:.4}i", z[0], z[1])
+        format!("{:.4}+{:.4}i", Num(z[0]), Num(z[1]))
     } else {
-        format!("{:.4}{:.4}i", z[0], z[1])
+        format!("{:.4}{:.4}i", Num(z[0]), Num(z[1]))
     }
 }
 

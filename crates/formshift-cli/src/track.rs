@@ -181,7 +181,16 @@ pub(crate) fn run(args: TrackArgs) -> Result<(), Failure> {
     };
     let motion = plan.motion::<2>(start).map_err(|e| bad_input(format!("{plan_name}: {e}")))?;
     let goal = motion.final_positions();
-    setup.run(plan.name(), &motion, motion.law(), goal, plan.radius(), plan.certified_separation())
+    // The plan's separation as the verifier certifies it from the motion read, not the
+    // figure the file claims (which an edit could have changed).
+    let options = formshift::verify::VerifyOptions {
+        radius: plan.radius(),
+        ..Default::default()
+    };
+    let plan_separation = formshift::verify::verify(&motion.clone().into_trajectories(), &options)
+        .separation
+        .map(|s| s.min);
+    setup.run(plan.name(), &motion, motion.law(), goal, plan.radius(), plan_separation)
 }
 
 struct Setup<'a> {

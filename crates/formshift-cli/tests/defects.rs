@@ -472,3 +472,66 @@ fn outputs_on_devices_are_written_through() {
     );
     assert!(!other.exists(), "nothing else written after the failure");
 }
+
+/// Far from the origin double precision is coarse (1/8 at 9·10¹⁴): a formation whose
+/// gap between discs holds too few rounding units there is bad input naming the agent,
+/// in every method and in 3-D, instead of a certificate that the written positions break;
+/// and the verifier's bounds allow for the rounding of what it checks.
+#[test]
+fn coordinates_too_far_for_the_gap_are_refused_and_the_verifier_allows_for_rounding() {
+    let dir = scratch("defects", "far");
+    let far = 9e14;
+    let square = |x: f64| format!("[[{x}, 0], [{}, 0], [{x}, 2], [{}, 2]]", x + 2.0, x + 2.0);
+    let cube = |x: f64| format!("[[{x}, 0, 0], [{}, 0, 0], [{x}, 2, 0], [{x}, 0, 2]]", x + 2.0);
+    for (name, method, start, goal) in [
+        ("homotopy", "homotopy", square(far), square(far + 10.0)),
+        ("lines", "lines", square(far), square(far + 10.0)),
+        ("homotopy-3d", "homotopy", cube(1e14), cube(1e14 + 10.0)),
+        ("lines-3d", "lines", cube(1e14), cube(1e14 + 10.0)),
+    ] {
+        let scenario = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &scenario,
+            format!("method = \"{method}\"\nduration = 10.0\n[agents]\nradius = 0.9\nstart = {start}\ngoal = {goal}\n"),
+        )
+        .expect("write");
+        let plan = dir.join(format!("{name}.json"));
+        let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan));
+        assert_eq!(code, 2, "{name}: {out}{err}");
+        assert!(
+            err.contains(&format!("{name}.toml")) && err.contains("agents.start[") && err.contains("double precision rounds to"),
+            "{name}: {err}"
+        );
+        assert!(!plan.exists(), "{name}: nothing written");
+    }
+    // The same square near the origin plans.
+    let near = dir.join("near.toml");
+    std::fs::write(
+        &near,
+        format!(
+            "method = \"lines\"\nduration = 10.0\n[agents]\nradius = 0.9\nstart = {}\ngoal = {}\n",
+            square(0.0),
+            square(10.0)
+        ),
+    )
+    .expect("write");
+    let (code, out, err) = run(bin().arg("plan").arg(&near));
+    assert_eq!(code, 0, "{out}{err}");
+    // Two agents 2 apart at 9·10¹⁴ with radius 0.9: the rounding there (16 units of
+    // 0.2) eats the gap, so no separation above 1.8 is certified.
+    let csv = dir.join("far.csv");
+    std::fs::write(
+        &csv,
+        format!("t,agent,x,y\n0,0,{far},0\n0,1,{},0\n1,0,{far},5\n1,1,{},5\n", far + 2.0, far + 2.0),
+    )
+    .expect("write");
+    let (code, out, err) = run(bin().arg("verify").arg(&csv).args(["--radius", "0.9"]));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(out.contains("result: FAIL"), "{out}");
+    let (code, out, err) = run(bin().arg("verify").arg(&csv).args(["--radius", "0.5"]));
+    assert_eq!(code, 1, "still within the rounding allowance of 3.2: {out}{err}");
+    let near_csv = dir.join("near.csv");
+    std::fs::write(&near_csv, "t,agent,x,y\n0,0,0,0\n0,1,2,0\n1,0,0,5\n1,1,2,5\n").expect("write");
+    let (code, out, err) = run(bin().arg("verify").arg(&near_csv).args(["--radius", "0.9"]));
+    assert_eq!(code, 0, "{out}{err}");
+}

@@ -505,3 +505,46 @@ fn continuum_door_narrower_than_the_group_is_refused_with_figures() {
     assert!((passage - 1.2).abs() < 0.05, "{err}");
     assert!(!out.exists(), "no plan file");
 }
+
+/// Obstacles that once hung or were refused wrongly plan: a convex polygon of 1000
+/// vertices on the way (its distance queries skip all but a few runs of edges), a
+/// triangle 10⁻⁹ across (its orientation decided exactly), and a roadmap of 30 000
+/// samples (its neighbours found by a sweep). How long they take is the benchmarks' job.
+#[test]
+fn large_and_tiny_obstacles_plan() {
+    let dir = scratch("obstacles", "large-and-tiny");
+    let circle: Vec<String> = (0..1000)
+        .map(|k| {
+            let (s, c) = (std::f64::consts::TAU * k as f64 / 1000.0).sin_cos();
+            format!("[{}, {}]", 10.0 + c, s)
+        })
+        .collect();
+    let square = "[agents]\nstart = [[0,0],[2,0],[0,2],[2,2]]\ngoal = [[20,0],[22,0],[20,2],[22,2]]\n";
+    for (name, method, obstacle) in [
+        ("polygon-1000", "homotopy", format!("polygon = [{}]", circle.join(", "))),
+        (
+            "tiny-homotopy",
+            "homotopy",
+            "polygon = [[10, 1], [10.000000001, 1], [10, 1.000000001]]".to_string(),
+        ),
+        (
+            "tiny-lines",
+            "lines",
+            "polygon = [[10, 1], [10.000000001, 1], [10, 1.000000001]]".to_string(),
+        ),
+    ] {
+        let scenario = write(
+            &dir,
+            &format!("{name}.toml"),
+            &format!("method = \"{method}\"\nduration = 10.0\n{square}[[obstacles]]\n{obstacle}\n"),
+        );
+        let (code, out, err) = run(bin().arg("plan").arg(&scenario));
+        assert_eq!(code, 0, "{name}: {out}{err}");
+        assert!(out.contains("result: PASS"), "{name}: {out}");
+    }
+    let example = std::fs::read_to_string(common::example("obstacles-square-to-rectangle.toml")).expect("example");
+    assert!(example.contains("samples = 300"), "the example's roadmap");
+    let scenario = write(&dir, "roadmap.toml", &example.replace("samples = 300", "samples = 30000"));
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario));
+    assert_eq!(code, 0, "{out}{err}");
+}

@@ -261,16 +261,6 @@ impl AnyPlan {
         }
     }
 
-    /// The smallest distance between two agents' centres over the motion, as certified
-    /// at planning time, if it was.
-    pub fn certified_separation(&self) -> Option<f64> {
-        match self {
-            AnyPlan::Homotopy(p) => p.summary.separation.as_ref().map(|s| s.min),
-            AnyPlan::Continuum(p) => p.certificates.min_distance.as_ref().map(|d| d.value),
-            AnyPlan::Lines(p) => p.summary.separation.as_ref().map(|s| s.min),
-        }
-    }
-
     /// The goal set the plan reaches, if it holds one, in D dimensions.
     pub fn goal_set<const D: usize>(&self) -> Option<Vec<Point<D>>> {
         match self {

@@ -18,10 +18,21 @@ pub fn verify_affine<const D: usize>(
     let n = start.len();
     let mut end = vec![[0.0; D]; n];
     map.positions_into(1.0, start, &mut end);
-    let separation = affine_separation(map, start, law, accuracy);
+    // The largest coordinate over the motion, from the map's norm and translation at
+    // 65 values of s (rounding units only need its size).
+    let farthest = start.iter().fold(0.0f64, |m, p| m.max(norm(p)));
+    let largest = (0..=64)
+        .map(|k| {
+            let (q, b) = map.at(k as f64 / 64.0);
+            let q_norm = q.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+            q_norm * farthest + norm(&b)
+        })
+        .fold(0.0, f64::max);
+    let allowance = super::rounding_allowance(largest);
+    let separation = affine_separation(map, start, law, accuracy).map(|s| s.less(allowance));
     let (speed, acceleration) = affine_motion(map, start, law, 1e-5);
     let tol = accuracy * (formshift_motion::geometry::diameter(start).max(formshift_motion::geometry::diameter(&end))).max(options.radius);
-    let clearance = super::clearance::affine_clearance(map, start, law, &options.obstacles, options.radius, tol);
+    let clearance = super::clearance::affine_clearance(map, start, law, &options.obstacles, options.radius, tol).map(|c| c.less(allowance));
     Report {
         agents: n,
         duration: law.duration(),

@@ -233,6 +233,42 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
+/// Rounding units, at the largest coordinate of a motion, taken off every certified
+/// distance: a position evaluated anywhere on the path (by an agent, in a CSV) in double
+/// precision lies within a few units of the exact one, so the bound holds for what is
+/// written and flown, not only for the exact path. Far from the origin a unit is large
+/// (1/8 at 9·10¹⁴), and the allowance says so.
+pub const ROUNDING_UNITS: f64 = 16.0;
+
+/// [`ROUNDING_UNITS`] rounding units at coordinates up to `largest` in magnitude.
+pub fn rounding_allowance(largest: f64) -> f64 {
+    ROUNDING_UNITS * f64::EPSILON * largest
+}
+
+/// The largest coordinate magnitude at the knots of a motion.
+fn largest_knot_coordinate<const D: usize>(src: &dyn Segments<D>) -> f64 {
+    (0..=src.segments())
+        .flat_map(|k| (0..src.agents()).map(move |j| (k, j)))
+        .map(|(k, j)| src.knot(k, j).iter().fold(0.0f64, |m, x| m.max(x.abs())))
+        .fold(0.0, f64::max)
+}
+
+impl Separation {
+    /// The bound lowered by `allowance` (the attained distance is what was measured).
+    pub(crate) fn less(mut self, allowance: f64) -> Separation {
+        self.min -= allowance;
+        self
+    }
+}
+
+impl Clearance {
+    /// The bound lowered by `allowance`.
+    pub(crate) fn less(mut self, allowance: f64) -> Clearance {
+        self.min -= allowance;
+        self
+    }
+}
+
 /// Relative accuracy of the branch-and-bound searches.
 pub const DEFAULT_RELATIVE_ACCURACY: f64 = 1e-9;
 
@@ -809,12 +845,13 @@ pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>
         ),
         Trajectories::Affine { .. } => unreachable!("handled above"),
     };
-    let sep = separation(src.as_ref(), accuracy);
+    let allowance = rounding_allowance(largest_knot_coordinate(src.as_ref()));
+    let sep = separation(src.as_ref(), accuracy).map(|(s, first, last)| (s.less(allowance), first, last));
     let clearance = {
         let (first, last): (Vec<Point<D>>, Vec<Point<D>>) =
             (0..src.agents()).map(|j| (src.knot(0, j), src.knot(src.segments(), j))).unzip();
         let tol = accuracy * separation_scale(&first, &last).max(options.radius);
-        clearance::segments_clearance(src.as_ref(), &options.obstacles, options.radius, tol)
+        clearance::segments_clearance(src.as_ref(), &options.obstacles, options.radius, tol).map(|c| c.less(allowance))
     };
     let ((speed, acceleration), motion_basis) = match traj {
         Trajectories::Planned { path, law } => (planned_motion(path, law, 1e-6), MotionBasis::Certified),

@@ -1163,6 +1163,39 @@ fn agents_clear_of<const D: usize>(
     Ok(())
 }
 
+/// A parser's message in the user's words: Rust's type names said plainly, and cut
+/// short (a value it quotes can be a whole deep array).
+fn plain_message(message: &str) -> String {
+    const LONGEST: usize = 300;
+    let mut text = message.to_string();
+    for (jargon, plain) in [
+        ("expected usize", "expected a whole number ≥ 0"),
+        ("expected u64", "expected a whole number ≥ 0"),
+        ("expected u32", "expected a whole number ≥ 0"),
+        ("expected u8", "expected a whole number ≥ 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected a sequence", "expected a list"),
+        ("expected a map", "expected a table"),
+        ("expected a boolean", "expected true or false"),
+        ("invalid type: floating point", "invalid type: the number"),
+        ("invalid type: sequence", "invalid type: a list"),
+        ("invalid type: map", "invalid type: a table"),
+    ] {
+        text = text.replace(jargon, plain);
+    }
+    // "expected struct RawAgents" names our own type: the key is a table.
+    while let Some(at) = text.find("expected struct ") {
+        let rest = &text[at + "expected struct ".len()..];
+        let end = rest.find(|c: char| !c.is_alphanumeric() && c != '_').unwrap_or(rest.len());
+        text = format!("{}expected a table{}", &text[..at], &rest[end..]);
+    }
+    match text.char_indices().nth(LONGEST) {
+        Some((i, _)) => format!("{}…", &text[..i]),
+        None => text,
+    }
+}
+
 /// Reads the document into its raw structure; a type error names the key's full path
 /// (`agents.start[1]` becomes key `agents.start`, agent 1).
 fn read_raw(text: &str, format: Format, err: &ErrFn) -> Result<RawScenario, ScenarioError> {
@@ -1174,7 +1207,7 @@ fn read_raw(text: &str, format: Format, err: &ErrFn) -> Result<RawScenario, Scen
             p => p.to_string(),
         };
         let (key, agent) = split_agent(&full);
-        err(&key, agent, format!("{what}: {message}"))
+        err(&key, agent, format!("{what}: {}", plain_message(&message)))
     };
     match format {
         Format::Toml => {
@@ -1243,7 +1276,14 @@ pub fn number(x: f64) -> String {
 type ErrFn<'a> = dyn Fn(&str, Option<usize>, String) -> ScenarioError + 'a;
 
 /// No two points within `DUPLICATE_TOLERANCE` of the diameter, or closer than 2 · radius.
-fn distinct<const D: usize>(key: &str, pts: &[[f64; D]], diameter: f64, radius: f64, err: &ErrFn) -> Result<(), ScenarioError> {
+fn distinct<const D: usize>(
+    key: &str,
+    pts: &[[f64; D]],
+    diameter: f64,
+    radius: f64,
+    margin: f64,
+    err: &ErrFn,
+) -> Result<(), ScenarioError> {
     if let Some((i, j, d)) = closest_pair(pts) {
         if d <= DUPLICATE_TOLERANCE * diameter {
             return Err(err(
@@ -1259,16 +1299,49 @@ fn distinct<const D: usize>(key: &str, pts: &[[f64; D]], diameter: f64, radius: 
                 key,
                 Some(j),
                 format!(
-                    "is {} from {key}[{i}], not more than twice agents.radius = {}: the discs {}",
+                    "is {} from {key}[{i}], not more than {}: the discs {}",
                     number(d),
-                    number(radius),
+                    if margin > 0.0 {
+                        format!(
+                            "2 × agents.radius + agents.margin = {} (radius {}, margin {})",
+                            number(2.0 * radius),
+                            number(radius - 0.5 * margin),
+                            number(margin)
+                        )
+                    } else {
+                        format!("twice agents.radius = {}", number(radius))
+                    },
                     if d == 2.0 * radius { "touch" } else { "overlap" }
+                ),
+            ));
+        }
+        // Far from the origin double precision is coarse (a rounding unit of 1/8 at
+        // 9·10¹⁴): the gap between the closest agents must hold many of its units, or
+        // the positions written and flown differ from those certified by a real part of it.
+        let largest = pts.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        let gap = if radius > 0.0 { d - 2.0 * radius } else { d };
+        let unit = f64::EPSILON * largest;
+        if unit * PRECISION_HEADROOM > gap {
+            let far = pts.iter().position(|p| p.iter().any(|x| x.abs() == largest)).unwrap_or(0);
+            let within = gap / (f64::EPSILON * PRECISION_HEADROOM);
+            return Err(err(
+                key,
+                Some(far),
+                format!(
+                    "has a coordinate of {}, where double precision rounds to {unit:.1e}: too coarse for the gap of {gap:.3e} between the closest agents ({key}[{i}] and {key}[{j}]){}; keep coordinates within ±{within:.1e} (move the origin into the formation, or use larger units)",
+                    number(largest),
+                    if radius > 0.0 { " beyond twice agents.radius" } else { "" },
                 ),
             ));
         }
     }
     Ok(())
 }
+
+/// Rounding units at the largest coordinate that the gap between the closest agents
+/// must exceed (see [`distinct`]): a million keeps the rounding of every position far
+/// below the certificates' own accuracy.
+pub const PRECISION_HEADROOM: f64 = 1e6;
 
 /// Finite, not huge numbers; `what` names them in the message.
 fn finite_values(v: &[f64], key: &str, agent: Option<usize>, err: &ErrFn) -> Result<(), ScenarioError> {
@@ -1370,7 +1443,7 @@ fn lines_scenario(
 
 /// A start formation and a goal set that pair up: at least one agent, one goal point
 /// each, and within each formation points distinct and, with a radius, more than 2r apart.
-fn check_pair<const D: usize>(start: &[[f64; D]], goal: &[[f64; D]], radius: f64, err: &ErrFn) -> Result<(), ScenarioError> {
+fn check_pair<const D: usize>(start: &[[f64; D]], goal: &[[f64; D]], radius: f64, margin: f64, err: &ErrFn) -> Result<(), ScenarioError> {
     if start.is_empty() {
         return Err(err("agents.start", None, "needs at least one agent".into()));
     }
@@ -1387,8 +1460,8 @@ fn check_pair<const D: usize>(start: &[[f64; D]], goal: &[[f64; D]], radius: f64
     }
     let all: Vec<[f64; D]> = start.iter().chain(goal).copied().collect();
     let diameter = diameter(&all);
-    distinct("agents.start", start, diameter, radius, err)?;
-    distinct("agents.goal", goal, diameter, radius, err)
+    distinct("agents.start", start, diameter, radius, margin, err)?;
+    distinct("agents.goal", goal, diameter, radius, margin, err)
 }
 
 /// A start formation and a goal set.
@@ -1405,7 +1478,7 @@ fn formations_of<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) ->
         return Err(err("agents.goal", None, "is required: the goal positions".into()));
     };
     let goal: Vec<[f64; D]> = points_of(raw_goal, "agents.goal", err)?;
-    check_pair(&start, &goal, radius, err)?;
+    check_pair(&start, &goal, radius, raw.agents.margin.unwrap_or(0.0), err)?;
     Ok((start, goal))
 }
 
@@ -1604,9 +1677,10 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
         all.extend_from_slice(g);
     }
     let diameter = diameter(&all);
-    distinct("agents.start", &start, diameter, radius, err)?;
+    let margin = raw.agents.margin.unwrap_or(0.0);
+    distinct("agents.start", &start, diameter, radius, margin, err)?;
     if let GoalSpec::Positions(g) = &goal {
-        distinct("agents.goal", g, diameter, radius, err)?;
+        distinct("agents.goal", g, diameter, radius, margin, err)?;
     }
     let boxes = match &c.boxes {
         None => None,
@@ -1705,6 +1779,13 @@ fn box_rotation<const D: usize>(b: &RawBox, key: &str, err: &ErrFn) -> Result<[[
                     &format!("{key}.quaternion"),
                     None,
                     "only for 3-D formations; in 2-D give rotation as an angle".into(),
+                ));
+            }
+            if q.len() != 4 {
+                return Err(err(
+                    &format!("{key}.quaternion"),
+                    None,
+                    format!("must have 4 entries [w, x, y, z], got {}", q.len()),
                 ));
             }
             let q: [f64; 4] = vector_of(q, &format!("{key}.quaternion"), err)?;

@@ -70,6 +70,53 @@ pub struct Polygon {
     vertices: Vec<[f64; 2]>,
     lo: [f64; 2],
     hi: [f64; 2],
+    /// The edges in runs with their boxes (see [`EDGE_RUN`]).
+    runs: Vec<EdgeRun>,
+}
+
+/// Edges are kept in runs of this many consecutive ones, each with its bounding box: a
+/// query skips every run whose box is farther than the nearest edge found so far (or
+/// that a ray or segment cannot meet), so a polygon of a thousand vertices costs a few
+/// runs' edges, not a thousand.
+const EDGE_RUN: usize = 16;
+
+/// Edges `first..end` (edge k joins vertex k to vertex k + 1) and their bounding box.
+#[derive(Clone, Debug, PartialEq)]
+struct EdgeRun {
+    first: usize,
+    end: usize,
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+/// The runs of a polygon's edges.
+fn edge_runs(vertices: &[[f64; 2]]) -> Vec<EdgeRun> {
+    let n = vertices.len();
+    (0..n)
+        .step_by(EDGE_RUN)
+        .map(|first| {
+            let end = (first + EDGE_RUN).min(n);
+            let points = (first..=end).map(|k| vertices[k % n]);
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for v in points {
+                for c in 0..2 {
+                    lo[c] = lo[c].min(v[c]);
+                    hi[c] = hi[c].max(v[c]);
+                }
+            }
+            EdgeRun { first, end, lo, hi }
+        })
+        .collect()
+}
+
+/// Squared distance between two boxes (0 when they meet).
+fn box_box_distance_squared(lo: [f64; 2], hi: [f64; 2], other_lo: [f64; 2], other_hi: [f64; 2]) -> f64 {
+    (0..2)
+        .map(|c| {
+            let gap = (lo[c] - other_hi[c]).max(other_lo[c] - hi[c]).max(0.0);
+            gap * gap
+        })
+        .sum()
 }
 
 impl Polygon {
@@ -79,15 +126,32 @@ impl Polygon {
         &self.vertices
     }
 
-    /// Twice the signed area (positive when counter-clockwise).
+    /// Twice the signed area (positive when counter-clockwise), about the first vertex:
+    /// a small polygon far from the origin keeps its digits.
     pub fn doubled_area(&self) -> f64 {
         let n = self.vertices.len();
+        let o = self.vertices[0];
         (0..n)
             .map(|i| {
                 let (p, q) = (self.vertices[i], self.vertices[(i + 1) % n]);
-                p[0] * q[1] - q[0] * p[1]
+                (p[0] - o[0]) * (q[1] - o[1]) - (q[0] - o[0]) * (p[1] - o[1])
             })
             .sum()
+    }
+
+    /// Whether the vertices run counter-clockwise, decided exactly: the turn at the
+    /// lowest vertex (the leftmost of the lowest), which is convex in a simple polygon.
+    /// (The sign of a summed area can be rounding for a polygon 10⁻⁹ across.)
+    fn counter_clockwise(&self) -> bool {
+        let n = self.vertices.len();
+        let k = (0..n)
+            .min_by(|&i, &j| {
+                let (p, q) = (self.vertices[i], self.vertices[j]);
+                p[1].total_cmp(&q[1]).then(p[0].total_cmp(&q[0]))
+            })
+            .unwrap_or(0);
+        let (a, b, c) = (self.vertices[(k + n - 1) % n], self.vertices[k], self.vertices[(k + 1) % n]);
+        robust::orient2d(coord(a), coord(b), coord(c)) > 0.0
     }
 
     /// Whether the vertex is convex (the interior angle is below π).
@@ -96,7 +160,7 @@ impl Polygon {
         let (a, b, c) = (self.vertices[(k + n - 1) % n], self.vertices[k], self.vertices[(k + 1) % n]);
         let turn = robust::orient2d(coord(a), coord(b), coord(c));
         // orient2d is positive for a counter-clockwise (left) turn.
-        (turn > 0.0) == (self.doubled_area() > 0.0)
+        (turn > 0.0) == self.counter_clockwise()
     }
 
     fn edges(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
@@ -104,24 +168,62 @@ impl Polygon {
         (0..n).map(move |i| (self.vertices[i], self.vertices[(i + 1) % n]))
     }
 
+    /// The edges of a run.
+    fn run_edges(&self, run: &EdgeRun) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+        let n = self.vertices.len();
+        (run.first..run.end).map(move |i| (self.vertices[i], self.vertices[(i + 1) % n]))
+    }
+
     /// Even–odd test (a point on the boundary may go either way: its distance is 0).
     fn contains(&self, p: [f64; 2]) -> bool {
         let mut inside = false;
-        for (a, b) in self.edges() {
-            if (a[1] > p[1]) != (b[1] > p[1]) {
-                let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-                if p[0] < x {
-                    inside = !inside;
+        // A run entirely above, below or left of the rightward ray cannot cross it.
+        for run in self.runs.iter().filter(|r| r.lo[1] <= p[1] && p[1] < r.hi[1] && p[0] < r.hi[0]) {
+            for (a, b) in self.run_edges(run) {
+                if (a[1] > p[1]) != (b[1] > p[1]) {
+                    let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+                    if p[0] < x {
+                        inside = !inside;
+                    }
                 }
             }
         }
         inside
     }
 
+    /// The smallest of `measure` over the edges, where `measure` is a squared distance
+    /// from a query of bounding box `lo`–`hi`: runs nearest by box first, and none whose
+    /// box is farther than the best found.
+    fn nearest_edge_squared(&self, lo: [f64; 2], hi: [f64; 2], measure: impl Fn([f64; 2], [f64; 2]) -> f64) -> f64 {
+        let bounds: Vec<f64> = self.runs.iter().map(|r| box_box_distance_squared(lo, hi, r.lo, r.hi)).collect();
+        // The nearest run by box first, for a good bound; then every run its box allows.
+        let nearest = (0..bounds.len()).min_by(|&i, &j| bounds[i].total_cmp(&bounds[j])).unwrap_or(0);
+        let mut best = self
+            .run_edges(&self.runs[nearest])
+            .map(|(a, b)| measure(a, b))
+            .fold(f64::INFINITY, f64::min);
+        for (k, run) in self.runs.iter().enumerate() {
+            if k != nearest && bounds[k] < best {
+                for (a, b) in self.run_edges(run) {
+                    best = best.min(measure(a, b));
+                }
+            }
+        }
+        best
+    }
+
     fn boundary_distance(&self, p: [f64; 2]) -> f64 {
-        self.edges()
-            .map(|(a, b)| point_segment_distance(p, a, b))
-            .fold(f64::INFINITY, f64::min)
+        self.nearest_edge_squared(p, p, |a, b| point_segment_distance_squared(p, a, b))
+            .sqrt()
+    }
+
+    /// Whether the segment from `a` to `b` meets an edge.
+    fn meets_edge(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        let (lo, hi) = ([a[0].min(b[0]), a[1].min(b[1])], [a[0].max(b[0]), a[1].max(b[1])]);
+        self.runs
+            .iter()
+            .filter(|r| box_box_distance_squared(lo, hi, r.lo, r.hi) == 0.0)
+            .any(|r| self.run_edges(r).any(|(p, q)| segments_intersect(a, b, p, q)))
     }
 
     /// Half the smaller side of the bounding box: no point is deeper inside than this.
@@ -169,7 +271,12 @@ impl Obstacle {
         let lo = [0, 1].map(|c| kept.iter().map(|v| v[c]).fold(f64::INFINITY, f64::min));
         let hi = [0, 1].map(|c| kept.iter().map(|v| v[c]).fold(f64::NEG_INFINITY, f64::max));
         Ok(Obstacle {
-            shape: Shape::Polygon(Polygon { vertices: kept, lo, hi }),
+            shape: Shape::Polygon(Polygon {
+                runs: edge_runs(&kept),
+                vertices: kept,
+                lo,
+                hi,
+            }),
         })
     }
 
@@ -255,13 +362,19 @@ impl Obstacle {
         match &self.shape {
             Shape::Polygon(poly) => {
                 let (a2, b2) = ([a3[0], a3[1]], [b3[0], b3[1]]);
-                let crosses = poly.contains(a2) || poly.contains(b2) || poly.edges().any(|(p, q)| segments_intersect(a2, b2, p, q));
+                let crosses = poly.contains(a2) || poly.contains(b2) || poly.meets_edge(a2, b2);
                 if crosses {
                     -poly.depth_bound()
                 } else {
-                    poly.edges()
-                        .map(|(p, q)| segment_segment_distance(a2, b2, p, q))
-                        .fold(f64::INFINITY, f64::min)
+                    // No edge meets the segment: the nearest points include an end of one.
+                    let (lo, hi) = ([a2[0].min(b2[0]), a2[1].min(b2[1])], [a2[0].max(b2[0]), a2[1].max(b2[1])]);
+                    poly.nearest_edge_squared(lo, hi, |p, q| {
+                        point_segment_distance_squared(a2, p, q)
+                            .min(point_segment_distance_squared(b2, p, q))
+                            .min(point_segment_distance_squared(p, a2, b2))
+                            .min(point_segment_distance_squared(q, a2, b2))
+                    })
+                    .sqrt()
                 }
             }
             Shape::Circle { center, radius } => point_segment_distance(*center, [a3[0], a3[1]], [b3[0], b3[1]]) - radius,
@@ -422,6 +535,19 @@ fn box_signed_distance(p: [f64; 3], min: &[f64; 3], max: &[f64; 3]) -> f64 {
         return o;
     }
     -(0..3).map(|c| (p[c] - min[c]).min(max[c] - p[c])).fold(f64::INFINITY, f64::min)
+}
+
+/// Squared distance from `p` to the segment from `a` to `b`.
+pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (ex, ey) = (p[0] - a[0] - t * dx, p[1] - a[1] - t * dy);
+    ex * ex + ey * ey
 }
 
 /// Distance from `p` to the segment from `a` to `b`.
@@ -751,6 +877,72 @@ mod tests {
                 // Outside: exact up to the sampling (points 1/4000 of the segment apart).
                 let step = norm3(sub3(b, a)) / 4000.0;
                 prop_assert!(brute - lb <= step + 1e-12, "bound {lb} loose against {brute}");
+            }
+        }
+    }
+
+    /// A star-shaped polygon of `n` vertices about (1, 2), radii from `radii`.
+    fn star(n: usize, radii: &[f64]) -> Obstacle {
+        let vertices: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let (sn, cs) = (std::f64::consts::TAU * k as f64 / n as f64).sin_cos();
+                let r = radii[k % radii.len()];
+                [1.0 + r * cs, 2.0 + r * sn]
+            })
+            .collect();
+        Obstacle::polygon(&vertices).expect("a star is simple")
+    }
+
+    /// The distances of every edge, without the runs' pruning.
+    fn every_edge(o: &Obstacle, a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
+        let Shape::Polygon(poly) = o.shape() else { panic!("a polygon") };
+        let point = poly
+            .edges()
+            .map(|(p, q)| point_segment_distance(a, p, q))
+            .fold(f64::INFINITY, f64::min);
+        let segment = poly
+            .edges()
+            .map(|(p, q)| segment_segment_distance(a, b, p, q))
+            .fold(f64::INFINITY, f64::min);
+        (if poly.contains(a) { -point } else { point }, segment)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn the_edge_runs_give_the_distances_of_every_edge(
+            n in 3usize..200, radii in prop::collection::vec(0.5f64..3.0, 1..7),
+            a in prop::array::uniform2(-6.0f64..8.0), b in prop::array::uniform2(-6.0f64..8.0),
+        ) {
+            let o = star(n, &radii);
+            let (point, segment) = every_edge(&o, a, b);
+            let d = o.signed_distance(&a);
+            prop_assert!((d - point).abs() <= 1e-12 * (1.0 + point.abs()), "point: {d} vs every edge {point}");
+            let lb = o.segment_lower_bound(&a, &b);
+            let brute = brute_segment_min(&o, [a[0], a[1], 0.0], [b[0], b[1], 0.0]);
+            if brute > 0.0 {
+                prop_assert!((lb - segment).abs() <= 1e-12 * (1.0 + segment), "segment: {lb} vs every edge {segment}");
+            } else {
+                prop_assert!(lb <= 0.0, "a segment into the polygon: {lb}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_tiny_polygon_far_from_the_origin_has_its_orientation_and_convex_vertices() {
+        // 10⁻⁹ across at x = 10: a summed area about the origin is rounding there.
+        for scale in [1e-9, 1e-6, 1.0] {
+            let ccw = [[10.0, 1.0], [10.0 + scale, 1.0], [10.0, 1.0 + scale]];
+            let cw = [ccw[0], ccw[2], ccw[1]];
+            for vertices in [ccw, cw] {
+                let o = Obstacle::polygon(&vertices).expect("a triangle");
+                let Shape::Polygon(p) = o.shape() else { panic!("a polygon") };
+                assert!(
+                    (0..3).all(|k| p.is_convex_vertex(k)),
+                    "every vertex of a triangle is convex at {scale}"
+                );
+                let area = p.doubled_area();
+                assert!((area.abs() - scale * scale).abs() <= 1e-6 * scale * scale, "area {area} at {scale}");
             }
         }
     }

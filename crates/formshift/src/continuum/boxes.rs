@@ -23,6 +23,7 @@ use crate::affine::{BoxChain, BoxKnot};
 use crate::geometry::{Aabb, Obstacle, OrientedBox};
 use crate::path::{norm, Point};
 use rand_chacha::rand_core::{Rng, SeedableRng};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A box the user places: the group's bounding box (of the agents' centres) there.
@@ -320,6 +321,70 @@ fn leg_lipschitz<const D: usize>(a: &Pose<D>, b: &Pose<D>, turn: &Mat<D>, half: 
     let rho =
         matrix::frobenius(turn) / std::f64::consts::SQRT_2 + (0..D).map(|i| (b.log_scale[i] - a.log_scale[i]).abs()).fold(0.0, f64::max);
     (dc + norm(half) * e_max * rho) * (1.0 + 1e-12)
+}
+
+/// The `k` nearest poses of every pose by `cost` (ties by index), each list nearest
+/// first: exactly what sorting all n − 1 costs of each pose gives, found by a sweep
+/// along the first coordinate of the centres (a leg's cost is at least the distance its
+/// centre moves, so the sweep stops where that distance alone passes the k-th cost), in
+/// parallel over the poses.
+fn nearest_poses<const D: usize>(
+    nodes: &[Pose<D>],
+    k: usize,
+    cost: &(impl Fn(&Pose<D>, &Pose<D>) -> f64 + Sync),
+) -> Vec<Vec<(f64, usize)>> {
+    let n = nodes.len();
+    let mut by_x: Vec<usize> = (0..n).collect();
+    by_x.sort_by(|&i, &j| nodes[i].center[0].total_cmp(&nodes[j].center[0]).then(i.cmp(&j)));
+    let mut rank = vec![0; n];
+    for (r, &i) in by_x.iter().enumerate() {
+        rank[i] = r;
+    }
+    let order = |x: &(f64, usize), y: &(f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let x = nodes[i].center[0];
+            // The best k so far, worst last.
+            let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
+            let (mut left, mut right) = (rank[i], rank[i] + 1);
+            loop {
+                let gap = |r: usize| (nodes[by_x[r]].center[0] - x).abs();
+                let next = match (left.checked_sub(1), (right < n).then_some(right)) {
+                    (Some(l), Some(r)) => {
+                        if gap(l) <= gap(r) {
+                            left = l;
+                            l
+                        } else {
+                            right += 1;
+                            r
+                        }
+                    }
+                    (Some(l), None) => {
+                        left = l;
+                        l
+                    }
+                    (None, Some(r)) => {
+                        right += 1;
+                        r
+                    }
+                    (None, None) => break,
+                };
+                // Every pose not yet seen is at least this far along x, and so costs at least this.
+                if best.len() == k && best.last().is_some_and(|w| gap(next) > w.0) {
+                    break;
+                }
+                let j = by_x[next];
+                let candidate = (cost(&nodes[i], &nodes[j]), j);
+                if best.len() < k || best.last().is_some_and(|w| order(&candidate, w).is_lt()) {
+                    let at = best.partition_point(|e| order(e, &candidate).is_lt());
+                    best.insert(at, candidate);
+                    best.truncate(k);
+                }
+            }
+            best
+        })
+        .collect()
 }
 
 /// The reference box and the goal pose of the map X ↦ Q_T X + b_T: Q_T = U Σ Vᵀ
@@ -892,10 +957,9 @@ fn roadmap_chain<const D: usize>(
         // Each pose's nearest neighbours (by the leg's motion bound), both ways.
         let n = nodes.len();
         let mut adjacency: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
-        for i in 0..n {
-            let mut near: Vec<(f64, usize)> = (0..n).filter(|&j| j != i).map(|j| (cost(&nodes[i], &nodes[j]), j)).collect();
-            near.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-            for &(c, j) in near.iter().take(options.neighbours) {
+        let nearest = nearest_poses(&nodes, options.neighbours, &cost);
+        for (i, near) in nearest.iter().enumerate() {
+            for &(c, j) in near {
                 if !adjacency[i].iter().any(|e| e.0 == j) {
                     adjacency[i].push((j, c));
                     adjacency[j].push((i, c));
@@ -961,4 +1025,48 @@ fn roadmap_chain<const D: usize>(
         clearance: world.need - (smallest_width - 2.0 * short_side(half) * log_floor.exp()) / 2.0,
         passage: narrowest_passage(world, start, goal),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The k nearest by sorting every cost: what the roadmap's sweep must give.
+    fn brute_nearest<const D: usize>(nodes: &[Pose<D>], k: usize, cost: impl Fn(&Pose<D>, &Pose<D>) -> f64) -> Vec<Vec<(f64, usize)>> {
+        (0..nodes.len())
+            .map(|i| {
+                let mut near: Vec<(f64, usize)> = (0..nodes.len())
+                    .filter(|&j| j != i)
+                    .map(|j| (cost(&nodes[i], &nodes[j]), j))
+                    .collect();
+                near.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+                near.truncate(k);
+                near
+            })
+            .collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn the_roadmaps_nearest_poses_are_those_of_sorting_every_cost(
+            poses in prop::collection::vec((prop::array::uniform2(-5.0f64..5.0), -3.0f64..3.0, -0.7f64..0.7), 1..60),
+            k in 1usize..14,
+            on_a_grid in any::<bool>(),
+        ) {
+            // On a grid many costs tie: the order by index must still be the brute force's.
+            let nodes: Vec<Pose<2>> = poses
+                .iter()
+                .map(|&(c, angle, w)| {
+                    let center = if on_a_grid { c.map(|x| x.round()) } else { c };
+                    let angle = if on_a_grid { angle.round() } else { angle };
+                    Pose { center, angle, rotation: matrix::rotation_exp(&planar_turn(angle)), log_scale: [w, -w] }
+                })
+                .collect();
+            let half = [1.5, 0.5];
+            let cost = |a: &Pose<2>, b: &Pose<2>| leg_lipschitz(a, b, &turn_between(a, b), &half);
+            prop_assert_eq!(nearest_poses(&nodes, k, &cost), brute_nearest(&nodes, k, cost));
+        }
+    }
 }

@@ -682,6 +682,11 @@ pub fn plan_potential(
         None if n < 2 => vec![1.0],
         None => [0.5, 0.75, 0.875].iter().map(|f| contact + f * (end_closest - contact)).collect(),
     };
+    if n >= 2 && settings.influence.is_none() && !(contact < end_closest) {
+        return Err(Chain(format!(
+            "no influence distance fits: the contact distance {contact:.6} (twice the radius) is not below the formations' closest distance {end_closest:.6}"
+        )));
+    }
     if n >= 2 && influences.iter().any(|&rho| !(rho > 0.0 && rho < end_closest)) {
         return Err(Chain(format!(
             "the influence distance must lie between 0 and the formations' closest distance {end_closest:.6} (the goal is then the potential's minimum), got {:.6}",
