@@ -535,3 +535,69 @@ fn coordinates_too_far_for_the_gap_are_refused_and_the_verifier_allows_for_round
     let (code, out, err) = run(bin().arg("verify").arg(&near_csv).args(["--radius", "0.9"]));
     assert_eq!(code, 0, "{out}{err}");
 }
+
+/// Messages a new user met: huge numbers printed in full, a quaternion called a 4-D
+/// formation, the margin reported as the radius, Rust's type names, and `track`
+/// repeating the file's own (edited) separation as the plan's.
+#[test]
+fn messages_say_what_is_wrong_in_the_users_words() {
+    let dir = scratch("defects", "messages");
+    let longest = |text: &str| text.lines().map(|l| l.chars().count()).max().unwrap_or(0);
+    // γ = [1e300, 1e300] plans (γ's size does not matter) and prints in exponent form.
+    let huge = dir.join("huge-gamma.toml");
+    std::fs::write(
+        &huge,
+        "method = \"homotopy\"\nduration = 10.0\n[agents]\nstart = [[0, 0], [2, 0], [0, 2]]\ngoal = [[5, 0], [7, 0], [5, 2]]\n[homotopy]\ngamma = [1e300, 1e300]\n",
+    )
+    .expect("write");
+    let (code, out, err) = run(bin().arg("plan").arg(&huge));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(longest(&out) < 200 && out.contains("e300"), "{out}");
+    // An agent far away on a continuum map.
+    let map = dir.join("map.json");
+    let (code, out, err) = run(bin().arg("plan").arg(example("continuum-rotate-circle.toml")).arg("--out").arg(&map));
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = run(bin().arg("agent").arg(&map).args(["--start", "1e200,0"]));
+    assert!(longest(&out) < 200 && longest(&err) < 300, "exit {code}: {out}{err}");
+    // A 3-number quaternion in 3-D.
+    let quaternion = dir.join("quaternion.toml");
+    std::fs::write(
+        &quaternion,
+        "method = \"continuum\"\nduration = 2.0\n[agents]\nstart = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\n[continuum.box]\ncenter = [5, 5, 5]\nsides = [2, 2, 2]\nquaternion = [1, 0, 0]\n",
+    )
+    .expect("write");
+    let (code, _, err) = run(bin().arg("plan").arg(&quaternion));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("quaternion: must have 4 entries [w, x, y, z], got 3") && !err.contains("4-D"), "{err}");
+    // A margin that the pair's distance does not hold, with the radius that alone would.
+    let margin = dir.join("margin.toml");
+    std::fs::write(
+        &margin,
+        "method = \"lines\"\nduration = 2.0\n[agents]\nradius = 0.4\nmargin = 0.5\nstart = [[0, 0], [1, 0]]\ngoal = [[0, 5], [1, 5]]\n",
+    )
+    .expect("write");
+    let (code, _, err) = run(bin().arg("plan").arg(&margin));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("agents.margin") && err.contains("radius 0.4, margin 0.5"), "{err}");
+    // A fraction where a count belongs.
+    let samples = dir.join("samples.toml");
+    std::fs::write(
+        &samples,
+        "method = \"continuum\"\nduration = 2.0\n[agents]\nstart = [[0, 0], [1, 0], [0, 1]]\n[continuum.roadmap]\nsamples = 1.5\n",
+    )
+    .expect("write");
+    let (code, _, err) = run(bin().arg("plan").arg(&samples));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("continuum.roadmap.samples") && err.contains("whole number") && !err.contains("usize"), "{err}");
+    // `track` certifies the plan's separation itself: an edited summary is not repeated.
+    let plan = dir.join("unicycles.json");
+    let (code, out, err) = run(bin().arg("plan").arg(example("unicycles-square-to-circle.toml")).arg("--out").arg(&plan));
+    assert_eq!(code, 0, "{out}{err}");
+    let mut edited: Value = serde_json::from_str(&std::fs::read_to_string(&plan).expect("plan")).expect("json");
+    edited["summary"]["separation"]["min"] = json!(123.456789);
+    let edited_plan = dir.join("edited.json");
+    std::fs::write(&edited_plan, serde_json::to_string(&edited).expect("json")).expect("write");
+    let (code, out, err) = run(bin().arg("track").arg(&edited_plan));
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("the plan's: ") && !out.contains("123.456789"), "{out}");
+}
