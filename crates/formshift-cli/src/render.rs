@@ -147,6 +147,72 @@ pub struct Decorations {
     pub spheres: bool,
 }
 
+/// The obstacles (grown by the travelling disc's radius when it has one), the group's
+/// discs and its box outlines.
+fn draw_obstacles(s: &mut String, canvas: &Canvas, obstacles: &[formshift::geometry::Obstacle], decorations: &Decorations) {
+    let scale = canvas.scale;
+    let x = |p: [f64; 2]| canvas.x(p);
+    let y = |p: [f64; 2]| canvas.y(p);
+    let footprints: Vec<Footprint> = obstacles.iter().map(footprint).collect();
+    if let Some(rho) = decorations.grown.filter(|r| *r > 0.0) {
+        // A stroke 2ρ wide with round joins, over the fill, covers exactly the
+        // obstacle grown by ρ (its Minkowski sum with a disc of radius ρ).
+        for f in &footprints {
+            let _ = match f {
+                Footprint::Ring(ring) => writeln!(
+                    s,
+                    r##"<path class="grown" d="{}Z" fill="#f2b8b5" fill-opacity="0.45" stroke="#f2b8b5" stroke-opacity="0.45" stroke-width="{:.2}" stroke-linejoin="round"/>"##,
+                    canvas.polyline(ring),
+                    2.0 * rho * scale
+                ),
+                Footprint::Disc(center, radius) => writeln!(
+                    s,
+                    r##"<circle class="grown" cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#f2b8b5" fill-opacity="0.45"/>"##,
+                    x(*center),
+                    y(*center),
+                    (radius + rho) * scale
+                ),
+            };
+        }
+    }
+    for f in &footprints {
+        let _ = match f {
+            Footprint::Ring(ring) => writeln!(
+                s,
+                r##"<path d="{}Z" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
+                canvas.polyline(ring)
+            ),
+            Footprint::Disc(center, radius) => writeln!(
+                s,
+                r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
+                x(*center),
+                y(*center),
+                radius * scale
+            ),
+        };
+    }
+    for &(center, r) in &decorations.discs {
+        let _ = writeln!(
+            s,
+            r##"<circle class="group-disc" cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="#1a73e8" stroke-width="1" stroke-dasharray="4 3"/>"##,
+            x(center),
+            y(center),
+            r * scale
+        );
+    }
+    for ring in &decorations.rings {
+        let mut closed = ring.clone();
+        if let Some(&first) = ring.first() {
+            closed.push(first);
+        }
+        let _ = writeln!(
+            s,
+            r##"<path class="group-box" d="{}" fill="none" stroke="#1a73e8" stroke-width="1" stroke-dasharray="4 3"/>"##,
+            canvas.polyline(&closed)
+        );
+    }
+}
+
 /// The stationary obstacles are drawn under the paths (seen from above in 3-D), with
 /// the `decorations`.
 pub fn svg_among(
@@ -219,64 +285,7 @@ pub fn svg_among(
         (hi[0] - lo[0]) * scale,
         (hi[1] - lo[1]) * scale
     );
-    let footprints: Vec<Footprint> = obstacles.iter().map(footprint).collect();
-    if let Some(rho) = decorations.grown.filter(|r| *r > 0.0) {
-        // A stroke 2ρ wide with round joins, over the fill, covers exactly the
-        // obstacle grown by ρ (its Minkowski sum with a disc of radius ρ).
-        for f in &footprints {
-            let _ = match f {
-                Footprint::Ring(ring) => writeln!(
-                    s,
-                    r##"<path class="grown" d="{}Z" fill="#f2b8b5" fill-opacity="0.45" stroke="#f2b8b5" stroke-opacity="0.45" stroke-width="{:.2}" stroke-linejoin="round"/>"##,
-                    canvas.polyline(ring),
-                    2.0 * rho * scale
-                ),
-                Footprint::Disc(center, radius) => writeln!(
-                    s,
-                    r##"<circle class="grown" cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#f2b8b5" fill-opacity="0.45"/>"##,
-                    x(*center),
-                    y(*center),
-                    (radius + rho) * scale
-                ),
-            };
-        }
-    }
-    for f in &footprints {
-        let _ = match f {
-            Footprint::Ring(ring) => writeln!(
-                s,
-                r##"<path d="{}Z" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
-                canvas.polyline(ring)
-            ),
-            Footprint::Disc(center, radius) => writeln!(
-                s,
-                r##"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="#9aa0a6" stroke="#555" stroke-width="1"/>"##,
-                x(*center),
-                y(*center),
-                radius * scale
-            ),
-        };
-    }
-    for &(center, r) in &decorations.discs {
-        let _ = writeln!(
-            s,
-            r##"<circle class="group-disc" cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="#1a73e8" stroke-width="1" stroke-dasharray="4 3"/>"##,
-            x(center),
-            y(center),
-            r * scale
-        );
-    }
-    for ring in &decorations.rings {
-        let mut closed = ring.clone();
-        if let Some(&first) = ring.first() {
-            closed.push(first);
-        }
-        let _ = writeln!(
-            s,
-            r##"<path class="group-box" d="{}" fill="none" stroke="#1a73e8" stroke-width="1" stroke-dasharray="4 3"/>"##,
-            canvas.polyline(&closed)
-        );
-    }
+    draw_obstacles(&mut s, &canvas, obstacles, decorations);
     for (j, curve) in samples.iter().enumerate() {
         let _ = writeln!(
             s,

@@ -478,97 +478,107 @@ pub(crate) fn print_spatial_summary(
     print_plane_plan(plane, &planned.plane);
 }
 
+/// The bounding disc about the group's frame, and its route among obstacles.
+fn print_bounding_disc(scenario: &HomotopyScenario, planned: &HomotopyPlan, d: &formshift::homotopy::obstacles::BoundingDisc) {
+    println!(
+        "  bounding disc about the group's frame: tight radius {:.6} (certified; {:.6} attained){}",
+        Num(d.tight_radius),
+        Num(d.tight_radius_attained),
+        d.fujiwara_radius
+            .map_or(String::new(), |f| format!("; the text's Fujiwara bound {:.6}", Num(f)))
+    );
+    if let Some(t) = &d.travel {
+        println!("  {}", t.forced_by);
+        println!(
+            "  so the group gathers into a compact travel formation (a hexagonal lattice of spacing {:.6}, radius {:.6}) about the start's centroid (disc {:.6}), travels, and spreads into the goal about its centroid (disc {:.6})",
+            Num(t.spacing),
+            Num(t.radius),
+            Num(t.start_radius),
+            Num(t.goal_radius)
+        );
+    }
+    if let Some(r) = &d.route {
+        let size = format!(
+            "{} obstacles, clearance {}: the disc (radius {:.6} with the agents' size and the clearance)",
+            scenario.obstacles.len(),
+            short(scenario.clearance),
+            Num(r.disc_radius)
+        );
+        if planned.detour.is_some() {
+            println!(
+                "  {size} travels round them: route {:.6} long through {} turning points, the straight line {:.6}",
+                Num(r.route_length),
+                r.waypoints.len().saturating_sub(2),
+                Num(r.straight_length)
+            );
+        } else {
+            println!("  {size} passes them on the straight line");
+        }
+    }
+}
+
+/// The waypoint (or potential-flow) chain's part of a plan in the plane.
+fn print_chain_plan(planned: &HomotopyPlan, chain: &formshift::homotopy::SharedChain, n: usize) {
+    let moves = chain.formations.len() - 2;
+    let whose = match &planned.potential {
+        Some(_) => "the potential flow's, at equal steps of the largest distance travelled",
+        None => "the straight-line plan's at equal steps, bent apart where two come closer than the ends' spacing",
+    };
+    println!(
+        "  path through {} intermediate formations ({whose}): {} straight homotopies, each tracked root by root",
+        moves,
+        chain.legs.len()
+    );
+    if let Some(p) = &planned.potential {
+        println!(
+            "  potential flow (Sec. III.B.5): ξ = {}, {} = {}, influence ρ₀ = {:.6} ({}{}); converged at τ = {:.3} in {} steps ({} rejected)",
+            p.xi,
+            if p.log_delta0.is_some() { "η/Δ₀²" } else { "η" },
+            p.eta,
+            p.influence,
+            match p.log_delta0 {
+                Some(l) => format!("the discriminant |Δ|, ln Δ₀ = {l:.4}"),
+                None => "the pairs within ρ₀, measured from contact".into(),
+            },
+            if p.attempts > 1 { format!("; the best of {} distances", p.attempts) } else { String::new() },
+            p.tau,
+            p.steps[0],
+            p.steps[1]
+        );
+        println!(
+            "  the flow's closest pair {:.6}; {}",
+            p.flow_closest,
+            if p.least_log_ratio < 0.0 {
+                format!(
+                    "the repulsion acted (down to e^{:.3} of its threshold, up to {:.3} times the attraction)",
+                    p.least_log_ratio, p.peak_repulsion
+                )
+            } else {
+                "the repulsion never acted: the flow is the straight homotopy".to_string()
+            }
+        );
+    }
+    println!(
+        "  chosen path:   separation {}, total length {:.4}, {} knots",
+        separation_text(planned.chosen.separation),
+        planned.chosen.length,
+        planned.chosen.knots
+    );
+    println!(
+        "  {} O(n) passes in all ({:.1} per agent and leg); every agent tracks its own root through the legs on board",
+        planned.stats.root_evaluations,
+        planned.stats.root_evaluations as f64 / (n.max(1) * chain.legs.len()) as f64
+    );
+}
+
 /// The plane's plan: route, family, γ, crossings and tracking.
 fn print_plane_plan(scenario: &HomotopyScenario, planned: &HomotopyPlan) {
     let n = scenario.start.len();
     if let Some(d) = &planned.disc {
-        println!(
-            "  bounding disc about the group's frame: tight radius {:.6} (certified; {:.6} attained){}",
-            Num(d.tight_radius),
-            Num(d.tight_radius_attained),
-            d.fujiwara_radius
-                .map_or(String::new(), |f| format!("; the text's Fujiwara bound {:.6}", Num(f)))
-        );
-        if let Some(t) = &d.travel {
-            println!("  {}", t.forced_by);
-            println!(
-                "  so the group gathers into a compact travel formation (a hexagonal lattice of spacing {:.6}, radius {:.6}) about the start's centroid (disc {:.6}), travels, and spreads into the goal about its centroid (disc {:.6})",
-                Num(t.spacing),
-                Num(t.radius),
-                Num(t.start_radius),
-                Num(t.goal_radius)
-            );
-        }
-        if let Some(r) = &d.route {
-            let size = format!(
-                "{} obstacles, clearance {}: the disc (radius {:.6} with the agents' size and the clearance)",
-                scenario.obstacles.len(),
-                short(scenario.clearance),
-                Num(r.disc_radius)
-            );
-            if planned.detour.is_some() {
-                println!(
-                    "  {size} travels round them: route {:.6} long through {} turning points, the straight line {:.6}",
-                    Num(r.route_length),
-                    r.waypoints.len().saturating_sub(2),
-                    Num(r.straight_length)
-                );
-            } else {
-                println!("  {size} passes them on the straight line");
-            }
-        }
+        print_bounding_disc(scenario, planned, d);
     }
     if let Some(chain) = &planned.chain {
-        let moves = chain.formations.len() - 2;
-        let whose = match &planned.potential {
-            Some(_) => "the potential flow's, at equal steps of the largest distance travelled",
-            None => "the straight-line plan's at equal steps, bent apart where two come closer than the ends' spacing",
-        };
-        println!(
-            "  path through {} intermediate formations ({whose}): {} straight homotopies, each tracked root by root",
-            moves,
-            chain.legs.len()
-        );
-        if let Some(p) = &planned.potential {
-            println!(
-                "  potential flow (Sec. III.B.5): ξ = {}, {} = {}, influence ρ₀ = {:.6} ({}{}); converged at τ = {:.3} in {} steps ({} rejected)",
-                p.xi,
-                if p.log_delta0.is_some() { "η/Δ₀²" } else { "η" },
-                p.eta,
-                p.influence,
-                match p.log_delta0 {
-                    Some(l) => format!("the discriminant |Δ|, ln Δ₀ = {l:.4}"),
-                    None => "the pairs within ρ₀, measured from contact".into(),
-                },
-                if p.attempts > 1 { format!("; the best of {} distances", p.attempts) } else { String::new() },
-                p.tau,
-                p.steps[0],
-                p.steps[1]
-            );
-            println!(
-                "  the flow's closest pair {:.6}; {}",
-                p.flow_closest,
-                if p.least_log_ratio < 0.0 {
-                    format!(
-                        "the repulsion acted (down to e^{:.3} of its threshold, up to {:.3} times the attraction)",
-                        p.least_log_ratio, p.peak_repulsion
-                    )
-                } else {
-                    "the repulsion never acted: the flow is the straight homotopy".to_string()
-                }
-            );
-        }
-        println!(
-            "  chosen path:   separation {}, total length {:.4}, {} knots",
-            separation_text(planned.chosen.separation),
-            planned.chosen.length,
-            planned.chosen.knots
-        );
-        println!(
-            "  {} O(n) passes in all ({:.1} per agent and leg); every agent tracks its own root through the legs on board",
-            planned.stats.root_evaluations,
-            planned.stats.root_evaluations as f64 / (n.max(1) * chain.legs.len()) as f64
-        );
+        print_chain_plan(planned, chain, n);
         return;
     }
     let c = &planned.chosen;

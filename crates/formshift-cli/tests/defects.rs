@@ -555,7 +555,11 @@ fn messages_say_what_is_wrong_in_the_users_words() {
     assert!(longest(&out) < 200 && out.contains("e300"), "{out}");
     // An agent far away on a continuum map.
     let map = dir.join("map.json");
-    let (code, out, err) = run(bin().arg("plan").arg(example("continuum-rotate-circle.toml")).arg("--out").arg(&map));
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("continuum-rotate-circle.toml"))
+        .arg("--out")
+        .arg(&map));
     assert_eq!(code, 0, "{out}{err}");
     let (code, out, err) = run(bin().arg("agent").arg(&map).args(["--start", "1e200,0"]));
     assert!(longest(&out) < 200 && longest(&err) < 300, "exit {code}: {out}{err}");
@@ -568,7 +572,10 @@ fn messages_say_what_is_wrong_in_the_users_words() {
     .expect("write");
     let (code, _, err) = run(bin().arg("plan").arg(&quaternion));
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("quaternion: must have 4 entries [w, x, y, z], got 3") && !err.contains("4-D"), "{err}");
+    assert!(
+        err.contains("quaternion: must have 4 entries [w, x, y, z], got 3") && !err.contains("4-D"),
+        "{err}"
+    );
     // A margin that the pair's distance does not hold, with the radius that alone would.
     let margin = dir.join("margin.toml");
     std::fs::write(
@@ -588,10 +595,17 @@ fn messages_say_what_is_wrong_in_the_users_words() {
     .expect("write");
     let (code, _, err) = run(bin().arg("plan").arg(&samples));
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("continuum.roadmap.samples") && err.contains("whole number") && !err.contains("usize"), "{err}");
+    assert!(
+        err.contains("continuum.roadmap.samples") && err.contains("whole number") && !err.contains("usize"),
+        "{err}"
+    );
     // `track` certifies the plan's separation itself: an edited summary is not repeated.
     let plan = dir.join("unicycles.json");
-    let (code, out, err) = run(bin().arg("plan").arg(example("unicycles-square-to-circle.toml")).arg("--out").arg(&plan));
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("unicycles-square-to-circle.toml"))
+        .arg("--out")
+        .arg(&plan));
     assert_eq!(code, 0, "{out}{err}");
     let mut edited: Value = serde_json::from_str(&std::fs::read_to_string(&plan).expect("plan")).expect("json");
     edited["summary"]["separation"]["min"] = json!(123.456789);

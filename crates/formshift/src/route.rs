@@ -69,6 +69,10 @@ struct Circle {
 
 /// The shortest route for the centre of a disc of radius `rho` from `from` to `to` among
 /// the obstacles, keeping at least `rho − slack` from every one.
+#[allow(
+    clippy::too_many_lines,
+    reason = "the tangent graph's circles, nodes and edges are built with the same tangency tests and searched at once"
+)]
 pub fn plan_route(from: [f64; 2], to: [f64; 2], obstacles: &[Obstacle], rho: f64, slack: f64) -> Result<Route, RouteError> {
     let keep = rho - slack;
     for (end, at) in [("start", from), ("goal", to)] {

@@ -601,69 +601,7 @@ impl AnyScenario {
                 ));
             }
         }
-        let limits = match &raw.limits {
-            None => None,
-            Some(l) => {
-                for (key, v) in [("limits.max_speed", l.max_speed), ("limits.max_accel", l.max_accel)] {
-                    if let Some(v) = v {
-                        if !(v.is_finite() && v > 0.0) {
-                            return Err(err(key, None, format!("must be a positive number, got {v}")));
-                        }
-                    }
-                }
-                if l.max_speed.is_none() && l.max_accel.is_none() {
-                    return Err(err("limits", None, "give max_speed, max_accel or both".into()));
-                }
-                if raw.time_law.is_some() {
-                    return Err(err(
-                        "time_law",
-                        None,
-                        "with [limits] the time law is the time-optimal one: remove time_law (a duration is still met if it is feasible)"
-                            .into(),
-                    ));
-                }
-                Some(LimitSettings {
-                    limits: crate::timing::optimal::Limits {
-                        max_speed: l.max_speed.unwrap_or(f64::INFINITY),
-                        max_accel: l.max_accel.unwrap_or(f64::INFINITY),
-                    },
-                    duration: raw.duration,
-                })
-            }
-        };
-        if raw.duration.is_none() && limits.is_none() {
-            return Err(err("duration", None, "is required (seconds), unless [limits] are given".into()));
-        }
-        // Without a duration the optimal law sets it; 1 s stands in until then.
-        let duration = raw.duration.unwrap_or(1.0);
-        let shape = match &raw.time_law {
-            None => LawShape::Smooth,
-            Some(t) => match (t.kind.as_str(), t.exponent) {
-                ("smooth", None) => LawShape::Smooth,
-                ("linear", None) => LawShape::Linear,
-                ("power", Some(m)) => LawShape::Power { exponent: m },
-                ("power", None) => return Err(err("time_law.exponent", None, "is required for kind = \"power\"".into())),
-                ("smooth" | "linear", Some(_)) => {
-                    return Err(err(
-                        "time_law.exponent",
-                        None,
-                        format!("only applies to kind = \"power\", not \"{}\"", t.kind),
-                    ))
-                }
-                (other, _) => {
-                    return Err(err(
-                        "time_law.kind",
-                        None,
-                        format!("unknown time law \"{other}\"; known: smooth, linear, power"),
-                    ))
-                }
-            },
-        };
-        // The law's own invariants (the exponent's range) are checked by the law.
-        let time_law = TimeLaw::try_new(shape, duration).map_err(|e| match e {
-            TimeLawError::Exponent(_) => err("time_law.exponent", None, e.to_string()),
-            _ => err("duration", None, e.to_string()),
-        })?;
+        let (time_law, limits) = timing_settings(&raw, err)?;
         let radius = raw.agents.radius.unwrap_or(0.0);
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(err("agents.radius", None, format!("must be a finite number ≥ 0, got {radius}")));
@@ -804,55 +742,7 @@ fn homotopy_settings(
             }
             PathFamily::Waypoints { legs }
         }
-        (Some("potential"), None) => {
-            if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
-                return Err(err(
-                    if homotopy.gamma.is_some() { "homotopy.gamma" } else { "homotopy.candidates" },
-                    None,
-                    "only applies to path = \"gamma\": the potential path is a chain of straight legs".into(),
-                ));
-            }
-            let positive = |key: &str, v: Option<f64>, default: f64| match v {
-                None => Ok(default),
-                Some(x) if x.is_finite() && x > 0.0 && x <= 1e6 => Ok(x),
-                Some(x) => Err(err(key, None, format!("must be a positive number up to 1e6, got {x}"))),
-            };
-            let xi = positive("homotopy.xi", homotopy.xi, 1.0)?;
-            let eta = match homotopy.eta {
-                Some(0.0) => 0.0,
-                v => positive("homotopy.eta", v, 1.0)?,
-            };
-                    if let Some(rho) = homotopy.influence {
-                if !(rho.is_finite() && rho > 2.0 * radius && rho < end_closest) {
-                    return Err(err(
-                        "homotopy.influence",
-                        None,
-                        format!(
-                            "must lie above twice the radius ({:.6}) and below the start's and the goal's closest distance ({end_closest:.6}), got {rho}",
-                            2.0 * radius
-                        ),
-                    ));
-                }
-            }
-            let measure = match homotopy.repulsion.as_deref() {
-                None | Some("local") => crate::homotopy::Measure::Local,
-                Some("discriminant") => crate::homotopy::Measure::Discriminant,
-                Some(other) => {
-                    return Err(err(
-                        "homotopy.repulsion",
-                        None,
-                        format!("unknown value \"{other}\"; use \"local\" (the pairs within the influence, from contact) or \"discriminant\" (the text's |Δ|)"),
-                    ))
-                }
-            };
-            PathFamily::Potential(crate::homotopy::PotentialSettings {
-                xi,
-                eta,
-                influence: homotopy.influence,
-                radius,
-                measure,
-            })
-        }
+        (Some("potential"), None) => potential_settings(&homotopy, radius, end_closest, err)?,
         (None | Some("gamma") | Some("auto") | Some("potential"), Some(_)) => {
             return Err(err("homotopy.legs", None, "only applies to path = \"waypoints\"".into()))
         }
@@ -1338,6 +1228,190 @@ fn distinct<const D: usize>(
     Ok(())
 }
 
+/// `continuum.map`, with `family` and `accel_bound` for the quadratic family.
+fn map_choice(c: &RawContinuum, err: &ErrFn) -> Result<MapChoice, ScenarioError> {
+    let map = match c.map.as_deref() {
+        None | Some("polar") => {
+            if c.family.is_some() || c.accel_bound.is_some() {
+                return Err(err(
+                    if c.family.is_some() {
+                        "continuum.family"
+                    } else {
+                        "continuum.accel_bound"
+                    },
+                    None,
+                    "only applies to map = \"quadratic\"".into(),
+                ));
+            }
+            MapChoice::Polar
+        }
+        Some("quadratic") => {
+            let family = c.family.unwrap_or(1);
+            if family != 1 && family != 2 {
+                return Err(err(
+                    "continuum.family",
+                    None,
+                    format!("must be 1 or 2 (the text's two solutions), got {family}"),
+                ));
+            }
+            let Some(gamma) = c.accel_bound else {
+                return Err(err(
+                    "continuum.accel_bound",
+                    None,
+                    "is required for map = \"quadratic\" (the text's γ)".into(),
+                ));
+            };
+            if !(gamma.is_finite() && gamma > 0.0) {
+                return Err(err(
+                    "continuum.accel_bound",
+                    None,
+                    format!("must be a positive number, got {gamma}"),
+                ));
+            }
+            MapChoice::Quadratic {
+                family: if family == 1 {
+                    crate::continuum::QuadraticFamily::One
+                } else {
+                    crate::continuum::QuadraticFamily::Two
+                },
+                accel_bound: gamma,
+            }
+        }
+        Some(other) => {
+            return Err(err(
+                "continuum.map",
+                None,
+                format!("unknown map family \"{other}\"; known: polar, quadratic"),
+            ))
+        }
+    };
+    Ok(map)
+}
+
+/// `path = "potential"`: ξ, η, the influence distance and the repulsion's measure.
+fn potential_settings(homotopy: &RawHomotopy, radius: f64, end_closest: f64, err: &ErrFn) -> Result<PathFamily, ScenarioError> {
+    if homotopy.gamma.is_some() || homotopy.candidates.is_some() {
+        return Err(err(
+            if homotopy.gamma.is_some() {
+                "homotopy.gamma"
+            } else {
+                "homotopy.candidates"
+            },
+            None,
+            "only applies to path = \"gamma\": the potential path is a chain of straight legs".into(),
+        ));
+    }
+    let positive = |key: &str, v: Option<f64>, default: f64| match v {
+        None => Ok(default),
+        Some(x) if x.is_finite() && x > 0.0 && x <= 1e6 => Ok(x),
+        Some(x) => Err(err(key, None, format!("must be a positive number up to 1e6, got {x}"))),
+    };
+    let xi = positive("homotopy.xi", homotopy.xi, 1.0)?;
+    let eta = match homotopy.eta {
+        Some(0.0) => 0.0,
+        v => positive("homotopy.eta", v, 1.0)?,
+    };
+    if let Some(rho) = homotopy.influence {
+        if !(rho.is_finite() && rho > 2.0 * radius && rho < end_closest) {
+            return Err(err(
+                "homotopy.influence",
+                None,
+                format!(
+                    "must lie above twice the radius ({:.6}) and below the start's and the goal's closest distance ({end_closest:.6}), got {rho}",
+                    2.0 * radius
+                ),
+            ));
+        }
+    }
+    let measure = match homotopy.repulsion.as_deref() {
+        None | Some("local") => crate::homotopy::Measure::Local,
+        Some("discriminant") => crate::homotopy::Measure::Discriminant,
+        Some(other) => {
+            return Err(err(
+                "homotopy.repulsion",
+                None,
+                format!("unknown value \"{other}\"; use \"local\" (the pairs within the influence, from contact) or \"discriminant\" (the text's |Δ|)"),
+            ))
+        }
+    };
+    Ok(PathFamily::Potential(crate::homotopy::PotentialSettings {
+        xi,
+        eta,
+        influence: homotopy.influence,
+        radius,
+        measure,
+    }))
+}
+
+/// `duration`, `time_law` and `[limits]`: the time law (a stand-in of 1 s when the
+/// time-optimal law will set the duration) and the limits.
+fn timing_settings(raw: &RawScenario, err: &ErrFn) -> Result<(TimeLaw, Option<LimitSettings>), ScenarioError> {
+    let limits = match &raw.limits {
+        None => None,
+        Some(l) => {
+            for (key, v) in [("limits.max_speed", l.max_speed), ("limits.max_accel", l.max_accel)] {
+                if let Some(v) = v {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(err(key, None, format!("must be a positive number, got {v}")));
+                    }
+                }
+            }
+            if l.max_speed.is_none() && l.max_accel.is_none() {
+                return Err(err("limits", None, "give max_speed, max_accel or both".into()));
+            }
+            if raw.time_law.is_some() {
+                return Err(err(
+                    "time_law",
+                    None,
+                    "with [limits] the time law is the time-optimal one: remove time_law (a duration is still met if it is feasible)"
+                        .into(),
+                ));
+            }
+            Some(LimitSettings {
+                limits: crate::timing::optimal::Limits {
+                    max_speed: l.max_speed.unwrap_or(f64::INFINITY),
+                    max_accel: l.max_accel.unwrap_or(f64::INFINITY),
+                },
+                duration: raw.duration,
+            })
+        }
+    };
+    if raw.duration.is_none() && limits.is_none() {
+        return Err(err("duration", None, "is required (seconds), unless [limits] are given".into()));
+    }
+    // Without a duration the optimal law sets it; 1 s stands in until then.
+    let duration = raw.duration.unwrap_or(1.0);
+    let shape = match &raw.time_law {
+        None => LawShape::Smooth,
+        Some(t) => match (t.kind.as_str(), t.exponent) {
+            ("smooth", None) => LawShape::Smooth,
+            ("linear", None) => LawShape::Linear,
+            ("power", Some(m)) => LawShape::Power { exponent: m },
+            ("power", None) => return Err(err("time_law.exponent", None, "is required for kind = \"power\"".into())),
+            ("smooth" | "linear", Some(_)) => {
+                return Err(err(
+                    "time_law.exponent",
+                    None,
+                    format!("only applies to kind = \"power\", not \"{}\"", t.kind),
+                ))
+            }
+            (other, _) => {
+                return Err(err(
+                    "time_law.kind",
+                    None,
+                    format!("unknown time law \"{other}\"; known: smooth, linear, power"),
+                ))
+            }
+        },
+    };
+    // The law's own invariants (the exponent's range) are checked by the law.
+    let time_law = TimeLaw::try_new(shape, duration).map_err(|e| match e {
+        TimeLawError::Exponent(_) => err("time_law.exponent", None, e.to_string()),
+        _ => err("duration", None, e.to_string()),
+    })?;
+    Ok((time_law, limits))
+}
+
 /// Rounding units at the largest coordinate that the gap between the closest agents
 /// must exceed (see [`distinct`]): a million keeps the rounding of every position far
 /// below the certificates' own accuracy.
@@ -1617,61 +1691,7 @@ fn continuum_setup<const D: usize>(raw: &RawScenario, radius: f64, err: &ErrFn) 
             rotation,
         }
     };
-    let map = match c.map.as_deref() {
-        None | Some("polar") => {
-            if c.family.is_some() || c.accel_bound.is_some() {
-                return Err(err(
-                    if c.family.is_some() {
-                        "continuum.family"
-                    } else {
-                        "continuum.accel_bound"
-                    },
-                    None,
-                    "only applies to map = \"quadratic\"".into(),
-                ));
-            }
-            MapChoice::Polar
-        }
-        Some("quadratic") => {
-            let family = c.family.unwrap_or(1);
-            if family != 1 && family != 2 {
-                return Err(err(
-                    "continuum.family",
-                    None,
-                    format!("must be 1 or 2 (the text's two solutions), got {family}"),
-                ));
-            }
-            let Some(gamma) = c.accel_bound else {
-                return Err(err(
-                    "continuum.accel_bound",
-                    None,
-                    "is required for map = \"quadratic\" (the text's γ)".into(),
-                ));
-            };
-            if !(gamma.is_finite() && gamma > 0.0) {
-                return Err(err(
-                    "continuum.accel_bound",
-                    None,
-                    format!("must be a positive number, got {gamma}"),
-                ));
-            }
-            MapChoice::Quadratic {
-                family: if family == 1 {
-                    crate::continuum::QuadraticFamily::One
-                } else {
-                    crate::continuum::QuadraticFamily::Two
-                },
-                accel_bound: gamma,
-            }
-        }
-        Some(other) => {
-            return Err(err(
-                "continuum.map",
-                None,
-                format!("unknown map family \"{other}\"; known: polar, quadratic"),
-            ))
-        }
-    };
+    let map = map_choice(c, err)?;
     let mut all = start.clone();
     if let GoalSpec::Positions(g) = &goal {
         all.extend_from_slice(g);

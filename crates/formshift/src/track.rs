@@ -470,6 +470,10 @@ impl BlockVerifier {
 }
 
 /// Simulates every robot tracking its planned trajectory, and reports on it.
+#[allow(
+    clippy::too_many_lines,
+    reason = "one RK4 loop: each robot's closed-loop state and the report's running extrema are updated together at every step"
+)]
 pub fn track(path: &impl GroupPath<2>, law: &TimeLaw, options: &TrackOptions) -> Result<Tracking, TrackError> {
     let n = path.agent_count();
     if n == 0 {

@@ -830,6 +830,10 @@ fn unit(rng: &mut rand_chacha::ChaCha8Rng) -> f64 {
 /// The roadmap's search: sample collision-free poses at the roadmap's area, join
 /// each to its nearest, search lazily (check the legs of the cheapest route, drop
 /// the blocked ones, search again), then shortcut the route.
+#[allow(
+    clippy::too_many_lines,
+    reason = "sampling, the lazy search and the shortcuts share the roadmap's poses, its cache of checked legs and its counts"
+)]
 fn roadmap_chain<const D: usize>(
     world: &World<'_, D>,
     start: &Pose<D>,

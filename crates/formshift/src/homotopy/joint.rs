@@ -46,6 +46,10 @@ enum RootState {
 /// One function on purpose: the step loop's state (the roots, their states, the gaps
 /// at two knots, the step size) is read and updated by every stage of a step, and
 /// the certificate's argument is easier to check when it reads top to bottom.
+#[allow(
+    clippy::too_many_lines,
+    reason = "all roots' predictor–corrector loop: the step, the shared certificates and the retry state are shared by every branch; split, its many mutable locals would pass between functions"
+)]
 pub(crate) fn track(reduced: &Reduced, prepared: &Prepared, gamma: C64, options: &RootTrackingOptions) -> Result<Tracked, TrackFailure> {
     let Prepared {
         a,

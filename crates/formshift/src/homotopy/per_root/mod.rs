@@ -110,6 +110,10 @@ const DOMINATED_MAX_STEP: f64 = 1.0;
 /// by the predictor, the corrector and the certificate, and the argument that a step
 /// is certified reads top to bottom. [`super::agent_path`] calls this same function,
 /// so an agent's steps are the planner's.
+#[allow(
+    clippy::too_many_lines,
+    reason = "one root's predictor–corrector loop: the step, its certificate (tube or isolating discs) and the retry state are shared by every branch, and an agent reruns it bit for bit; split, its many mutable locals would pass between functions"
+)]
 pub(crate) fn track_root(
     problem: &RootProblem,
     start: &RootStart,
