@@ -64,7 +64,7 @@ pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
     }
     if coefficients.is_some() {
         match &scenario {
-            AnyScenario::Homotopy(h) if matches!(h.homotopy.path, homotopy::PathFamily::Potential(_)) => {
+            AnyScenario::HomotopyPlanar(h) if matches!(h.homotopy.path, homotopy::PathFamily::Potential(_)) => {
                 let n = h.start.len();
                 if n > homotopy::COEFFICIENT_CURVES_MAX_AGENTS {
                     return Err(bad_input(format!(
@@ -107,8 +107,8 @@ fn run_plan(
     };
     let rows = outputs.csv.as_ref().map_or(0, |_| samples);
     let scenario = match scenario {
-        AnyScenario::Homotopy(s) => s,
-        AnyScenario::Homotopy3(h) => {
+        AnyScenario::HomotopyPlanar(s) => s,
+        AnyScenario::HomotopySpatial(h) => {
             check_rows(rows, h.start.len())?;
             return run_plan_homotopy3(scenario_path, &h, outputs);
         }
@@ -268,7 +268,7 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         summary,
         timing: timing.as_ref(),
         report: &report,
-        agreement: agreement.map(|a| agreement_text(&a)),
+        agreement,
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
         decorations: render::Decorations {
@@ -470,7 +470,7 @@ pub(crate) fn run_plan_lines<const D: usize>(
         summary,
         timing: timing.as_ref(),
         report: &report,
-        agreement: agreement.map(|a| agreement_text(&a)),
+        agreement,
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
         decorations: travelling_disc(file.detour.as_ref(), file.lines.route.as_ref().map(|r| r.disc_radius)),
@@ -492,7 +492,7 @@ struct Finished<'a> {
     summary: serde_json::Value,
     timing: Option<&'a formshift::timing::optimal::TimingReport>,
     report: &'a formshift::verify::Report,
-    agreement: Option<String>,
+    agreement: Option<pipeline::Agreement>,
     plan: Vec<u8>,
     obstacles: &'a [formshift::geometry::Obstacle],
     /// What the picture shows besides the paths.
@@ -520,15 +520,15 @@ impl Finished<'_> {
                 print_timing(t);
             }
             print_report(self.report, "verification (independent of the planner)");
-            if let Some(a) = &self.agreement {
+            if let Some(a) = self.agreement.as_ref().map(agreement_text) {
                 println!("  {a}");
             }
         }
         if !self.report.passed() {
             return Err(infeasible(failure_reason(self.scenario_path, self.report)));
         }
-        if let Some(a) = self.agreement.as_ref().filter(|a| !a.starts_with("planner and verifier agree")) {
-            return Err(infeasible(a.clone()));
+        if let Some(a) = self.agreement.as_ref().filter(|a| !a.agrees) {
+            return Err(infeasible(agreement_text(a)));
         }
         let mut files = Vec::new();
         if let Some(path) = outputs.out {

@@ -625,7 +625,10 @@ fn print_plane_plan(scenario: &HomotopyScenario, planned: &HomotopyPlan) {
             separation_text(s.separation),
             s.length
         ),
-        Some(s) => println!("  straight path: failed: {}", s.failure.as_deref().unwrap_or("")),
+        Some(s) => println!(
+            "  straight path: failed: {}",
+            s.failure.as_ref().map_or(String::new(), ToString::to_string)
+        ),
         None => {}
     }
     if let Some(cross) = &planned.straight_crossings {

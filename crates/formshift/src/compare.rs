@@ -40,7 +40,21 @@ use serde::Serialize;
 const LENGTH_SAMPLES: usize = 2048;
 
 /// A method's outcome and its plan file read back, or why it gave none.
-type Planned = Result<(Outcome, AnyPlan), String>;
+type Planned = Result<(Outcome, AnyPlan), CompareError>;
+
+/// Why a row of the comparison has no figures.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// The planner refused the scenario (boxed: the pipeline's error is large).
+    #[error(transparent)]
+    Planning(#[from] Box<crate::pipeline::PipelineError>),
+    /// Its plan file did not read back.
+    #[error(transparent)]
+    PlanFile(#[from] crate::plan::PlanError),
+    /// Its motion could not be rebuilt from the file.
+    #[error(transparent)]
+    Motion(#[from] crate::plan::UseError),
+}
 
 /// One method's figures.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -160,8 +174,8 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
             duration: given_duration,
         });
         match &mut auto {
-            AnyScenario::Homotopy(h) => (h.radius, h.limits) = (radius, limit_settings),
-            AnyScenario::Homotopy3(h) => (h.radius, h.limits) = (radius, limit_settings),
+            AnyScenario::HomotopyPlanar(h) => (h.radius, h.limits) = (radius, limit_settings),
+            AnyScenario::HomotopySpatial(h) => (h.radius, h.limits) = (radius, limit_settings),
             _ => {}
         }
         runs.push((
@@ -205,7 +219,7 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
                 method,
                 variant,
                 figures: None,
-                refused: Some(reason),
+                refused: Some(reason.to_string()),
             },
             Ok((outcome, plan)) => match figures(&outcome, &plan, start, &common, radius, world, fastest(&plan)) {
                 Ok(figures) => Row {
@@ -218,7 +232,7 @@ fn compare_in<const D: usize>(scenario: &AnyScenario, start: &[Point<D>], goal: 
                     method,
                     variant,
                     figures: None,
-                    refused: Some(reason),
+                    refused: Some(reason.to_string()),
                 },
             },
         })
@@ -243,7 +257,7 @@ fn figures<const D: usize>(
     radius: f64,
     world: World,
     fastest_duration: Option<f64>,
-) -> Result<Figures, String> {
+) -> Result<Figures, CompareError> {
     let motion = motion_of::<D>(plan, start)?.with_law(common.clone());
     let (speed, accel) = motion.motion_bounds(common);
     let options = VerifyOptions {
@@ -261,10 +275,10 @@ fn figures<const D: usize>(
         .map_or(f64::INFINITY, |(a, b)| a.min(b));
     let (total_length, longest_length) = lengths(&motion);
     let planning_seconds = match outcome {
-        Outcome::Homotopy(h) => h.planning_seconds,
-        Outcome::Homotopy3(h) => h.planning_seconds,
-        Outcome::Planar(c) => c.planning_seconds,
-        Outcome::Spatial(c) => c.planning_seconds,
+        Outcome::HomotopyPlanar(h) => h.planning_seconds,
+        Outcome::HomotopySpatial(h) => h.planning_seconds,
+        Outcome::ContinuumPlanar(c) => c.planning_seconds,
+        Outcome::ContinuumSpatial(c) => c.planning_seconds,
         Outcome::LinesPlanar(l) => l.planning_seconds,
         Outcome::LinesSpatial(l) => l.planning_seconds,
     };
@@ -283,9 +297,9 @@ fn figures<const D: usize>(
     })
 }
 
-fn motion_of<const D: usize>(plan: &AnyPlan, start: &[Point<D>]) -> Result<PlanMotion<D>, String> {
+fn motion_of<const D: usize>(plan: &AnyPlan, start: &[Point<D>]) -> Result<PlanMotion<D>, CompareError> {
     let start = (!plan.holds_start()).then(|| start.to_vec());
-    plan.motion::<D>(start).map_err(|e| e.to_string())
+    Ok(plan.motion::<D>(start)?)
 }
 
 /// Σ and max over agents of the path length, by chords at [`LENGTH_SAMPLES`] values of s.
@@ -309,18 +323,18 @@ fn lengths<const D: usize>(motion: &impl GroupPath<D>) -> (f64, f64) {
 /// The plan and its file read back (every row is measured from its plan file, as any
 /// reader would), or the refusal.
 fn planned(scenario: &AnyScenario) -> Planned {
-    let outcome = run(scenario, &|_| {}).map_err(|e| e.to_string())?;
-    let plan = AnyPlan::from_json(&outcome.plan_json()).map_err(|e| e.to_string())?;
+    let outcome = run(scenario, &|_| {}).map_err(Box::new)?;
+    let plan = AnyPlan::from_json(&outcome.plan_json())?;
     Ok((outcome, plan))
 }
 
 fn formations(scenario: &AnyScenario) -> Formations {
     match scenario {
-        AnyScenario::Homotopy(h) => Formations::Planar {
+        AnyScenario::HomotopyPlanar(h) => Formations::Planar {
             start: h.start.clone(),
             goal: h.goal.clone(),
         },
-        AnyScenario::Homotopy3(h) => Formations::Spatial {
+        AnyScenario::HomotopySpatial(h) => Formations::Spatial {
             start: h.start.clone(),
             goal: h.goal.clone(),
         },
@@ -341,8 +355,8 @@ fn formations(scenario: &AnyScenario) -> Formations {
 /// Radius, limits and duration of any scenario.
 fn settings(scenario: &AnyScenario) -> (f64, Option<Limits>, Option<f64>) {
     let (radius, limits, law): (f64, Option<LimitSettings>, &TimeLaw) = match scenario {
-        AnyScenario::Homotopy(h) => (h.radius, h.limits, &h.time_law),
-        AnyScenario::Homotopy3(h) => (h.radius, h.limits, &h.time_law),
+        AnyScenario::HomotopyPlanar(h) => (h.radius, h.limits, &h.time_law),
+        AnyScenario::HomotopySpatial(h) => (h.radius, h.limits, &h.time_law),
         AnyScenario::Continuum(c) => (c.radius, c.limits, &c.time_law),
         AnyScenario::Lines(l) => (l.radius, l.limits, &l.time_law),
     };
@@ -356,8 +370,8 @@ fn settings(scenario: &AnyScenario) -> (f64, Option<Limits>, Option<f64>) {
 
 fn law_shape(scenario: &AnyScenario) -> LawShape {
     let law = match scenario {
-        AnyScenario::Homotopy(h) => &h.time_law,
-        AnyScenario::Homotopy3(h) => &h.time_law,
+        AnyScenario::HomotopyPlanar(h) => &h.time_law,
+        AnyScenario::HomotopySpatial(h) => &h.time_law,
         AnyScenario::Continuum(c) => &c.time_law,
         AnyScenario::Lines(l) => &l.time_law,
     };
@@ -389,7 +403,7 @@ fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law:
         candidates: 12,
     };
     match formations_of(start, goal) {
-        Formations::Planar { start, goal } => AnyScenario::Homotopy(HomotopyScenario {
+        Formations::Planar { start, goal } => AnyScenario::HomotopyPlanar(HomotopyScenario {
             obstacles: world.0.to_vec(),
             clearance: world.1,
             name: "compare".into(),
@@ -400,7 +414,7 @@ fn homotopy_scenario<const D: usize>(start: &[Point<D>], goal: &[Point<D>], law:
             homotopy,
             limits: None,
         }),
-        Formations::Spatial { start, goal } => AnyScenario::Homotopy3(SpatialHomotopyScenario {
+        Formations::Spatial { start, goal } => AnyScenario::HomotopySpatial(SpatialHomotopyScenario {
             obstacles: world.0.to_vec(),
             clearance: world.1,
             name: "compare".into(),

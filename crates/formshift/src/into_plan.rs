@@ -64,7 +64,7 @@ impl From<&homotopy::Candidate> for sections::Candidate {
             knot_separation: c.knot_separation,
             length: c.length,
             knots: c.knots,
-            failure: c.failure.clone(),
+            failure: c.failure.as_ref().map(ToString::to_string),
         }
     }
 }

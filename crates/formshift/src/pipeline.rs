@@ -18,7 +18,7 @@
 //! let scenario = AnyScenario::parse(text, Format::Toml, "square.toml").unwrap();
 //! let outcome = run(&scenario, &|_: Stage| {}).unwrap();
 //! assert!(outcome.passed());
-//! let Outcome::Homotopy(h) = outcome else { panic!("a homotopy scenario") };
+//! let Outcome::HomotopyPlanar(h) = outcome else { panic!("a homotopy scenario") };
 //! assert!(h.report.separation.unwrap().min > 1.0);
 //! let json = serde_json::to_string(&h.file).unwrap();
 //! assert!(formshift::plan::AnyPlan::from_json(&json).is_ok());
@@ -27,7 +27,7 @@
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
 use crate::geometry::{Obstacle, Point};
 use crate::homotopy::spatial::{self, SpatialPlan};
-use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
+use crate::homotopy::{self, FamilyName, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
 use crate::lines::{self, LinesError, LinesPlan};
 use crate::path::HermitePath;
 use crate::plan::{ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, PlanError, PLAN_FORMAT, PLAN_VERSION};
@@ -109,8 +109,8 @@ type ChosenFamily = (HomotopyPlan, Vec<FamilyFigures>, Option<TimedLaw>);
 /// One path family's figures in the choice of `path = "auto"`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct FamilyFigures {
-    /// `"gamma"`, `"waypoints"` or `"potential"`.
-    pub family: &'static str,
+    /// The family.
+    pub family: homotopy::FamilyName,
     /// The certified separation (`None` if the family gave no path).
     pub separation: Option<f64>,
     /// Whether it exceeds twice the radius.
@@ -174,14 +174,14 @@ pub struct ContinuumOutcome<const D: usize> {
 #[derive(Clone, Debug)]
 #[allow(clippy::large_enum_variant)]
 pub enum Outcome {
-    /// A homotopy plan.
-    Homotopy(HomotopyOutcome),
+    /// A homotopy plan in the plane.
+    HomotopyPlanar(HomotopyOutcome),
     /// A homotopy plan in space.
-    Homotopy3(SpatialHomotopyOutcome),
+    HomotopySpatial(SpatialHomotopyOutcome),
     /// A continuum plan in the plane.
-    Planar(ContinuumOutcome<2>),
+    ContinuumPlanar(ContinuumOutcome<2>),
     /// A continuum plan in space.
-    Spatial(ContinuumOutcome<3>),
+    ContinuumSpatial(ContinuumOutcome<3>),
     /// Straight lines in the plane.
     LinesPlanar(LinesOutcome<2>),
     /// Straight lines in space.
@@ -211,10 +211,10 @@ impl Outcome {
     /// The verifier's report.
     pub fn report(&self) -> &Report {
         match self {
-            Outcome::Homotopy(h) => &h.report,
-            Outcome::Homotopy3(h) => &h.report,
-            Outcome::Planar(c) => &c.report,
-            Outcome::Spatial(c) => &c.report,
+            Outcome::HomotopyPlanar(h) => &h.report,
+            Outcome::HomotopySpatial(h) => &h.report,
+            Outcome::ContinuumPlanar(c) => &c.report,
+            Outcome::ContinuumSpatial(c) => &c.report,
             Outcome::LinesPlanar(l) => &l.report,
             Outcome::LinesSpatial(l) => &l.report,
         }
@@ -223,10 +223,10 @@ impl Outcome {
     /// The plan file as JSON, whatever the method.
     pub fn plan_json(&self) -> String {
         let json = match self {
-            Outcome::Homotopy(h) => serde_json::to_string_pretty(&h.file),
-            Outcome::Homotopy3(h) => serde_json::to_string_pretty(&h.file),
-            Outcome::Planar(c) => serde_json::to_string_pretty(&c.file),
-            Outcome::Spatial(c) => serde_json::to_string_pretty(&c.file),
+            Outcome::HomotopyPlanar(h) => serde_json::to_string_pretty(&h.file),
+            Outcome::HomotopySpatial(h) => serde_json::to_string_pretty(&h.file),
+            Outcome::ContinuumPlanar(c) => serde_json::to_string_pretty(&c.file),
+            Outcome::ContinuumSpatial(c) => serde_json::to_string_pretty(&c.file),
             Outcome::LinesPlanar(l) => serde_json::to_string_pretty(&l.file),
             Outcome::LinesSpatial(l) => serde_json::to_string_pretty(&l.file),
         };
@@ -237,9 +237,9 @@ impl Outcome {
     /// closest approach lies in the verifier's bracket.
     pub fn passed(&self) -> bool {
         let agreement = match self {
-            Outcome::Homotopy(_) | Outcome::Homotopy3(_) => None,
-            Outcome::Planar(c) => c.agreement,
-            Outcome::Spatial(c) => c.agreement,
+            Outcome::HomotopyPlanar(_) | Outcome::HomotopySpatial(_) => None,
+            Outcome::ContinuumPlanar(c) => c.agreement,
+            Outcome::ContinuumSpatial(c) => c.agreement,
             Outcome::LinesPlanar(l) => l.agreement,
             Outcome::LinesSpatial(l) => l.agreement,
         };
@@ -250,11 +250,11 @@ impl Outcome {
 /// Plans, times and verifies a scenario; `progress` hears each stage as it starts.
 pub fn run(scenario: &AnyScenario, progress: &dyn Fn(Stage)) -> Result<Outcome, PipelineError> {
     Ok(match scenario {
-        AnyScenario::Homotopy(s) => Outcome::Homotopy(plan_homotopy(s, progress)?),
-        AnyScenario::Homotopy3(s) => Outcome::Homotopy3(plan_homotopy3(s, progress)?),
+        AnyScenario::HomotopyPlanar(s) => Outcome::HomotopyPlanar(plan_homotopy(s, progress)?),
+        AnyScenario::HomotopySpatial(s) => Outcome::HomotopySpatial(plan_homotopy3(s, progress)?),
         AnyScenario::Continuum(c) => match &c.problem {
-            ContinuumProblem::Planar(setup) => Outcome::Planar(plan_continuum(c, setup, progress)?),
-            ContinuumProblem::Spatial(setup) => Outcome::Spatial(plan_continuum(c, setup, progress)?),
+            ContinuumProblem::Planar(setup) => Outcome::ContinuumPlanar(plan_continuum(c, setup, progress)?),
+            ContinuumProblem::Spatial(setup) => Outcome::ContinuumSpatial(plan_continuum(c, setup, progress)?),
         },
         AnyScenario::Lines(l) => match &l.formations {
             Formations::Planar { start, goal } => Outcome::LinesPlanar(plan_lines(l, start, goal, progress)?),
@@ -548,7 +548,7 @@ fn choose_family(scenario: &HomotopyScenario, options: &HomotopyOptions, progres
 fn stopped_early(candidates: &[homotopy::Candidate]) -> usize {
     candidates
         .iter()
-        .filter(|c| c.failure.as_deref().is_some_and(|f| f.starts_with(homotopy::OUTPACED)))
+        .filter(|c| c.failure.as_ref().is_some_and(homotopy::CandidateFailure::is_outpaced))
         .count()
 }
 
@@ -599,14 +599,6 @@ fn outpace_length(choice: &FamilyChoice, figure: f64) -> Option<f64> {
     Some(OUTPACE_MARGIN * length)
 }
 
-/// A family's place in the choice's order (and the summary's): γ, waypoints, potential.
-fn family_rank(name: &str) -> usize {
-    ["gamma", "waypoints", "potential"]
-        .iter()
-        .position(|&n| n == name)
-        .unwrap_or(usize::MAX)
-}
-
 /// What [`choose_family_with`] judges the families by.
 struct FamilyChoice<'a> {
     agents: usize,
@@ -633,12 +625,12 @@ fn choose_family_with<T, const D: usize>(
         radius: choice.radius,
         ..Default::default()
     });
-    let mut families = vec![("waypoints", PathFamily::Waypoints { legs: None })];
+    let mut families = vec![(FamilyName::Waypoints, PathFamily::Waypoints { legs: None })];
     // The potential flow is tried where it works (see homotopy::POTENTIAL_MAX_AGENTS).
     if choice.agents <= homotopy::POTENTIAL_MAX_AGENTS {
-        families.push(("potential", potential));
+        families.push((FamilyName::Potential, potential));
     }
-    families.push(("gamma", PathFamily::Gamma));
+    families.push((FamilyName::Gamma, PathFamily::Gamma));
     let mut planned: Vec<(T, FamilyFigures, Option<TimedLaw>)> = Vec::new();
     let mut figures: Vec<FamilyFigures> = Vec::new();
     let mut errors = Vec::new();
@@ -646,7 +638,7 @@ fn choose_family_with<T, const D: usize>(
         let outpace = match path {
             PathFamily::Gamma => planned
                 .iter()
-                .find(|(_, f, _)| f.family == "waypoints" && f.safe)
+                .find(|(_, f, _)| f.family == FamilyName::Waypoints && f.safe)
                 .and_then(|(_, f, _)| f.speed_figure)
                 .and_then(|figure| outpace_length(choice, figure)),
             _ => None,
@@ -723,10 +715,10 @@ fn choose_family_with<T, const D: usize>(
     };
     // Compared in the order γ, waypoints, potential (γ is planned last, for its early
     // stop): a tie keeps the earlier.
-    planned.sort_by_key(|(_, f, _)| family_rank(f.family));
+    planned.sort_by_key(|(_, f, _)| f.family);
     let Some(best) = (0..planned.len()).reduce(|i, j| if better(&planned[j].1, &planned[i].1) { j } else { i }) else {
         // Every family failed: the first in the families' order speaks.
-        errors.sort_by_key(|&(name, _)| family_rank(name));
+        errors.sort_by_key(|&(name, _)| name);
         return Err(errors.into_iter().next().expect("a family failed").1.into());
     };
     let mut chosen = None;
@@ -737,7 +729,7 @@ fn choose_family_with<T, const D: usize>(
         }
         figures.push(f);
     }
-    figures.sort_by_key(|f| family_rank(f.family));
+    figures.sort_by_key(|f| f.family);
     let (plan, law) = chosen.expect("the best exists");
     Ok((plan, figures, law))
 }
@@ -1279,7 +1271,7 @@ mod tests {
                 [2.5 + 14.0 * angle.cos(), 2.0 + 14.0 * angle.sin(), 2.0]
             })
             .collect();
-        let AnyScenario::Homotopy3(scenario) = under_limits(&start, &goal) else {
+        let AnyScenario::HomotopySpatial(scenario) = under_limits(&start, &goal) else {
             panic!("a homotopy scenario in space");
         };
         let options = scenario.homotopy.options();
@@ -1300,7 +1292,7 @@ mod tests {
         };
         let ((stopping, _), figures, _) = run(true);
         let ((full, _), full_figures, _) = run(false);
-        let gamma = figures.iter().find(|f| f.family == "gamma").expect("the γ row");
+        let gamma = figures.iter().find(|f| f.family == FamilyName::Gamma).expect("the γ row");
         assert!(gamma.stopped_early.as_ref().is_some_and(|s| s.stopped >= 1), "{gamma:?}");
         let chosen = |f: &[FamilyFigures]| f.iter().find(|f| f.chosen).map(|f| f.family);
         assert_eq!(chosen(&figures), chosen(&full_figures));
@@ -1319,12 +1311,12 @@ mod tests {
                 [7.0 + 14.0 * angle.cos(), 4.5 + 14.0 * angle.sin()]
             })
             .collect();
-        let AnyScenario::Homotopy(scenario) = under_limits(&start, &goal) else {
+        let AnyScenario::HomotopyPlanar(scenario) = under_limits(&start, &goal) else {
             panic!("a homotopy scenario");
         };
         let options = scenario.homotopy.options();
         let (stopping, figures, _) = choose_family(&scenario, &options, &|_| {}).expect("a plan");
-        let gamma = figures.iter().find(|f| f.family == "gamma").expect("the γ row");
+        let gamma = figures.iter().find(|f| f.family == FamilyName::Gamma).expect("the γ row");
         let stopped = gamma.stopped_early.as_ref().expect("some γ candidates stopped early");
         assert!(stopped.stopped >= 1 && stopped.stopped <= stopped.tried, "{stopped:?}");
         let choice = FamilyChoice {
@@ -1350,10 +1342,10 @@ mod tests {
         let chosen = |f: &[FamilyFigures]| f.iter().find(|f| f.chosen).map(|f| f.family);
         assert_eq!(chosen(&figures), chosen(&full_figures));
         assert_eq!(stopping.path, full.path, "the same plan, bit for bit");
-        let waypoints = |f: &[FamilyFigures]| f.iter().find(|f| f.family == "waypoints").cloned();
+        let waypoints = |f: &[FamilyFigures]| f.iter().find(|f| f.family == FamilyName::Waypoints).cloned();
         assert_eq!(waypoints(&figures), waypoints(&full_figures));
         // The full γ family loses to the waypoints by more than the tie.
-        let full_gamma = full_figures.iter().find(|f| f.family == "gamma").expect("the γ row");
+        let full_gamma = full_figures.iter().find(|f| f.family == FamilyName::Gamma).expect("the γ row");
         let bar = waypoints(&full_figures).and_then(|f| f.speed_figure).expect("a duration");
         assert!(
             full_gamma.speed_figure.is_none_or(|d| d > 1.01 * bar),

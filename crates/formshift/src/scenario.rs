@@ -170,9 +170,9 @@ pub struct LimitSettings {
 #[allow(clippy::large_enum_variant)]
 pub enum AnyScenario {
     /// `method = "homotopy"`.
-    Homotopy(HomotopyScenario),
+    HomotopyPlanar(HomotopyScenario),
     /// `method = "homotopy"` with points in space.
-    Homotopy3(SpatialHomotopyScenario),
+    HomotopySpatial(SpatialHomotopyScenario),
     /// `method = "continuum"`.
     Continuum(ContinuumScenario),
     /// `method = "lines"`.
@@ -458,7 +458,7 @@ impl HomotopyScenario {
     /// A continuum scenario is an error here: use [`AnyScenario::parse`].
     pub fn parse(text: &str, format: Format, file: &str) -> Result<HomotopyScenario, ScenarioError> {
         match AnyScenario::parse(text, format, file)? {
-            AnyScenario::Homotopy(s) => Ok(s),
+            AnyScenario::HomotopyPlanar(s) => Ok(s),
             other => Err(ScenarioError {
                 file: file.to_string(),
                 key: "method".into(),
@@ -473,7 +473,7 @@ impl AnyScenario {
     /// The `method` it was written for.
     pub fn method(&self) -> &'static str {
         match self {
-            AnyScenario::Homotopy(_) | AnyScenario::Homotopy3(_) => "homotopy",
+            AnyScenario::HomotopyPlanar(_) | AnyScenario::HomotopySpatial(_) => "homotopy",
             AnyScenario::Continuum(_) => "continuum",
             AnyScenario::Lines(_) => "lines",
         }
@@ -482,8 +482,8 @@ impl AnyScenario {
     /// 2 or 3.
     pub fn dimension(&self) -> usize {
         match self {
-            AnyScenario::Homotopy(_) => 2,
-            AnyScenario::Homotopy3(_) => 3,
+            AnyScenario::HomotopyPlanar(_) => 2,
+            AnyScenario::HomotopySpatial(_) => 3,
             AnyScenario::Continuum(c) => match c.problem {
                 ContinuumProblem::Planar(_) => 2,
                 ContinuumProblem::Spatial(_) => 3,
@@ -498,8 +498,8 @@ impl AnyScenario {
     /// The agents' effective radius (the margin included).
     pub fn radius(&self) -> f64 {
         match self {
-            AnyScenario::Homotopy(h) => h.radius,
-            AnyScenario::Homotopy3(h) => h.radius,
+            AnyScenario::HomotopyPlanar(h) => h.radius,
+            AnyScenario::HomotopySpatial(h) => h.radius,
             AnyScenario::Continuum(c) => c.radius,
             AnyScenario::Lines(l) => l.radius,
         }
@@ -508,8 +508,8 @@ impl AnyScenario {
     /// The speed and acceleration limits of `[limits]`, if given.
     pub fn limits(&self) -> Option<crate::timing::optimal::Limits> {
         let settings = match self {
-            AnyScenario::Homotopy(h) => h.limits,
-            AnyScenario::Homotopy3(h) => h.limits,
+            AnyScenario::HomotopyPlanar(h) => h.limits,
+            AnyScenario::HomotopySpatial(h) => h.limits,
             AnyScenario::Continuum(c) => c.limits,
             AnyScenario::Lines(l) => l.limits,
         };
@@ -519,8 +519,8 @@ impl AnyScenario {
     /// The stationary obstacles and the clearance kept from them.
     pub fn obstacles(&self) -> (&[Obstacle], f64) {
         match self {
-            AnyScenario::Homotopy(h) => (&h.obstacles, h.clearance),
-            AnyScenario::Homotopy3(h) => (&h.obstacles, h.clearance),
+            AnyScenario::HomotopyPlanar(h) => (&h.obstacles, h.clearance),
+            AnyScenario::HomotopySpatial(h) => (&h.obstacles, h.clearance),
             AnyScenario::Continuum(c) => (&c.obstacles, c.clearance),
             AnyScenario::Lines(l) => (&l.obstacles, l.clearance),
         }
@@ -529,8 +529,8 @@ impl AnyScenario {
     /// The start formation in `D` dimensions, in agent order (`None` in another dimension).
     pub fn start_formation<const D: usize>(&self) -> Option<Vec<[f64; D]>> {
         match self {
-            AnyScenario::Homotopy(h) => cast(&h.start),
-            AnyScenario::Homotopy3(h) => cast(&h.start),
+            AnyScenario::HomotopyPlanar(h) => cast(&h.start),
+            AnyScenario::HomotopySpatial(h) => cast(&h.start),
             AnyScenario::Continuum(c) => match &c.problem {
                 ContinuumProblem::Planar(p) => cast(&p.start),
                 ContinuumProblem::Spatial(p) => cast(&p.start),
@@ -547,8 +547,8 @@ impl AnyScenario {
     /// dimension, or when the scenario's goal cannot be computed).
     pub fn goal_formation<const D: usize>(&self) -> Option<Vec<[f64; D]>> {
         match self {
-            AnyScenario::Homotopy(h) => cast(&h.goal),
-            AnyScenario::Homotopy3(h) => cast(&h.goal),
+            AnyScenario::HomotopyPlanar(h) => cast(&h.goal),
+            AnyScenario::HomotopySpatial(h) => cast(&h.goal),
             AnyScenario::Continuum(c) => match &c.problem {
                 ContinuumProblem::Planar(p) => cast(&p.goal_positions()?),
                 ContinuumProblem::Spatial(p) => cast(&p.goal_positions()?),
@@ -649,7 +649,7 @@ impl AnyScenario {
             let closest = |f: &[[f64; 3]]| crate::geometry::closest_pair(f).map_or(f64::INFINITY, |(_, _, d)| d);
             let (homotopy, projection) = homotopy_settings(raw.homotopy, radius, closest(&start).min(closest(&goal)), err)?;
             let projection = projection_of(projection, &start, &goal, err)?;
-            return Ok(AnyScenario::Homotopy3(SpatialHomotopyScenario {
+            return Ok(AnyScenario::HomotopySpatial(SpatialHomotopyScenario {
                 obstacles: Vec::new(),
                 clearance: 0.0,
                 name,
@@ -672,7 +672,7 @@ impl AnyScenario {
                 "only applies to a 3-D group (points [x, y, z]): the plane needs no map".into(),
             ));
         }
-        Ok(AnyScenario::Homotopy(HomotopyScenario {
+        Ok(AnyScenario::HomotopyPlanar(HomotopyScenario {
             obstacles: Vec::new(),
             clearance: 0.0,
             name,
@@ -905,8 +905,8 @@ fn attach_obstacles(
         }
     }
     let (list, gap) = match scenario {
-        AnyScenario::Homotopy(h) => (&mut h.obstacles, &mut h.clearance),
-        AnyScenario::Homotopy3(h) => (&mut h.obstacles, &mut h.clearance),
+        AnyScenario::HomotopyPlanar(h) => (&mut h.obstacles, &mut h.clearance),
+        AnyScenario::HomotopySpatial(h) => (&mut h.obstacles, &mut h.clearance),
         AnyScenario::Continuum(c) => (&mut c.obstacles, &mut c.clearance),
         AnyScenario::Lines(l) => (&mut l.obstacles, &mut l.clearance),
     };

@@ -61,7 +61,7 @@ proptest! {
         );
         let scenario = AnyScenario::parse(&text, Format::Toml, "random.toml").expect("valid");
         let outcome = run(&scenario, &|_| {}).expect("plans");
-        let Outcome::Homotopy3(h) = &outcome else { panic!("a 3-D homotopy outcome") };
+        let Outcome::HomotopySpatial(h) = &outcome else { panic!("a 3-D homotopy outcome") };
         prop_assert!(outcome.passed(), "{:?}", h.report);
         let space = h.report.separation.as_ref().map_or(f64::INFINITY, |s| s.min);
         // Both are certified lower bounds, each within the verifier's accuracy of its minimum.

@@ -80,7 +80,7 @@ fn random_fields_give_verified_reproducible_plans() {
             planned[m] += 1;
             let again = run(&parsed, &|_| {}).expect("the same scenario plans again");
             assert_eq!(again.plan_json(), outcome.plan_json(), "seed {seed} {method}: the same plan");
-            if let Outcome::Homotopy(h) = &outcome {
+            if let Outcome::HomotopyPlanar(h) = &outcome {
                 let disc = h.planned.disc.as_ref().expect("a bounding disc");
                 assert!(disc.route.is_some(), "seed {seed}: obstacles give a route report");
             }

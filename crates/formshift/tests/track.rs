@@ -17,7 +17,7 @@ fn load(name: &str) -> AnyScenario {
 
 /// The Fig. 15 plan: its path, law, goal set and certified separation.
 fn fig15() -> (formshift::path::HermitePath<2>, TimeLaw, Vec<[f64; 2]>, f64) {
-    let AnyScenario::Homotopy(s) = load("unicycles-square-to-circle.toml") else {
+    let AnyScenario::HomotopyPlanar(s) = load("unicycles-square-to-circle.toml") else {
         panic!("a homotopy scenario")
     };
     let options = HomotopyOptions {

@@ -919,10 +919,11 @@ mod tests {
             let d = o.signed_distance(&a);
             prop_assert!((d - point).abs() <= 1e-12 * (1.0 + point.abs()), "point: {d} vs every edge {point}");
             let lb = o.segment_lower_bound(&a, &b);
-            let brute = brute_segment_min(&o, [a[0], a[1], 0.0], [b[0], b[1], 0.0]);
-            if brute > 0.0 {
+            let outside = segment > 0.0 && o.signed_distance(&a) > 0.0 && o.signed_distance(&b) > 0.0;
+            if outside {
                 prop_assert!((lb - segment).abs() <= 1e-12 * (1.0 + segment), "segment: {lb} vs every edge {segment}");
             } else {
+                // It meets the boundary (maybe across a spike thinner than any sampling) or lies inside.
                 prop_assert!(lb <= 0.0, "a segment into the polygon: {lb}");
             }
         }

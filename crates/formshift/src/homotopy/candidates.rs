@@ -7,7 +7,7 @@ use super::per_root;
 use super::problem::{Prepared, Reduced, RootTrackingOptions, TrackFailure};
 use super::reparam::to_path;
 use super::tracked::{Tracked, TrackedRoots};
-use super::{Candidate, Normalisation};
+use super::{Candidate, CandidateFailure, Normalisation};
 use crate::geometry::closest_pair;
 use crate::path::HermitePath;
 use crate::verify::path_separation;
@@ -109,7 +109,7 @@ impl Trial {
         let separation = path_separation(&result.path(problem).path).map(|s| s.min).unwrap_or(f64::INFINITY);
         self.candidate.separation = Some(separation);
         if !(separation > 0.0) {
-            self.candidate.failure = Some("certified separation is zero".into());
+            self.candidate.failure = Some(CandidateFailure::Failed("certified separation is zero".into()));
         }
     }
 }
@@ -144,16 +144,14 @@ pub(super) fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &Roo
         }
         Err(f) => {
             let failure = if f.outpaced {
-                format!(
-                    "{}: agent {}'s root path is already {:.4} long at s = {:.6}, too long to win (tracking stopped)",
-                    super::OUTPACED,
-                    f.agents.0,
-                    f.distance * norm.scale,
-                    f.s
-                )
+                CandidateFailure::Outpaced {
+                    agent: f.agents.0,
+                    length: f.distance * norm.scale,
+                    s: f.s,
+                }
             } else {
                 let at = norm.to_point(f.z);
-                format!(
+                CandidateFailure::Failed(format!(
                     "{} (agents {} and {} at distance {:.3e} near ({:.4}, {:.4}), s = {:.6})",
                     f.reason,
                     f.agents.0,
@@ -162,7 +160,7 @@ pub(super) fn try_gamma(problem: &Problem, gamma: C64, angle: f64, options: &Roo
                     at[0],
                     at[1],
                     f.s
-                )
+                ))
             };
             Trial {
                 candidate: Candidate {
@@ -241,7 +239,7 @@ pub(super) fn sweep_circle(
                 knot_separation: 0.0,
                 length: f64::INFINITY,
                 knots: 0,
-                failure: Some(e.to_string()),
+                failure: Some(CandidateFailure::Failed(e.to_string())),
             },
             result: None,
         })
@@ -439,8 +437,8 @@ mod tests {
             trial
                 .candidate
                 .failure
-                .as_deref()
-                .is_some_and(|f| f.starts_with(crate::homotopy::OUTPACED)),
+                .as_ref()
+                .is_some_and(|f| f.is_outpaced() && f.to_string().starts_with("outpaced: agent")),
             "{:?}",
             trial.candidate
         );

@@ -53,9 +53,9 @@ use serde::{Deserialize, Serialize};
 /// beyond, each candidate's tracking certificates and the verifier stand alone.
 pub const EXACT_CHECK_AUTO_MAX_AGENTS: usize = 32;
 
-/// How the failure of a γ candidate that stopped early begins
-/// ([`HomotopyOptions::outpace_length`]).
-pub const OUTPACED: &str = "outpaced";
+/// How the message of a γ candidate that stopped early begins
+/// ([`CandidateFailure::Outpaced`]).
+const OUTPACED: &str = "outpaced";
 
 /// Default of [`HomotopyOptions::keep_paths_below`].
 pub const KEEP_PATHS_BELOW: usize = 400;
@@ -202,8 +202,69 @@ impl Normalisation {
     }
 }
 
+/// The path families `path = "auto"` compares, in the order of the choice and the
+/// summary (a tie keeps the earlier): one homotopy bent by γ, a chain through waypoint
+/// formations, the potential flow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FamilyName {
+    /// `path = "gamma"`.
+    Gamma,
+    /// `path = "waypoints"`.
+    Waypoints,
+    /// `path = "potential"`.
+    Potential,
+}
+
+impl std::fmt::Display for FamilyName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // `{:<10}` and the like pad the name.
+        f.pad(match self {
+            FamilyName::Gamma => "gamma",
+            FamilyName::Waypoints => "waypoints",
+            FamilyName::Potential => "potential",
+        })
+    }
+}
+
+/// Why a γ candidate failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CandidateFailure {
+    /// It stopped early: an agent's root path was already too long for the candidate to
+    /// win ([`HomotopyOptions::outpace_length`]).
+    Outpaced {
+        /// The agent.
+        agent: usize,
+        /// Its root path's length so far (world units).
+        length: f64,
+        /// Where tracking stopped.
+        s: f64,
+    },
+    /// Two roots met, the tracker gave up, or the certificate is zero: the reason.
+    Failed(String),
+}
+
+impl CandidateFailure {
+    /// Whether the candidate stopped early as too long to win (not a collision).
+    pub fn is_outpaced(&self) -> bool {
+        matches!(self, CandidateFailure::Outpaced { .. })
+    }
+}
+
+impl std::fmt::Display for CandidateFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CandidateFailure::Outpaced { agent, length, s } => write!(
+                f,
+                "{OUTPACED}: agent {agent}'s root path is already {length:.4} long at s = {s:.6}, too long to win (tracking stopped)"
+            ),
+            CandidateFailure::Failed(reason) => f.write_str(reason),
+        }
+    }
+}
+
 /// The outcome of one γ candidate.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
     /// γ = e^{iφ}: the angle φ in radians (or arg γ for a fixed γ).
     pub angle: f64,
@@ -214,35 +275,14 @@ pub struct Candidate {
     /// that it could not beat the chosen candidate.
     pub separation: Option<f64>,
     /// An upper bound on the separation along the path from the distances measured
-    /// at the knots while tracking (0 if it failed; ∞ for a single agent, `null` in
-    /// JSON).
-    #[serde(default, with = "infinite_as_null")]
+    /// at the knots while tracking (0 if it failed; ∞ for a single agent).
     pub knot_separation: f64,
-    /// Sum of all agents' path lengths in the polynomial's frame (∞ if it failed;
-    /// `null` in JSON, which has no infinity).
-    #[serde(with = "infinite_as_null")]
+    /// Sum of all agents' path lengths in the polynomial's frame (∞ if it failed).
     pub length: f64,
     /// Number of knots of the path.
     pub knots: usize,
     /// Why it failed, if it did.
-    pub failure: Option<String>,
-}
-
-/// Serde helper: JSON has no infinity, so +∞ is written as `null` and read back.
-pub(crate) mod infinite_as_null {
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(x: &f64, serializer: S) -> Result<S::Ok, S::Error> {
-        if x.is_finite() {
-            serializer.serialize_f64(*x)
-        } else {
-            serializer.serialize_none()
-        }
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-        Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::INFINITY))
-    }
+    pub failure: Option<CandidateFailure>,
 }
 
 /// A crossing of the path with the discriminant variety, in real coordinates.
@@ -363,7 +403,10 @@ fn describe_crossings(c: &[CrossingReport]) -> String {
 
 fn describe_failures(c: &[Candidate]) -> String {
     c.iter()
-        .map(|c| format!("φ = {:.3}: {}", c.angle, c.failure.as_deref().unwrap_or("ok")))
+        .map(|c| match &c.failure {
+            Some(f) => format!("φ = {:.3}: {f}", c.angle),
+            None => format!("φ = {:.3}: ok", c.angle),
+        })
         .collect::<Vec<_>>()
         .join("; ")
 }

@@ -40,6 +40,25 @@ pub struct NoSpaceRoute {
     pub reason: String,
 }
 
+/// Why a centre finds no route in space.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SpaceRouteFailure {
+    /// An end is already too near an obstacle.
+    #[error("the sphere about the {end}'s centroid is within {clearance:.6} of an obstacle")]
+    EndBlocked {
+        /// `"start"` or `"goal"`.
+        end: &'static str,
+        /// Its clearance (0 when inside).
+        clearance: f64,
+    },
+    /// The roadmap joins no way between the ends.
+    #[error("the roadmap ({free} free samples of {ROUTE_SAMPLES}) joins no way from the start's centroid to the goal's")]
+    NoWay {
+        /// The samples clear of every obstacle.
+        free: usize,
+    },
+}
+
 /// The clearance of the segment from `a` to `b`: the least lower bound over obstacles.
 fn clearance(obstacles: &[Obstacle], a: &[f64; 3], b: &[f64; 3]) -> f64 {
     obstacles.iter().map(|o| o.segment_lower_bound(a, b)).fold(f64::INFINITY, f64::min)
@@ -49,7 +68,7 @@ fn clearance(obstacles: &[Obstacle], a: &[f64; 3], b: &[f64; 3]) -> f64 {
 /// the straight line if it is clear, else a seeded roadmap ([`ROUTE_SAMPLES`] uniform
 /// samples in the scene's box grown by `need`, each joined to its nearest), Dijkstra's
 /// shortest way over the clear pieces, shortcut greedily.
-pub fn plan_route(from: [f64; 3], to: [f64; 3], obstacles: &[Obstacle], need: f64, seed: u64) -> Result<SpaceRoute, String> {
+pub fn plan_route(from: [f64; 3], to: [f64; 3], obstacles: &[Obstacle], need: f64, seed: u64) -> Result<SpaceRoute, SpaceRouteFailure> {
     let straight_length = distance(&from, &to);
     let finish = |points: Vec<[f64; 3]>| {
         let mut lengths = vec![0.0];
@@ -75,12 +94,12 @@ pub fn plan_route(from: [f64; 3], to: [f64; 3], obstacles: &[Obstacle], need: f6
         }
     };
     let clear = |a: &[f64; 3], b: &[f64; 3]| clearance(obstacles, a, b) > need;
-    for (name, p) in [("start", &from), ("goal", &to)] {
+    for (end, p) in [("start", &from), ("goal", &to)] {
         if !clear(p, p) {
-            return Err(format!(
-                "the sphere about the {name}'s centroid is within {:.6} of an obstacle",
-                clearance(obstacles, p, p).max(0.0)
-            ));
+            return Err(SpaceRouteFailure::EndBlocked {
+                end,
+                clearance: clearance(obstacles, p, p).max(0.0),
+            });
         }
     }
     if clear(&from, &to) {
@@ -139,10 +158,7 @@ pub fn plan_route(from: [f64; 3], to: [f64; 3], obstacles: &[Obstacle], need: f6
             .or_insert_with(|| clear(&nodes[i], &nodes[j]))
     };
     let Some(way) = crate::route::dijkstra(&symmetric, 0, 1, usable) else {
-        return Err(format!(
-            "the roadmap ({} free samples of {ROUTE_SAMPLES}) joins no way from the start's centroid to the goal's",
-            m - 2
-        ));
+        return Err(SpaceRouteFailure::NoWay { free: m - 2 });
     };
     // Greedy shortcuts: from each corner, the farthest later one in plain sight.
     let mut points = vec![nodes[way[0]]];
@@ -221,7 +237,7 @@ mod tests {
             Obstacle::cuboid([-5.0, -5.0, -5.0], [5.0, -4.0, 5.0]).unwrap(),
             Obstacle::cuboid([-5.0, 4.0, -5.0], [5.0, 5.0, 5.0]).unwrap(),
         ];
-        let e = plan_route([0.0; 3], [10.0, 0.0, 0.0], &walls, 0.5, 1).unwrap_err();
+        let e = plan_route([0.0; 3], [10.0, 0.0, 0.0], &walls, 0.5, 1).unwrap_err().to_string();
         assert!(e.contains("joins no way") || e.contains("within"), "{e}");
     }
 }
