@@ -188,18 +188,7 @@ pub struct ContinuumPlanParts {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContinuumPlanFile(ContinuumPlanParts);
 
-impl std::ops::Deref for ContinuumPlanFile {
-    type Target = ContinuumPlanParts;
-    fn deref(&self) -> &ContinuumPlanParts {
-        &self.0
-    }
-}
-
-impl Serialize for ContinuumPlanFile {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        self.0.serialize(serializer)
-    }
-}
+plan_file!(ContinuumPlanFile, ContinuumPlanParts);
 
 impl ContinuumPlanFile {
     /// A continuum plan file, if its parts are consistent: method "continuum", dimension
@@ -220,11 +209,6 @@ impl ContinuumPlanFile {
             d => Err(bad("dimension", format!("must be 2 or 3, got {d}"))),
         }?;
         Ok(plan)
-    }
-
-    /// The parts, to change and check again with [`ContinuumPlanFile::try_new`].
-    pub fn into_parts(self) -> ContinuumPlanParts {
-        self.0
     }
 }
 

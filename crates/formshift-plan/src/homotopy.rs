@@ -67,18 +67,7 @@ pub struct HomotopyPlanParts {
 #[derive(Clone, Debug, PartialEq)]
 pub struct HomotopyPlanFile(HomotopyPlanParts);
 
-impl std::ops::Deref for HomotopyPlanFile {
-    type Target = HomotopyPlanParts;
-    fn deref(&self) -> &HomotopyPlanParts {
-        &self.0
-    }
-}
-
-impl Serialize for HomotopyPlanFile {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        self.0.serialize(serializer)
-    }
-}
+plan_file!(HomotopyPlanFile, HomotopyPlanParts);
 
 impl HomotopyPlanFile {
     /// Parses and checks a homotopy plan file.
@@ -117,11 +106,6 @@ impl HomotopyPlanFile {
             parts.check_homotopy(h)?;
         }
         Ok(HomotopyPlanFile(parts))
-    }
-
-    /// The parts, to change and check again with [`HomotopyPlanFile::try_new`].
-    pub fn into_parts(self) -> HomotopyPlanParts {
-        self.0
     }
 }
 

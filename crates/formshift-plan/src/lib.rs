@@ -20,6 +20,32 @@
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+/// The wrapper of a plan kind's checked parts: read through `Deref`, written as the
+/// parts, taken apart to change and check again with `try_new`.
+macro_rules! plan_file {
+    ($file:ident, $parts:ident) => {
+        impl std::ops::Deref for $file {
+            type Target = $parts;
+            fn deref(&self) -> &$parts {
+                &self.0
+            }
+        }
+
+        impl serde::Serialize for $file {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                self.0.serialize(serializer)
+            }
+        }
+
+        impl $file {
+            #[doc = concat!("The parts, to change and check again with [`", stringify!($file), "::try_new`].")]
+            pub fn into_parts(self) -> $parts {
+                self.0
+            }
+        }
+    };
+}
+
 mod continuum;
 mod homotopy;
 mod lines;

@@ -109,18 +109,7 @@ pub struct LinesPlanParts {
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinesPlanFile(LinesPlanParts);
 
-impl std::ops::Deref for LinesPlanFile {
-    type Target = LinesPlanParts;
-    fn deref(&self) -> &LinesPlanParts {
-        &self.0
-    }
-}
-
-impl Serialize for LinesPlanFile {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        self.0.serialize(serializer)
-    }
-}
+plan_file!(LinesPlanFile, LinesPlanParts);
 
 impl LinesPlanFile {
     /// A plan file, if its parts are consistent: method "lines", dimension 2 or 3, as
@@ -181,11 +170,6 @@ impl LinesPlanFile {
             }
         }
         Ok(LinesPlanFile(parts))
-    }
-
-    /// The parts, to change and check again with [`LinesPlanFile::try_new`].
-    pub fn into_parts(self) -> LinesPlanParts {
-        self.0
     }
 
     /// The start formation in D dimensions (`None` in another).

@@ -537,8 +537,8 @@ fn box_signed_distance(p: [f64; 3], min: &[f64; 3], max: &[f64; 3]) -> f64 {
     -(0..3).map(|c| (p[c] - min[c]).min(max[c] - p[c])).fold(f64::INFINITY, f64::min)
 }
 
-/// Squared distance from `p` to the segment from `a` to `b`.
-pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+/// The offset from the point of the segment a–b nearest to `p` to `p`.
+fn segment_offset(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 {
@@ -546,20 +546,19 @@ pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> 
     } else {
         0.0
     };
-    let (ex, ey) = (p[0] - a[0] - t * dx, p[1] - a[1] - t * dy);
+    (p[0] - a[0] - t * dx, p[1] - a[1] - t * dy)
+}
+
+/// Squared distance from `p` to the segment from `a` to `b`.
+pub fn point_segment_distance_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (ex, ey) = segment_offset(p, a, b);
     ex * ex + ey * ey
 }
 
 /// Distance from `p` to the segment from `a` to `b`.
 pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    let (ex, ey) = segment_offset(p, a, b);
+    ex.hypot(ey)
 }
 
 fn point_segment_distance3(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
