@@ -563,6 +563,12 @@ fn messages_say_what_is_wrong_in_the_users_words() {
     assert_eq!(code, 0, "{out}{err}");
     let (code, out, err) = run(bin().arg("agent").arg(&map).args(["--start", "1e200,0"]));
     assert!(longest(&out) < 200 && longest(&err) < 300, "exit {code}: {out}{err}");
+    // Samples 1e-300 s apart: the time in exponent form.
+    let tiny = dir.join("tiny-step.csv");
+    std::fs::write(&tiny, "t,agent,x,y\n0,0,0,0\n0,1,1,0\n1e-300,0,0,0\n1e-300,1,1,0\n").expect("write");
+    let (code, _, err) = run(bin().arg("verify").arg(&tiny));
+    assert_eq!(code, 2, "{err}");
+    assert!(longest(&err) < 200 && err.contains("time 1e-300 is less than"), "{err}");
     // A 3-number quaternion in 3-D.
     let quaternion = dir.join("quaternion.toml");
     std::fs::write(

@@ -23,3 +23,13 @@ pub mod path;
 pub mod route;
 pub mod timing;
 pub mod trajectory;
+
+/// A number for a message: plain where that is short, in exponent form where it is
+/// huge or tiny (a plain 1e300 has 300 digits).
+pub fn number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}

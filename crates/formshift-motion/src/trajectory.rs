@@ -263,9 +263,9 @@ pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
             // (found in one pass, whatever the largest index is).
             let line = chunk[0].3;
             let message = match chunk.iter().enumerate().find(|(k, r)| r.1 != *k) {
-                Some((k, r)) if r.1 > k => format!("time {t} has no row for agent {k}"),
-                Some((_, r)) => format!("time {t} lists agent {} twice", r.1),
-                None => format!("time {t} has no row for agent {}", chunk.len()),
+                Some((k, r)) if r.1 > k => format!("time {} has no row for agent {k}", crate::number(t)),
+                Some((_, r)) => format!("time {} lists agent {} twice", crate::number(t), r.1),
+                None => format!("time {} has no row for agent {}", crate::number(t), chunk.len()),
             };
             return Err(CsvError { line, message });
         }
@@ -273,7 +273,11 @@ pub fn read_csv(text: &str) -> Result<AnySampled, CsvError> {
             if !(t - previous >= MIN_KNOT_GAP) {
                 return Err(CsvError {
                     line: chunk[0].3,
-                    message: format!("time {t} is less than {MIN_KNOT_GAP:e} s after the sample time {previous}"),
+                    message: format!(
+                        "time {} is less than {MIN_KNOT_GAP:e} s after the sample time {}",
+                        crate::number(t),
+                        crate::number(previous)
+                    ),
                 });
             }
         }

@@ -475,15 +475,7 @@ fn split_agent(path: &str) -> (String, Option<usize>) {
     (path.to_string(), None)
 }
 
-/// A number for a message: plain where that is short, in exponent form where it is
-/// huge or tiny (a plain 1e300 has 300 digits).
-pub fn number(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+pub use formshift_motion::number;
 
 type ErrFn<'a> = dyn Fn(&str, Option<usize>, String) -> ScenarioError + 'a;
 
