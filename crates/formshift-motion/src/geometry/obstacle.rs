@@ -72,6 +72,8 @@ pub struct Polygon {
     hi: [f64; 2],
     /// The edges in runs with their boxes (see [`EDGE_RUN`]).
     runs: Vec<EdgeRun>,
+    /// Whether the vertices run counter-clockwise ([`counter_clockwise`]).
+    ccw: bool,
 }
 
 /// Edges are kept in runs of this many consecutive ones, each with its bounding box: a
@@ -87,6 +89,21 @@ struct EdgeRun {
     end: usize,
     lo: [f64; 2],
     hi: [f64; 2],
+}
+
+/// Whether `vertices` (a simple polygon) run counter-clockwise, decided exactly: the
+/// turn at the lowest vertex (the leftmost of the lowest), which is convex in a simple
+/// polygon. (The sign of a summed area can be rounding for a polygon 10⁻⁹ across.)
+fn counter_clockwise(vertices: &[[f64; 2]]) -> bool {
+    let n = vertices.len();
+    let k = (0..n)
+        .min_by(|&i, &j| {
+            let (p, q) = (vertices[i], vertices[j]);
+            p[1].total_cmp(&q[1]).then(p[0].total_cmp(&q[0]))
+        })
+        .unwrap_or(0);
+    let (a, b, c) = (vertices[(k + n - 1) % n], vertices[k], vertices[(k + 1) % n]);
+    robust::orient2d(coord(a), coord(b), coord(c)) > 0.0
 }
 
 /// The runs of a polygon's edges.
@@ -139,28 +156,13 @@ impl Polygon {
             .sum()
     }
 
-    /// Whether the vertices run counter-clockwise, decided exactly: the turn at the
-    /// lowest vertex (the leftmost of the lowest), which is convex in a simple polygon.
-    /// (The sign of a summed area can be rounding for a polygon 10⁻⁹ across.)
-    fn counter_clockwise(&self) -> bool {
-        let n = self.vertices.len();
-        let k = (0..n)
-            .min_by(|&i, &j| {
-                let (p, q) = (self.vertices[i], self.vertices[j]);
-                p[1].total_cmp(&q[1]).then(p[0].total_cmp(&q[0]))
-            })
-            .unwrap_or(0);
-        let (a, b, c) = (self.vertices[(k + n - 1) % n], self.vertices[k], self.vertices[(k + 1) % n]);
-        robust::orient2d(coord(a), coord(b), coord(c)) > 0.0
-    }
-
     /// Whether the vertex is convex (the interior angle is below π).
     pub fn is_convex_vertex(&self, k: usize) -> bool {
         let n = self.vertices.len();
         let (a, b, c) = (self.vertices[(k + n - 1) % n], self.vertices[k], self.vertices[(k + 1) % n]);
         let turn = robust::orient2d(coord(a), coord(b), coord(c));
         // orient2d is positive for a counter-clockwise (left) turn.
-        (turn > 0.0) == self.counter_clockwise()
+        (turn > 0.0) == self.ccw
     }
 
     fn edges(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
@@ -195,6 +197,9 @@ impl Polygon {
     /// from a query of bounding box `lo`–`hi`: runs nearest by box first, and none whose
     /// box is farther than the best found.
     fn nearest_edge_squared(&self, lo: [f64; 2], hi: [f64; 2], measure: impl Fn([f64; 2], [f64; 2]) -> f64) -> f64 {
+        if self.runs.len() == 1 {
+            return self.edges().map(|(a, b)| measure(a, b)).fold(f64::INFINITY, f64::min);
+        }
         let bounds: Vec<f64> = self.runs.iter().map(|r| box_box_distance_squared(lo, hi, r.lo, r.hi)).collect();
         // The nearest run by box first, for a good bound; then every run its box allows.
         let nearest = (0..bounds.len()).min_by(|&i, &j| bounds[i].total_cmp(&bounds[j])).unwrap_or(0);
@@ -273,6 +278,7 @@ impl Obstacle {
         Ok(Obstacle {
             shape: Shape::Polygon(Polygon {
                 runs: edge_runs(&kept),
+                ccw: counter_clockwise(&kept),
                 vertices: kept,
                 lo,
                 hi,

@@ -40,32 +40,6 @@ pub struct SpaceTravel {
     pub window: [f64; 2],
 }
 
-impl SpaceTravel {
-    /// Checks a record read from a file: finite figures, 0 < window[0] < window[1] < 1.
-    pub fn check(&self) -> Result<(), String> {
-        let [w0, w1] = self.window;
-        if !(w0 > 0.0 && w1 > w0 && w1 < 1.0) {
-            return Err(format!("window must satisfy 0 < {w0} < {w1} < 1"));
-        }
-        if [self.spacing, self.radius, self.start_radius, self.goal_radius]
-            .iter()
-            .any(|x| !(x.is_finite() && *x >= 0.0))
-        {
-            return Err("figures must be finite and not negative".into());
-        }
-        Ok(())
-    }
-
-    /// The frame the agents' paths are lifted in.
-    pub fn frame(&self, start: &[[f64; 3]], goal: &[[f64; 3]]) -> TravelFrame {
-        TravelFrame {
-            window: self.window,
-            from: super::centroid(start),
-            to: super::centroid(goal),
-        }
-    }
-}
-
 /// A travel plan in space.
 #[derive(Clone, Debug)]
 pub struct SpaceTravelPlan {

@@ -105,14 +105,13 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
     };
     progress(Stage::Verifying);
-    let mut report = verify_planned(
+    let report = verify_planned(
         &planned.path,
-        &law,
+        (&law, timing.as_ref()),
         scenario.radius,
         &scenario.goal,
         (&scenario.obstacles, scenario.clearance),
     );
-    check_limits(&mut report, timing.as_ref());
     let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), &report))?;
     Ok(HomotopyOutcome {
         planned,

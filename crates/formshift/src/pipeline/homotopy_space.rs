@@ -126,14 +126,13 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
     };
     progress(Stage::Verifying);
-    let mut report = verify_planned(
+    let report = verify_planned(
         &planned.path,
-        &law,
+        (&law, timing.as_ref()),
         scenario.radius,
         &scenario.goal,
         (&scenario.obstacles, scenario.clearance),
     );
-    check_limits(&mut report, timing.as_ref());
     // A travel plan's plane holds the points about their centroids.
     let projection = &planned.projection.projection;
     let (plane_start, plane_goal) = match &travel {

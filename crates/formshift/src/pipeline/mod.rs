@@ -175,15 +175,16 @@ pub fn run(scenario: &AnyScenario, progress: &dyn Fn(Stage)) -> Result<Outcome, 
     })
 }
 
-/// The independent verifier on a planned path run by `law`, against its goal set.
+/// The independent verifier on a planned path run by `law`, against its goal set, the
+/// obstacles and the limits the law was timed for (`timing`, when it was).
 fn verify_planned<const D: usize>(
     path: &HermitePath<D>,
-    law: &TimeLaw,
+    (law, timing): (&TimeLaw, Option<&TimingReport>),
     radius: f64,
     goal: &[Point<D>],
     world: (&[Obstacle], f64),
 ) -> Report {
-    verify(
+    let mut report = verify(
         &Trajectories::Planned {
             path: path.clone(),
             law: law.clone(),
@@ -195,7 +196,9 @@ fn verify_planned<const D: usize>(
             obstacles: world.0.to_vec(),
             clearance: world.1,
         },
-    )
+    );
+    check_limits(&mut report, timing);
+    report
 }
 
 /// The verifier's check of the limits a law was timed for, when it was.

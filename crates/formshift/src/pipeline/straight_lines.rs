@@ -69,14 +69,13 @@ pub fn plan_lines<const D: usize>(
     let planning_seconds = started.elapsed().as_secs_f64();
     let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
     progress(Stage::Verifying);
-    let mut report = verify_planned(
+    let report = verify_planned(
         &planned.path,
-        &law,
+        (&law, timing.as_ref()),
         scenario.radius,
         goal,
         (&scenario.obstacles, scenario.clearance),
     );
-    check_limits(&mut report, timing.as_ref());
     let agreement = planned.closest.and_then(|c| agreement_with(c.distance, &report));
     let file = LinesPlanFile::try_new(LinesPlanParts {
         format: PLAN_FORMAT.into(),
