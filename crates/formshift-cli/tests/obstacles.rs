@@ -328,7 +328,7 @@ fn a_tampered_route_in_a_plan_file_is_refused_by_every_reader() {
         (
             "window",
             |v| v["detour"]["window"] = serde_json::json!([0.9, 0.1]),
-            "window must be",
+            "detour.window: must be [a, b] with 0 ≤ a < b ≤ 1, got [0.9, 0.1]",
         ),
         (
             "relative",
@@ -444,14 +444,14 @@ fn continuum_through_a_slot_serves_agents_and_refuses_tampering() {
     ] {
         let (code, _, err) = run(bin().arg(args[0]).arg(&bad).args(&args[1..]));
         assert_eq!(code, 2, "{args:?}: {err}");
-        assert!(err.contains("knots[0] must be the reference box"), "{args:?}: {err}");
+        assert!(err.contains("map.knots[0]: must be the reference box"), "{args:?}: {err}");
     }
     let mut value: serde_json::Value = serde_json::from_str(&text).expect("json");
     value["map"]["knots"][1]["s"] = serde_json::json!(1.5);
     let bad = write(&dir, "order.json", &serde_json::to_string(&value).expect("json"));
     let (code, _, err) = run(bin().arg("verify").arg(&bad).arg("--scenario").arg(&scenario));
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("knots[2].s: s must increase strictly"), "{err}");
+    assert!(err.contains("map.knots[2].s: must increase strictly"), "{err}");
 }
 
 #[test]

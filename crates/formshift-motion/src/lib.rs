@@ -17,6 +17,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod affine;
+pub mod data;
 pub mod geometry;
 pub mod lift;
 pub mod path;

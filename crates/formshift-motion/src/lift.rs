@@ -15,6 +15,7 @@
 //! assert_eq!(text.depth(&[1.0, 2.0, 5.0]), 2.0);
 //! ```
 
+use crate::data::{DataError, DataRule};
 use crate::geometry::{closest_pair, matrix};
 use crate::path::HermitePath;
 use crate::route::SpaceRoute;
@@ -39,7 +40,7 @@ pub struct Projection {
 
 impl Projection {
     /// The text's map ℓ = a x + b y, m = z, w = y (x is recovered as (ℓ − b y)/a).
-    pub fn text(a: f64, b: f64) -> Result<Projection, String> {
+    pub fn text(a: f64, b: f64) -> Result<Projection, DataError> {
         let p = Projection {
             rows: [[a, b, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]],
         };
@@ -62,14 +63,18 @@ impl Projection {
 
     /// Checks that the map is finite and invertible with a condition number up to
     /// [`MAX_CONDITION`].
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), DataError> {
         if self.rows.iter().flatten().any(|x| !x.is_finite()) {
-            return Err(format!("the map's rows {:?} must be finite", self.rows));
+            return Err(DataError::new("rows", DataRule::NotFinite));
         }
         let c = self.condition();
         if !(c <= MAX_CONDITION) {
-            return Err(format!(
-                "the map cannot be inverted reliably (condition number {c:.3e} > {MAX_CONDITION:e}): the coordinates could not be recovered from the roots"
+            return Err(DataError::new(
+                "rows",
+                DataRule::IllConditioned {
+                    condition: c,
+                    max: MAX_CONDITION,
+                },
             ));
         }
         Ok(())

@@ -9,6 +9,7 @@
 //! from the route alone. In space, a [`SpaceRoute`] of straight pieces does the same
 //! for the group's bounding sphere.
 
+use crate::data::{DataError, DataRule};
 use crate::path::{GroupPath, HermitePath, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
 
@@ -217,10 +218,10 @@ fn hermite_at(s0: f64, s1: f64, p0: [f64; 2], d0: [f64; 2], p1: [f64; 2], d1: [f
 impl Detour {
     /// What a reader checks: knots from 0 to 1, increasing; a route of finite pieces
     /// with positive length.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), DataError> {
         let k = &self.path_knots;
         if k.len() < 2 || k[0] != 0.0 || k[k.len() - 1] != 1.0 || k.windows(2).any(|w| !(w[1] > w[0])) {
-            return Err("path_knots must increase strictly from 0 to 1".into());
+            return Err(DataError::new("path_knots", DataRule::Knots));
         }
         let finite = |p: &[f64; 2]| p.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE);
         for (i, piece) in self.route.pieces.iter().enumerate() {
@@ -241,19 +242,17 @@ impl Detour {
                 }
             };
             if !ok {
-                return Err(format!(
-                    "route piece {i} is not finite (or an arc's radius is not positive, or it turns more than once)"
-                ));
+                return Err(DataError::new(format!("route.pieces[{i}]"), DataRule::BadPiece));
             }
         }
         if let Some([a, b]) = self.window {
             if !(0.0 <= a && a < b && b <= 1.0) {
-                return Err("window must be [a, b] with 0 ≤ a < b ≤ 1".into());
+                return Err(DataError::new("window", DataRule::Window { a, b, closed: true }));
             }
         }
         let length = self.route.length();
         if self.route.pieces.is_empty() || !(length > 0.0 && length.is_finite()) {
-            return Err("the route needs pieces of positive, finite length".into());
+            return Err(DataError::new("route", DataRule::NoLength));
         }
         Ok(())
     }
@@ -433,23 +432,35 @@ pub struct SpaceRoute {
 impl SpaceRoute {
     /// Checks a route read from a file: two points at least, as many knots, from 0 to 1
     /// strictly increasing, finite points starting at `from` and ending at `to`.
-    pub fn check(&self, from: &[f64; 3], to: &[f64; 3]) -> Result<(), String> {
+    pub fn check(&self, from: &[f64; 3], to: &[f64; 3]) -> Result<(), DataError> {
         let (p, k) = (&self.points, &self.knots);
-        if p.len() < 2 || p.len() != k.len() {
-            return Err(format!(
-                "needs two corners at least and one knot each; got {} and {}",
-                p.len(),
-                k.len()
+        if p.len() < 2 {
+            return Err(DataError::new(
+                "points",
+                DataRule::Count {
+                    min: 2,
+                    max: usize::MAX,
+                    got: p.len(),
+                },
             ));
         }
-        if p.iter().flatten().any(|x| !x.is_finite()) || k.iter().any(|x| !x.is_finite()) {
-            return Err("must be finite".into());
+        if p.len() != k.len() {
+            return Err(DataError::new(
+                "knots",
+                DataRule::Unmatched {
+                    points: p.len(),
+                    entries: k.len(),
+                },
+            ));
+        }
+        if p.iter().flatten().any(|x| !x.is_finite()) {
+            return Err(DataError::new("points", DataRule::NotFinite));
         }
         if k[0] != 0.0 || k[k.len() - 1] != 1.0 || k.windows(2).any(|w| !(w[1] > w[0] + 1e-12)) {
-            return Err("knots must run from 0 to 1, strictly increasing".into());
+            return Err(DataError::new("knots", DataRule::Knots));
         }
         if p[0] != *from || p[p.len() - 1] != *to {
-            return Err("must start at the start's centroid and end at the goal's".into());
+            return Err(DataError::new("points", DataRule::Ends));
         }
         Ok(())
     }

@@ -1,7 +1,7 @@
 //! The continuum plan file: the map's coefficients are the whole plan; it holds no
 //! per-agent data, so its size does not grow with the group.
 
-use crate::{bad, check_radius, PlanError, Summary};
+use crate::{bad, bad_data, check_numbers, check_radius, PlanError, Summary};
 use formshift_motion::affine::{AffineMap, MapSpec};
 use formshift_motion::timing::optimal::TimingReport;
 use formshift_motion::timing::TimeLaw;
@@ -195,6 +195,7 @@ impl ContinuumPlanFile {
     /// 2 or 3, a finite radius ≥ 0, at least one agent, and a map that is valid in its
     /// dimension (see [`AffineMap::from_spec`]); the time law checks itself.
     pub fn try_new(parts: ContinuumPlanParts) -> Result<Self, PlanError> {
+        check_numbers(&parts)?;
         if parts.method != "continuum" {
             return Err(bad("method", format!("\"{}\" is not a continuum plan's method", parts.method)));
         }
@@ -218,6 +219,6 @@ impl ContinuumPlanParts {
         if self.dimension != D {
             return Err(bad("dimension", format!("is {}, expected {D}", self.dimension)));
         }
-        AffineMap::from_spec(&self.map).map_err(|message| bad("map", message))
+        AffineMap::from_spec(&self.map).map_err(bad_data("map"))
     }
 }

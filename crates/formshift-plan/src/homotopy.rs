@@ -2,7 +2,7 @@
 //! map), with the shared data an agent needs to compute its own.
 
 use crate::sections::{BoundingDisc, HomotopySection, SpatialSection, WaypointsSection, MAX_CORNERS, MAX_LEGS, MAX_SAMPLES_PER_LEG};
-use crate::{bad, check_radius, parse, Header, PlanError, Summary};
+use crate::{bad, bad_data, check_numbers, check_radius, parse, Header, PlanError, Summary};
 use formshift_motion::geometry::{centroid, diameter};
 use formshift_motion::lift::{lift_path, mapped, mapped_about};
 use formshift_motion::path::{HermitePath, MAX_COORDINATE};
@@ -83,6 +83,7 @@ impl HomotopyPlanFile {
     /// point, and homotopy or waypoint data that match the path's knots (the path and
     /// the time law check themselves).
     pub fn try_new(parts: HomotopyPlanParts) -> Result<Self, PlanError> {
+        check_numbers(&parts)?;
         parts.check_kind()?;
         check_radius(parts.radius)?;
         if let Some(space) = &parts.spatial {
@@ -91,7 +92,7 @@ impl HomotopyPlanFile {
         parts.check_points()?;
         parts.check_path_ends()?;
         if let Some(d) = &parts.detour {
-            d.check().map_err(|m| bad("detour", m))?;
+            d.check().map_err(bad_data("detour"))?;
             if d.knots() != parts.path.knots() {
                 return Err(bad(
                     "detour.path_knots",
@@ -131,7 +132,7 @@ impl HomotopyPlanParts {
     /// The map, the points in space against the plan's mapped points, the travel
     /// formation and the route in space.
     fn check_spatial(&self, space: &SpatialSection) -> Result<(), PlanError> {
-        space.projection.check().map_err(|m| bad("spatial.projection", m))?;
+        space.projection.check().map_err(bad_data("spatial.projection"))?;
         // A travel plan's plane holds the points about their centroids.
         let frame = space.travel_frame();
         let centres = frame.map_or(([0.0; 3], [0.0; 3]), |f| (f.from, f.to));
@@ -161,7 +162,7 @@ impl HomotopyPlanParts {
             }
         }
         if let Some(travel) = &space.travel {
-            travel.check().map_err(|m| bad("spatial.travel", m))?;
+            travel.check().map_err(bad_data("spatial.travel"))?;
             let Some(route) = &space.route else {
                 return Err(bad("spatial.route", "a travel plan needs the travelling disc's route".into()));
             };
@@ -185,7 +186,7 @@ impl HomotopyPlanParts {
         if let Some(route) = &space.route {
             route
                 .check(&centroid(&space.start), &centroid(&space.goal))
-                .map_err(|m| bad("spatial.route", m))?;
+                .map_err(bad_data("spatial.route"))?;
             if route.points.len() > MAX_CORNERS {
                 return Err(bad(
                     "spatial.route",

@@ -62,6 +62,7 @@ pub use lines::{Assignment, CaptCondition, LinesClosest, LinesPlanFile, LinesPla
 pub use motion::{cast_path, cast_points, AgentMotion, AgentSpec, PlanMotion, UseError};
 pub use summary::{Clearance, Extremum, GoalCheck, MotionBasis, Separation, Summary};
 
+use formshift_motion::data::DataError;
 use serde::Deserialize;
 
 /// Value of the `format` field.
@@ -133,6 +134,57 @@ fn shortened(text: &str) -> String {
     }
 }
 
+/// Every number of a plan's parts is one JSON holds: serde_json would write NaN or ±∞
+/// as `null` without a word (and +∞ is `null` only where a field says so), so the first
+/// such number is refused by its path.
+fn check_numbers(parts: &impl serde::Serialize) -> Result<(), PlanError> {
+    let value = serde_value::to_value(parts).map_err(|e| PlanError::Inconsistent {
+        key: "plan".into(),
+        message: e.to_string(),
+    })?;
+    let mut path = String::new();
+    match first_non_finite(&value, &mut path) {
+        Some(x) => Err(PlanError::Inconsistent {
+            key: path,
+            message: format!("is {x}: a plan file holds finite numbers only"),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The first NaN or infinite number in `value`; `path` is left at its field.
+fn first_non_finite(value: &serde_value::Value, path: &mut String) -> Option<f64> {
+    use serde_value::Value;
+    let here = path.len();
+    let found = match value {
+        Value::F64(x) if !x.is_finite() => return Some(*x),
+        Value::F32(x) if !x.is_finite() => return Some(f64::from(*x)),
+        Value::Option(Some(inner)) | Value::Newtype(inner) => first_non_finite(inner, path),
+        Value::Seq(items) => items.iter().enumerate().find_map(|(i, item)| {
+            path.truncate(here);
+            path.push_str(&format!("[{i}]"));
+            first_non_finite(item, path)
+        }),
+        Value::Map(fields) => fields.iter().find_map(|(key, item)| {
+            path.truncate(here);
+            match key {
+                Value::String(name) if here == 0 => path.push_str(name),
+                Value::String(name) => {
+                    path.push('.');
+                    path.push_str(name);
+                }
+                _ => {}
+            }
+            first_non_finite(item, path)
+        }),
+        _ => None,
+    };
+    if found.is_none() {
+        path.truncate(here);
+    }
+    found
+}
+
 /// A plan's agent radius: finite and ≥ 0.
 fn check_radius(radius: f64) -> Result<(), PlanError> {
     if radius.is_finite() && radius >= 0.0 {
@@ -148,6 +200,11 @@ fn check_radius(radius: f64) -> Result<(), PlanError> {
 /// An inconsistency at `key`.
 fn bad(key: &str, message: String) -> PlanError {
     PlanError::Inconsistent { key: key.into(), message }
+}
+
+/// `error` in the motion data of the section `key`.
+fn bad_data(key: &str) -> impl FnOnce(DataError) -> PlanError + '_ {
+    move |error| PlanError::Data { key: key.into(), error }
 }
 
 /// The fields that say what a plan file is. Read first, on their own, so that the
@@ -193,6 +250,15 @@ pub enum PlanError {
         /// Version in the file.
         found: u32,
     },
+    /// Motion data that breaks a rule of the motion crate.
+    #[error("{key}.{}: {}", error.field, error.rule)]
+    Data {
+        /// The section holding the data.
+        key: String,
+        /// The field and the rule it breaks.
+        #[source]
+        error: DataError,
+    },
     /// Inconsistent content.
     #[error("{key}: {message}")]
     Inconsistent {
@@ -208,12 +274,13 @@ pub enum PlanError {
 pub mod infinite_as_null {
     use serde::{Deserialize, Deserializer, Serializer};
 
-    /// Writes `x`, or `null` if it is not finite.
+    /// Writes `x`, or `null` if it is +∞ (NaN and −∞ stay numbers, which a plan's
+    /// check refuses: read back they would be +∞).
     pub fn serialize<S: Serializer>(x: &f64, serializer: S) -> Result<S::Ok, S::Error> {
-        if x.is_finite() {
-            serializer.serialize_f64(*x)
-        } else {
+        if *x == f64::INFINITY {
             serializer.serialize_none()
+        } else {
+            serializer.serialize_f64(*x)
         }
     }
 

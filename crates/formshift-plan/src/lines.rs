@@ -2,7 +2,7 @@
 //! assignment are the whole plan (every agent's line follows from them).
 
 use crate::sections::RouteReport;
-use crate::{bad, check_radius, infinite_as_null, PlanError, Summary};
+use crate::{bad, bad_data, check_numbers, check_radius, infinite_as_null, PlanError, Summary};
 use formshift_motion::path::{HermitePath, Point, MAX_COORDINATE};
 use formshift_motion::route::Detour;
 use formshift_motion::timing::optimal::TimingReport;
@@ -117,6 +117,7 @@ impl LinesPlanFile {
     /// the plan's dimension with finite coordinates within ±5e99 (the chords then stay within ±1e100), `goal_of` a
     /// permutation (the identity for a labelled plan), a finite radius ≥ 0.
     pub fn try_new(parts: LinesPlanParts) -> Result<Self, PlanError> {
+        check_numbers(&parts)?;
         if parts.method != "lines" {
             return Err(bad("method", format!("\"{}\" is not a straight-line plan's method", parts.method)));
         }
@@ -164,7 +165,7 @@ impl LinesPlanFile {
             }
         }
         if let Some(d) = &parts.detour {
-            d.check().map_err(|m| bad("detour", m))?;
+            d.check().map_err(bad_data("detour"))?;
             if parts.dimension != 2 || d.path_knots != [0.0, 1.0] {
                 return Err(bad("detour", "routes a planar plan whose lines run from s = 0 to s = 1".into()));
             }

@@ -2,6 +2,7 @@
 //! from the planner's output and read by every reader.
 
 use crate::infinite_as_null;
+use formshift_motion::data::{DataError, DataRule};
 use formshift_motion::lift::{Projection, TravelFrame};
 use formshift_motion::route::SpaceRoute;
 use serde::{Deserialize, Serialize};
@@ -58,7 +59,8 @@ pub struct Candidate {
     /// γ as [re, im].
     pub gamma: [f64; 2],
     /// Certified minimum separation along the path (0 if it failed); `null` when it was
-    /// not certified because its separation at the knots could not beat the chosen one.
+    /// not certified because its separation at the knots could not beat the chosen one,
+    /// and for a single agent (no pair).
     pub separation: Option<f64>,
     /// An upper bound on the separation from the distances at the knots (0 if it
     /// failed; ∞ for a single agent, `null` in JSON).
@@ -233,16 +235,16 @@ pub struct SpaceTravel {
 
 impl SpaceTravel {
     /// Checks a record read from a file: finite figures, 0 < window[0] < window[1] < 1.
-    pub fn check(&self) -> Result<(), String> {
-        let [w0, w1] = self.window;
-        if !(w0 > 0.0 && w1 > w0 && w1 < 1.0) {
-            return Err(format!("window must satisfy 0 < {w0} < {w1} < 1"));
+    pub fn check(&self) -> Result<(), DataError> {
+        let [a, b] = self.window;
+        if !(a > 0.0 && b > a && b < 1.0) {
+            return Err(DataError::new("window", DataRule::Window { a, b, closed: false }));
         }
         if [self.spacing, self.radius, self.start_radius, self.goal_radius]
             .iter()
             .any(|x| !(x.is_finite() && *x >= 0.0))
         {
-            return Err("figures must be finite and not negative".into());
+            return Err(DataError::new("spacing, radius, start_radius, goal_radius", DataRule::Negative));
         }
         Ok(())
     }

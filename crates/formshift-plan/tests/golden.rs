@@ -139,3 +139,36 @@ fn a_long_method_is_not_echoed_whole() {
     let message = AnyPlan::from_json(&text).unwrap_err().to_string();
     assert!(message.len() < 500, "{} characters", message.len());
 }
+
+/// JSON has no NaN or infinity (serde_json writes them as `null`): a plan holding one is
+/// refused by the number's path, and in a field that writes +∞ as `null` a NaN is
+/// refused too (read back, it would be +∞).
+#[test]
+fn a_plan_holding_a_number_json_cannot_is_refused_by_its_path() {
+    let (_, text) = golden("homotopy-gamma-2d");
+    let AnyPlan::Homotopy(plan) = AnyPlan::from_json(&text).expect("reads") else {
+        panic!("a homotopy plan");
+    };
+    let parts = plan.into_parts();
+    let refused = |parts: formshift_plan::HomotopyPlanParts| match HomotopyPlanFile::try_new(parts) {
+        Err(PlanError::Inconsistent { key, message }) => (key, message),
+        other => panic!("refused as inconsistent, got {other:?}"),
+    };
+    let mut nan_figure = parts.clone();
+    nan_figure.homotopy.as_mut().expect("a γ section").candidates[0].angle = f64::NAN;
+    let (key, message) = refused(nan_figure);
+    assert_eq!(key, "homotopy.candidates[0].angle");
+    assert!(message.contains("NaN"), "{message}");
+    let mut nan_in_infinite = parts.clone();
+    nan_in_infinite.homotopy.as_mut().expect("a γ section").chosen.knot_separation = f64::NAN;
+    assert_eq!(refused(nan_in_infinite).0, "homotopy.chosen.knot_separation");
+    let mut below = parts.clone();
+    below.homotopy.as_mut().expect("a γ section").candidates[0].knot_separation = f64::NEG_INFINITY;
+    assert_eq!(refused(below).0, "homotopy.candidates[0].knot_separation");
+    let mut infinite = parts;
+    infinite.homotopy.as_mut().expect("a γ section").candidates[0].knot_separation = f64::INFINITY;
+    assert!(
+        HomotopyPlanFile::try_new(infinite).is_ok(),
+        "+∞ is written as null there, and read back"
+    );
+}

@@ -60,7 +60,8 @@ impl From<&homotopy::Candidate> for sections::Candidate {
         sections::Candidate {
             angle: c.angle,
             gamma: c.gamma,
-            separation: c.separation,
+            // A single agent has no pair: its separation (∞) is written as no figure.
+            separation: c.separation.filter(|s| s.is_finite()),
             knot_separation: c.knot_separation,
             length: c.length,
             knots: c.knots,

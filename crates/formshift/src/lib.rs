@@ -51,7 +51,7 @@ pub mod track;
 // The layers below the planners, and the verifier beside them, are crates of their own
 // (Cargo then enforces that the verifier uses no planner code); their modules are
 // re-exported here under the names they have always had.
-pub use formshift_motion::{affine, geometry, path, timing, trajectory};
+pub use formshift_motion::{affine, data, geometry, path, timing, trajectory};
 pub use formshift_plan as plan;
 pub use formshift_verify as verify;
 

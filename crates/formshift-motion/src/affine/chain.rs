@@ -13,6 +13,7 @@
 //! s, and σ_min(Q) = e^{min l} exactly; both are extreme at the poses.
 
 use super::Jet;
+use crate::data::{DataError, DataRule};
 use crate::geometry::matrix::{self, Mat};
 use crate::path::{Point, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
@@ -104,60 +105,67 @@ impl<const D: usize> BoxChain<D> {
     /// det +1) and its poses. The first pose must be the reference box itself (s = 0,
     /// centre c₀, no turn, no stretch), so every agent starts where it is; the last
     /// has s = 1, and s increases strictly.
-    pub fn new(reference: Point<D>, axes: Mat<D>, knots: Vec<BoxKnot<D>>) -> Result<Self, String> {
+    pub fn new(reference: Point<D>, axes: Mat<D>, knots: Vec<BoxKnot<D>>) -> Result<Self, DataError> {
         let finite = |v: &[f64]| v.iter().all(|x| x.abs() <= MAX_COORDINATE);
         if !finite(&reference) {
-            return Err(format!("reference: coordinates must be finite and within ±{MAX_COORDINATE:e}"));
+            return Err(DataError::new("reference", DataRule::NotFinite));
         }
         let vtv = matrix::mul(&matrix::transpose(&axes), &axes);
         let orthonormal = (0..D).all(|i| (0..D).all(|j| (vtv[i][j] - if i == j { 1.0 } else { 0.0 }).abs() <= 1e-12));
         if !orthonormal || !(matrix::det(&axes) > 0.0) {
-            return Err("axes must be orthonormal columns with det +1 (a rotation)".into());
+            return Err(DataError::new("axes", DataRule::NotRotation));
         }
         if knots.len() < 2 || knots.len() > MAX_BOX_KNOTS {
-            return Err(format!("a chain has 2 to {MAX_BOX_KNOTS} poses, got {}", knots.len()));
+            return Err(DataError::new(
+                "knots",
+                DataRule::Count {
+                    min: 2,
+                    max: MAX_BOX_KNOTS,
+                    got: knots.len(),
+                },
+            ));
         }
         for (k, knot) in knots.iter().enumerate() {
             let what = |field: &str| format!("knots[{k}].{field}");
             if !finite(&knot.center) {
-                return Err(format!(
-                    "{}: coordinates must be finite and within ±{MAX_COORDINATE:e}",
-                    what("center")
-                ));
+                return Err(DataError::new(what("center"), DataRule::NotFinite));
             }
-            if !knot.log_scale.iter().all(|l| l.abs() <= super::MAX_LOG_STRETCH) {
-                return Err(format!(
-                    "{}: each log-stretch must be finite and within ±{}",
+            if let Some(l) = knot.log_scale.iter().find(|l| !(l.abs() <= super::MAX_LOG_STRETCH)) {
+                return Err(DataError::new(
                     what("log_scale"),
-                    super::MAX_LOG_STRETCH
+                    DataRule::StretchTooLarge {
+                        size: l.abs(),
+                        max: super::MAX_LOG_STRETCH,
+                    },
                 ));
             }
             let g = &knot.turn;
             if !g.iter().flatten().all(|x| x.is_finite())
                 || (0..D).any(|i| (0..D).any(|j| (g[i][j] + g[j][i]).abs() > 1e-12 * (1.0 + g[i][j].abs())))
             {
-                return Err(format!("{}: must be a finite skew-symmetric matrix", what("turn")));
+                return Err(DataError::new(what("turn"), DataRule::NotSkew));
             }
             if matrix::frobenius(g) / std::f64::consts::SQRT_2 > super::MAX_ROTATION {
-                return Err(format!("{}: a turn of more than {:e} rad", what("turn"), super::MAX_ROTATION));
+                return Err(DataError::new(what("turn"), DataRule::TurnTooLarge { max: super::MAX_ROTATION }));
             }
             if k == 0 {
                 let at_rest = knot.s == 0.0 && knot.center == reference && knot.turn == matrix::zero() && knot.log_scale == [0.0; D];
                 if !at_rest {
-                    return Err("knots[0] must be the reference box: s = 0, the reference centre, no turn, no stretch".into());
+                    return Err(DataError::new("knots[0]", DataRule::NotReference));
                 }
             } else if !(knot.s > knots[k - 1].s) {
-                return Err(format!(
-                    "{}: s must increase strictly ({} after {})",
+                return Err(DataError::new(
                     what("s"),
-                    knot.s,
-                    knots[k - 1].s
+                    DataRule::NotIncreasing {
+                        value: knot.s,
+                        previous: knots[k - 1].s,
+                    },
                 ));
             }
         }
         let last = knots.len() - 1;
         if knots[last].s != 1.0 {
-            return Err(format!("knots[{last}].s must be 1, got {}", knots[last].s));
+            return Err(DataError::new(format!("knots[{last}].s"), DataRule::NotOne { got: knots[last].s }));
         }
         let mut rotations = Vec::with_capacity(knots.len());
         rotations.push(axes);
@@ -402,18 +410,25 @@ impl<const D: usize> BoxChain<D> {
     }
 
     /// From the stored form's parts, checking dimensions and every rule of [`BoxChain::new`].
-    pub fn from_spec_parts(reference: &[f64], axes: &[Vec<f64>], knots: &[BoxKnotSpec]) -> Result<Self, String> {
+    pub fn from_spec_parts(reference: &[f64], axes: &[Vec<f64>], knots: &[BoxKnotSpec]) -> Result<Self, DataError> {
         let vector = super::spec_vector::<D>;
         let mat = super::spec_matrix::<D>;
         if knots.len() > MAX_BOX_KNOTS {
-            return Err(format!("a chain has at most {MAX_BOX_KNOTS} poses, got {}", knots.len()));
+            return Err(DataError::new(
+                "knots",
+                DataRule::Count {
+                    min: 2,
+                    max: MAX_BOX_KNOTS,
+                    got: knots.len(),
+                },
+            ));
         }
         let parsed = knots
             .iter()
             .enumerate()
             .map(|(k, spec)| {
                 if !spec.s.is_finite() {
-                    return Err(format!("knots[{k}].s must be finite"));
+                    return Err(DataError::new(format!("knots[{k}].s"), DataRule::NotFinite));
                 }
                 let log_scale = vector(&spec.log_scale, &format!("knots[{k}].log_scale"))?;
                 Ok(BoxKnot {
@@ -423,7 +438,7 @@ impl<const D: usize> BoxChain<D> {
                     log_scale,
                 })
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, DataError>>()?;
         BoxChain::new(vector(reference, "reference")?, mat(axes, "axes")?, parsed)
     }
 }

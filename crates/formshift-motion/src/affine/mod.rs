@@ -1,5 +1,6 @@
 //! Affine motion maps x(s) = Q(s) X + b(s) of a whole formation, s ∈ [0, 1].
 
+use crate::data::{DataError, DataRule};
 use crate::geometry::matrix::{self, Mat};
 use crate::path::{Point, MAX_COORDINATE};
 use serde::{Deserialize, Serialize};
@@ -273,7 +274,7 @@ impl<const D: usize> AffineMap<D> {
     }
 
     /// From the stored form, checking dimensions and finiteness.
-    pub fn from_spec(spec: &MapSpec) -> Result<Self, String> {
+    pub fn from_spec(spec: &MapSpec) -> Result<Self, DataError> {
         let vector = spec_vector::<D>;
         let mat = spec_matrix::<D>;
         match spec {
@@ -285,20 +286,23 @@ impl<const D: usize> AffineMap<D> {
             } => {
                 let g = mat(generator, "generator")?;
                 if (0..D).any(|i| (0..D).any(|j| (g[i][j] + g[j][i]).abs() > 1e-12 * (1.0 + g[i][j].abs()))) {
-                    return Err("generator must be skew-symmetric".into());
+                    return Err(DataError::new("generator", DataRule::NotSkew));
                 }
                 let frobenius = |m: &Mat<D>| m.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
                 if frobenius(&g) / std::f64::consts::SQRT_2 > MAX_ROTATION {
-                    return Err(format!("generator: a rotation of more than {MAX_ROTATION:e} rad"));
+                    return Err(DataError::new("generator", DataRule::TurnTooLarge { max: MAX_ROTATION }));
                 }
                 let l = mat(log_stretch, "log_stretch")?;
                 if (0..D).any(|i| (0..D).any(|j| (l[i][j] - l[j][i]).abs() > 1e-12 * (1.0 + l[i][j].abs()))) {
-                    return Err("log_stretch must be symmetric (the logarithm of a symmetric stretch)".into());
+                    return Err(DataError::new("log_stretch", DataRule::NotSymmetric));
                 }
                 if frobenius(&l) > MAX_LOG_STRETCH {
-                    return Err(format!(
-                        "log_stretch: its norm {} is more than {MAX_LOG_STRETCH} (a stretch by more than e^{MAX_LOG_STRETCH})",
-                        frobenius(&l)
+                    return Err(DataError::new(
+                        "log_stretch",
+                        DataRule::StretchTooLarge {
+                            size: frobenius(&l),
+                            max: MAX_LOG_STRETCH,
+                        },
                     ));
                 }
                 Ok(AffineMap::Polar(PolarMap::new(
@@ -310,13 +314,27 @@ impl<const D: usize> AffineMap<D> {
             }
             MapSpec::Polynomial { q, b } => {
                 if q.is_empty() || b.is_empty() {
-                    return Err("q and b need at least one coefficient".into());
-                }
-                if q.len() > MAX_COEFFICIENTS || b.len() > MAX_COEFFICIENTS {
-                    return Err(format!(
-                        "q and b have at most {MAX_COEFFICIENTS} coefficients (degree {})",
-                        MAX_COEFFICIENTS - 1
+                    let (field, got) = if q.is_empty() { ("q", q.len()) } else { ("b", b.len()) };
+                    return Err(DataError::new(
+                        field,
+                        DataRule::Count {
+                            min: 1,
+                            max: MAX_COEFFICIENTS,
+                            got,
+                        },
                     ));
+                }
+                for (field, got) in [("q", q.len()), ("b", b.len())] {
+                    if got > MAX_COEFFICIENTS {
+                        return Err(DataError::new(
+                            field,
+                            DataRule::Count {
+                                min: 1,
+                                max: MAX_COEFFICIENTS,
+                                got,
+                            },
+                        ));
+                    }
                 }
                 Ok(AffineMap::Polynomial(PolynomialMap {
                     q: q.iter().map(|m| mat(m, "q")).collect::<Result<_, _>>()?,
@@ -398,17 +416,23 @@ fn poly_mat<const D: usize>(c: &[Mat<D>], s: f64, deriv: usize) -> Mat<D> {
 }
 
 /// A stored vector of D finite numbers within ±[`MAX_COORDINATE`]; `what` names it in errors.
-pub(crate) fn spec_vector<const D: usize>(v: &[f64], what: &str) -> Result<Point<D>, String> {
+pub(crate) fn spec_vector<const D: usize>(v: &[f64], what: &str) -> Result<Point<D>, DataError> {
     if v.len() != D || !v.iter().all(|x| x.abs() <= MAX_COORDINATE) {
-        return Err(format!("{what} must be {D} finite numbers within ±{MAX_COORDINATE:e}, got {v:?}"));
+        return Err(DataError::new(
+            what,
+            DataRule::Vector {
+                expected: D,
+                got: v.to_vec(),
+            },
+        ));
     }
     Ok(std::array::from_fn(|i| v[i]))
 }
 
 /// A stored D × D matrix of such numbers, row by row.
-pub(crate) fn spec_matrix<const D: usize>(m: &[Vec<f64>], what: &str) -> Result<Mat<D>, String> {
+pub(crate) fn spec_matrix<const D: usize>(m: &[Vec<f64>], what: &str) -> Result<Mat<D>, DataError> {
     if m.len() != D {
-        return Err(format!("{what} must have {D} rows, got {}", m.len()));
+        return Err(DataError::new(what, DataRule::Rows { expected: D, got: m.len() }));
     }
     let rows = m.iter().map(|r| spec_vector::<D>(r, what)).collect::<Result<Vec<_>, _>>()?;
     Ok(std::array::from_fn(|i| rows[i]))

@@ -512,7 +512,7 @@ fn chain_of<const D: usize>(reference: &ReferenceBox<D>, poses: &[Pose<D>]) -> R
             log_scale: poses[k].log_scale,
         });
     }
-    BoxChain::new(reference.center, reference.axes, knots).map_err(ContinuumError::BadBox)
+    BoxChain::new(reference.center, reference.axes, knots).map_err(ContinuumError::BoxChain)
 }
 
 /// The chain of box poses from the start formation's box to the goal map's box,

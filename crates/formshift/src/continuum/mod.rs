@@ -289,6 +289,9 @@ pub enum ContinuumError {
     /// A box side that cannot be reached.
     #[error("{0}")]
     BadBox(String),
+    /// A chain of box poses that breaks a rule of chains.
+    #[error("the chain of box poses: {0}")]
+    BoxChain(crate::data::DataError),
     /// The group's box finds no way among the obstacles.
     #[error(transparent)]
     Boxes(#[from] boxes::BoxError),

@@ -21,6 +21,7 @@
 mod agent;
 mod candidates;
 mod chain;
+pub mod choice;
 mod discriminant;
 mod joint;
 mod kernel;
@@ -373,6 +374,10 @@ pub enum HomotopyError {
     /// The map of a 3-D group onto the plane is unusable ([`spatial`]).
     #[error("the map onto the plane: {0}")]
     Projection(String),
+    /// The map onto the plane asked for breaks a rule of maps (not finite, or not
+    /// invertible reliably).
+    #[error("the map onto the plane: {0}")]
+    BadProjection(crate::data::DataError),
     /// A start or goal point is not finite or beyond [`crate::geometry::MAX_PLAN_COORDINATE`].
     #[error(
         "{formation} point {index} is {point:?}: coordinates must be finite and within ±{:e}",

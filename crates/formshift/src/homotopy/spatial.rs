@@ -196,7 +196,7 @@ pub fn projection_for(choice: ProjectionChoice, start: &[[f64; 3]], goal: &[[f64
     match choice {
         ProjectionChoice::Auto => Ok(choose_projection(start, goal)),
         ProjectionChoice::Text { a, b } => {
-            let projection = Projection::text(a, b).map_err(HomotopyError::Projection)?;
+            let projection = Projection::text(a, b).map_err(HomotopyError::BadProjection)?;
             Ok(ChosenProjection {
                 closest: mapped_closest(&projection, start, goal),
                 closest_in_space: space_closest(start, goal),

@@ -56,39 +56,41 @@ pub fn plan_continuum<const D: usize>(
             None,
         )
     };
-    let mut timing = None;
-    if let Some(settings) = &scenario.limits {
-        progress(Stage::TimeLaw);
-        let formation = AffineFormation {
-            map: &planned.map,
-            start: &setup.start,
-        };
-        let (law, report) = optimal::plan_law(&formation, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
+    let planning_seconds = started.elapsed().as_secs_f64();
+    let formation = AffineFormation {
+        map: &planned.map,
+        start: &setup.start,
+    };
+    // Without limits the law is the planner's (the scenario's).
+    let planned_law = planned.law.clone();
+    let judged = Judged {
+        time_law: &planned_law,
+        limits: scenario.limits.as_ref(),
+        radius: scenario.radius,
+        goal: setup.goal_positions(),
+        obstacles: &scenario.obstacles,
+        clearance: scenario.clearance,
+    };
+    let (law, timing, report) = time_and_verify(
+        &formation,
+        |law| {
             let (v, a) = affine_motion_bounds(&planned.map, &setup.start, law);
             (v.bound, a.bound)
-        })?;
-        // The same map; the certificates' times follow the new law.
-        planned.certificates = continuum::certify(&planned.map, &setup.start, &law);
-        planned.law = law;
-        timing = Some(report);
-    }
-    let planning_seconds = started.elapsed().as_secs_f64();
-    progress(Stage::Verifying);
-    let mut report = verify(
-        &Trajectories::Affine {
+        },
+        |law| Trajectories::Affine {
             map: planned.map.clone(),
             start: setup.start.clone(),
-            law: planned.law.clone(),
+            law: law.clone(),
         },
-        &VerifyOptions {
-            radius: scenario.radius,
-            goal: setup.goal_positions(),
-            goal_tolerance: None,
-            obstacles: scenario.obstacles.clone(),
-            clearance: scenario.clearance,
-        },
-    );
-    check_limits(&mut report, timing.as_ref());
+        None,
+        judged,
+        progress,
+    )?;
+    if timing.is_some() {
+        // The same map; the certificates' times follow the time-optimal law.
+        planned.certificates = continuum::certify(&planned.map, &setup.start, &law);
+        planned.law = law;
+    }
     let agreement = agreement(&planned, &report);
     let mut parts = continuum_plan_parts(scenario, setup.start.len(), &planned, &report);
     parts.timing = timing.clone();

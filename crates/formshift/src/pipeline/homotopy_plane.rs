@@ -21,13 +21,45 @@ pub struct HomotopyOutcome {
     pub families: Vec<FamilyFigures>,
 }
 
+/// `path = "auto"` in the plane ([`choice::choose_family`]), timed under the scenario's
+/// limits by the pipeline's law.
+pub(super) fn choose_in_plane(
+    scenario: &HomotopyScenario,
+    options: &HomotopyOptions,
+    progress: &dyn Fn(Stage),
+) -> Result<(HomotopyPlan, Vec<FamilyFigures>, Option<TimedLaw>), HomotopyError> {
+    choice::choose_family(
+        &family_choice(scenario.start.len(), scenario.radius, &scenario.time_law, scenario.limits.as_ref()),
+        |path, outpace_length| {
+            homotopy::plan(
+                &scenario.start,
+                &scenario.goal,
+                &HomotopyOptions {
+                    path,
+                    outpace_length,
+                    ..options.clone()
+                },
+            )
+        },
+        |p: &HomotopyPlan| {
+            (
+                &p.path,
+                p.chosen.separation.unwrap_or(0.0),
+                p.chosen.length,
+                (choice::stopped_early(&p.candidates), p.candidates.len()),
+            )
+        },
+        |group| timed(group, &scenario.time_law, scenario.limits.as_ref(), progress).ok(),
+    )
+}
+
 /// [`run`] for a homotopy scenario.
 pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> Result<HomotopyOutcome, PipelineError> {
     progress(Stage::Planning);
     let started = std::time::Instant::now();
     let options = scenario.homotopy.options();
     let (mut planned, families, mut law) = match options.path {
-        PathFamily::Auto => choose_family(scenario, &options, progress)?,
+        PathFamily::Auto => choose_in_plane(scenario, &options, progress)?,
         _ => (homotopy::plan(&scenario.start, &scenario.goal, &options)?, Vec::new(), None),
     };
     // The deformation is planned apart from the obstacles; its bounding disc then
@@ -100,18 +132,15 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         law = None;
     }
     let planning_seconds = started.elapsed().as_secs_f64();
-    let (law, timing) = match law {
-        Some(timed_law) => timed_law,
-        None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
+    let judged = Judged {
+        time_law: &scenario.time_law,
+        limits: scenario.limits.as_ref(),
+        radius: scenario.radius,
+        goal: Some(scenario.goal.clone()),
+        obstacles: &scenario.obstacles,
+        clearance: scenario.clearance,
     };
-    progress(Stage::Verifying);
-    let report = verify_planned(
-        &planned.path,
-        (&law, timing.as_ref()),
-        scenario.radius,
-        &scenario.goal,
-        (&scenario.obstacles, scenario.clearance),
-    );
+    let (law, timing, report) = time_and_verify_path(&planned.path, law, judged, progress)?;
     let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), &report))?;
     Ok(HomotopyOutcome {
         planned,

@@ -42,7 +42,7 @@ pub struct SpatialHomotopyOutcome {
 
 /// One family of a homotopy scenario in space: its map chosen, planned in the plane
 /// and lifted, with the certified separation in space. `outpace` is the early stop's
-/// length in space ([`outpace_length`]): an agent's path in space is at least its
+/// length in space ([`choice::outpace_length`]): an agent's path in space is at least its
 /// root's over σ_max of the map's top rows (the root is z = M_top x, so
 /// |z′| ≤ σ_max |x′|), so in the plane the length is the one in space over the map's
 /// separation factor, 1/σ_max.
@@ -68,14 +68,14 @@ pub(super) fn plan_in_space(
     Ok((p, separation))
 }
 
-/// What the choice judges a family in space by (see [`choose_family_with`]).
-pub(super) fn measure_in_space((p, separation): &(SpatialPlan, f64)) -> (&HermitePath<3>, f64, f64, (usize, usize)) {
+/// What the choice judges a family in space by (see [`choice::choose_family`]).
+pub(super) fn measure_in_space((p, separation): &(SpatialPlan, f64)) -> choice::Measured<'_, 3> {
     let candidates = &p.plane.candidates;
     (
         &p.path,
         *separation,
         p.path.total_arc_length(),
-        (stopped_early(candidates), candidates.len()),
+        (choice::stopped_early(candidates), candidates.len()),
     )
 }
 
@@ -89,13 +89,10 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
     let plan_one = |path: PathFamily, outpace: Option<f64>| plan_in_space(scenario, &options, path, outpace);
     let ((mut planned, mut space_separation), families, mut law) = match options.path {
         PathFamily::Auto => {
-            let choice = FamilyChoice {
-                agents: scenario.start.len(),
-                radius: scenario.radius,
-                time_law: &scenario.time_law,
-                limits: scenario.limits.as_ref(),
-            };
-            choose_family_with(&choice, plan_one, measure_in_space, progress)?
+            let choice = family_choice(scenario.start.len(), scenario.radius, &scenario.time_law, scenario.limits.as_ref());
+            choice::choose_family(&choice, plan_one, measure_in_space, |group| {
+                timed(group, &scenario.time_law, scenario.limits.as_ref(), progress).ok()
+            })?
         }
         family => (plan_one(family, None)?, Vec::new(), None),
     };
@@ -121,18 +118,15 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         ..
     } = among;
     let planning_seconds = started.elapsed().as_secs_f64();
-    let (law, timing) = match law {
-        Some(timed_law) => timed_law,
-        None => timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?,
+    let judged = Judged {
+        time_law: &scenario.time_law,
+        limits: scenario.limits.as_ref(),
+        radius: scenario.radius,
+        goal: Some(scenario.goal.clone()),
+        obstacles: &scenario.obstacles,
+        clearance: scenario.clearance,
     };
-    progress(Stage::Verifying);
-    let report = verify_planned(
-        &planned.path,
-        (&law, timing.as_ref()),
-        scenario.radius,
-        &scenario.goal,
-        (&scenario.obstacles, scenario.clearance),
-    );
+    let (law, timing, report) = time_and_verify_path(&planned.path, law, judged, progress)?;
     // A travel plan's plane holds the points about their centroids.
     let projection = &planned.projection.projection;
     let (plane_start, plane_goal) = match &travel {

@@ -25,22 +25,23 @@
 //! ```
 
 mod continuum_map;
-mod family_choice;
 mod homotopy_plane;
 mod homotopy_space;
 mod straight_lines;
 
+pub use crate::homotopy::choice::{FamilyFigures, StoppedEarly};
 pub use continuum_map::*;
-pub use family_choice::*;
 pub use homotopy_plane::*;
 pub use homotopy_space::*;
 pub use straight_lines::*;
 
 use crate::continuum::{self, AffineFormation, ContinuumError, ContinuumOptions, ContinuumPlan};
 use crate::geometry::{Obstacle, Point};
+use crate::homotopy::choice::{self, FamilyChoice, TimedLaw};
 use crate::homotopy::spatial::{self, SpatialPlan};
-use crate::homotopy::{self, FamilyName, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
+use crate::homotopy::{self, HomotopyError, HomotopyOptions, HomotopyPlan, PathFamily};
 use crate::lines::{self, LinesError, LinesPlan};
+use crate::path::GroupPath;
 use crate::path::HermitePath;
 use crate::plan::{ContinuumPlanFile, ContinuumPlanParts, HomotopyPlanFile, HomotopyPlanParts, PlanError, PLAN_FORMAT, PLAN_VERSION};
 use crate::plan::{LinesPlanFile, LinesPlanParts, LinesSection};
@@ -86,9 +87,6 @@ pub enum PipelineError {
     #[error("the plan file would not be consistent: {0}")]
     PlanFile(#[from] PlanError),
 }
-
-/// A law and, under `[limits]`, the time-optimal law's report.
-type TimedLaw = (TimeLaw, Option<TimingReport>);
 
 /// The planner's exact closest approach against the verifier's certified bracket.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -175,36 +173,88 @@ pub fn run(scenario: &AnyScenario, progress: &dyn Fn(Stage)) -> Result<Outcome, 
     })
 }
 
-/// The independent verifier on a planned path run by `law`, against its goal set, the
-/// obstacles and the limits the law was timed for (`timing`, when it was).
-fn verify_planned<const D: usize>(
-    path: &HermitePath<D>,
-    (law, timing): (&TimeLaw, Option<&TimingReport>),
+/// What every plan is timed and verified against: the scenario's law and limits, the
+/// agents' radius, the goal set (if the scenario names one), the obstacles and the
+/// clearance.
+struct Judged<'a, const D: usize> {
+    /// The scenario's law (the plan's, without limits).
+    time_law: &'a TimeLaw,
+    /// The scenario's limits.
+    limits: Option<&'a LimitSettings>,
+    /// The agents' radius.
     radius: f64,
-    goal: &[Point<D>],
-    world: (&[Obstacle], f64),
-) -> Report {
+    /// The goal set the final positions must equal.
+    goal: Option<Vec<Point<D>>>,
+    /// The obstacles.
+    obstacles: &'a [Obstacle],
+    /// Their required clearance.
+    clearance: f64,
+}
+
+/// The step every pipeline ends with: the law (`given`, when the planner already timed
+/// the motion; else the scenario's, or under `[limits]` the time-optimal one), then the
+/// independent verifier on `trajectories` run by it, with the limits checked.
+/// `bounds` are the certified peak speed and acceleration of the motion under a law.
+fn time_and_verify<const D: usize, P: GroupPath<D> + Sync>(
+    motion: &P,
+    bounds: impl Fn(&TimeLaw) -> (f64, f64),
+    trajectories: impl Fn(&TimeLaw) -> Trajectories<D>,
+    given: Option<TimedLaw>,
+    judged: Judged<D>,
+    progress: &dyn Fn(Stage),
+) -> Result<(TimeLaw, Option<TimingReport>, Report), PipelineError> {
+    let (law, timing) = match given {
+        Some(timed_law) => timed_law,
+        None => timed_with(motion, bounds, judged.time_law, judged.limits, progress)?,
+    };
+    progress(Stage::Verifying);
     let mut report = verify(
-        &Trajectories::Planned {
+        &trajectories(&law),
+        &VerifyOptions {
+            radius: judged.radius,
+            goal: judged.goal,
+            goal_tolerance: None,
+            obstacles: judged.obstacles.to_vec(),
+            clearance: judged.clearance,
+        },
+    );
+    if let Some(t) = &timing {
+        report.check_limits(t.max_speed, t.max_accel);
+    }
+    Ok((law, timing, report))
+}
+
+/// [`time_and_verify`] for a group path.
+fn time_and_verify_path<const D: usize>(
+    path: &HermitePath<D>,
+    given: Option<TimedLaw>,
+    judged: Judged<D>,
+    progress: &dyn Fn(Stage),
+) -> Result<(TimeLaw, Option<TimingReport>, Report), PipelineError> {
+    time_and_verify(
+        path,
+        |law| {
+            let (v, a) = motion_bounds(path, law);
+            (v.bound, a.bound)
+        },
+        |law| Trajectories::Planned {
             path: path.clone(),
             law: law.clone(),
         },
-        &VerifyOptions {
-            radius,
-            goal: Some(goal.to_vec()),
-            goal_tolerance: None,
-            obstacles: world.0.to_vec(),
-            clearance: world.1,
-        },
-    );
-    check_limits(&mut report, timing);
-    report
+        given,
+        judged,
+        progress,
+    )
 }
 
-/// The verifier's check of the limits a law was timed for, when it was.
-fn check_limits(report: &mut Report, timing: Option<&TimingReport>) {
-    if let Some(t) = timing {
-        report.check_limits(t.max_speed, t.max_accel);
+/// What the family choice judges by: the group's size and radius, the scenario's law
+/// and limits.
+fn family_choice<'a>(agents: usize, radius: f64, time_law: &'a TimeLaw, limits: Option<&'a LimitSettings>) -> FamilyChoice<'a> {
+    FamilyChoice {
+        agents,
+        radius,
+        time_law,
+        limits: limits.map(|l| &l.limits),
     }
 }
 
@@ -214,15 +264,28 @@ fn timed<const D: usize>(
     law: &TimeLaw,
     limits: Option<&LimitSettings>,
     progress: &dyn Fn(Stage),
-) -> Result<(TimeLaw, Option<TimingReport>), PipelineError> {
+) -> Result<TimedLaw, PipelineError> {
+    let bounds = |law: &TimeLaw| {
+        let (v, a) = motion_bounds(path, law);
+        (v.bound, a.bound)
+    };
+    timed_with(path, bounds, law, limits, progress)
+}
+
+/// The law a motion runs with: `law`, or under `[limits]` the time-optimal one for the
+/// motion's certified peak speed and acceleration (`bounds`).
+fn timed_with<const D: usize, P: GroupPath<D> + Sync>(
+    motion: &P,
+    bounds: impl Fn(&TimeLaw) -> (f64, f64),
+    law: &TimeLaw,
+    limits: Option<&LimitSettings>,
+    progress: &dyn Fn(Stage),
+) -> Result<TimedLaw, PipelineError> {
     let Some(settings) = limits else {
         return Ok((law.clone(), None));
     };
     progress(Stage::TimeLaw);
-    let (law, report) = optimal::plan_law(path, &settings.limits, settings.duration, optimal::DEFAULT_GRID, |law| {
-        let (v, a) = motion_bounds(path, law);
-        (v.bound, a.bound)
-    })?;
+    let (law, report) = optimal::plan_law(motion, &settings.limits, settings.duration, optimal::DEFAULT_GRID, bounds)?;
     Ok((law, Some(report)))
 }
 
@@ -240,6 +303,8 @@ fn agreement_with(exact: f64, report: &Report) -> Option<Agreement> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::homotopy::choice::{choose_family, outpace_length, OUTPACE_MARGIN};
+    use crate::homotopy::FamilyName;
     use crate::scenario::Format;
     use crate::timing::optimal::Limits;
     use crate::timing::LawShape;
@@ -278,12 +343,7 @@ mod tests {
                 },
                 duration: None,
             };
-            let choice = FamilyChoice {
-                agents: 1,
-                radius: 0.0,
-                time_law: &smooth,
-                limits: Some(&settings),
-            };
+            let choice = family_choice(1, 0.0, &smooth, Some(&settings));
             let length = outpace_length(&choice, figure).expect("a length") / OUTPACE_MARGIN;
             let (law, _) = timed(&straight(length), &smooth, Some(&settings), &|_| {}).expect("a law");
             let wanted = 1.01 * figure;
@@ -338,18 +398,13 @@ mod tests {
             panic!("a homotopy scenario in space");
         };
         let options = scenario.homotopy.options();
-        let choice = FamilyChoice {
-            agents: scenario.start.len(),
-            radius: scenario.radius,
-            time_law: &scenario.time_law,
-            limits: scenario.limits.as_ref(),
-        };
+        let choice = family_choice(scenario.start.len(), scenario.radius, &scenario.time_law, scenario.limits.as_ref());
         let run = |early: bool| {
-            choose_family_with(
+            choose_family(
                 &choice,
                 |path, outpace| plan_in_space(&scenario, &options, path, outpace.filter(|_| early)),
                 measure_in_space,
-                &|_| {},
+                |group| timed(group, &scenario.time_law, scenario.limits.as_ref(), &|_| {}).ok(),
             )
             .expect("a plan")
         };
@@ -378,17 +433,12 @@ mod tests {
             panic!("a homotopy scenario");
         };
         let options = scenario.homotopy.options();
-        let (stopping, figures, _) = choose_family(&scenario, &options, &|_| {}).expect("a plan");
+        let (stopping, figures, _) = choose_in_plane(&scenario, &options, &|_| {}).expect("a plan");
         let gamma = figures.iter().find(|f| f.family == FamilyName::Gamma).expect("the γ row");
         let stopped = gamma.stopped_early.as_ref().expect("some γ candidates stopped early");
         assert!(stopped.stopped >= 1 && stopped.stopped <= stopped.tried, "{stopped:?}");
-        let choice = FamilyChoice {
-            agents: scenario.start.len(),
-            radius: scenario.radius,
-            time_law: &scenario.time_law,
-            limits: scenario.limits.as_ref(),
-        };
-        let (full, full_figures, _) = choose_family_with(
+        let choice = family_choice(scenario.start.len(), scenario.radius, &scenario.time_law, scenario.limits.as_ref());
+        let (full, full_figures, _) = choose_family(
             &choice,
             |path, _| homotopy::plan(&scenario.start, &scenario.goal, &HomotopyOptions { path, ..options.clone() }),
             |p: &HomotopyPlan| {
@@ -399,7 +449,7 @@ mod tests {
                     (0, p.candidates.len()),
                 )
             },
-            &|_| {},
+            |group| timed(group, &scenario.time_law, scenario.limits.as_ref(), &|_| {}).ok(),
         )
         .expect("a plan");
         let chosen = |f: &[FamilyFigures]| f.iter().find(|f| f.chosen).map(|f| f.family);

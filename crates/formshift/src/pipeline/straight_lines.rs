@@ -67,15 +67,15 @@ pub fn plan_lines<const D: usize>(
         route = Some(routed.report);
     }
     let planning_seconds = started.elapsed().as_secs_f64();
-    let (law, timing) = timed(&planned.path, &scenario.time_law, scenario.limits.as_ref(), progress)?;
-    progress(Stage::Verifying);
-    let report = verify_planned(
-        &planned.path,
-        (&law, timing.as_ref()),
-        scenario.radius,
-        goal,
-        (&scenario.obstacles, scenario.clearance),
-    );
+    let judged = Judged {
+        time_law: &scenario.time_law,
+        limits: scenario.limits.as_ref(),
+        radius: scenario.radius,
+        goal: Some(goal.to_vec()),
+        obstacles: &scenario.obstacles,
+        clearance: scenario.clearance,
+    };
+    let (law, timing, report) = time_and_verify_path(&planned.path, None, judged, progress)?;
     let agreement = planned.closest.and_then(|c| agreement_with(c.distance, &report));
     let file = LinesPlanFile::try_new(LinesPlanParts {
         format: PLAN_FORMAT.into(),

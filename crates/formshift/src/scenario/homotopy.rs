@@ -292,7 +292,7 @@ pub(super) fn projection_of(
             ),
         ));
     }
-    let projection = Projection::text(a, b).map_err(|m| err(key, None, m))?;
+    let projection = Projection::text(a, b).map_err(|e| err(key, None, e.rule.to_string()))?;
     for (name, set) in [("agents.start", start), ("agents.goal", goal)] {
         if let Some((i, j)) = projection.coincident(set) {
             return Err(err(

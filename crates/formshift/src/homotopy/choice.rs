@@ -1,17 +1,25 @@
 //! `path = "auto"`: every path family planned and compared (safe for the radius first,
-//! then the fastest under the limits, then the shorter).
+//! then the fastest under the limits, then the shorter). The pipelines in the plane and
+//! in space give it their own planning, measuring and timing.
 
-use super::*;
+use super::{Candidate, CandidateFailure, FamilyName, HomotopyError, PathFamily, PotentialSettings, POTENTIAL_MAX_AGENTS};
+use crate::path::HermitePath;
+use crate::timing::optimal::{Limits, TimingReport};
+use crate::timing::TimeLaw;
+use crate::verify::motion_bounds;
 
-/// The chosen family's plan, every family's figures, and the chosen plan's law if it was
-/// computed for the choice.
-pub(super) type ChosenFamily = (HomotopyPlan, Vec<FamilyFigures>, Option<TimedLaw>);
+/// A law and, under limits, the time-optimal law's report.
+pub type TimedLaw = (TimeLaw, Option<TimingReport>);
+
+/// What one planned family is judged by: its group path, certified separation, total
+/// length, and how many of its γ candidates stopped early of how many were tried.
+pub type Measured<'a, const D: usize> = (&'a HermitePath<D>, f64, f64, (usize, usize));
 
 /// One path family's figures in the choice of `path = "auto"`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct FamilyFigures {
     /// The family.
-    pub family: homotopy::FamilyName,
+    pub family: FamilyName,
     /// The certified separation (`None` if the family gave no path).
     pub separation: Option<f64>,
     /// Whether it exceeds twice the radius.
@@ -41,61 +49,18 @@ pub struct StoppedEarly {
     pub tried: usize,
 }
 
-/// `path = "auto"`: every family planned (the potential path up to its size limit),
-/// the choice by safety first (certified separation more than twice the radius, the
-/// margin included), then speed (the fastest duration under
-/// `[limits]`, else the lowest certified peak acceleration under the scenario's law,
-/// ties within 1%), then the shorter path. With no safe family, the larger separation
-/// (the verification then refuses it with the figure). Under `[limits]` the chosen
-/// family's law comes back too (it was computed for the choice).
-pub(super) fn choose_family(
-    scenario: &HomotopyScenario,
-    options: &HomotopyOptions,
-    progress: &dyn Fn(Stage),
-) -> Result<ChosenFamily, PipelineError> {
-    let choice = FamilyChoice {
-        agents: scenario.start.len(),
-        radius: scenario.radius,
-        time_law: &scenario.time_law,
-        limits: scenario.limits.as_ref(),
-    };
-    choose_family_with(
-        &choice,
-        |path, outpace_length| {
-            homotopy::plan(
-                &scenario.start,
-                &scenario.goal,
-                &HomotopyOptions {
-                    path,
-                    outpace_length,
-                    ..options.clone()
-                },
-            )
-        },
-        |p: &HomotopyPlan| {
-            (
-                &p.path,
-                p.chosen.separation.unwrap_or(0.0),
-                p.chosen.length,
-                (stopped_early(&p.candidates), p.candidates.len()),
-            )
-        },
-        progress,
-    )
-}
-
 /// How many γ candidates stopped early as too long to win.
-pub(super) fn stopped_early(candidates: &[homotopy::Candidate]) -> usize {
+pub fn stopped_early(candidates: &[Candidate]) -> usize {
     candidates
         .iter()
-        .filter(|c| c.failure.as_ref().is_some_and(homotopy::CandidateFailure::is_outpaced))
+        .filter(|c| c.failure.as_ref().is_some_and(CandidateFailure::is_outpaced))
         .count()
 }
 
 /// How much slower than the best other family a family must certainly be before it is
 /// dropped: the choice's tie (1%), with room for the gap between a root's chords and
 /// its agent's path in σ (far below this).
-pub(super) const OUTPACE_MARGIN: f64 = 1.05;
+pub const OUTPACE_MARGIN: f64 = 1.05;
 
 /// The agent path length beyond which a plan cannot beat a safe plan whose speed figure
 /// is `figure` (the choice's [`FamilyChoice`] figure: duration under the limits, else
@@ -108,14 +73,14 @@ pub(super) const OUTPACE_MARGIN: f64 = 1.05;
 /// start is at rest): a path of length L needs A ≥ 4L/T². Under limits on speed v and
 /// acceleration a, from rest to rest, it needs at least L/v + v/a (L ≥ v²/a) or
 /// 2√(L/a). Any law shared by the group is such a law for each agent.
-pub(super) fn outpace_length(choice: &FamilyChoice, figure: f64) -> Option<f64> {
+pub fn outpace_length(choice: &FamilyChoice, figure: f64) -> Option<f64> {
     if !(figure.is_finite() && figure > 0.0) {
         return None;
     }
     let bar = 1.01 * figure;
     let length = match choice.limits {
         Some(settings) => {
-            let (v, a) = (settings.limits.max_speed, settings.limits.max_accel);
+            let (v, a) = (settings.max_speed, settings.max_accel);
             match (v.is_finite(), a.is_finite()) {
                 // The shortest time over L: L/v + v/a once the top speed is reached.
                 (true, true) if bar >= 2.0 * v / a => v * (bar - v / a),
@@ -139,39 +104,47 @@ pub(super) fn outpace_length(choice: &FamilyChoice, figure: f64) -> Option<f64> 
     Some(OUTPACE_MARGIN * length)
 }
 
-/// What [`choose_family_with`] judges the families by.
-pub(super) struct FamilyChoice<'a> {
+/// What [`choose_family`] judges the families by.
+pub struct FamilyChoice<'a> {
     /// The number of agents.
-    pub(super) agents: usize,
+    pub agents: usize,
     /// Their radius.
-    pub(super) radius: f64,
+    pub radius: f64,
     /// The scenario's time law.
-    pub(super) time_law: &'a TimeLaw,
+    pub time_law: &'a TimeLaw,
     /// The scenario's limits.
-    pub(super) limits: Option<&'a LimitSettings>,
+    pub limits: Option<&'a Limits>,
 }
 
-/// The choice of `path = "auto"` for plans of any kind: `plan_one` plans a family,
-/// `measure` gives a plan's group path, certified separation, length, and how many of
-/// its γ candidates stopped early of how many were tried.
+/// `path = "auto"`: every family planned (the potential path up to its size limit),
+/// the choice by safety first (certified separation more than twice the radius, the
+/// margin included), then speed (the fastest duration under limits, else the lowest
+/// certified peak acceleration under the scenario's law, ties within 1%), then the
+/// shorter path. With no safe family, the larger separation (the verification then
+/// refuses it with the figure). Under limits the chosen family's law comes back too
+/// (it was computed for the choice).
+///
+/// For plans of any kind: `plan_one` plans a family,
+/// `measure` gives what a plan is judged by ([`Measured`]), and under limits
+/// `time_law` gives a group path's time-optimal law (`None`: no law meets the limits).
 ///
 /// The γ family is planned last: once the waypoint plan is safe, a γ candidate stops
 /// as soon as one of its agents' paths is long enough that its speed figure must lose
 /// to the waypoints' by more than the tie ([`outpace_length`]); it could not be chosen.
 /// `plan_one` takes that length (`None`: track every candidate to the end).
-pub(super) fn choose_family_with<T, const D: usize>(
+pub fn choose_family<T, const D: usize>(
     choice: &FamilyChoice,
     plan_one: impl Fn(PathFamily, Option<f64>) -> Result<T, HomotopyError>,
-    measure: impl Fn(&T) -> (&HermitePath<D>, f64, f64, (usize, usize)),
-    progress: &dyn Fn(Stage),
-) -> Result<(T, Vec<FamilyFigures>, Option<TimedLaw>), PipelineError> {
-    let potential = PathFamily::Potential(homotopy::PotentialSettings {
+    measure: impl Fn(&T) -> Measured<'_, D>,
+    time_law: impl Fn(&HermitePath<D>) -> Option<TimedLaw>,
+) -> Result<(T, Vec<FamilyFigures>, Option<TimedLaw>), HomotopyError> {
+    let potential = PathFamily::Potential(PotentialSettings {
         radius: choice.radius,
         ..Default::default()
     });
     let mut families = vec![(FamilyName::Waypoints, PathFamily::Waypoints { legs: None })];
-    // The potential flow is tried where it works (see homotopy::POTENTIAL_MAX_AGENTS).
-    if choice.agents <= homotopy::POTENTIAL_MAX_AGENTS {
+    // The potential flow is tried where it works (see POTENTIAL_MAX_AGENTS).
+    if choice.agents <= POTENTIAL_MAX_AGENTS {
         families.push((FamilyName::Potential, potential));
     }
     families.push((FamilyName::Gamma, PathFamily::Gamma));
@@ -191,7 +164,7 @@ pub(super) fn choose_family_with<T, const D: usize>(
             Ok(p) => {
                 let (group, separation, length, (stopped, tried)) = measure(&p);
                 let law = match choice.limits {
-                    Some(_) => timed(group, choice.time_law, choice.limits, progress).ok(),
+                    Some(_) => time_law(group),
                     None => None,
                 };
                 let speed_figure = match &law {
@@ -263,7 +236,7 @@ pub(super) fn choose_family_with<T, const D: usize>(
     let Some(best) = (0..planned.len()).reduce(|i, j| if better(&planned[j].1, &planned[i].1) { j } else { i }) else {
         // Every family failed: the first in the families' order speaks.
         errors.sort_by_key(|&(name, _)| name);
-        return Err(errors.into_iter().next().expect("a family failed").1.into());
+        return Err(errors.into_iter().next().expect("a family failed").1);
     };
     let mut chosen = None;
     for (i, (p, mut f, law)) in planned.into_iter().enumerate() {
