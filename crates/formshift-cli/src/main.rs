@@ -18,6 +18,7 @@ macro_rules! println {
 
 mod agent;
 mod compare;
+mod export;
 mod input;
 mod output;
 mod plan;
@@ -49,6 +50,8 @@ enum Command {
     Verify(verify::VerifyArgs),
     /// Run every method on one scenario and print their figures side by side.
     Compare(compare::CompareArgs),
+    /// Make a plan flyable (Crazyswarm CSV, cflib JSON), certified as the drone flies it.
+    Export(export::ExportArgs),
 }
 
 /// An error with its exit code.
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
         Command::Track(args) => track::run(args),
         Command::Verify(args) => verify::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::Export(args) => export::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -29,16 +29,27 @@ pub(crate) struct VerifyArgs {
     pub json: bool,
 }
 
-/// Verifies a plan file in D dimensions: against the scenario's goal if one is given,
-/// else the plan's own goal set (if it holds one); a plan that holds no start formation
-/// takes the scenario's.
-fn verify_plan<const D: usize>(
+/// What a plan file is checked against, in D dimensions: its motion (a plan that holds
+/// no start formation takes the scenario's), the scenario's goal if one is given, else
+/// the plan's own goal set (if it holds one), the scenario's obstacles, and the
+/// scenario's limits, else those the plan was timed for.
+pub(crate) struct PlanCheck<const D: usize> {
+    /// The plan's motion.
+    pub motion: formshift::plan::PlanMotion<D>,
+    /// What the verifier checks.
+    pub options: VerifyOptions<D>,
+    /// Speed and acceleration limits, if any.
+    pub limits: Option<(Option<f64>, Option<f64>)>,
+}
+
+/// The [`PlanCheck`] of a plan read from `input`.
+pub(crate) fn plan_check<const D: usize>(
     input: &Path,
     plan: &AnyPlan,
     scenario: Option<&(&Path, AnyScenario)>,
     radius: Option<f64>,
     goal_tolerance: Option<f64>,
-) -> Result<Report, Failure> {
+) -> Result<PlanCheck<D>, Failure> {
     if let Some((_, s)) = scenario {
         if s.dimension() != D {
             return Err(bad_input(format!(
@@ -77,16 +88,31 @@ fn verify_plan<const D: usize>(
         obstacles: scenario.map(|(_, s)| s.obstacles().0.to_vec()).unwrap_or_default(),
         clearance: scenario.map_or(0.0, |(_, s)| s.obstacles().1),
     };
-    let mut report = verify(&motion.into_trajectories(), &options);
-    // The scenario's limits, else those the plan was timed for.
     let limits = match scenario {
         Some((_, s)) => s.limits().map(|l| (Some(l.max_speed), Some(l.max_accel))),
         None => plan.timing().map(|t| (t.max_speed, t.max_accel)),
     };
-    if let Some((speed, accel)) = limits {
+    Ok(PlanCheck { motion, options, limits })
+}
+
+/// The verifier on a plan's [`PlanCheck`], the limits checked.
+pub(crate) fn verify_check<const D: usize>(check: &PlanCheck<D>) -> Report {
+    let mut report = verify(&check.motion.clone().into_trajectories(), &check.options);
+    if let Some((speed, accel)) = check.limits {
         report.check_limits(speed, accel);
     }
-    Ok(report)
+    report
+}
+
+/// Verifies a plan file in D dimensions (see [`PlanCheck`]).
+fn verify_plan<const D: usize>(
+    input: &Path,
+    plan: &AnyPlan,
+    scenario: Option<&(&Path, AnyScenario)>,
+    radius: Option<f64>,
+    goal_tolerance: Option<f64>,
+) -> Result<Report, Failure> {
+    Ok(verify_check(&plan_check::<D>(input, plan, scenario, radius, goal_tolerance)?))
 }
 
 /// Verifies sampled trajectories in D dimensions against the scenario, if one is given:

@@ -8,7 +8,10 @@
 //!   time-optimal one included) and [`trajectory`] (sampled trajectories and their CSV);
 //! - the motion data plan files store besides paths: [`route`] (a group frame's route
 //!   among obstacles and the detour onto it) and [`lift`] (the 3-D homotopy plan's map
-//!   onto the plane and the lift back).
+//!   onto the plane and the lift back), and [`data`], why such data is invalid;
+//! - flight: [`poly`] (degree-7 pieces in time as flight controllers fly them, with
+//!   float32 evaluation) and [`fit`] (a group's motion fitted by such pieces, C³, at rest
+//!   at both ends).
 //!
 //! Values that carry invariants are built by checked constructors (`try_new`): a value
 //! that exists is valid, whoever built it.
@@ -18,9 +21,11 @@
 
 pub mod affine;
 pub mod data;
+pub mod fit;
 pub mod geometry;
 pub mod lift;
 pub mod path;
+pub mod poly;
 pub mod route;
 pub mod timing;
 pub mod trajectory;

@@ -11,7 +11,7 @@
 use super::{Clearance, Segments};
 use formshift_motion::affine::AffineMap;
 use formshift_motion::geometry::{matrix, norm, Aabb, Obstacle, Point};
-use formshift_motion::path::{bezier_point, bezier_split as split};
+use formshift_motion::poly::{bezier_halves, bezier_middle};
 use formshift_motion::timing::TimeLaw;
 use rayon::prelude::*;
 
@@ -119,29 +119,29 @@ fn near<'a, const D: usize>(
 }
 
 #[derive(Clone, Copy)]
-struct BezierPiece<const D: usize> {
-    cp: [Point<D>; 4],
+struct BezierPiece<const D: usize, const N: usize> {
+    cp: [Point<D>; N],
     u0: f64,
     u1: f64,
 }
 
-impl<const D: usize> Piece<D> for BezierPiece<D> {
+impl<const D: usize, const N: usize> Piece<D> for BezierPiece<D, N> {
     fn chord(&self) -> (Point<D>, Point<D>, f64) {
-        let (a, b) = (self.cp[0], self.cp[3]);
-        // B(u) − chord(u) is the Bézier with control points cp_k − chord(k/3).
-        let dev = (1..3)
+        let (a, b) = (self.cp[0], self.cp[N - 1]);
+        // B(u) − chord(u) is the Bézier with control points cp_k − chord(k/(N − 1)).
+        let dev = (1..N - 1)
             .map(|k| {
-                let f = k as f64 / 3.0;
+                let f = k as f64 / (N - 1) as f64;
                 norm(&std::array::from_fn::<f64, D, _>(|c| self.cp[k][c] - (a[c] + f * (b[c] - a[c]))))
             })
             .fold(0.0, f64::max);
         (a, b, dev)
     }
     fn middle(&self) -> (Point<D>, f64) {
-        (bezier_point(&self.cp, 0.5), 0.5 * (self.u0 + self.u1))
+        (bezier_middle(&self.cp), 0.5 * (self.u0 + self.u1))
     }
     fn halves(&self) -> (Self, Self) {
-        let (l, r) = split(&self.cp);
+        let (l, r) = bezier_halves(&self.cp);
         let um = 0.5 * (self.u0 + self.u1);
         (
             BezierPiece {
@@ -171,8 +171,8 @@ fn finish(bests: Vec<AgentBest>, time: impl Fn(usize, f64) -> f64, radius: f64) 
 }
 
 /// Certified clearance of piecewise cubic (or sampled straight-line) motions.
-pub(crate) fn segments_clearance<const D: usize>(
-    src: &dyn Segments<D>,
+pub(crate) fn segments_clearance<const D: usize, const N: usize>(
+    src: &dyn Segments<D, N>,
     obstacles: &[Obstacle],
     radius: f64,
     tol: f64,

@@ -18,9 +18,11 @@
 
 mod affine;
 mod clearance;
+mod pieces;
 
 use formshift_motion::geometry::{closest_pair, closest_pair_over, diameter, norm, Aabb, Grid, Obstacle, Point};
-use formshift_motion::path::{bezier_point, bezier_split as split, HermitePath};
+use formshift_motion::path::HermitePath;
+use formshift_motion::poly::{bezier_halves, bezier_middle, PiecewisePoly};
 use formshift_motion::timing::TimeLaw;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -37,6 +39,16 @@ pub enum Trajectories<const D: usize> {
     },
     /// Positions at sample times, straight lines in between.
     Sampled(Sampled<D>),
+    /// Degree-7 pieces per agent in time, as a flight controller flies them (the
+    /// firmware's rule at joints, the last point held after the end).
+    Pieces {
+        /// Each agent's trajectory, in agent order.
+        agents: Vec<PiecewisePoly<D>>,
+        /// Whether the drone evaluates them in float32 (coefficients already rounded to
+        /// float32): every certified distance then allows for float32 Horner
+        /// ([`formshift_motion::poly::Piece::evaluation_allowance`]).
+        float32: bool,
+    },
     /// An affine motion of a formation (the continuum planner's output).
     Affine {
         /// x(s) = Q(s) X + b(s).
@@ -113,7 +125,8 @@ pub struct Extremum {
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum MotionBasis {
-    /// Certified bounds over continuous time on the piecewise cubic path.
+    /// Certified bounds over continuous time (a piecewise cubic path, an affine motion,
+    /// or degree-7 pieces).
     Certified,
     /// Straight lines between samples: exact speeds; acceleration by finite differences
     /// at the samples (a piecewise linear motion has impulsive acceleration).
@@ -246,7 +259,7 @@ pub fn rounding_allowance(largest: f64) -> f64 {
 }
 
 /// The largest coordinate magnitude at the knots of a motion.
-fn largest_knot_coordinate<const D: usize>(src: &dyn Segments<D>) -> f64 {
+fn largest_knot_coordinate<const D: usize, const N: usize>(src: &dyn Segments<D, N>) -> f64 {
     (0..=src.segments())
         .flat_map(|k| (0..src.agents()).map(move |j| (k, j)))
         .map(|(k, j)| src.knot(k, j).iter().fold(0.0f64, |m, x| m.max(x.abs())))
@@ -272,10 +285,12 @@ impl Clearance {
 /// Relative accuracy of the branch-and-bound searches.
 pub const DEFAULT_RELATIVE_ACCURACY: f64 = 1e-9;
 
-trait Segments<const D: usize>: Sync {
+/// A motion cut into segments shared by every agent, each agent's part of a segment a
+/// Bézier curve of N control points (cubic: 4).
+trait Segments<const D: usize, const N: usize>: Sync {
     fn agents(&self) -> usize;
     fn segments(&self) -> usize;
-    fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; 4];
+    fn control_points(&self, seg: usize, agent: usize) -> [Point<D>; N];
     fn time(&self, seg: usize, u: f64) -> f64;
     fn knot(&self, knot: usize, agent: usize) -> Point<D>;
 }
@@ -285,7 +300,7 @@ struct PlannedSegments<'a, const D: usize> {
     law: &'a TimeLaw,
 }
 
-impl<const D: usize> Segments<D> for PlannedSegments<'_, D> {
+impl<const D: usize> Segments<D, 4> for PlannedSegments<'_, D> {
     fn agents(&self) -> usize {
         self.path.agents()
     }
@@ -304,7 +319,7 @@ impl<const D: usize> Segments<D> for PlannedSegments<'_, D> {
     }
 }
 
-impl<const D: usize> Segments<D> for Sampled<D> {
+impl<const D: usize> Segments<D, 4> for Sampled<D> {
     fn agents(&self) -> usize {
         self.agents()
     }
@@ -327,12 +342,12 @@ impl<const D: usize> Segments<D> for Sampled<D> {
     }
 }
 
-/// Certified minimum of |B(u)| over u ∈ [0, 1] for a cubic Bézier B, refined only
+/// Certified minimum of |B(u)| over u ∈ [0, 1] for a Bézier curve B, refined only
 /// while it can matter (below `stop_above`). Returns (lower bound, attained, u).
-fn min_norm<const D: usize>(cp: [Point<D>; 4], stop_above: f64, tol: f64) -> (f64, f64, f64) {
+fn min_norm<const D: usize, const N: usize>(cp: [Point<D>; N], stop_above: f64, tol: f64) -> (f64, f64, f64) {
     let mut upper = norm(&cp[0]);
     let mut at = 0.0;
-    let end = norm(&cp[3]);
+    let end = norm(&cp[N - 1]);
     if end < upper {
         upper = end;
         at = 1.0;
@@ -342,7 +357,7 @@ fn min_norm<const D: usize>(cp: [Point<D>; 4], stop_above: f64, tol: f64) -> (f6
     while let Some((piece, u0, u1, depth)) = stack.pop() {
         let lb = Aabb::of_points(&piece).origin_distance_2().sqrt();
         let um = 0.5 * (u0 + u1);
-        let mid = norm(&bezier_point(&piece, 0.5));
+        let mid = norm(&bezier_middle(&piece));
         if mid < upper {
             upper = mid;
             at = um;
@@ -351,7 +366,7 @@ fn min_norm<const D: usize>(cp: [Point<D>; 4], stop_above: f64, tol: f64) -> (f6
             lower = lower.min(lb);
             continue;
         }
-        let (l, r) = split(&piece);
+        let (l, r) = bezier_halves(&piece);
         stack.push((l, u0, um, depth + 1));
         stack.push((r, um, u1, depth + 1));
     }
@@ -364,7 +379,7 @@ fn separation_scale<const D: usize>(first: &[Point<D>], last: &[Point<D>]) -> f6
     diameter(first).max(diameter(last)).max(1e-300)
 }
 
-fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(Separation, f64, f64)> {
+fn separation<const D: usize, const N: usize>(src: &dyn Segments<D, N>, accuracy: f64) -> Option<(Separation, f64, f64)> {
     let n = src.agents();
     if n < 2 {
         return None;
@@ -391,7 +406,7 @@ fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(S
     let per_segment: Vec<Separation> = (0..src.segments())
         .into_par_iter()
         .map(|seg| {
-            let cps: Vec<[Point<D>; 4]> = (0..n).map(|j| src.control_points(seg, j)).collect();
+            let cps: Vec<[Point<D>; N]> = (0..n).map(|j| src.control_points(seg, j)).collect();
             let boxes: Vec<Aabb<D>> = cps.iter().map(|cp| Aabb::of_points(cp)).collect();
             let mut extents: Vec<f64> = boxes.iter().map(|b| b.extent()).collect();
             let mid = extents.len() / 2;
@@ -407,7 +422,7 @@ fn separation<const D: usize>(src: &dyn Segments<D>, accuracy: f64) -> Option<(S
             let mut attained = u0;
             for i in 0..n {
                 grid.neighbours(i, u0, true, &mut marks, |j, _| {
-                    let diff: [Point<D>; 4] = std::array::from_fn(|k| std::array::from_fn(|c| cps[i][k][c] - cps[j][k][c]));
+                    let diff: [Point<D>; N] = std::array::from_fn(|k| std::array::from_fn(|c| cps[i][k][c] - cps[j][k][c]));
                     let (lo, up, u) = min_norm(diff, attained.min(u0), tol);
                     best.min = best.min.min(lo);
                     if up < best.attained {
@@ -837,26 +852,49 @@ pub fn verify<const D: usize>(traj: &Trajectories<D>, options: &VerifyOptions<D>
     if let Trajectories::Affine { map, start, law } = traj {
         return affine::verify_affine(map, start, law, options, accuracy);
     }
-    let (src, duration): (Box<dyn Segments<D> + '_>, f64) = match traj {
-        Trajectories::Planned { path, law } => (Box::new(PlannedSegments { path, law }), law.duration()),
-        Trajectories::Sampled(s) => (
-            Box::new(s.clone()),
-            s.times().last().copied().unwrap_or(0.0) - s.times().first().copied().unwrap_or(0.0),
-        ),
+    match traj {
+        Trajectories::Planned { path, law } => {
+            let motion = (planned_motion(path, law, 1e-6), MotionBasis::Certified);
+            verify_segments(&PlannedSegments { path, law }, law.duration(), motion, options, 0.0)
+        }
+        Trajectories::Sampled(s) => {
+            let duration = s.times().last().copied().unwrap_or(0.0) - s.times().first().copied().unwrap_or(0.0);
+            verify_segments(s, duration, (sampled_motion(s), MotionBasis::PiecewiseLinear), options, 0.0)
+        }
+        Trajectories::Pieces { agents, float32 } => {
+            let src = pieces::PieceSegments::new(agents);
+            // The Bézier forms are made from the power forms (a few rounding units of
+            // their size); in float32 the drone's own evaluation adds its bound.
+            let evaluation = agents
+                .iter()
+                .map(|a| a.conversion_allowance() + if *float32 { a.evaluation_allowance() } else { 0.0 })
+                .fold(0.0, f64::max);
+            let motion = (pieces::pieces_motion(agents, 1e-6), MotionBasis::Certified);
+            verify_segments(&src, src.duration(), motion, options, evaluation)
+        }
         Trajectories::Affine { .. } => unreachable!("handled above"),
-    };
-    let allowance = rounding_allowance(largest_knot_coordinate(src.as_ref()));
-    let sep = separation(src.as_ref(), accuracy).map(|(s, first, last)| (s.less(allowance), first, last));
+    }
+}
+
+/// The verifier on a motion cut into shared segments: separation, clearance, the goal
+/// check, and the motion's speed and acceleration as given. `evaluation` is how far an
+/// evaluated position may lie from the exact one (beyond double rounding): twice it is
+/// taken off every separation, once off every clearance.
+fn verify_segments<const D: usize, const N: usize>(
+    src: &dyn Segments<D, N>,
+    duration: f64,
+    ((speed, acceleration), motion_basis): ((Extremum, Extremum), MotionBasis),
+    options: &VerifyOptions<D>,
+    evaluation: f64,
+) -> Report {
+    let accuracy = DEFAULT_RELATIVE_ACCURACY;
+    let allowance = rounding_allowance(largest_knot_coordinate(src));
+    let sep = separation(src, accuracy).map(|(s, first, last)| (s.less(allowance + 2.0 * evaluation), first, last));
     let clearance = {
         let (first, last): (Vec<Point<D>>, Vec<Point<D>>) =
             (0..src.agents()).map(|j| (src.knot(0, j), src.knot(src.segments(), j))).unzip();
         let tol = accuracy * separation_scale(&first, &last).max(options.radius);
-        clearance::segments_clearance(src.as_ref(), &options.obstacles, options.radius, tol).map(|c| c.less(allowance))
-    };
-    let ((speed, acceleration), motion_basis) = match traj {
-        Trajectories::Planned { path, law } => (planned_motion(path, law, 1e-6), MotionBasis::Certified),
-        Trajectories::Sampled(s) => (sampled_motion(s), MotionBasis::PiecewiseLinear),
-        Trajectories::Affine { .. } => unreachable!("handled above"),
+        clearance::segments_clearance(src, &options.obstacles, options.radius, tol).map(|c| c.less(allowance + evaluation))
     };
     let n = src.agents();
     let last = src.segments();

@@ -1,6 +1,6 @@
 //! The verifier against brute force, for every kind of trajectory it takes (a planned
 //! path under a time law, samples joined by straight lines, an affine map of a
-//! formation), in the plane and in space, among every obstacle shape (polygon, disc,
+//! formation, degree-7 pieces evaluated exactly or as a drone does in float32), in the plane and in space, among every obstacle shape (polygon, disc,
 //! ball, box, and a polygon seen in space as its prism): no planner is involved.
 //!
 //! Every certified lower bound (separation, clearance) must lie below the dense
@@ -8,8 +8,10 @@
 //! brute-force maximum; where the verifier claims tightness, it is checked too.
 
 use formshift_motion::affine::{AffineMap, MapSpec};
+use formshift_motion::fit::{fit_group, FitKind, Samples};
 use formshift_motion::geometry::Obstacle;
 use formshift_motion::path::{HermitePath, Point};
+use formshift_motion::poly::PiecewisePoly;
 use formshift_motion::timing::{LawShape, TimeLaw};
 use formshift_verify::{verify, Report, Sampled, Trajectories, VerifyOptions};
 use proptest::prelude::*;
@@ -42,6 +44,10 @@ fn positions_at<const D: usize>(trajectory: &Trajectories<D>, t: f64) -> Vec<Poi
                 .map(|x| std::array::from_fn(|i| (0..D).map(|k| q[i][k] * x[k]).sum::<f64>() + b[i]))
                 .collect()
         }
+        Trajectories::Pieces { agents, float32 } => agents
+            .iter()
+            .map(|a| if *float32 { a.position_f32(t) } else { a.evaluate(t)[0] })
+            .collect(),
         Trajectories::Sampled(s) => {
             let times = s.times();
             let k = times.partition_point(|&u| u <= t).clamp(1, times.len() - 1);
@@ -62,6 +68,7 @@ fn duration<const D: usize>(trajectory: &Trajectories<D>) -> f64 {
     match trajectory {
         Trajectories::Planned { law, .. } | Trajectories::Affine { law, .. } => law.duration(),
         Trajectories::Sampled(s) => s.times().last().copied().unwrap_or(0.0),
+        Trajectories::Pieces { agents, .. } => agents.iter().map(|a| a.duration()).fold(0.0, f64::max),
     }
 }
 
@@ -129,8 +136,13 @@ fn check<const D: usize>(trajectory: &Trajectories<D>, obstacles: &[Obstacle], r
         );
         prop_assert!(s.attained >= s.min, "attained {} below the bound {}", s.attained, s.min);
         // The attained pair distance is one the motion has: within the sampling of the brute force.
+        // Evaluated in float32, a position is known to the evaluation's allowance.
+        let evaluation = match trajectory {
+            Trajectories::Pieces { agents, float32: true } => agents.iter().map(PiecewisePoly::evaluation_allowance).fold(0.0, f64::max),
+            _ => 0.0,
+        };
         prop_assert!(
-            s.attained <= b.separation + 1e-9,
+            s.attained <= b.separation + 1e-9 + 2.0 * evaluation,
             "attained {} above the brute minimum {}",
             s.attained,
             b.separation
@@ -147,6 +159,12 @@ fn check<const D: usize>(trajectory: &Trajectories<D>, obstacles: &[Obstacle], r
         if b.clearance <= 0.0 {
             prop_assert!(!report.clearance_ok(), "an agent that touches an obstacle fails");
         }
+    }
+    // Rounded to float32, positions jump by a rounding at the joints: finite
+    // differences there are no speed or acceleration (the pieces before rounding are
+    // checked, and the bounds' own test samples one piece densely).
+    if matches!(trajectory, Trajectories::Pieces { float32: true, .. }) {
+        return Ok(report);
     }
     // Finite differences average the speed over a step (below the largest) and the
     // acceleration over two (below it, to second order in the step).
@@ -225,6 +243,19 @@ fn random_map<const D: usize>(noise: &mut Noise) -> AffineMap<D> {
     AffineMap::from_spec(&MapSpec::Polynomial { q, b }).expect("a valid map")
 }
 
+/// One agent's smooth random motion (three sines per axis) fitted by `pieces` degree-7
+/// pieces over `duration`: C³, so finite differences see no jumps.
+fn random_pieces<const D: usize>(noise: &mut Noise, pieces: usize, duration: f64) -> PiecewisePoly<D> {
+    let terms: Vec<[(f64, f64, f64); 3]> = (0..D)
+        .map(|_| std::array::from_fn(|_| (3.0 * noise.next(), 2.0 * noise.next(), 3.0 * noise.next())))
+        .collect();
+    let samples = Samples::even(1, duration, 40 * pieces + 40, |_, t| {
+        std::array::from_fn(|c| terms[c].iter().map(|(a, w, phase)| a * (w * t + phase).sin()).sum())
+    });
+    let mut fit = fit_group(&samples, pieces, FitKind::CRAZYFLIE).expect("a fit");
+    fit.agents.pop().expect("one agent")
+}
+
 fn planar_obstacles(noise: &mut Noise) -> Vec<Obstacle> {
     let c: Point<2> = noise.point(3.0);
     vec![
@@ -278,6 +309,24 @@ proptest! {
         }
         let spatial = Trajectories::Sampled(random_samples::<3>(&mut noise, agents, samples));
         check(&spatial, &spatial_obstacles(&mut noise), radius)?;
+    }
+
+    #[test]
+    fn degree_7_pieces_exact_and_as_flown_in_float32(seed in any::<u64>(), agents in 1usize..6, radius in 0.0f64..0.3) {
+        let mut noise = Noise(seed | 1);
+        // Each agent its own joints and its own end (a shorter one holds its last point).
+        let planar: Vec<PiecewisePoly<2>> = (0..agents)
+            .map(|k| random_pieces(&mut noise, 1 + k % 4, 2.0 + 0.5 * k as f64))
+            .collect();
+        let obstacles = planar_obstacles(&mut noise);
+        check(&Trajectories::Pieces { agents: planar.clone(), float32: false }, &obstacles, radius)?;
+        let flown = planar.iter().map(PiecewisePoly::rounded_to_f32).collect();
+        check(&Trajectories::Pieces { agents: flown, float32: true }, &obstacles, radius)?;
+        let spatial: Vec<PiecewisePoly<3>> = (0..agents)
+            .map(|k| random_pieces(&mut noise, 1 + (k + 1) % 3, 3.0 - 0.25 * k as f64))
+            .collect();
+        let flown = spatial.iter().map(PiecewisePoly::rounded_to_f32).collect();
+        check(&Trajectories::Pieces { agents: flown, float32: true }, &spatial_obstacles(&mut noise), radius)?;
     }
 
     #[test]
