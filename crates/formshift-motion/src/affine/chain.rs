@@ -100,6 +100,18 @@ pub struct BoxKnotSpec {
     pub log_scale: Vec<f64>,
 }
 
+/// A chain of `got` poses: 2 to [`MAX_BOX_KNOTS`] are allowed.
+fn knot_count(got: usize) -> DataError {
+    DataError::new(
+        "knots",
+        DataRule::Count {
+            min: 2,
+            max: MAX_BOX_KNOTS,
+            got,
+        },
+    )
+}
+
 impl<const D: usize> BoxChain<D> {
     /// A chain from the reference box's centre c₀ and axes V (orthonormal columns,
     /// det +1) and its poses. The first pose must be the reference box itself (s = 0,
@@ -116,14 +128,7 @@ impl<const D: usize> BoxChain<D> {
             return Err(DataError::new("axes", DataRule::NotRotation));
         }
         if knots.len() < 2 || knots.len() > MAX_BOX_KNOTS {
-            return Err(DataError::new(
-                "knots",
-                DataRule::Count {
-                    min: 2,
-                    max: MAX_BOX_KNOTS,
-                    got: knots.len(),
-                },
-            ));
+            return Err(knot_count(knots.len()));
         }
         for (k, knot) in knots.iter().enumerate() {
             let what = |field: &str| format!("knots[{k}].{field}");
@@ -414,14 +419,7 @@ impl<const D: usize> BoxChain<D> {
         let vector = super::spec_vector::<D>;
         let mat = super::spec_matrix::<D>;
         if knots.len() > MAX_BOX_KNOTS {
-            return Err(DataError::new(
-                "knots",
-                DataRule::Count {
-                    min: 2,
-                    max: MAX_BOX_KNOTS,
-                    got: knots.len(),
-                },
-            ));
+            return Err(knot_count(knots.len()));
         }
         let parsed = knots
             .iter()

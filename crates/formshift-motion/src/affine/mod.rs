@@ -313,19 +313,8 @@ impl<const D: usize> AffineMap<D> {
                 )))
             }
             MapSpec::Polynomial { q, b } => {
-                if q.is_empty() || b.is_empty() {
-                    let (field, got) = if q.is_empty() { ("q", q.len()) } else { ("b", b.len()) };
-                    return Err(DataError::new(
-                        field,
-                        DataRule::Count {
-                            min: 1,
-                            max: MAX_COEFFICIENTS,
-                            got,
-                        },
-                    ));
-                }
                 for (field, got) in [("q", q.len()), ("b", b.len())] {
-                    if got > MAX_COEFFICIENTS {
+                    if !(1..=MAX_COEFFICIENTS).contains(&got) {
                         return Err(DataError::new(
                             field,
                             DataRule::Count {

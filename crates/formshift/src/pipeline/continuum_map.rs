@@ -63,14 +63,12 @@ pub fn plan_continuum<const D: usize>(
     };
     // Without limits the law is the planner's (the scenario's).
     let planned_law = planned.law.clone();
-    let judged = Judged {
-        time_law: &planned_law,
-        limits: scenario.limits.as_ref(),
-        radius: scenario.radius,
-        goal: setup.goal_positions(),
-        obstacles: &scenario.obstacles,
-        clearance: scenario.clearance,
-    };
+    let judged = Judged::new(
+        (&planned_law, scenario.limits.as_ref()),
+        scenario.radius,
+        setup.goal_positions(),
+        (&scenario.obstacles, scenario.clearance),
+    );
     let (law, timing, report) = time_and_verify(
         &formation,
         |law| {

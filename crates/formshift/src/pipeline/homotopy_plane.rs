@@ -132,14 +132,12 @@ pub fn plan_homotopy(scenario: &HomotopyScenario, progress: &dyn Fn(Stage)) -> R
         law = None;
     }
     let planning_seconds = started.elapsed().as_secs_f64();
-    let judged = Judged {
-        time_law: &scenario.time_law,
-        limits: scenario.limits.as_ref(),
-        radius: scenario.radius,
-        goal: Some(scenario.goal.clone()),
-        obstacles: &scenario.obstacles,
-        clearance: scenario.clearance,
-    };
+    let judged = Judged::new(
+        (&scenario.time_law, scenario.limits.as_ref()),
+        scenario.radius,
+        Some(scenario.goal.clone()),
+        (&scenario.obstacles, scenario.clearance),
+    );
     let (law, timing, report) = time_and_verify_path(&planned.path, law, judged, progress)?;
     let file = HomotopyPlanFile::try_new(homotopy_plan_parts(scenario, &planned, &law, timing.clone(), &report))?;
     Ok(HomotopyOutcome {

@@ -118,14 +118,12 @@ pub fn plan_homotopy3(scenario: &SpatialHomotopyScenario, progress: &dyn Fn(Stag
         ..
     } = among;
     let planning_seconds = started.elapsed().as_secs_f64();
-    let judged = Judged {
-        time_law: &scenario.time_law,
-        limits: scenario.limits.as_ref(),
-        radius: scenario.radius,
-        goal: Some(scenario.goal.clone()),
-        obstacles: &scenario.obstacles,
-        clearance: scenario.clearance,
-    };
+    let judged = Judged::new(
+        (&scenario.time_law, scenario.limits.as_ref()),
+        scenario.radius,
+        Some(scenario.goal.clone()),
+        (&scenario.obstacles, scenario.clearance),
+    );
     let (law, timing, report) = time_and_verify_path(&planned.path, law, judged, progress)?;
     // A travel plan's plane holds the points about their centroids.
     let projection = &planned.projection.projection;

@@ -191,6 +191,26 @@ struct Judged<'a, const D: usize> {
     clearance: f64,
 }
 
+impl<'a, const D: usize> Judged<'a, D> {
+    /// What a plan is judged against: the scenario's law and limits, the radius, the
+    /// goal set, the obstacles and their clearance.
+    fn new(
+        (time_law, limits): (&'a TimeLaw, Option<&'a LimitSettings>),
+        radius: f64,
+        goal: Option<Vec<Point<D>>>,
+        (obstacles, clearance): (&'a [Obstacle], f64),
+    ) -> Self {
+        Judged {
+            time_law,
+            limits,
+            radius,
+            goal,
+            obstacles,
+            clearance,
+        }
+    }
+}
+
 /// The step every pipeline ends with: the law (`given`, when the planner already timed
 /// the motion; else the scenario's, or under `[limits]` the time-optimal one), then the
 /// independent verifier on `trajectories` run by it, with the limits checked.

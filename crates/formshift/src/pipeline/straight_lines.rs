@@ -67,14 +67,12 @@ pub fn plan_lines<const D: usize>(
         route = Some(routed.report);
     }
     let planning_seconds = started.elapsed().as_secs_f64();
-    let judged = Judged {
-        time_law: &scenario.time_law,
-        limits: scenario.limits.as_ref(),
-        radius: scenario.radius,
-        goal: Some(goal.to_vec()),
-        obstacles: &scenario.obstacles,
-        clearance: scenario.clearance,
-    };
+    let judged = Judged::new(
+        (&scenario.time_law, scenario.limits.as_ref()),
+        scenario.radius,
+        Some(goal.to_vec()),
+        (&scenario.obstacles, scenario.clearance),
+    );
     let (law, timing, report) = time_and_verify_path(&planned.path, None, judged, progress)?;
     let agreement = planned.closest.and_then(|c| agreement_with(c.distance, &report));
     let file = LinesPlanFile::try_new(LinesPlanParts {
