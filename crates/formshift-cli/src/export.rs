@@ -1,4 +1,5 @@
-//! `formshift export`: a plan made flyable for a Crazyflie stack, certified as flown.
+//! `formshift export`: a plan made flyable for a Crazyflie stack or a Skybrush show,
+//! certified as flown.
 
 use crate::input::*;
 use crate::summary::*;
@@ -43,7 +44,7 @@ pub(crate) struct ExportArgs {
     /// The format to write.
     #[arg(long, value_enum)]
     pub format: ExportFormat,
-    /// Where to write: a folder for crazyswarm, a file for cflib.
+    /// Where to write: a folder for crazyswarm, a file for cflib and skyc.
     #[arg(long)]
     pub out: PathBuf,
     /// Scenario holding the start formation (continuum plans), the obstacles and the
@@ -56,7 +57,7 @@ pub(crate) struct ExportArgs {
     /// Largest deviation from the plan (m); default: a tenth of the plan's margin, at most 1 cm.
     #[arg(long, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
-    /// Exactly this many pieces per drone (2 to 31; skyc: 2 to 190); default: the fewest that meet the tolerance.
+    /// Exactly this many pieces per drone (2 to 31; skyc: 2 to 400); default: the fewest that meet the tolerance.
     #[arg(long)]
     pub pieces: Option<usize>,
     /// The show's environment (skyc).

@@ -50,7 +50,7 @@ enum Command {
     Verify(verify::VerifyArgs),
     /// Run every method on one scenario and print their figures side by side.
     Compare(compare::CompareArgs),
-    /// Make a plan flyable (Crazyswarm CSV, cflib JSON), certified as the drone flies it.
+    /// Make a plan flyable (Crazyswarm CSV, cflib JSON, Skybrush .skyc), certified as the drone flies it.
     Export(export::ExportArgs),
 }
 

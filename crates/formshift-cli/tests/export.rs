@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{bin, example, root, run, scratch};
+use common::{bin, example, run, scratch};
 use std::path::{Path, PathBuf};
 
 /// One piece as the files hold it: duration and x, y, z coefficients.
@@ -428,7 +428,6 @@ fn bad_input_is_refused_with_nothing_written() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("notes.txt"), "{err}");
     assert!(folder.join("notes.txt").exists());
-    let _ = root();
 }
 
 /// A tolerance no 31 pieces can meet: exit 1 with the figure, nothing written; an
