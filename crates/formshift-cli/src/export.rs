@@ -60,6 +60,10 @@ pub(crate) struct ExportArgs {
     /// Exactly this many pieces per drone (2 to 31; skyc: 2 to 400); default: the fewest that meet the tolerance.
     #[arg(long)]
     pub pieces: Option<usize>,
+    /// cflib: the Crazyflie's compressed format (degree-7 Bézier segments in int16 mm
+    /// and uint16 ms, up to 90) instead of Poly4D pieces.
+    #[arg(long)]
+    pub compressed: bool,
     /// The show's environment (skyc).
     #[arg(long, value_enum, default_value = "outdoor")]
     pub environment: ShowEnvironment,
@@ -82,11 +86,17 @@ pub(crate) fn run(a: ExportArgs) -> Result<(), Failure> {
     }
     let loaded = a.scenario.as_deref().map(|p| load_scenario(p).map(|s| (p, s))).transpose()?;
     let plan = load_plan(&a.plan)?;
+    if a.compressed && a.format != ExportFormat::Cflib {
+        return Err(bad_input(format!(
+            "--compressed: only --format cflib has the compressed format, not {}",
+            a.format.name()
+        )));
+    }
     let options = FlightOptions {
-        target: if a.format == ExportFormat::Skyc {
-            Target::Skybrush
-        } else {
-            Target::Crazyflie
+        target: match a.format {
+            ExportFormat::Skyc => Target::Skybrush,
+            _ if a.compressed => Target::CrazyflieCompressed,
+            _ => Target::Crazyflie,
         },
         altitude: a.altitude,
         tolerance: a.tolerance,
@@ -139,6 +149,7 @@ fn export<const D: usize>(
     options.limits = check.limits;
     let flight = fly(&check.motion, &check.options, &plan_report, &options).map_err(|e| match e {
         FlightError::Option { .. } => bad_input(e.to_string()),
+        FlightError::OutOfRange { .. } => bad_input(format!("{}: {e}", input.display())),
         _ => infeasible(format!("{}: {e}", input.display())),
     })?;
     Ok((plan_report, flight, check.limits))
@@ -164,6 +175,12 @@ fn print_flight(a: &ExportArgs, plan: &AnyPlan, plan_report: &Report, flight: &F
             "  fit: {} pieces of degree 7 per drone, {} bytes of the {TRAJECTORY_MEMORY}-byte trajectory memory (at most {MAX_PIECES} pieces); C³ at the joints, at rest at both ends",
             flight.pieces,
             flight.bytes_per_drone()
+        ),
+        Target::CrazyflieCompressed => println!(
+            "  fit: {} compressed degree-7 segments per drone (whole milliseconds, millimetre control points), {} bytes of the {TRAJECTORY_MEMORY}-byte trajectory memory at most (up to {} segments); C³ at the joints before rounding to millimetres, at rest at both ends",
+            flight.pieces,
+            flight.bytes_per_drone(),
+            formshift_flight::compressed::MAX_SEGMENTS
         ),
         Target::Skybrush => println!(
             "  fit: {} cubic Bézier segments per drone (at most {MAX_SEGMENTS}); C² at the keyframes, at rest at both ends{}",

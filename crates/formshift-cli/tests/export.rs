@@ -459,3 +459,117 @@ fn an_unreachable_tolerance_is_refused_with_the_figure() {
     let files = std::fs::read_dir(&folder).expect("the folder").count();
     assert_eq!(files, 8, "one file per agent, the earlier export replaced");
 }
+
+/// A compressed cflib file read as the firmware reads the bytes cflib packs: cflib's
+/// `int(x * 1000)` for millimetres and milliseconds, each segment's first control point
+/// the previous segment's end. Returns each drone's degree-7 Bézier segments.
+fn read_compressed(path: &Path) -> Vec<Vec<Segment8>> {
+    let value: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).expect("JSON")).expect("JSON");
+    let stored = |v: &serde_json::Value| (v.as_f64().expect("a number") * 1000.0).trunc() / 1000.0;
+    value["drones"]
+        .as_array()
+        .expect("drones")
+        .iter()
+        .map(|d| {
+            assert_eq!(d["format"], "compressed", "the compressed format");
+            let start = d["start"].as_array().expect("a start");
+            let mut previous: [f64; 3] = std::array::from_fn(|c| stored(&start[c]));
+            let segments = d["segments"].as_array().expect("segments");
+            let last = segments.last().expect("the end marker");
+            assert_eq!(last["duration"].as_f64(), Some(0.0), "the end marker last");
+            let mut t = 0.0;
+            let list: Vec<Segment8> = segments[..segments.len() - 1]
+                .iter()
+                .map(|s| {
+                    let duration = stored(&s["duration"]);
+                    let axis = |name: &str| -> Vec<f64> { s[name].as_array().expect("an axis").iter().map(stored).collect() };
+                    let (x, y, z) = (axis("x"), axis("y"), axis("z"));
+                    assert!(x.len() == 7 && y.len() == 7 && z.len() == 7, "7 control points per axis");
+                    let mut points = [[0.0; 3]; 8];
+                    points[0] = previous;
+                    for k in 0..7 {
+                        points[k + 1] = [x[k], y[k], z[k]];
+                    }
+                    previous = points[7];
+                    let segment = Segment8 {
+                        t0: t,
+                        t1: t + duration,
+                        points,
+                    };
+                    t += duration;
+                    segment
+                })
+                .collect();
+            assert!(list.len() <= 90 && 8 + 45 * list.len() + 3 <= 4096, "fits the memory");
+            list
+        })
+        .collect()
+}
+
+/// A degree-7 Bézier segment in time.
+struct Segment8 {
+    t0: f64,
+    t1: f64,
+    points: [[f64; 3]; 8],
+}
+
+/// A compressed trajectory's position at t (de Casteljau; the last point held after).
+fn compressed_position(segments: &[Segment8], t: f64) -> [f64; 3] {
+    let i = segments.partition_point(|s| s.t1 <= t).min(segments.len() - 1);
+    let s = &segments[i];
+    let u = ((t - s.t0) / (s.t1 - s.t0)).clamp(0.0, 1.0);
+    let mut work = s.points;
+    for level in 1..8 {
+        for k in 0..8 - level {
+            work[k] = std::array::from_fn(|c| work[k][c] + u * (work[k + 1][c] - work[k][c]));
+        }
+    }
+    work[0]
+}
+
+/// The compressed format on a few examples: read back as the firmware reads cflib's
+/// bytes, it follows the plan within the printed tolerance (millimetre rounding
+/// included); a plan beyond ±32.767 m is refused (exit 2), as is --compressed for
+/// another format.
+#[test]
+fn the_compressed_format_follows_the_plan_and_keeps_its_range() {
+    let dir = scratch("export", "compressed");
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference");
+    for name in ["square-to-line", "square-to-circle-limits", "homotopy-octahedron-3d"] {
+        let out = dir.join(format!("{name}.json"));
+        let (code, stdout, err) = run(bin()
+            .arg("export")
+            .arg(reference.join(name).join("plan.json"))
+            .args(["--format", "cflib", "--compressed", "--scenario"])
+            .arg(scenario_of(name))
+            .arg("--out")
+            .arg(&out));
+        assert_eq!(code, 0, "{name}: {stdout}{err}");
+        assert!(stdout.contains("result as flown: PASS"), "{name}: {stdout}");
+        let tolerance = figure(&stdout, "within the tolerance ");
+        let drones = read_compressed(&out);
+        for (t, agent, p) in read_samples(&reference.join(name).join("traj.csv"), 1.0) {
+            let q = compressed_position(&drones[agent], t);
+            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+            assert!(d <= tolerance + 1e-4, "{name} agent {agent} at t = {t}: {d} from the plan");
+        }
+    }
+    // Its formation reaches beyond 32.767 m from the origin.
+    let far = reference.join("unicycles-square-to-circle/plan.json");
+    let out = dir.join("far.json");
+    let (code, _, err) = run(bin()
+        .arg("export")
+        .arg(&far)
+        .args(["--format", "cflib", "--compressed", "--out"])
+        .arg(&out));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("beyond the ±32.767 m") && err.contains("agent "), "{err}");
+    assert!(!out.exists(), "nothing written");
+    let (code, _, err) = run(bin()
+        .arg("export")
+        .arg(reference.join("square-to-line/plan.json"))
+        .args(["--format", "crazyswarm", "--compressed", "--out"])
+        .arg(dir.join("swarm")));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--compressed"), "{err}");
+}

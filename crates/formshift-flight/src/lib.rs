@@ -21,6 +21,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod cflib;
+pub mod compressed;
 pub mod crazyswarm;
 pub mod skyc;
 
@@ -65,6 +66,10 @@ fn sample_count(target: Target) -> usize {
 pub enum Target {
     /// The Crazyflie's `poly4d`: degree 7, C³, at most [`MAX_PIECES`], float32.
     Crazyflie,
+    /// The Crazyflie's compressed format ([`compressed`]): degree-7 Bézier segments of
+    /// whole milliseconds with int16 millimetre control points, at most
+    /// [`compressed::MAX_SEGMENTS`], rebuilt and evaluated in float32 by the firmware.
+    CrazyflieCompressed,
     /// Skybrush's shows: cubic Bézier segments, C², at most [`MAX_SEGMENTS`], evaluated
     /// in double precision (the player is JavaScript).
     Skybrush,
@@ -82,7 +87,7 @@ impl Target {
     /// The spline and the rest it keeps at the ends.
     pub fn kind(self) -> FitKind {
         match self {
-            Target::Crazyflie => FitKind::CRAZYFLIE,
+            Target::Crazyflie | Target::CrazyflieCompressed => FitKind::CRAZYFLIE,
             Target::Skybrush => FitKind {
                 spline: Spline::CubicC2,
                 rest: RestAtEnds::Velocity,
@@ -94,13 +99,14 @@ impl Target {
     pub fn max_pieces(self) -> usize {
         match self {
             Target::Crazyflie => MAX_PIECES,
+            Target::CrazyflieCompressed => compressed::MAX_SEGMENTS,
             Target::Skybrush => MAX_SEGMENTS,
         }
     }
 
     /// Whether the drone evaluates in float32.
     pub fn float32(self) -> bool {
-        self == Target::Crazyflie
+        self != Target::Skybrush
     }
 }
 
@@ -164,6 +170,8 @@ pub struct Flight {
     /// Every agent's pieces as Bézier control points of the target's degree (before
     /// float32 rounding; a stretch in time leaves them as they are).
     pub bezier: Vec<Vec<Vec<Point<3>>>>,
+    /// For the compressed format, every drone's trajectory as stored.
+    pub compressed: Option<Vec<compressed::Drone>>,
     /// Pieces per agent (every agent has the same joints).
     pub pieces: usize,
     /// The largest distance between the flown curves and the plan, at the fit's
@@ -184,9 +192,12 @@ pub struct Flight {
 }
 
 impl Flight {
-    /// Bytes per drone in the trajectory memory.
+    /// Bytes per drone in the trajectory memory (the largest, compressed).
     pub fn bytes_per_drone(&self) -> usize {
-        self.pieces * PIECE_BYTES
+        match &self.compressed {
+            Some(drones) => drones.iter().map(compressed::Drone::byte_count).max().unwrap_or(0),
+            None => self.pieces * PIECE_BYTES,
+        }
     }
 }
 
@@ -256,6 +267,14 @@ pub enum FlightError {
         /// The plan's fastest agent at an end, when it moves there.
         moving_end: Option<MovingEnd>,
     },
+    /// A coordinate beyond what the compressed format holds (±32.767 m).
+    #[error("agent {agent}: coordinate {value} m is beyond the ±32.767 m the compressed format holds (int16 millimetres): export without --compressed, or plan nearer the origin")]
+    OutOfRange {
+        /// The agent.
+        agent: usize,
+        /// The coordinate.
+        value: f64,
+    },
     /// The plan itself has no margin to fit within (it fails its own check).
     #[error("the plan has no margin to fly within: {0}")]
     NoMargin(String),
@@ -321,6 +340,7 @@ pub fn fly<const D: usize>(
     if let Some(p) = options.pieces.filter(|p| !(MIN_PIECES..=most).contains(p)) {
         let holds = match target {
             Target::Crazyflie => format!("the Crazyflie's memory holds {MAX_PIECES}"),
+            Target::CrazyflieCompressed => format!("the Crazyflie's memory holds {} compressed segments", compressed::MAX_SEGMENTS),
             Target::Skybrush => format!("a show's drone holds {MAX_SEGMENTS} segments here"),
         };
         return Err(FlightError::Option {
@@ -331,13 +351,40 @@ pub fn fly<const D: usize>(
     let law = motion.law();
     let duration = law.duration();
     let count = sample_count(target);
-    let samples = Samples::even(motion.agent_count(), duration, count, |a, t| {
-        lift(&motion.position(a, law.s(t)), options.altitude)
-    });
-    let fit = match options.pieces {
-        Some(p) => fit_adaptive(&samples, MIN_PIECES, p, None, target.kind())?,
-        None => fit_adaptive(&samples, MIN_PIECES, most, Some(tolerance), target.kind())?,
+    let is_compressed = target == Target::CrazyflieCompressed;
+    // Compressed segments last whole milliseconds: the fit runs to the next whole
+    // millisecond, the plan held at its end meanwhile.
+    let fitted_duration = if is_compressed {
+        (duration * 1000.0).ceil() / 1000.0
+    } else {
+        duration
     };
+    let samples = Samples::even(motion.agent_count(), fitted_duration, count, |a, t| {
+        lift(&motion.position(a, law.s(t.min(duration))), options.altitude)
+    });
+    let fewest = if is_compressed {
+        MIN_PIECES.max((fitted_duration / (f64::from(compressed::MAX_SEGMENT_MS) / 1000.0)).ceil() as usize)
+    } else {
+        MIN_PIECES
+    };
+    // Rounded to millimetres, a compressed control point moves by up to √3/2 mm, and the
+    // curve with it: the fit leaves room for that.
+    let fit_tolerance = if is_compressed {
+        (tolerance - 0.5e-3 * 3f64.sqrt()).max(0.25 * tolerance)
+    } else {
+        tolerance
+    };
+    let mut fit = match options.pieces {
+        Some(p) => fit_adaptive(&samples, fewest, p, None, target.kind())?,
+        None => fit_adaptive(&samples, fewest, most, Some(fit_tolerance), target.kind())?,
+    };
+    if is_compressed {
+        // The joints on the millisecond grid.
+        let mut joints: Vec<f64> = fit.joints.iter().map(|j| (j * 1000.0).round() / 1000.0).collect();
+        joints.dedup();
+        joints.retain(|&j| j > 0.0 && j < fitted_duration);
+        fit = formshift_motion::fit::fit_group_at(&samples, &joints, target.kind())?;
+    }
     if fit.deviation > tolerance {
         return Err(FlightError::Tolerance {
             pieces: fit.agents[0].pieces().len(),
@@ -361,8 +408,15 @@ pub fn fly<const D: usize>(
     };
     let stored = |traj: PiecewisePoly<3>| if target.float32() { traj.rounded_to_f32() } else { traj };
     let mut stretch = 1.0;
-    let mut agents: Vec<PiecewisePoly<3>> = fit.agents.iter().cloned().map(stored).collect();
-    let mut report = flown_report(&agents, &lifted, options.limits, target.float32());
+    let mut drones = is_compressed.then(|| compressed_drones(&fit, 1.0)).transpose()?;
+    let flown = |drones: &Option<Vec<compressed::Drone>>, stretch: f64| -> Vec<PiecewisePoly<3>> {
+        match drones {
+            Some(d) => d.iter().map(compressed::firmware_pieces).collect(),
+            None => fit.agents.iter().map(|a| stored(stretched(a, stretch))).collect(),
+        }
+    };
+    let mut agents = flown(&drones, 1.0);
+    let mut report = flown_report(&agents, &lifted, options.limits, target);
     // Over a limit by the fit's own wobble: stretched in time until within (the exact
     // factor, then again only if float32 rounding undid it).
     for _ in 0..4 {
@@ -371,16 +425,36 @@ pub fn fly<const D: usize>(
             break;
         }
         stretch *= factor;
-        agents = fit.agents.iter().map(|a| stored(stretched(a, stretch))).collect();
-        report = flown_report(&agents, &lifted, options.limits, target.float32());
+        if is_compressed {
+            drones = Some(compressed_drones(&fit, stretch)?);
+        }
+        agents = flown(&drones, stretch);
+        report = flown_report(&agents, &lifted, options.limits, target);
+    }
+    // Stored as millimetres, a compressed flight is measured against the plan again.
+    let (deviation, worst) = match &drones {
+        Some(_) if stretch == 1.0 => flown_deviation(&samples, &agents),
+        _ => (fit.deviation, fit.worst),
+    };
+    if deviation > tolerance {
+        return Err(FlightError::Tolerance {
+            pieces,
+            most,
+            deviation,
+            agent: worst.0,
+            at_t: worst.1,
+            tolerance,
+            moving_end: None,
+        });
     }
     Ok(Flight {
         target,
         agents,
         bezier: fit.bezier,
+        compressed: drones,
         pieces,
-        deviation: fit.deviation,
-        worst: fit.worst,
+        deviation,
+        worst,
         tolerance,
         tolerance_basis,
         stretch,
@@ -388,10 +462,52 @@ pub fn fly<const D: usize>(
     })
 }
 
+/// Every agent's fit as compressed drones, each segment `stretch` times longer (whole
+/// milliseconds).
+fn compressed_drones(fit: &formshift_motion::fit::GroupFit<3>, stretch: f64) -> Result<Vec<compressed::Drone>, FlightError> {
+    fit.bezier
+        .iter()
+        .zip(&fit.agents)
+        .enumerate()
+        .map(|(agent, (bezier, traj))| {
+            let ms: Vec<u16> = traj
+                .pieces()
+                .iter()
+                .map(|p| {
+                    // Never shorter than asked (a stretch must not round back over a
+                    // limit); the joints are on the millisecond grid already.
+                    ((p.duration * stretch * 1000.0 - 1e-6)
+                        .ceil()
+                        .clamp(1.0, f64::from(compressed::MAX_SEGMENT_MS))) as u16
+                })
+                .collect();
+            compressed::quantised(bezier, &ms).map_err(|value| FlightError::OutOfRange { agent, value })
+        })
+        .collect()
+}
+
+/// The largest distance between flown curves (float32) and the samples, with its agent
+/// and time.
+fn flown_deviation(samples: &Samples<3>, agents: &[PiecewisePoly<3>]) -> (f64, (usize, f64)) {
+    let mut worst = (0.0, (0, 0.0));
+    for (a, traj) in agents.iter().enumerate() {
+        for (m, &t) in samples.times.iter().enumerate() {
+            let p = traj.position_f32(t);
+            let x = samples.positions[a][m];
+            let d = (0..3).map(|c| (p[c] - x[c]).powi(2)).sum::<f64>().sqrt();
+            if d > worst.0 {
+                worst = (d, (a, t));
+            }
+        }
+    }
+    worst
+}
+
 /// The verifier on flown curves (in float32 if `float32`), with the limits checked. The
 /// goal is reached within what float32 storage and evaluation allow unless told
 /// otherwise.
-fn flown_report(agents: &[PiecewisePoly<3>], check: &VerifyOptions<3>, limits: Option<SpeedAndAcceleration>, float32: bool) -> Report {
+fn flown_report(agents: &[PiecewisePoly<3>], check: &VerifyOptions<3>, limits: Option<SpeedAndAcceleration>, target: Target) -> Report {
+    let float32 = target.float32();
     let largest = agents
         .iter()
         .flat_map(|a| {
@@ -402,7 +518,13 @@ fn flown_report(agents: &[PiecewisePoly<3>], check: &VerifyOptions<3>, limits: O
         .fold(0.0, f64::max);
     let goal_tolerance = if float32 {
         let evaluation = agents.iter().map(PiecewisePoly::evaluation_allowance).fold(0.0, f64::max);
-        evaluation + 4.0 * F32_UNIT * (1.0 + largest)
+        // Stored in millimetres, a compressed goal is off by up to half of one per axis.
+        let millimetres = if target == Target::CrazyflieCompressed {
+            0.5e-3 * 3f64.sqrt()
+        } else {
+            0.0
+        };
+        evaluation + 4.0 * F32_UNIT * (1.0 + largest) + millimetres
     } else {
         1e-9 * (1.0 + largest)
     };

@@ -1,7 +1,8 @@
 //! Random plans (2-D and 3-D, among obstacles, under limits) made flyable: every export
 //! that comes out is certified as flown, and its certified figures are never beyond a
 //! dense-sampling oracle of the flown curves evaluated as the drone evaluates them
-//! (float32 Horner for the Crazyflie, double precision for Skybrush), nor its deviation
+//! (float32 Horner for the Crazyflie, its compressed segments rebuilt in float32 as the
+//! firmware does, double precision for Skybrush), nor its deviation
 //! beyond the tolerance at the plan's own times.
 
 use formshift_flight::{fly, lift, FlightError, FlightOptions, Target};
@@ -122,7 +123,7 @@ fn check_flight<const D: usize>(
     };
     prop_assert!(flight.deviation <= 0.02, "deviation {}", flight.deviation);
     prop_assert!(flight.pieces <= target.max_pieces());
-    if target == Target::Crazyflie {
+    if target != Target::Skybrush {
         prop_assert!(flight.bytes_per_drone() <= 4096);
     }
     let r = &flight.report;
@@ -180,16 +181,16 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 
     #[test]
-    fn random_plans_fly_certified_in_the_plane(seed in any::<u64>(), agents in 2usize..5, knots in 2usize..9, skybrush in any::<bool>(), limits in any::<bool>(), obstacles in any::<bool>()) {
+    fn random_plans_fly_certified_in_the_plane(seed in any::<u64>(), agents in 2usize..5, knots in 2usize..9, which in 0u8..3, limits in any::<bool>(), obstacles in any::<bool>()) {
         let mut noise = Noise(seed | 1);
-        let target = if skybrush { Target::Skybrush } else { Target::Crazyflie };
+        let target = [Target::Crazyflie, Target::CrazyflieCompressed, Target::Skybrush][usize::from(which)];
         check_flight::<2>(&mut noise, (agents, knots), target, limits, obstacles)?;
     }
 
     #[test]
-    fn random_plans_fly_certified_in_space(seed in any::<u64>(), agents in 2usize..5, knots in 2usize..5, skybrush in any::<bool>(), limits in any::<bool>()) {
+    fn random_plans_fly_certified_in_space(seed in any::<u64>(), agents in 2usize..5, knots in 2usize..5, which in 0u8..3, limits in any::<bool>()) {
         let mut noise = Noise(seed | 1);
-        let target = if skybrush { Target::Skybrush } else { Target::Crazyflie };
+        let target = [Target::Crazyflie, Target::CrazyflieCompressed, Target::Skybrush][usize::from(which)];
         check_flight::<3>(&mut noise, (agents, knots), target, limits, false)?;
     }
 }

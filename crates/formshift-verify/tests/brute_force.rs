@@ -282,6 +282,43 @@ fn spatial_obstacles(noise: &mut Noise) -> Vec<Obstacle> {
     ]
 }
 
+/// Samples joined by straight lines, random in the plane and in space, against brute
+/// force; in the plane the separation is also the closed form's, to the search's accuracy.
+fn sampled_case(seed: u64, agents: usize, samples: usize, radius: f64) -> Result<(), TestCaseError> {
+    let mut noise = Noise(seed | 1);
+    let planar = Trajectories::Sampled(random_samples::<2>(&mut noise, agents, samples));
+    let report = check(&planar, &planar_obstacles(&mut noise), radius)?;
+    // Straight lines between samples: the separation is exact (the closed form of
+    // each pair on each piece), not only bounded.
+    if let (Some(s), Trajectories::Sampled(samples)) = (&report.separation, &planar) {
+        let exact = piecewise_linear_separation(samples);
+        prop_assert!(s.min <= exact + 1e-12, "bound {} above the closed form {exact}", s.min);
+        // The search stops within its accuracy, 1e-9 of the larger diameter of the
+        // first and last formations (`DEFAULT_RELATIVE_ACCURACY`), which reaches
+        // 1.1e-8 here (coordinates within ±4).
+        let n = samples.agents();
+        let frame = |k: usize| -> Vec<Point<2>> { samples.positions()[k * n..(k + 1) * n].to_vec() };
+        let scale =
+            formshift_motion::geometry::diameter(&frame(0)).max(formshift_motion::geometry::diameter(&frame(samples.times().len() - 1)));
+        let accuracy = formshift_verify::DEFAULT_RELATIVE_ACCURACY * scale + 1e-12;
+        prop_assert!(
+            exact - s.min <= accuracy,
+            "bound {} below the closed form {exact} by more than {accuracy}",
+            s.min
+        );
+    }
+    let spatial = Trajectories::Sampled(random_samples::<3>(&mut noise, agents, samples));
+    check(&spatial, &spatial_obstacles(&mut noise), radius)?;
+    Ok(())
+}
+
+/// A case a random run found: the bound 1.01e-8 below the closed form, within the
+/// search's accuracy (1e-9 of a diameter of 11) though beyond a fixed 1e-8.
+#[test]
+fn a_sampled_case_within_the_search_accuracy() {
+    sampled_case(4719382099496237476, 5, 6, 0.0).expect("within the accuracy");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
 
@@ -297,18 +334,7 @@ proptest! {
 
     #[test]
     fn samples_joined_by_straight_lines(seed in any::<u64>(), agents in 1usize..6, samples in 2usize..8, radius in 0.0f64..0.3) {
-        let mut noise = Noise(seed | 1);
-        let planar = Trajectories::Sampled(random_samples::<2>(&mut noise, agents, samples));
-        let report = check(&planar, &planar_obstacles(&mut noise), radius)?;
-        // Straight lines between samples: the separation is exact (the closed form of
-        // each pair on each piece), not only bounded.
-        if let (Some(s), Trajectories::Sampled(samples)) = (&report.separation, &planar) {
-            let exact = piecewise_linear_separation(samples);
-            prop_assert!(s.min <= exact + 1e-12, "bound {} above the closed form {exact}", s.min);
-            prop_assert!(exact - s.min <= 1e-8 * (1.0 + exact), "bound {} far below the closed form {exact}", s.min);
-        }
-        let spatial = Trajectories::Sampled(random_samples::<3>(&mut noise, agents, samples));
-        check(&spatial, &spatial_obstacles(&mut noise), radius)?;
+        sampled_case(seed, agents, samples, radius)?;
     }
 
     #[test]

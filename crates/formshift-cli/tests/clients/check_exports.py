@@ -7,6 +7,9 @@ For every folder given (one per example, holding plan.json, cflib.json and crazy
   stand-in memory handler that captures the bytes instead of a radio. The bytes must be
   132 per piece, fit the 4096-byte trajectory memory, and hold exactly the float32
   values of the file.
+- cflib, compressed (cflib-compressed.json): cflib's `CompressedStart` and
+  `CompressedSegment` pack each drone; the bytes fit 4096, hold what the firmware reads,
+  and end with the zero-duration marker cflib does not add by itself.
 - Crazyswarm: each agent<k>.csv is read by the call Crazyswarm's loader makes
   (crazyswarm2 crazyflie_py/crazyflie_py/uav_trajectory.py, `Trajectory.loadcsv`:
   `np.loadtxt(f, delimiter=',', skiprows=1, usecols=range(33))`, then `data[:, 0]`),
@@ -23,7 +26,7 @@ import struct
 import sys
 
 import numpy as np
-from cflib.crazyflie.mem.trajectory_memory import Poly4D, TrajectoryMemory
+from cflib.crazyflie.mem.trajectory_memory import CompressedSegment, CompressedStart, Poly4D, TrajectoryMemory
 
 
 class CapturingHandler:
@@ -37,11 +40,47 @@ class CapturingHandler:
         memory.write_done(memory, address)
 
 
-def packed(pieces):
-    """The bytes cflib's TrajectoryMemory writes for these pieces."""
+def packed_elements(elements):
+    """The bytes cflib's TrajectoryMemory writes for these trajectory elements."""
     handler = CapturingHandler()
     memory = TrajectoryMemory(id=0, type=0x12, size=4096, mem_handler=handler)
-    memory.trajectory = [
+    memory.trajectory = elements
+    done = []
+    memory.write_data(lambda mem, addr: done.append(addr))
+    assert done, "cflib reported the write done"
+    return handler.data
+
+
+def check_compressed(folder):
+    """The compressed file packed by cflib's CompressedStart and CompressedSegment: its
+    bytes fit 4096, hold the start and each segment as the firmware reads them
+    (pptraj_compressed.c: header 0x3F, uint16 milliseconds, 7 int16 millimetres per
+    axis), and end with the zero-duration marker."""
+    drones = json.loads((folder / "cflib-compressed.json").read_text())["drones"]
+    for k, drone in enumerate(drones):
+        assert drone["format"] == "compressed", f"drone {k}: format"
+        start = CompressedStart(*drone["start"])
+        segments = [CompressedSegment(s["duration"], s["x"], s["y"], s["z"], s["yaw"]) for s in drone["segments"]]
+        data = packed_elements([start] + segments)
+        assert len(data) == drone["bytes"], f"drone {k}: {len(data)} bytes, the file says {drone['bytes']}"
+        assert drone["offset"] + len(data) <= 4096, f"drone {k}: {len(data)} bytes do not fit 4096"
+        assert data[-3:] == b"\x00\x00\x00", f"drone {k}: no end marker"
+        at = 8
+        for i, s in enumerate(drone["segments"][:-1]):
+            header, ms = struct.unpack("<BH", data[at : at + 3])
+            assert header == 0x3F, f"drone {k} segment {i}: header {header:#x}"
+            assert ms == round(s["duration"] * 1000 - 0.5), f"drone {k} segment {i}: {ms} ms"
+            values = struct.unpack("<21h", data[at + 3 : at + 45])
+            wanted = [int(v * 1000) for v in s["x"] + s["y"] + s["z"]]
+            assert list(values) == wanted, f"drone {k} segment {i}: control points"
+            at += 45
+        assert at + 3 == len(data), f"drone {k}: {len(data) - at} bytes after the segments"
+    return len(drones)
+
+
+def packed(pieces):
+    """The bytes cflib's TrajectoryMemory writes for these pieces."""
+    return packed_elements([
         Poly4D(
             p["duration"],
             Poly4D.Poly(p["x"]),
@@ -50,11 +89,7 @@ def packed(pieces):
             Poly4D.Poly(p["yaw"]),
         )
         for p in pieces
-    ]
-    done = []
-    memory.write_data(lambda mem, addr: done.append(addr))
-    assert done, "cflib reported the write done"
-    return handler.data
+    ])
 
 
 def horner(coefficients, t):
@@ -122,14 +157,19 @@ def check(folder):
 
 def main():
     folders = [pathlib.Path(a) for a in sys.argv[1:]]
-    drones = 0
+    drones = compressed = 0
     for folder in folders:
         try:
             drones += check(folder)
+            if (folder / "cflib-compressed.json").exists():
+                compressed += check_compressed(folder)
         except AssertionError as e:
             print(f"{folder}: {e}")
             return 1
-    print(f"cflib packed and Crazyswarm's loader read {drones} drones of {len(folders)} exports: every check holds")
+    print(
+        f"cflib packed and Crazyswarm's loader read {drones} drones of {len(folders)} exports, "
+        f"and cflib packed {compressed} drones compressed: every check holds"
+    )
     return 0
 
 

@@ -20,6 +20,11 @@ for reference in "$root"/crates/formshift-cli/tests/reference/*/; do
   cp "$reference/plan.json" "$out/plan.json"
   "$formshift" export "$out/plan.json" --format cflib --scenario "$scenario" --out "$out/cflib.json" > /dev/null
   "$formshift" export "$out/plan.json" --format crazyswarm --scenario "$scenario" --out "$out/crazyswarm" > /dev/null
+  # The compressed format holds ±32.767 m: a plan beyond it is refused (exit 2), said.
+  if ! "$formshift" export "$out/plan.json" --format cflib --compressed --scenario "$scenario" --out "$out/cflib-compressed.json" > /dev/null 2> "$out/compressed.err"; then
+    grep -q "beyond the ±32.767 m the compressed format holds" "$out/compressed.err" || { cat "$out/compressed.err"; exit 1; }
+    echo "$name: not in the compressed format's range, refused as it should be"
+  fi
   folders+=("$out")
 done
 "$work/venv/bin/python" "$here/check_exports.py" "${folders[@]}"
