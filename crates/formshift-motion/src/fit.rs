@@ -339,11 +339,28 @@ pub fn fit_group_at<const D: usize>(samples: &Samples<D>, joints: &[f64], kind: 
     let mut normal = DMatrix::<f64>::zeros(free, free);
     let mut rhs = DMatrix::<f64>::zeros(free, columns);
     let ends: Vec<(Point<D>, Point<D>)> = samples.positions.iter().map(|p| (p[0], p[p.len() - 1])).collect();
+    let mut residual = vec![0.0; columns];
     for (m, &t) in samples.times.iter().enumerate() {
         let span = span_of(spline, piece_of(t, joints));
         let b = basis(&u, degree, span, t);
         let b = &b[..=degree];
         let first = span - degree;
+        // Each sample less what the fixed control points give, once per sample.
+        for (a, (start, goal)) in ends.iter().enumerate() {
+            let x = samples.positions[a][m];
+            for c in 0..D {
+                let mut r = x[c];
+                for (k, bk) in b.iter().enumerate() {
+                    let index = first + k;
+                    if index < fixed {
+                        r -= bk * start[c];
+                    } else if index >= control_count - fixed {
+                        r -= bk * goal[c];
+                    }
+                }
+                residual[a * D + c] = r;
+            }
+        }
         for (i, bi) in b.iter().enumerate() {
             let Some(row) = (first + i).checked_sub(fixed).filter(|&r| r < free) else {
                 continue;
@@ -353,21 +370,8 @@ pub fn fit_group_at<const D: usize>(samples: &Samples<D>, joints: &[f64], kind: 
                     normal[(row, col)] += bi * bk;
                 }
             }
-            for (a, (start, goal)) in ends.iter().enumerate() {
-                let x = samples.positions[a][m];
-                for c in 0..D {
-                    // The sample less what the fixed control points give.
-                    let mut r = x[c];
-                    for (k, bk) in b.iter().enumerate() {
-                        let index = first + k;
-                        if index < fixed {
-                            r -= bk * start[c];
-                        } else if index >= control_count - fixed {
-                            r -= bk * goal[c];
-                        }
-                    }
-                    rhs[(row, a * D + c)] += bi * r;
-                }
+            for (column, r) in residual.iter().enumerate() {
+                rhs[(row, column)] += bi * r;
             }
         }
     }
