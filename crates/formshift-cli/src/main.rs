@@ -27,6 +27,7 @@ mod render;
 mod summary;
 mod track;
 mod verify;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -52,6 +53,8 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Make a plan flyable (Crazyswarm CSV, cflib JSON, Skybrush .skyc), certified as the drone flies it.
     Export(export::ExportArgs),
+    /// Watch a plan or a trajectory CSV: one self-contained HTML player with charts of the certified figures.
+    View(view::ViewArgs),
 }
 
 /// An error with its exit code.
@@ -83,6 +86,7 @@ fn main() -> ExitCode {
         Command::Verify(args) => verify::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Export(args) => export::run(args),
+        Command::View(args) => view::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

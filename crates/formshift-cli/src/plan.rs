@@ -33,6 +33,10 @@ pub(crate) struct PlanArgs {
     /// homotopy scenarios with path = "potential" and at most 12 agents.
     #[arg(long)]
     pub coefficients: Option<PathBuf>,
+    /// Write the player here: one self-contained HTML file that plays the plan with
+    /// charts of separation, speed, acceleration and clearance against time.
+    #[arg(long)]
+    pub html: Option<PathBuf>,
     /// Print the summary as JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -52,6 +56,7 @@ pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
             ("--csv", &a.csv),
             ("--svg", &a.svg),
             ("--coefficients", &a.coefficients),
+            ("--html", &a.html),
         ],
     )?;
     let coefficients = a.coefficients;
@@ -82,29 +87,20 @@ pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
             }
         }
     }
-    run_plan(&a.scenario, scenario, a.out, a.csv, a.samples, a.svg, coefficients, a.json, a.view)
+    let outputs = Outputs {
+        out: a.out,
+        csv: a.csv,
+        samples: a.samples,
+        svg: a.svg,
+        html: a.html,
+        json: a.json,
+        view: a.view,
+    };
+    run_plan(&a.scenario, scenario, coefficients, outputs)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn run_plan(
-    scenario_path: &Path,
-    scenario: AnyScenario,
-    out: Option<PathBuf>,
-    csv: Option<PathBuf>,
-    samples: usize,
-    svg: Option<PathBuf>,
-    coefficients: Option<PathBuf>,
-    json: bool,
-    view: render::View,
-) -> Result<(), Failure> {
-    let outputs = Outputs {
-        out,
-        csv,
-        samples,
-        svg,
-        json,
-        view,
-    };
+fn run_plan(scenario_path: &Path, scenario: AnyScenario, coefficients: Option<PathBuf>, outputs: Outputs) -> Result<(), Failure> {
+    let samples = outputs.samples;
     let rows = outputs.csv.as_ref().map_or(0, |_| samples);
     let scenario = match scenario {
         AnyScenario::HomotopyPlanar(s) => s,
@@ -132,7 +128,9 @@ fn run_plan(
             };
         }
     };
-    let Outputs { out, csv, svg, json, .. } = outputs;
+    let Outputs {
+        out, csv, svg, html, json, ..
+    } = outputs;
     check_rows(rows, scenario.start.len())?;
     let progress = progress::Spinner::start(format!(
         "planning {} (homotopy{})",
@@ -191,6 +189,10 @@ fn run_plan(
     if let Some(path) = csv {
         outputs.push((path, csv_bytes(&planned.path, &law, samples)));
     }
+    let decorations = travelling_disc(
+        planned.detour.as_ref(),
+        planned.disc.as_ref().and_then(|d| d.route.as_ref()).map(|r| r.disc_radius),
+    );
     if let Some(path) = svg {
         outputs.push((
             path,
@@ -201,13 +203,22 @@ fn run_plan(
                 scenario.radius,
                 Some(&law),
                 &scenario.obstacles,
-                &travelling_disc(
-                    planned.detour.as_ref(),
-                    planned.disc.as_ref().and_then(|d| d.route.as_ref()).map(|r| r.disc_radius),
-                ),
+                &decorations,
             )
             .into_bytes(),
         ));
+    }
+    if let Some(path) = html {
+        let page = crate::view::plan_page(
+            &scenario.name,
+            scenario_path,
+            &planned.path,
+            &law,
+            &report,
+            &scenario.obstacles,
+            &decorations,
+        );
+        outputs.push((path, page));
     }
     if let (Some(path), Some(p)) = (coefficients, &planned.potential) {
         outputs.push((path, render::coefficients_svg(&scenario.name, &p.coefficient_curves).into_bytes()));
@@ -221,6 +232,7 @@ pub(crate) struct Outputs {
     csv: Option<PathBuf>,
     samples: usize,
     svg: Option<PathBuf>,
+    html: Option<PathBuf>,
     json: bool,
     view: render::View,
 }
@@ -538,6 +550,18 @@ impl Finished<'_> {
             let mut buf = Vec::new();
             write_csv(&mut buf, motion, law, outputs.samples).expect("writing to memory cannot fail");
             files.push((path, buf));
+        }
+        if let Some(path) = outputs.html {
+            let page = crate::view::plan_page(
+                self.name,
+                self.scenario_path,
+                motion,
+                law,
+                self.report,
+                self.obstacles,
+                &self.decorations,
+            );
+            files.push((path, page));
         }
         if let Some(path) = outputs.svg {
             let view = outputs.view;

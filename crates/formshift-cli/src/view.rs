@@ -1,0 +1,167 @@
+//! `formshift view`: the HTML player for a plan file or a trajectory CSV, and the
+//! player page `formshift plan --html` writes.
+
+use crate::input::*;
+use crate::output::*;
+use crate::verify::{plan_check, verify_check, verify_sampled};
+use crate::{bad_input, render, Failure};
+use formshift::geometry::Obstacle;
+use formshift::path::GroupPath;
+use formshift::plan::AnyPlan;
+use formshift::timing::TimeLaw;
+use formshift::trajectory::{read_csv, AnySampled};
+use formshift::verify::Report;
+use formshift_view::scene::{scene, Context, Linear, Motion, Samples, Timed};
+use std::path::{Path, PathBuf};
+
+/// The arguments of `formshift view`.
+#[derive(clap::Args)]
+pub(crate) struct ViewArgs {
+    /// Plan (JSON) or trajectory CSV (t,agent,x,y and z in 3-D; straight lines between samples).
+    pub input: PathBuf,
+    /// Write the player here: one self-contained HTML file (no network access; opens from disk).
+    #[arg(long)]
+    pub html: Option<PathBuf>,
+    /// Scenario with the obstacles, limits and radius to show (for a continuum plan, the
+    /// start formation too).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Agent radius (default: the plan's, else the scenario's, else 0).
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// Sample instants the page holds, both ends included (default 600, fewer for many
+    /// agents so that the file stays near 10 MB; the page says so).
+    #[arg(long)]
+    pub samples: Option<usize>,
+}
+
+/// Page samples asked for, checked.
+fn samples_of(samples: Option<usize>) -> Result<Samples, Failure> {
+    match samples {
+        None => Ok(Samples::Auto),
+        Some(m) if (2..=100_000).contains(&m) => Ok(Samples::Exactly(m)),
+        Some(m) => Err(bad_input(format!("--samples must be between 2 and 100000, got {m}"))),
+    }
+}
+
+/// What the page shows besides the motion, from the verifier's report (radius,
+/// clearance, limits) and the obstacles and outlines.
+fn context<'a>(
+    name: String,
+    source: String,
+    report: &'a Report,
+    obstacles: &'a [Obstacle],
+    decorations: &render::Decorations,
+) -> Context<'a> {
+    Context {
+        name,
+        source,
+        radius: report.radius,
+        obstacles,
+        clearance: report.required_clearance,
+        max_speed: report.limits.as_ref().and_then(|l| l.max_speed),
+        max_accel: report.limits.as_ref().and_then(|l| l.max_accel),
+        report: Some(report),
+        rings: decorations.rings.clone(),
+        discs: decorations.discs.clone(),
+    }
+}
+
+/// The player page of a motion and its report.
+fn page<const D: usize>(motion: &impl Motion<D>, context: &Context, samples: Samples) -> Vec<u8> {
+    formshift_view::player::html(&scene(motion, context, samples)).into_bytes()
+}
+
+/// The page `formshift plan --html` writes: the planned motion, the verifier's report,
+/// the scenario's obstacles and the group's outlines.
+pub(crate) fn plan_page<const D: usize, P: GroupPath<D> + Sync>(
+    name: &str,
+    scenario: &Path,
+    path: &P,
+    law: &TimeLaw,
+    report: &Report,
+    obstacles: &[Obstacle],
+    decorations: &render::Decorations,
+) -> Vec<u8> {
+    let source = format!("formshift plan {}", scenario.display());
+    let context = context(name.to_string(), source, report, obstacles, decorations);
+    page(&Timed { path, law }, &context, Samples::Auto)
+}
+
+/// The page of a plan file in D dimensions, checked as `formshift verify` checks it.
+fn plan_file_page<const D: usize>(
+    input: &Path,
+    plan: &AnyPlan,
+    scenario: Option<&(&Path, formshift::scenario::AnyScenario)>,
+    radius: Option<f64>,
+    samples: Samples,
+) -> Result<Vec<u8>, Failure> {
+    let check = plan_check::<D>(input, plan, scenario, radius, None)?;
+    let report = verify_check(&check);
+    let source = format!("{} ({} plan)", input.display(), plan.method());
+    let context = context(
+        plan.name().to_string(),
+        source,
+        &report,
+        &check.options.obstacles,
+        &Default::default(),
+    );
+    let law = check.motion.law().clone();
+    Ok(page(
+        &Timed {
+            path: &check.motion,
+            law: &law,
+        },
+        &context,
+        samples,
+    ))
+}
+
+/// Runs `formshift view`.
+pub(crate) fn run(a: ViewArgs) -> Result<(), Failure> {
+    let Some(html) = a.html else {
+        return Err(bad_input("view: give --html PATH for the player page"));
+    };
+    distinct_outputs(&[&a.input], &[("--html", &Some(html.clone()))])?;
+    let samples = samples_of(a.samples)?;
+    if let Some(r) = a.radius {
+        if !(r.is_finite() && r >= 0.0) {
+            return Err(bad_input(format!("--radius must be a finite number ≥ 0, got {r}")));
+        }
+    }
+    let loaded = a.scenario.as_deref().map(|p| load_scenario(p).map(|s| (p, s))).transpose()?;
+    let text = read(&a.input)?;
+    let bytes = if text.trim_start().starts_with('{') {
+        let plan = load_plan(&a.input)?;
+        match plan.dimension() {
+            2 => plan_file_page::<2>(&a.input, &plan, loaded.as_ref(), a.radius, samples)?,
+            _ => plan_file_page::<3>(&a.input, &plan, loaded.as_ref(), a.radius, samples)?,
+        }
+    } else {
+        let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", a.input.display())))?;
+        let scenario = loaded.as_ref().map(|(_, s)| s);
+        match sampled {
+            AnySampled::Planar(s) => sampled_page(&a.input, &s, scenario, a.radius, samples)?,
+            AnySampled::Spatial(s) => sampled_page(&a.input, &s, scenario, a.radius, samples)?,
+        }
+    };
+    write_all(vec![(html, bytes)])
+}
+
+/// The page of sampled trajectories, checked as `formshift verify` checks a CSV.
+fn sampled_page<const D: usize>(
+    input: &Path,
+    sampled: &formshift::verify::Sampled<D>,
+    scenario: Option<&formshift::scenario::AnyScenario>,
+    radius: Option<f64>,
+    samples: Samples,
+) -> Result<Vec<u8>, Failure> {
+    let report = verify_sampled(input, sampled.clone(), scenario, radius, None)?;
+    let obstacles = scenario.map(|s| s.obstacles().0.to_vec()).unwrap_or_default();
+    let name = input
+        .file_stem()
+        .map_or("trajectories".to_string(), |s| s.to_string_lossy().into_owned());
+    let source = format!("{} (samples, straight lines between them)", input.display());
+    let context = context(name, source, &report, &obstacles, &Default::default());
+    Ok(page(&Linear(sampled), &context, samples))
+}

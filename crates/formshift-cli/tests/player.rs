@@ -1,0 +1,410 @@
+//! The HTML player in a real browser (headless Chromium): on every shipped example's
+//! plan, the page loads with no console message, no error and no request; seeking to
+//! several times draws the agents where the plan puts them and reads out the plan's
+//! closest pair; a screenshot shows the agents' colours at their places.
+
+mod common;
+use common::*;
+use formshift::geometry::closest_pair;
+use formshift::path::GroupPath;
+use formshift::plan::AnyPlan;
+use formshift::scenario::{AnyScenario, Format};
+use formshift_view::browser::{probe_output, with_probe, Chromium};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+const WINDOW: (u32, u32) = (1200, 900);
+
+fn chromium() -> Chromium {
+    Chromium::find()
+        .expect("the player's tests need headless Chromium: `apt-get install chromium` (bash .ci/setup does it), or set FORMSHIFT_CHROMIUM")
+}
+
+/// Once the page has loaded: fixes the view's height (the screenshot lays the page out
+/// again at the window's full height), seeks to the first, a third, two thirds and the
+/// last sample, a midpoint between two samples and the instant of the certified
+/// closest approach, and writes what the page shows at each into `<pre id="probe">`;
+/// then turns trails and paths off and seeks to the second time again, for the
+/// screenshot.
+const PROBE: &str = r#"
+window.addEventListener("load", () => setTimeout(function () {
+  const f = window.formshift;
+  const out = { errors: f ? f.errors.slice() : ["window.formshift is missing"], seeks: [] };
+  if (f) {
+    document.getElementById("view").style.height = "480px";
+    window.dispatchEvent(new Event("resize"));
+    const ts = f.scene.times, M = ts.length, h = Math.floor(M / 2);
+    const times = [0, Math.floor(M / 3), Math.floor((2 * M) / 3), M - 1].map((i) => ts[i]);
+    times.push(0.5 * (ts[h - 1] + ts[h]));
+    if (f.scene.report && f.scene.report.separation) times.push(f.scene.report.separation.at_t);
+    for (const t of times) {
+      f.seek(t);
+      out.seeks.push({ t: f.time(), positions: f.positions(), screen: f.screen(), closest: f.closest(),
+        clock: document.getElementById("clock").textContent, readout: document.getElementById("closest").textContent });
+    }
+    out.rect = f.canvasRect();
+    out.radius = f.agentRadius();
+    out.samples = M;
+    out.charts = f.charts();
+    out.colours = Array.from({ length: f.scene.agents }, (_, k) => f.colour(k));
+    f.setTrails(false);
+    f.setPaths(false);
+    f.seek(out.seeks[1].t);
+  }
+  out.resources = performance.getEntriesByType("resource").map((e) => e.name);
+  const pre = document.createElement("pre");
+  pre.id = "probe";
+  pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
+}, 100));
+"#;
+
+/// The page's own report of a probe run, with Chromium's log checked: no console
+/// message (an uncaught error is one), no error seen by the page, no request.
+fn probe(browser: &Chromium, page: &Path, dir: &Path) -> Value {
+    let probed = dir.join("probed.html");
+    let html = std::fs::read_to_string(page).expect("the page");
+    std::fs::write(&probed, with_probe(&html, PROBE)).expect("write the probed page");
+    let run = browser
+        .run(&probed, "", WINDOW, 2000, Some(&dir.join("shot.png")), &dir.join("profile"))
+        .expect("Chromium runs");
+    assert!(
+        run.console().is_empty(),
+        "{}: console messages: {:?}",
+        page.display(),
+        run.console()
+    );
+    let text = probe_output(&run.document).unwrap_or_else(|| panic!("{}: no probe output; log:\n{}", page.display(), run.log));
+    let out: Value = serde_json::from_str(&text).expect("the probe's JSON");
+    assert_eq!(out["errors"], Value::Array(vec![]), "{}: errors", page.display());
+    assert_eq!(out["resources"], Value::Array(vec![]), "{}: requests", page.display());
+    out
+}
+
+fn points(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .expect("an array")
+        .iter()
+        .map(|p| {
+            p.as_array()
+                .expect("a point")
+                .iter()
+                .map(|x| x.as_f64().expect("a number"))
+                .collect()
+        })
+        .collect()
+}
+
+/// Least-squares affine map from `world` (D coordinates) to `screen` (2): its largest
+/// residual in pixels, and the map's rows [a_1 … a_D, b] per screen coordinate.
+fn affine_fit(world: &[Vec<f64>], screen: &[Vec<f64>]) -> (f64, Vec<Vec<f64>>) {
+    let d = world[0].len() + 1;
+    let row = |w: &Vec<f64>| w.iter().copied().chain([1.0]).collect::<Vec<f64>>();
+    // Normal equations, with a tiny ridge so that flat formations (a line, a plane in
+    // space) still give a map; the residual judges it.
+    let mut a = vec![vec![0.0; d]; d];
+    let mut rhs = vec![vec![0.0; d]; 2];
+    for (w, s) in world.iter().zip(screen) {
+        let r = row(w);
+        for i in 0..d {
+            for j in 0..d {
+                a[i][j] += r[i] * r[j];
+            }
+            for c in 0..2 {
+                rhs[c][i] += r[i] * s[c];
+            }
+        }
+    }
+    let ridge = 1e-9 * (0..d).map(|i| a[i][i]).fold(0.0, f64::max);
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] += ridge;
+    }
+    let maps: Vec<Vec<f64>> = rhs.iter().map(|b| solve(a.clone(), b.clone())).collect();
+    let residual = world
+        .iter()
+        .zip(screen)
+        .map(|(w, s)| {
+            let r = row(w);
+            (0..2)
+                .map(|c| (r.iter().zip(&maps[c]).map(|(x, m)| x * m).sum::<f64>() - s[c]).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    (residual, maps)
+}
+
+/// Least-squares fit of sx = a x + b y + c, sy = b x − a y + d (a uniform scale, a
+/// turn and the mirror of y, as a picture from above draws): its largest residual in
+/// pixels, and [a, b].
+fn mirrored_similarity_fit(world: &[Vec<f64>], screen: &[Vec<f64>]) -> (f64, [f64; 2]) {
+    let rows = |w: &Vec<f64>| [[w[0], w[1], 1.0, 0.0], [-w[1], w[0], 0.0, 1.0]];
+    let mut a = vec![vec![0.0; 4]; 4];
+    let mut rhs = vec![0.0; 4];
+    for (w, s) in world.iter().zip(screen) {
+        for (row, value) in rows(w).iter().zip(s) {
+            for i in 0..4 {
+                for j in 0..4 {
+                    a[i][j] += row[i] * row[j];
+                }
+                rhs[i] += row[i] * value;
+            }
+        }
+    }
+    let m = solve(a, rhs);
+    let residual = world
+        .iter()
+        .zip(screen)
+        .flat_map(|(w, s)| {
+            rows(w)
+                .map(|row| (0..4).map(|i| row[i] * m[i]).sum::<f64>())
+                .into_iter()
+                .zip(s.clone())
+        })
+        .map(|(fit, value)| (fit - value).abs())
+        .fold(0.0, f64::max);
+    (residual, [m[0], m[1]])
+}
+
+/// Gaussian elimination with partial pivoting.
+fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
+    let d = b.len();
+    for col in 0..d {
+        let pivot = (col..d).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).expect("rows");
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        let pivot_row = a[col].clone();
+        for r in col + 1..d {
+            let f = a[r][col] / pivot_row[col];
+            for (x, p) in a[r].iter_mut().zip(&pivot_row).skip(col) {
+                *x -= f * p;
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    let mut x = vec![0.0; d];
+    for r in (0..d).rev() {
+        x[r] = (b[r] - (r + 1..d).map(|c| a[r][c] * x[c]).sum::<f64>()) / a[r][r];
+    }
+    x
+}
+
+/// The plan's motion: every agent's position at time t.
+struct Plan<const D: usize> {
+    motion: formshift::plan::PlanMotion<D>,
+}
+
+impl<const D: usize> Plan<D> {
+    fn load(plan: &AnyPlan, scenario: &AnyScenario) -> Plan<D> {
+        let start = (!plan.holds_start()).then(|| scenario.start_formation::<D>().expect("the scenario's start"));
+        Plan {
+            motion: plan.motion::<D>(start).expect("the plan's motion"),
+        }
+    }
+
+    fn at(&self, t: f64) -> Vec<[f64; D]> {
+        let s = self.motion.law().s(t);
+        (0..self.motion.agent_count()).map(|k| self.motion.position(k, s)).collect()
+    }
+
+    fn duration(&self) -> f64 {
+        self.motion.law().duration()
+    }
+}
+
+/// Checks one seek of the page against the plan: positions to float32 at sample
+/// instants (within the linear interpolation's error between them), the closest pair
+/// and its readout, the clock, and the drawing (an affine image of the positions).
+fn check_seek<const D: usize>(stem: &str, plan: &Plan<D>, seek: &Value, interpolation: f64) -> Vec<Vec<f64>> {
+    let t = seek["t"].as_f64().expect("t");
+    let shown = points(&seek["positions"]);
+    let exact = plan.at(t);
+    let largest = exact.iter().flatten().fold(1.0_f64, |m, x| m.max(x.abs()));
+    let tolerance = 4.0 * f64::from(f32::EPSILON) * largest + interpolation;
+    let error = shown
+        .iter()
+        .zip(&exact)
+        .map(|(s, e)| s.iter().zip(e).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert_eq!(shown.len(), exact.len(), "{stem}: one position per agent");
+    assert!(
+        error <= tolerance,
+        "{stem} at t = {t}: positions {error:e} from the plan's (allowed {tolerance:e})"
+    );
+    let clock = seek["clock"].as_str().expect("clock");
+    assert!(clock.starts_with(&format!("t = {t:.3} s")), "{stem}: the clock says {clock} at {t}");
+    if let Some((i, j, d)) = closest_pair(&exact) {
+        let page = &seek["closest"];
+        let distance = page["distance"].as_f64().expect("the page's closest distance");
+        assert!(
+            (distance - d).abs() <= 2.0 * tolerance,
+            "{stem} at t = {t}: closest {distance} on the page, {d} in the plan"
+        );
+        let (pi, pj) = (page["i"].as_u64().expect("i") as usize, page["j"].as_u64().expect("j") as usize);
+        let dist = |a: usize, b: usize| (0..D).map(|c| (exact[a][c] - exact[b][c]).powi(2)).sum::<f64>().sqrt();
+        // A tie may name another pair, at the same distance.
+        assert!(
+            (pi, pj) == (i, j) || (dist(pi, pj) - d).abs() <= 2.0 * tolerance,
+            "{stem} at t = {t}: the page's closest pair ({pi}, {pj}), the plan's ({i}, {j})"
+        );
+        let readout = seek["readout"].as_str().expect("readout");
+        assert!(readout.contains(&format!("agents {pi} and {pj}")), "{stem}: readout {readout}");
+    }
+    let screen = points(&seek["screen"]);
+    if exact.len() > D {
+        // Against the positions the page drew (checked against the plan above).
+        let world = &shown;
+        let (residual, _) = affine_fit(world, &screen);
+        assert!(
+            residual < 0.75,
+            "{stem} at t = {t}: the drawing is {residual} px off an affine image of the plan"
+        );
+        if D == 2 {
+            // From above: x to the right, y up, one scale (sx = a x + b y + c,
+            // sy = b x − a y + d with b = 0).
+            let (residual, [a, b]) = mirrored_similarity_fit(world, &screen);
+            assert!(residual < 0.75, "{stem} at t = {t}: {residual} px off a similarity");
+            assert!(
+                a > 0.0 && b.abs() <= 1e-6 * a,
+                "{stem}: the view turned or mirrored: a = {a}, b = {b}"
+            );
+        }
+    }
+    screen
+}
+
+/// A pixel at (x, y): RGB.
+fn pixel(image: &(Vec<u8>, png::OutputInfo), x: f64, y: f64) -> [i32; 3] {
+    let (data, info) = image;
+    let channels = info.color_type.samples();
+    let (xi, yi) = (x.round() as usize, y.round() as usize);
+    let at = (yi * info.width as usize + xi) * channels;
+    [data[at] as i32, data[at + 1] as i32, data[at + 2] as i32]
+}
+
+fn read_png(path: &Path) -> (Vec<u8>, png::OutputInfo) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).expect("the screenshot"));
+    let mut reader = decoder.read_info().expect("a PNG");
+    let mut data = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut data).expect("a frame");
+    (data, info)
+}
+
+/// The probe's screenshot, at its second seek with trails and paths off: every agent's
+/// centre (from the probe's drawing) has a saturated colour, nine in ten at least
+/// their own; the picture is not blank.
+fn check_screenshot(stem: &str, dir: &Path, probe: &Value) {
+    let seek = &probe["seeks"][1];
+    let image = read_png(&dir.join("shot.png"));
+    let rect = points(&Value::Array(vec![probe["rect"].clone()]))[0].clone();
+    let screen = points(&seek["screen"]);
+    let colours = points(&probe["colours"]);
+    let (mut coloured, mut own) = (0, 0);
+    for (k, s) in screen.iter().enumerate() {
+        let (x, y) = (rect[0] + s[0], rect[1] + s[1]);
+        if !(0.0..f64::from(WINDOW.0)).contains(&x) || !(0.0..f64::from(WINDOW.1)).contains(&y) {
+            continue;
+        }
+        let p = pixel(&image, x, y);
+        if p.iter().max().expect("rgb") - p.iter().min().expect("rgb") >= 40 {
+            coloured += 1;
+        }
+        if (0..3).all(|c| (p[c] - colours[k][c] as i32).abs() <= 40) {
+            own += 1;
+        }
+    }
+    let drawn = screen.len();
+    assert_eq!(
+        coloured, drawn,
+        "{stem}: {coloured} of {drawn} agents' centres are coloured in the screenshot"
+    );
+    // In space a nearer agent may cover another.
+    assert!(own * 10 >= drawn * 9, "{stem}: {own} of {drawn} agents in their own colour");
+    let (data, info) = &image;
+    let channels = info.color_type.samples();
+    let inked = data.chunks(channels).filter(|p| p[..3].iter().any(|&c| c < 200)).count();
+    let total = (info.width * info.height) as usize;
+    assert!(
+        inked * 100 > total,
+        "{stem}: the screenshot is blank ({inked} of {total} pixels inked)"
+    );
+}
+
+/// The example's scenario file.
+fn scenario_of(stem: &str) -> PathBuf {
+    ["toml", "json"]
+        .iter()
+        .map(|e| example(&format!("{stem}.{e}")))
+        .find(|p| p.exists())
+        .expect("the example's scenario")
+}
+
+fn check_example<const D: usize>(browser: &Chromium, stem: &str, plan_file: &Path, scenario_file: &Path, dir: &Path) {
+    let page = dir.join(format!("{stem}.html"));
+    let (code, out, err) = run(bin()
+        .arg("view")
+        .arg(plan_file)
+        .arg("--scenario")
+        .arg(scenario_file)
+        .arg("--html")
+        .arg(&page));
+    assert_eq!(code, 0, "{stem}: view: {out}{err}");
+    let plan = AnyPlan::from_json(&std::fs::read_to_string(plan_file).expect("plan")).expect("a plan");
+    let text = std::fs::read_to_string(scenario_file).expect("scenario");
+    let name = scenario_file.display().to_string();
+    let scenario = AnyScenario::parse(&text, Format::of_path(&name), &name).expect("the scenario");
+    let expected = Plan::<D>::load(&plan, &scenario);
+    let probed = probe(browser, &page, dir);
+    let samples = probed["samples"].as_u64().expect("samples") as usize;
+    let report = probed["seeks"].as_array().expect("seeks");
+    assert!(report.len() >= 5, "{stem}: seeks");
+    // Between samples the page interpolates linearly: off the motion by at most
+    // a_max dt² / 8, a_max bounded here by second differences of the plan.
+    let dt = expected.duration() / (samples - 1) as f64;
+    let accel = (1..samples - 1)
+        .map(|i| {
+            let (a, b, c) = (
+                expected.at((i - 1) as f64 * dt),
+                expected.at(i as f64 * dt),
+                expected.at((i + 1) as f64 * dt),
+            );
+            (0..a.len())
+                .map(|k| (0..D).map(|x| (a[k][x] - 2.0 * b[k][x] + c[k][x]).abs()).fold(0.0, f64::max))
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+        / (dt * dt);
+    for (s, seek) in report.iter().enumerate() {
+        let t = seek["t"].as_f64().expect("t");
+        let on_sample = ((t / dt).round() * dt - t).abs() <= 1e-9 * expected.duration();
+        let interpolation = if on_sample { 0.0 } else { 2.0 * accel * dt * dt / 8.0 };
+        check_seek(&format!("{stem} seek {s}"), &expected, seek, interpolation);
+    }
+    let charts = probed["charts"].as_array().expect("charts").len();
+    let want = 3 + usize::from(!scenario.obstacles().0.is_empty()) - usize::from(expected.motion.agent_count() < 2);
+    assert_eq!(charts, want, "{stem}: charts {:?}", probed["charts"]);
+    check_screenshot(stem, dir, &probed);
+}
+
+#[test]
+fn every_example_plays_in_a_real_browser_where_its_plan_puts_the_agents() {
+    let browser = chromium();
+    let references = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference");
+    let mut stems: Vec<String> = std::fs::read_dir(&references)
+        .expect("references")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|s| references.join(s).join("plan.json").exists())
+        .collect();
+    stems.sort();
+    assert!(stems.len() >= 20, "the examples with plans: {stems:?}");
+    for stem in &stems {
+        let dir = scratch("player", stem);
+        let plan_file = references.join(stem).join("plan.json");
+        let scenario_file = scenario_of(stem);
+        let plan = AnyPlan::from_json(&std::fs::read_to_string(&plan_file).expect("plan")).expect("a plan");
+        match plan.dimension() {
+            2 => check_example::<2>(&browser, stem, &plan_file, &scenario_file, &dir),
+            _ => check_example::<3>(&browser, stem, &plan_file, &scenario_file, &dir),
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
