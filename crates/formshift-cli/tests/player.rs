@@ -408,3 +408,201 @@ fn every_example_plays_in_a_real_browser_where_its_plan_puts_the_agents() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// Runs `script` (which must write `<pre id="probe">`) on `page` after it loaded; the
+/// probe's JSON, the log checked as in [`probe`].
+fn run_script(browser: &Chromium, page: &Path, dir: &Path, script: &str, budget_ms: u32) -> Value {
+    let probed = dir.join("scripted.html");
+    let html = std::fs::read_to_string(page).expect("the page");
+    let wrapped = format!(
+        "window.addEventListener(\"load\", () => setTimeout(function () {{\n{script}\n}}, 50));\n\
+         function report(out) {{ const pre = document.createElement(\"pre\"); pre.id = \"probe\"; \
+         pre.textContent = JSON.stringify(out); document.body.appendChild(pre); }}"
+    );
+    std::fs::write(&probed, with_probe(&html, &wrapped)).expect("write the page");
+    let run = browser
+        .run(&probed, "", WINDOW, budget_ms, None, &dir.join("profile"))
+        .expect("Chromium runs");
+    assert!(run.console().is_empty(), "console messages: {:?}", run.console());
+    let text = probe_output(&run.document).unwrap_or_else(|| panic!("no probe output; log:\n{}", run.log));
+    serde_json::from_str(&text).expect("the probe's JSON")
+}
+
+#[test]
+fn the_controls_play_step_seek_and_show_an_agent() {
+    let browser = chromium();
+    let dir = scratch("player", "controls");
+    let page = dir.join("ball.html");
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("homotopy-drones-round-a-ball-3d.toml"))
+        .arg("--html")
+        .arg(&page));
+    assert_eq!(code, 0, "{out}{err}");
+    let script = r##"
+      const f = window.formshift, out = { errors: f.errors };
+      const key = (k, shift) => document.dispatchEvent(new KeyboardEvent("keydown", { key: k, shiftKey: !!shift, bubbles: true }));
+      const frame = f.scene.times[1] - f.scene.times[0];
+      key("ArrowRight"); out.oneFrame = f.time() / frame;
+      key("ArrowRight", true); out.elevenFrames = f.time() / frame;
+      key("ArrowLeft"); out.tenFrames = f.time() / frame;
+      key("End"); out.end = f.time();
+      key("Home"); out.home = f.time();
+      // A click on the first chart at 3/4 of its time axis seeks there.
+      const chart = document.querySelector("#charts canvas"), r = chart.getBoundingClientRect();
+      const left = 64, right = 14;
+      chart.dispatchEvent(new MouseEvent("click", { clientX: r.left + left + 0.75 * (r.width - left - right), clientY: r.top + 40, bubbles: true }));
+      out.chartSeek = f.time() / f.scene.duration;
+      // Hovering over an agent shows its index, position, speed and goal.
+      f.seek(0.5 * f.scene.duration);
+      const s = f.screen()[3], c = f.canvasRect();
+      document.getElementById("view").dispatchEvent(new MouseEvent("mousemove", { clientX: c[0] + s[0], clientY: c[1] + s[1], bubbles: true }));
+      out.speed3 = f.speeds()[3];
+      setTimeout(() => {
+        const tipEl = document.getElementById("tip");
+        out.tip = tipEl.hidden ? null : tipEl.textContent;
+        // The front view draws x to the right and z up, whatever y.
+        f.setView("front");
+        f.seek(0.5 * f.scene.duration);
+        out.front = { positions: f.positions(), screen: f.screen() };
+        // Playing at ×10 moves time on ten times as fast (headless Chromium draws no
+        // animation frames under virtual time: the page's frame step is called here),
+        // and stops at the end.
+        f.seek(0); f.setRate(10); key(" ");
+        out.playing = f.isPlaying();
+        f.advance(100);
+        out.after = f.time();
+        key(" "); out.paused = !f.isPlaying();
+        key(" "); f.advance(1e6);
+        out.stoppedAt = f.time(); out.stopped = !f.isPlaying();
+        report(out);
+      }, 100);
+    "##;
+    let out = run_script(&browser, &page, &dir, script, 3000);
+    assert_eq!(out["errors"], Value::Array(vec![]), "errors");
+    let close = |key: &str, want: f64| {
+        let got = out[key].as_f64().unwrap_or(f64::NAN);
+        assert!((got - want).abs() < 1e-6, "{key}: {got}, want {want}");
+    };
+    close("oneFrame", 1.0);
+    close("elevenFrames", 11.0);
+    close("tenFrames", 10.0);
+    close("end", 20.0);
+    close("home", 0.0);
+    let chart = out["chartSeek"].as_f64().expect("chart seek");
+    assert!((chart - 0.75).abs() < 0.01, "the chart click seeks to 3/4: {chart}");
+    let tip = out["tip"].as_str().expect("a tip over agent 3");
+    assert!(tip.starts_with("agent 3\n"), "{tip}");
+    for line in ["position (", "speed ", "start ", "goal "] {
+        assert!(tip.contains(line), "{line} in {tip}");
+    }
+    let speed = out["speed3"].as_f64().expect("speed");
+    assert!(tip.contains(&format!("speed    {}", &format!("{speed:.6}")[..3])), "the speed {speed} in {tip}");
+    let (world, screen) = (points(&out["front"]["positions"]), points(&out["front"]["screen"]));
+    let xz: Vec<Vec<f64>> = world.iter().map(|p| vec![p[0], -p[2]]).collect();
+    let (residual, [a, b]) = mirrored_similarity_fit(
+        &xz.iter().map(|p| vec![p[0], -p[1]]).collect::<Vec<_>>(),
+        &screen,
+    );
+    assert!(residual < 0.75 && a > 0.0 && b.abs() < 1e-6 * a, "front view: x right, z up ({residual}, {a}, {b})");
+    assert_eq!(out["playing"], Value::Bool(true), "space plays");
+    close("after", 1.0);
+    assert_eq!(out["paused"], Value::Bool(true), "space pauses");
+    close("stoppedAt", 20.0);
+    assert_eq!(out["stopped"], Value::Bool(true), "playing stops at the end");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_trajectory_csv_plays_its_own_samples() {
+    let browser = chromium();
+    let dir = scratch("player", "csv");
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/square-to-line/traj.csv");
+    let page = dir.join("csv.html");
+    let (code, out, err) = run(bin()
+        .arg("view")
+        .arg(&csv)
+        .arg("--scenario")
+        .arg(example("square-to-line.toml"))
+        .args(["--samples", "21", "--html"])
+        .arg(&page));
+    assert_eq!(code, 0, "{out}{err}");
+    let script = r#"
+      const f = window.formshift, out = { errors: f.errors, times: f.scene.times, positions: [] };
+      for (const t of f.scene.times) { f.seek(t); out.positions.push(f.positions()); }
+      out.source = f.scene.source;
+      report(out);
+    "#;
+    let out = run_script(&browser, &page, &dir, script, 2000);
+    assert_eq!(out["errors"], Value::Array(vec![]), "errors");
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    let times = out["times"].as_array().expect("times");
+    assert_eq!(times.len(), 21, "the page holds the 21 samples asked for");
+    let mut compared = 0;
+    for row in &rows {
+        let i = times
+            .iter()
+            .position(|t| (t.as_f64().expect("t") - row[0]).abs() < 1e-12)
+            .expect("each CSV time is a page sample");
+        let k = row[1] as usize;
+        let shown = points(&out["positions"][i])[k].clone();
+        for c in 0..2 {
+            assert!(
+                (shown[c] - row[2 + c]).abs() <= 4.0 * f64::from(f32::EPSILON) * row[2 + c].abs().max(1.0),
+                "t = {}, agent {k}: {} on the page, {} in the CSV",
+                row[0],
+                shown[c],
+                row[2 + c]
+            );
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 21 * 4, "every row compared");
+    assert!(out["source"].as_str().expect("source").contains("traj.csv"), "the page names its source");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_file_and_writes_no_page() {
+    let dir = scratch("player", "bad");
+    let page = dir.join("page.html");
+    let garbage = dir.join("garbage.json");
+    std::fs::write(&garbage, "{\"format\": \"nothing\"}").expect("write");
+    let plan = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/square-to-line/plan.json");
+    let continuum = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/continuum-rotate-circle/plan.json");
+    let cases: Vec<(Vec<std::ffi::OsString>, &str)> = vec![
+        (vec![garbage.clone().into(), "--html".into(), page.clone().into()], "garbage.json"),
+        (vec![dir.join("missing.json").into(), "--html".into(), page.clone().into()], "missing.json"),
+        (vec![plan.clone().into()], "--html"),
+        (vec![plan.clone().into(), "--html".into(), plan.clone().into()], "same file"),
+        (
+            vec![plan.clone().into(), "--samples".into(), "1".into(), "--html".into(), page.clone().into()],
+            "--samples",
+        ),
+        (
+            vec![plan.clone().into(), "--radius=-1".into(), "--html".into(), page.clone().into()],
+            "--radius",
+        ),
+        (vec![continuum.into(), "--html".into(), page.clone().into()], "--scenario"),
+    ];
+    for (args, named) in cases {
+        let (code, out, err) = run(bin().arg("view").args(&args));
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains(named), "{args:?}: the message names {named}: {err}");
+        assert!(!page.exists(), "{args:?}: no page written");
+    }
+    // A refused plan writes no page either.
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("axis-swap-straight.toml"))
+        .arg("--html")
+        .arg(&page));
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(!page.exists(), "a refused plan writes no page");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -469,18 +469,25 @@
     box.textContent = "closest pair now: agents " + i + " and " + j + ", " + fmt(distance, 5) + " m apart" +
       (R > 0 ? " (2 × radius = " + fmt(2 * R) + " m)" : "");
   }
-  function drawSelected(g) {
+  // The agent under the pointer (or clicked): its index, position, speed, start and goal.
+  function updateTip() {
     const k = selected >= 0 ? selected : hovered;
     const tip = document.getElementById("tip");
     if (k < 0) { tip.hidden = true; return; }
-    g.strokeStyle = "#000";
-    g.lineWidth = 1.5;
-    g.beginPath(); g.arc(sx[k], sy[k], agentRadius() + 5, 0, 2 * Math.PI); g.stroke();
     tip.hidden = false;
     tip.textContent = "agent " + k + "\nposition " + point(k) + " m\nspeed    " + fmt(curSpeed[k]) + " m/s\nstart    " +
       samplePoint(0, k) + "\ngoal     " + samplePoint(M - 1, k) + " (where it ends)";
     tip.style.left = Math.min(sx[k] + 14, W - 260) + "px";
     tip.style.top = Math.max(sy[k] - 20, 4) + "px";
+  }
+  function drawSelected(g) {
+    const k = selected >= 0 ? selected : hovered;
+    if (k >= 0) {
+      g.strokeStyle = "#000";
+      g.lineWidth = 1.5;
+      g.beginPath(); g.arc(sx[k], sy[k], agentRadius() + 5, 0, 2 * Math.PI); g.stroke();
+    }
+    updateTip();
   }
 
   function draw() {
@@ -511,12 +518,18 @@
   function requestDraw() {
     if (!pending) { pending = true; requestAnimationFrame(tick); }
   }
+  // Playing moves time on by the real time between frames times the rate, and stops
+  // at the end.
+  function advance(ms) {
+    if (!playing) return;
+    t = Math.min(T, t + (ms / 1000) * rate);
+    if (t >= T) { playing = false; lastTick = null; }
+  }
   function tick(now) {
     pending = false;
     if (playing) {
-      if (lastTick !== null) t = Math.min(T, t + ((now - lastTick) / 1000) * rate);
-      lastTick = now;
-      if (t >= T) { playing = false; lastTick = null; }
+      if (lastTick !== null) advance(now - lastTick);
+      lastTick = playing ? now : null;
     }
     draw();
     if (playing) requestDraw();
@@ -737,6 +750,7 @@
     if (drag && !drag.moved && e.target === canvas) {
       const r = canvas.getBoundingClientRect();
       selected = nearestAgent(e.clientX - r.left, e.clientY - r.top);
+      updateTip();
       requestDraw();
     }
     drag = null;
@@ -758,7 +772,7 @@
       requestDraw();
     } else if (e.target === canvas) {
       const k = nearestAgent(e.clientX - r.left, e.clientY - r.top);
-      if (k !== hovered) { hovered = k; requestDraw(); }
+      if (k !== hovered) { hovered = k; updateTip(); requestDraw(); }
     }
   });
   canvas.addEventListener("wheel", (e) => {
@@ -818,9 +832,18 @@
     charts: () => charts.map((c) => c.title),
     // Draws `frames` frames at successive times (one frame step apart) and gives the
     // mean milliseconds per frame: the cost of playing.
+    // What one animation frame of `ms` milliseconds does while playing.
+    advance: (ms) => { advance(ms); draw(); },
+    // Draws `frames` frames at successive times (one frame step apart), each flushed to
+    // pixels (a one-pixel read forces the canvas to raster), and gives the mean
+    // milliseconds per frame: the cost of playing.
     frameCost: (frames) => {
       const start = performance.now();
-      for (let f = 0; f < frames; f++) { t = (f * frame) % T; draw(); }
+      for (let f = 0; f < frames; f++) {
+        t = (f * frame) % T;
+        draw();
+        ctx.getImageData(0, 0, 1, 1);
+      }
       return (performance.now() - start) / frames;
     },
   };
