@@ -37,6 +37,9 @@ pub(crate) struct PlanArgs {
     /// charts of separation, speed, acceleration and clearance against time.
     #[arg(long)]
     pub html: Option<PathBuf>,
+    /// Write the player's charts here as one SVG.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
     /// Print the summary as JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -57,6 +60,7 @@ pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
             ("--svg", &a.svg),
             ("--coefficients", &a.coefficients),
             ("--html", &a.html),
+            ("--plots", &a.plots),
         ],
     )?;
     let coefficients = a.coefficients;
@@ -92,7 +96,10 @@ pub(crate) fn run(a: PlanArgs) -> Result<(), Failure> {
         csv: a.csv,
         samples: a.samples,
         svg: a.svg,
-        html: a.html,
+        pictures: crate::view::Pictures {
+            html: a.html,
+            plots: a.plots,
+        },
         json: a.json,
         view: a.view,
     };
@@ -129,7 +136,12 @@ fn run_plan(scenario_path: &Path, scenario: AnyScenario, coefficients: Option<Pa
         }
     };
     let Outputs {
-        out, csv, svg, html, json, ..
+        out,
+        csv,
+        svg,
+        pictures,
+        json,
+        ..
     } = outputs;
     check_rows(rows, scenario.start.len())?;
     let progress = progress::Spinner::start(format!(
@@ -204,22 +216,24 @@ fn run_plan(scenario_path: &Path, scenario: AnyScenario, coefficients: Option<Pa
                 Some(&law),
                 &scenario.obstacles,
                 &decorations,
+                &render::Marks {
+                    closest: report.separation.as_ref(),
+                    axes: ["x", "y"],
+                },
             )
             .into_bytes(),
         ));
     }
-    if let Some(path) = html {
-        let page = crate::view::plan_page(
-            &scenario.name,
-            scenario_path,
-            &planned.path,
-            &law,
-            &report,
-            &scenario.obstacles,
-            &decorations,
-        );
-        outputs.push((path, page));
-    }
+    outputs.extend(crate::view::plan_pictures(
+        &pictures,
+        &scenario.name,
+        scenario_path,
+        &planned.path,
+        &law,
+        &report,
+        &scenario.obstacles,
+        &decorations,
+    ));
     if let (Some(path), Some(p)) = (coefficients, &planned.potential) {
         outputs.push((path, render::coefficients_svg(&scenario.name, &p.coefficient_curves).into_bytes()));
     }
@@ -232,7 +246,7 @@ pub(crate) struct Outputs {
     csv: Option<PathBuf>,
     samples: usize,
     svg: Option<PathBuf>,
-    html: Option<PathBuf>,
+    pictures: crate::view::Pictures,
     json: bool,
     view: render::View,
 }
@@ -551,18 +565,16 @@ impl Finished<'_> {
             write_csv(&mut buf, motion, law, outputs.samples).expect("writing to memory cannot fail");
             files.push((path, buf));
         }
-        if let Some(path) = outputs.html {
-            let page = crate::view::plan_page(
-                self.name,
-                self.scenario_path,
-                motion,
-                law,
-                self.report,
-                self.obstacles,
-                &self.decorations,
-            );
-            files.push((path, page));
-        }
+        files.extend(crate::view::plan_pictures(
+            &outputs.pictures,
+            self.name,
+            self.scenario_path,
+            motion,
+            law,
+            self.report,
+            self.obstacles,
+            &self.decorations,
+        ));
         if let Some(path) = outputs.svg {
             let view = outputs.view;
             let title = if D == 3 {
@@ -592,6 +604,10 @@ impl Finished<'_> {
                     Some(law),
                     &obstacles,
                     &decorations,
+                    &render::Marks {
+                        closest: self.report.separation.as_ref(),
+                        axes: axes.map(|c| ["x", "y", "z"][c]),
+                    },
                 )
                 .into_bytes(),
             ));

@@ -4,6 +4,7 @@
 use formshift::path::GroupPath;
 use formshift::timing::TimeLaw;
 use formshift::track::Tracking;
+use formshift_view::plots::{nice_step, short};
 use std::fmt::Write;
 
 const WIDTH: f64 = 800.0;
@@ -86,7 +87,7 @@ impl Canvas {
         );
         let _ = writeln!(
             s,
-            r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444" xml:space="preserve">{legend}   scale: {:.3} units per 100 px</text>"##,
+            r##"<text x="{MARGIN}" y="{:.1}" font-size="12" fill="#444" xml:space="preserve">{legend}   scale: {:.3} m per 100 px</text>"##,
             height - 10.0,
             100.0 / self.scale
         );
@@ -213,8 +214,97 @@ fn draw_obstacles(s: &mut String, canvas: &Canvas, obstacles: &[formshift::geome
     }
 }
 
+/// What a picture marks besides the paths: the verifier's closest approach (the two
+/// agents where they are at that instant) and the names of the axes shown.
+pub struct Marks<'a> {
+    /// The certified minimum separation, with its pair and instant.
+    pub closest: Option<&'a formshift::verify::Separation>,
+    /// The coordinates across and up ("x", "y").
+    pub axes: [&'a str; 2],
+}
+
+/// Ticks with numbers along the frame's bottom and left edges, and the axes' names
+/// with their unit.
+fn draw_axes(s: &mut String, canvas: &Canvas, names: [&str; 2]) {
+    let (lo, hi) = (canvas.lo, canvas.hi);
+    let bottom = canvas.y(lo);
+    let left = canvas.x(lo);
+    for c in 0..2 {
+        let step = nice_step(hi[c] - lo[c], if c == 0 { 8.0 } else { 6.0 });
+        let mut v = (lo[c] / step).ceil() * step;
+        while v <= hi[c] {
+            let label = short(if v.abs() < step * 1e-9 { 0.0 } else { v });
+            let _ = if c == 0 {
+                let x = canvas.x([v, lo[1]]);
+                writeln!(
+                    s,
+                    r##"<line x1="{x:.1}" x2="{x:.1}" y1="{bottom:.1}" y2="{:.1}" stroke="#888"/><text x="{x:.1}" y="{:.1}" font-size="10" fill="#555" text-anchor="middle">{label}</text>"##,
+                    bottom + 4.0,
+                    bottom + 14.0
+                )
+            } else {
+                let y = canvas.y([lo[0], v]);
+                writeln!(
+                    s,
+                    r##"<line x1="{:.1}" x2="{left:.1}" y1="{y:.1}" y2="{y:.1}" stroke="#888"/><text x="{:.1}" y="{:.1}" font-size="10" fill="#555" text-anchor="end">{label}</text>"##,
+                    left - 4.0,
+                    left - 6.0,
+                    y + 3.5
+                )
+            };
+            v += step;
+        }
+    }
+    let _ = writeln!(
+        s,
+        r##"<text x="{:.1}" y="{:.1}" font-size="11" fill="#333" text-anchor="end">{} [m] →</text>"##,
+        canvas.x(hi),
+        bottom + 26.0,
+        escape(names[0])
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{:.1}" y="{:.1}" font-size="11" fill="#333">↑ {} [m]</text>"##,
+        left + 4.0,
+        canvas.y(hi) + 12.0,
+        escape(names[1])
+    );
+}
+
+/// The closest approach: the two agents where they are at its instant, joined by a
+/// red line, with its distance.
+fn draw_closest(
+    s: &mut String,
+    canvas: &Canvas,
+    path: &impl GroupPath<2>,
+    law: &TimeLaw,
+    closest: &formshift::verify::Separation,
+    mark: f64,
+) {
+    let (i, j) = closest.agents;
+    if i.max(j) >= path.agent_count() {
+        return;
+    }
+    let at = law.s(closest.at_t);
+    let (a, b) = (path.position(i, at), path.position(j, at));
+    let (xa, ya, xb, yb) = (canvas.x(a), canvas.y(a), canvas.x(b), canvas.y(b));
+    // The label reads to the left in the picture's right half.
+    let anchor = if 0.5 * (xa + xb) > 0.5 * canvas.width { "end" } else { "start" };
+    let _ = writeln!(
+        s,
+        r##"<g class="closest"><line x1="{xa:.2}" y1="{ya:.2}" x2="{xb:.2}" y2="{yb:.2}" stroke="#d00020" stroke-width="1.6"/><circle cx="{xa:.2}" cy="{ya:.2}" r="{:.2}" fill="none" stroke="#d00020" stroke-width="1.6"/><circle cx="{xb:.2}" cy="{yb:.2}" r="{:.2}" fill="none" stroke="#d00020" stroke-width="1.6"/><text x="{:.1}" y="{:.1}" font-size="11" fill="#d00020" stroke="white" stroke-width="3" paint-order="stroke" text-anchor="{anchor}">agents {i}, {j}: {} m at t = {} s</text></g>"##,
+        mark + 3.0,
+        mark + 3.0,
+        0.5 * (xa + xb) + if anchor == "end" { -6.0 } else { 6.0 },
+        0.5 * (ya + yb) - 6.0,
+        short(closest.attained),
+        short(closest.at_t)
+    );
+}
+
 /// The stationary obstacles are drawn under the paths (seen from above in 3-D), with
-/// the `decorations`.
+/// the `decorations`; the `marks` over them.
+#[allow(clippy::too_many_arguments)]
 pub fn svg_among(
     title: &str,
     path: &impl GroupPath<2>,
@@ -223,6 +313,7 @@ pub fn svg_among(
     law: Option<&TimeLaw>,
     obstacles: &[formshift::geometry::Obstacle],
     decorations: &Decorations,
+    marks: &Marks,
 ) -> String {
     let n = path.agent_count();
     // A picture of more than a few thousand curves is unreadable (and huge): draw an
@@ -236,13 +327,16 @@ pub fn svg_among(
                 .collect()
         })
         .collect();
-    // The obstacles' corners are in the picture too.
+    // The obstacles' corners are in the picture too, cut where they pass half the
+    // agents' extent beyond them (a long wall would shrink the agents to dots).
+    let reach = Canvas::around(samples.iter().flatten().chain(goal), radius);
+    let margin = |c: usize| 0.5 * (reach.hi[c] - reach.lo[c]);
+    let clip = |v: f64, c: usize| v.clamp(reach.lo[c] - margin(c), reach.hi[c] + margin(c));
     let corners: Vec<[f64; 2]> = obstacles
         .iter()
         .flat_map(|o| {
             let b = o.aabb::<2>();
-            let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
-            [[finite(b.lo[0]), finite(b.lo[1])], [finite(b.hi[0]), finite(b.hi[1])]]
+            [[clip(b.lo[0], 0), clip(b.lo[1], 1)], [clip(b.hi[0], 0), clip(b.hi[1], 1)]]
         })
         .collect();
     let canvas = Canvas::around(samples.iter().flatten().chain(goal).chain(&corners), radius);
@@ -251,7 +345,12 @@ pub fn svg_among(
     let y = |p: [f64; 2]| canvas.y(p);
     let mark = (4.0f64).min(0.25 * WIDTH / (n as f64).sqrt()).max(1.2);
     let stroke = if n > 200 { 0.6 } else { 1.4 };
-    let mut s = canvas.open(title, n, "agents", stride, "○ start   ■ goal");
+    let legend = if marks.closest.is_some() && law.is_some() {
+        "○ start   ■ goal   — paths   red: the closest approach (the verifier's)"
+    } else {
+        "○ start   ■ goal   — paths"
+    };
+    let mut s = canvas.open(title, n, "agents", stride, legend);
     let mut extras = Vec::new();
     if !decorations.rings.is_empty() {
         extras.push("dashed: the group's box at its poses".to_string());
@@ -277,15 +376,20 @@ pub fn svg_among(
             extras.join(" · ")
         );
     }
-    let _ = writeln!(
-        s,
-        r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="#ccc"/>"##,
+    let frame = format!(
+        r##"x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}""##,
         MARGIN,
         y([lo[0], hi[1]]),
         (hi[0] - lo[0]) * scale,
         (hi[1] - lo[1]) * scale
     );
+    let _ = writeln!(s, r##"<rect {frame} fill="none" stroke="#ccc"/>"##);
+    let _ = writeln!(s, r##"<clipPath id="frame"><rect {frame}/></clipPath>"##);
+    draw_axes(&mut s, &canvas, marks.axes);
+    // Obstacles cut at the frame.
+    s.push_str("<g clip-path=\"url(#frame)\">\n");
     draw_obstacles(&mut s, &canvas, obstacles, decorations);
+    s.push_str("</g>\n");
     for (j, curve) in samples.iter().enumerate() {
         let _ = writeln!(
             s,
@@ -341,6 +445,9 @@ pub fn svg_among(
             2.0 * mark,
             colour(j)
         );
+    }
+    if let (Some(closest), Some(law)) = (marks.closest, law) {
+        draw_closest(&mut s, &canvas, path, law, closest, mark);
     }
     s.push_str("</svg>\n");
     s

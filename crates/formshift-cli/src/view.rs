@@ -1,5 +1,5 @@
-//! `formshift view`: the HTML player for a plan file or a trajectory CSV, and the
-//! player page `formshift plan --html` writes.
+//! `formshift view`: the HTML player and the charts for a plan file or a trajectory
+//! CSV, and those `formshift plan --html/--plots` writes.
 
 use crate::input::*;
 use crate::output::*;
@@ -22,6 +22,10 @@ pub(crate) struct ViewArgs {
     /// Write the player here: one self-contained HTML file (no network access; opens from disk).
     #[arg(long)]
     pub html: Option<PathBuf>,
+    /// Write the player's charts here as one SVG: separation, speed, acceleration and
+    /// clearance against time, with the thresholds and the certified figures.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
     /// Scenario with the obstacles, limits and radius to show (for a continuum plan, the
     /// start formation too).
     #[arg(long)]
@@ -67,14 +71,38 @@ fn context<'a>(
     }
 }
 
-/// The player page of a motion and its report.
-fn page<const D: usize>(motion: &impl Motion<D>, context: &Context, samples: Samples) -> Vec<u8> {
-    formshift_view::player::html(&scene(motion, context, samples)).into_bytes()
+/// The pictures asked for: the player page and the charts.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Pictures {
+    /// The player page.
+    pub html: Option<PathBuf>,
+    /// The charts (SVG).
+    pub plots: Option<PathBuf>,
 }
 
-/// The page `formshift plan --html` writes: the planned motion, the verifier's report,
-/// the scenario's obstacles and the group's outlines.
-pub(crate) fn plan_page<const D: usize, P: GroupPath<D> + Sync>(
+impl Pictures {
+    /// The files of a motion, from one scene.
+    fn files<const D: usize>(&self, motion: &impl Motion<D>, context: &Context, samples: Samples) -> Vec<(PathBuf, Vec<u8>)> {
+        if self.html.is_none() && self.plots.is_none() {
+            return Vec::new();
+        }
+        let scene = scene(motion, context, samples);
+        let mut files = Vec::new();
+        if let Some(path) = &self.html {
+            files.push((path.clone(), formshift_view::player::html(&scene).into_bytes()));
+        }
+        if let Some(path) = &self.plots {
+            files.push((path.clone(), formshift_view::plots::svg(&scene).into_bytes()));
+        }
+        files
+    }
+}
+
+/// The pictures `formshift plan --html/--plots` writes: the planned motion, the
+/// verifier's report, the scenario's obstacles and the group's outlines.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plan_pictures<const D: usize, P: GroupPath<D> + Sync>(
+    pictures: &Pictures,
     name: &str,
     scenario: &Path,
     path: &P,
@@ -82,20 +110,21 @@ pub(crate) fn plan_page<const D: usize, P: GroupPath<D> + Sync>(
     report: &Report,
     obstacles: &[Obstacle],
     decorations: &render::Decorations,
-) -> Vec<u8> {
+) -> Vec<(PathBuf, Vec<u8>)> {
     let source = format!("formshift plan {}", scenario.display());
     let context = context(name.to_string(), source, report, obstacles, decorations);
-    page(&Timed { path, law }, &context, Samples::Auto)
+    pictures.files(&Timed { path, law }, &context, Samples::Auto)
 }
 
-/// The page of a plan file in D dimensions, checked as `formshift verify` checks it.
-fn plan_file_page<const D: usize>(
+/// The pictures of a plan file in D dimensions, checked as `formshift verify` checks it.
+fn plan_file_pictures<const D: usize>(
+    pictures: &Pictures,
     input: &Path,
     plan: &AnyPlan,
     scenario: Option<&(&Path, formshift::scenario::AnyScenario)>,
     radius: Option<f64>,
     samples: Samples,
-) -> Result<Vec<u8>, Failure> {
+) -> Result<Vec<(PathBuf, Vec<u8>)>, Failure> {
     let check = plan_check::<D>(input, plan, scenario, radius, None)?;
     let report = verify_check(&check);
     let source = format!("{} ({} plan)", input.display(), plan.method());
@@ -107,7 +136,7 @@ fn plan_file_page<const D: usize>(
         &Default::default(),
     );
     let law = check.motion.law().clone();
-    Ok(page(
+    Ok(pictures.files(
         &Timed {
             path: &check.motion,
             law: &law,
@@ -119,10 +148,16 @@ fn plan_file_page<const D: usize>(
 
 /// Runs `formshift view`.
 pub(crate) fn run(a: ViewArgs) -> Result<(), Failure> {
-    let Some(html) = a.html else {
-        return Err(bad_input("view: give --html PATH for the player page"));
+    if a.html.is_none() && a.plots.is_none() {
+        return Err(bad_input(
+            "view: give --html PATH for the player page, --plots PATH for the charts, or both",
+        ));
+    }
+    distinct_outputs(&[&a.input], &[("--html", &a.html), ("--plots", &a.plots)])?;
+    let pictures = Pictures {
+        html: a.html,
+        plots: a.plots,
     };
-    distinct_outputs(&[&a.input], &[("--html", &Some(html.clone()))])?;
     let samples = samples_of(a.samples)?;
     if let Some(r) = a.radius {
         if !(r.is_finite() && r >= 0.0) {
@@ -131,31 +166,32 @@ pub(crate) fn run(a: ViewArgs) -> Result<(), Failure> {
     }
     let loaded = a.scenario.as_deref().map(|p| load_scenario(p).map(|s| (p, s))).transpose()?;
     let text = read(&a.input)?;
-    let bytes = if text.trim_start().starts_with('{') {
+    let files = if text.trim_start().starts_with('{') {
         let plan = load_plan(&a.input)?;
         match plan.dimension() {
-            2 => plan_file_page::<2>(&a.input, &plan, loaded.as_ref(), a.radius, samples)?,
-            _ => plan_file_page::<3>(&a.input, &plan, loaded.as_ref(), a.radius, samples)?,
+            2 => plan_file_pictures::<2>(&pictures, &a.input, &plan, loaded.as_ref(), a.radius, samples)?,
+            _ => plan_file_pictures::<3>(&pictures, &a.input, &plan, loaded.as_ref(), a.radius, samples)?,
         }
     } else {
         let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", a.input.display())))?;
         let scenario = loaded.as_ref().map(|(_, s)| s);
         match sampled {
-            AnySampled::Planar(s) => sampled_page(&a.input, &s, scenario, a.radius, samples)?,
-            AnySampled::Spatial(s) => sampled_page(&a.input, &s, scenario, a.radius, samples)?,
+            AnySampled::Planar(s) => sampled_pictures(&pictures, &a.input, &s, scenario, a.radius, samples)?,
+            AnySampled::Spatial(s) => sampled_pictures(&pictures, &a.input, &s, scenario, a.radius, samples)?,
         }
     };
-    write_all(vec![(html, bytes)])
+    write_all(files)
 }
 
-/// The page of sampled trajectories, checked as `formshift verify` checks a CSV.
-fn sampled_page<const D: usize>(
+/// The pictures of sampled trajectories, checked as `formshift verify` checks a CSV.
+fn sampled_pictures<const D: usize>(
+    pictures: &Pictures,
     input: &Path,
     sampled: &formshift::verify::Sampled<D>,
     scenario: Option<&formshift::scenario::AnyScenario>,
     radius: Option<f64>,
     samples: Samples,
-) -> Result<Vec<u8>, Failure> {
+) -> Result<Vec<(PathBuf, Vec<u8>)>, Failure> {
     let report = verify_sampled(input, sampled.clone(), scenario, radius, None)?;
     let obstacles = scenario.map(|s| s.obstacles().0.to_vec()).unwrap_or_default();
     let name = input
@@ -163,5 +199,5 @@ fn sampled_page<const D: usize>(
         .map_or("trajectories".to_string(), |s| s.to_string_lossy().into_owned());
     let source = format!("{} (samples, straight lines between them)", input.display());
     let context = context(name, source, &report, &obstacles, &Default::default());
-    Ok(page(&Linear(sampled), &context, samples))
+    Ok(pictures.files(&Linear(sampled), &context, samples))
 }

@@ -66,7 +66,7 @@ fn probe(browser: &Chromium, page: &Path, dir: &Path) -> Value {
     let html = std::fs::read_to_string(page).expect("the page");
     std::fs::write(&probed, with_probe(&html, PROBE)).expect("write the probed page");
     let run = browser
-        .run(&probed, "", WINDOW, 2000, Some(&dir.join("shot.png")), &dir.join("profile"))
+        .run(&probed, "", WINDOW, Some(2000), Some(&dir.join("shot.png")), &dir.join("profile"))
         .expect("Chromium runs");
     assert!(
         run.console().is_empty(),
@@ -421,7 +421,7 @@ fn run_script(browser: &Chromium, page: &Path, dir: &Path, script: &str, budget_
     );
     std::fs::write(&probed, with_probe(&html, &wrapped)).expect("write the page");
     let run = browser
-        .run(&probed, "", WINDOW, budget_ms, None, &dir.join("profile"))
+        .run(&probed, "", WINDOW, Some(budget_ms), None, &dir.join("profile"))
         .expect("Chromium runs");
     assert!(run.console().is_empty(), "console messages: {:?}", run.console());
     let text = probe_output(&run.document).unwrap_or_else(|| panic!("no probe output; log:\n{}", run.log));
@@ -497,14 +497,17 @@ fn the_controls_play_step_seek_and_show_an_agent() {
         assert!(tip.contains(line), "{line} in {tip}");
     }
     let speed = out["speed3"].as_f64().expect("speed");
-    assert!(tip.contains(&format!("speed    {}", &format!("{speed:.6}")[..3])), "the speed {speed} in {tip}");
+    assert!(
+        tip.contains(&format!("speed    {}", &format!("{speed:.6}")[..3])),
+        "the speed {speed} in {tip}"
+    );
     let (world, screen) = (points(&out["front"]["positions"]), points(&out["front"]["screen"]));
     let xz: Vec<Vec<f64>> = world.iter().map(|p| vec![p[0], -p[2]]).collect();
-    let (residual, [a, b]) = mirrored_similarity_fit(
-        &xz.iter().map(|p| vec![p[0], -p[1]]).collect::<Vec<_>>(),
-        &screen,
+    let (residual, [a, b]) = mirrored_similarity_fit(&xz.iter().map(|p| vec![p[0], -p[1]]).collect::<Vec<_>>(), &screen);
+    assert!(
+        residual < 0.75 && a > 0.0 && b.abs() < 1e-6 * a,
+        "front view: x right, z up ({residual}, {a}, {b})"
     );
-    assert!(residual < 0.75 && a > 0.0 && b.abs() < 1e-6 * a, "front view: x right, z up ({residual}, {a}, {b})");
     assert_eq!(out["playing"], Value::Bool(true), "space plays");
     close("after", 1.0);
     assert_eq!(out["paused"], Value::Bool(true), "space pauses");
@@ -563,7 +566,10 @@ fn a_trajectory_csv_plays_its_own_samples() {
         compared += 1;
     }
     assert_eq!(compared, 21 * 4, "every row compared");
-    assert!(out["source"].as_str().expect("source").contains("traj.csv"), "the page names its source");
+    assert!(
+        out["source"].as_str().expect("source").contains("traj.csv"),
+        "the page names its source"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -577,11 +583,20 @@ fn bad_input_exits_2_naming_the_file_and_writes_no_page() {
     let continuum = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/continuum-rotate-circle/plan.json");
     let cases: Vec<(Vec<std::ffi::OsString>, &str)> = vec![
         (vec![garbage.clone().into(), "--html".into(), page.clone().into()], "garbage.json"),
-        (vec![dir.join("missing.json").into(), "--html".into(), page.clone().into()], "missing.json"),
+        (
+            vec![dir.join("missing.json").into(), "--html".into(), page.clone().into()],
+            "missing.json",
+        ),
         (vec![plan.clone().into()], "--html"),
         (vec![plan.clone().into(), "--html".into(), plan.clone().into()], "same file"),
         (
-            vec![plan.clone().into(), "--samples".into(), "1".into(), "--html".into(), page.clone().into()],
+            vec![
+                plan.clone().into(),
+                "--samples".into(),
+                "1".into(),
+                "--html".into(),
+                page.clone().into(),
+            ],
             "--samples",
         ),
         (
@@ -597,12 +612,89 @@ fn bad_input_exits_2_naming_the_file_and_writes_no_page() {
         assert!(!page.exists(), "{args:?}: no page written");
     }
     // A refused plan writes no page either.
-    let (code, out, err) = run(bin()
-        .arg("plan")
-        .arg(example("axis-swap-straight.toml"))
-        .arg("--html")
-        .arg(&page));
+    let (code, out, err) = run(bin().arg("plan").arg(example("axis-swap-straight.toml")).arg("--html").arg(&page));
     assert_eq!(code, 1, "{out}{err}");
     assert!(!page.exists(), "a refused plan writes no page");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_pictures_mark_the_closest_approach_and_chart_the_figures() {
+    let dir = scratch("player", "pictures");
+    let (svg, plots) = (dir.join("door.svg"), dir.join("plots.svg"));
+    let (code, out, err) = run(bin()
+        .arg("plan")
+        .arg(example("obstacles-through-a-door.toml"))
+        .args(["--json", "--svg"])
+        .arg(&svg)
+        .arg("--plots")
+        .arg(&plots));
+    assert_eq!(code, 0, "{out}{err}");
+    let summary: Value = serde_json::from_str(&out).expect("the summary");
+    let separation = &summary["verification"]["separation"];
+    let (i, j) = (separation["agents"][0].clone(), separation["agents"][1].clone());
+    let picture = std::fs::read_to_string(&svg).expect("svg");
+    assert!(picture.contains("class=\"closest\""), "the closest approach is marked");
+    assert!(picture.contains(&format!("agents {i}, {j}:")), "with the verifier's pair {i}, {j}");
+    for axis in ["x [m]", "y [m]"] {
+        assert!(picture.contains(axis), "the axis {axis}");
+    }
+    assert!(picture.contains("red: the closest approach"), "the legend says so");
+    let charts = std::fs::read_to_string(&plots).expect("plots");
+    assert_eq!(
+        charts.matches("class=\"series\"").count(),
+        4,
+        "separation, speed, acceleration, clearance"
+    );
+    assert_eq!(charts.matches("class=\"certified\"").count(), 4, "each with the verifier's figure");
+    assert!(
+        charts.contains("2 × radius 0.4") && charts.contains("required 0.2"),
+        "the thresholds"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ten_thousand_agents_open_with_fewer_samples_and_the_page_says_so() {
+    let browser = chromium();
+    let dir = scratch("player", "ten-thousand");
+    // A 100 × 100 grid moving 50 m along x in 60 s: straight lines, 1 m apart.
+    let mut csv = String::from("t,agent,x,y\n");
+    for (t, shift) in [(0.0, 0.0), (60.0, 50.0)] {
+        for k in 0..10_000 {
+            csv.push_str(&format!("{t},{k},{},{}\n", (k % 100) as f64 + shift, (k / 100) as f64));
+        }
+    }
+    let input = dir.join("grid.csv");
+    std::fs::write(&input, csv).expect("write");
+    let page = dir.join("grid.html");
+    let (code, out, err) = run(bin().arg("view").arg(&input).arg("--html").arg(&page));
+    assert_eq!(code, 0, "{out}{err}");
+    let size = std::fs::metadata(&page).expect("the page").len();
+    assert!(size < 25_000_000, "the page is {size} bytes");
+    let script = r#"
+      const f = window.formshift, out = { errors: f.errors, samples: f.scene.times.length, reduced: f.scene.reduced };
+      out.notes = document.getElementById("notes").textContent;
+      f.seek(30);
+      out.closest = f.closest();
+      out.first = f.positions()[0];
+      report(out);
+    "#;
+    let out = run_script(&browser, &page, &dir, script, 5000);
+    assert_eq!(out["errors"], Value::Array(vec![]), "errors");
+    assert_eq!(out["samples"], 90, "1.8 M coordinates / (10⁴ × 2)");
+    assert_eq!(out["reduced"], Value::Bool(true), "reduced");
+    let notes = out["notes"].as_str().expect("notes");
+    assert!(
+        notes.contains("With 10000 agents it holds fewer samples than the default 600"),
+        "{notes}"
+    );
+    let distance = out["closest"]["distance"].as_f64().expect("closest");
+    assert!((distance - 1.0).abs() < 1e-5, "the grid's spacing: {distance}");
+    let first = points(&Value::Array(vec![out["first"].clone()]))[0].clone();
+    assert!(
+        (first[0] - 25.0).abs() < 1e-5 && first[1].abs() < 1e-9,
+        "agent 0 halfway: {first:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -78,8 +78,9 @@ impl Chromium {
     }
 
     /// Loads `page` (a file) with `fragment` after `#` in a window of `window` pixels,
-    /// runs its scripts (and timers for up to `budget_ms` of virtual time), and gives
-    /// the document; with `screenshot`, also writes a PNG of the window there, taken
+    /// runs its scripts (and, with `budget_ms`, its timers for up to that much virtual
+    /// time; without, the document is taken at the load event, in real time), and
+    /// gives the document; with `screenshot`, also writes a PNG of the window there, taken
     /// at the end (Chromium lays the page out again at the window's full height for
     /// it: a probe that measures the drawing should fix the sizes it depends on).
     /// `profile` is a scratch folder for Chromium's profile.
@@ -88,12 +89,15 @@ impl Chromium {
         page: &Path,
         fragment: &str,
         window: (u32, u32),
-        budget_ms: u32,
+        budget_ms: Option<u32>,
         screenshot: Option<&Path>,
         profile: &Path,
     ) -> std::io::Result<Run> {
         let mut command = self.command(profile, window);
-        command.arg(format!("--virtual-time-budget={budget_ms}")).arg("--dump-dom");
+        if let Some(budget) = budget_ms {
+            command.arg(format!("--virtual-time-budget={budget}"));
+        }
+        command.arg("--dump-dom");
         if let Some(png) = screenshot {
             command.arg(format!("--screenshot={}", png.display()));
         }

@@ -6,10 +6,13 @@
 //!   the verifier's certified figures over continuous time;
 //! - [`player`]: one self-contained HTML file that plays a scene (2-D from above, 3-D
 //!   with orbit, zoom and pan) with charts synced to the time slider; it makes no network
-//!   request of any kind and opens from `file://`.
+//!   request of any kind and opens from `file://`;
+//! - [`plots`]: the player's charts as one SVG;
+//! - [`browser`]: headless Chromium from its command line, to test and measure pages.
 //!
 //! It reads motions through [`scene::Motion`] and depends on no planner.
 
 pub mod browser;
 pub mod player;
+pub mod plots;
 pub mod scene;

@@ -401,9 +401,11 @@
   }
 
   let closest = null, selected = -1, hovered = -1;
+  // Trails reach back 30 samples, fewer for many agents (about 60 000 segments a frame).
+  const TRAIL = Math.max(2, Math.min(30, Math.floor(60000 / Math.max(1, n))));
   function drawTrails(g) {
     const [i] = segment(t);
-    const first = Math.max(0, i - 30);
+    const first = Math.max(0, i - TRAIL);
     g.lineWidth = 1.5;
     g.globalAlpha = 0.7;
     for (let b = 0; b < BUCKETS; b++) {
@@ -430,6 +432,13 @@
       for (const k of byDepth) {
         g.fillStyle = bucketColour(bucketOf(k));
         g.beginPath(); g.arc(sx[k], sy[k], r, 0, 2 * Math.PI); g.fill();
+      }
+    } else if (r < 2.5) {
+      // Discs of a pixel or two look like squares: squares are much cheaper to fill.
+      for (let b = 0; b < BUCKETS; b++) {
+        if (!buckets[b].length) continue;
+        g.fillStyle = bucketColour(b);
+        for (const k of buckets[b]) g.fillRect(sx[k] - r, sy[k] - r, 2 * r, 2 * r);
       }
     } else {
       for (let b = 0; b < BUCKETS; b++) {
