@@ -298,7 +298,7 @@ pub(crate) fn run_plan_continuum<const D: usize>(
         plan: serde_json::to_vec_pretty(&file).expect("serialisable"),
         obstacles: &scenario.obstacles,
         decorations: render::Decorations {
-            rings: box_outlines(&planned.map, boxes.as_ref()),
+            rings: box_outlines(&planned.map, boxes.as_ref().map(|b| b.reference_sides.as_slice())),
             discs: Vec::new(),
             // Where no agent's centre may go.
             grown: (!scenario.obstacles.is_empty()).then_some(scenario.radius + scenario.clearance),
@@ -357,22 +357,7 @@ fn run_plan_homotopy3(
         obstacles: &scenario.obstacles,
         // The travelling sphere at five instants (seen from above), and the obstacles
         // grown by the clearance its centre keeps.
-        decorations: match &outcome.route {
-            Some(r) => render::Decorations {
-                rings: Vec::new(),
-                discs: (0..5)
-                    .map(|k| {
-                        // A travel formation's sphere while it travels.
-                        let [w0, w1] = outcome.travel.as_ref().map_or([0.0, 1.0], |t| t.window);
-                        let (c, _) = r.at(w0 + (w1 - w0) * k as f64 / 4.0);
-                        ([c[0], c[1]], r.clear_by)
-                    })
-                    .collect(),
-                grown: Some(r.clear_by),
-                spheres: true,
-            },
-            None => render::Decorations::default(),
-        },
+        decorations: travelling_sphere(outcome.route.as_ref(), outcome.travel.as_ref().map(|t| t.window)),
     };
     let result = finished.finish(
         || {
@@ -405,7 +390,7 @@ fn run_plan_homotopy3(
 
 /// The travelling disc at five instants of its route, and the obstacles grown by its
 /// radius (where its centre may not go), for a plan that travels round obstacles.
-fn travelling_disc(detour: Option<&formshift::route::Detour>, disc_radius: Option<f64>) -> render::Decorations {
+pub(crate) fn travelling_disc(detour: Option<&formshift::route::Detour>, disc_radius: Option<f64>) -> render::Decorations {
     let (Some(d), Some(radius)) = (detour, disc_radius) else {
         return render::Decorations::default();
     };
@@ -418,21 +403,46 @@ fn travelling_disc(detour: Option<&formshift::route::Detour>, disc_radius: Optio
     }
 }
 
-/// The group's box at every pose of a box chain, as rings in the plane (seen from
-/// above in 3-D: the box's corners' outline there).
-fn box_outlines<const D: usize>(
+/// The travelling sphere at five instants of its route (of a travel formation: while
+/// it travels, within `window`), seen from above, and the obstacles grown by the
+/// clearance its centre keeps.
+pub(crate) fn travelling_sphere(route: Option<&formshift::homotopy::space_route::SpaceRoute>, window: Option<[f64; 2]>) -> render::Decorations {
+    let Some(r) = route else {
+        return render::Decorations::default();
+    };
+    let [w0, w1] = window.unwrap_or([0.0, 1.0]);
+    render::Decorations {
+        rings: Vec::new(),
+        discs: (0..5)
+            .map(|k| {
+                let (c, _) = r.at(w0 + (w1 - w0) * k as f64 / 4.0);
+                ([c[0], c[1]], r.clear_by)
+            })
+            .collect(),
+        grown: Some(r.clear_by),
+        spheres: true,
+    }
+}
+
+/// The group's box at every pose of a box chain (whose reference box has
+/// `reference_sides`), as rings in the plane (seen from above in 3-D: the box's
+/// corners' outline there).
+pub(crate) fn box_outlines<const D: usize>(
     map: &formshift::continuum::AffineMap<D>,
-    boxes: Option<&formshift::continuum::boxes::BoxReport>,
+    reference_sides: Option<&[f64]>,
 ) -> Vec<Vec<[f64; 2]>> {
-    let (formshift::continuum::AffineMap::Boxes(chain), Some(report)) = (map, boxes) else {
+    let (formshift::continuum::AffineMap::Boxes(chain), Some(sides)) = (map, reference_sides) else {
         return Vec::new();
     };
+    if sides.len() != D {
+        return Vec::new();
+    }
     // The reference box's corners, mapped by the motion to each pose.
     let (c0, v) = (chain.reference(), chain.axes());
     let corners: Vec<[f64; D]> = (0..1usize << D)
         .map(|m| {
             let sign = |k: usize| if m >> k & 1 == 1 { 0.5 } else { -0.5 };
-            std::array::from_fn(|i| c0[i] + (0..D).map(|k| v[i][k] * sign(k) * report.reference_sides[k]).sum::<f64>())
+            std::array::from_fn(|i| c0[i] + (0..D).map(|k| v[i][k] * sign(k) * sides[k]).sum::<f64>())
         })
         .collect();
     chain

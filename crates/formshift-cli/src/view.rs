@@ -116,6 +116,29 @@ pub(crate) fn plan_pictures<const D: usize, P: GroupPath<D> + Sync>(
     pictures.files(&Timed { path, law }, &context, Samples::Auto)
 }
 
+/// The group's outlines a plan file holds: a homotopy or lines plan's travelling disc
+/// (in space, sphere) along its route, a continuum plan's box at its poses.
+fn outlines_of<const D: usize>(plan: &AnyPlan) -> render::Decorations {
+    use crate::plan::{box_outlines, travelling_disc, travelling_sphere};
+    match plan {
+        AnyPlan::Homotopy(h) => match &h.spatial {
+            Some(space) => travelling_sphere(space.route.as_ref(), space.travel.as_ref().map(|t| t.window)),
+            None => travelling_disc(
+                h.detour.as_ref(),
+                h.disc.as_ref().and_then(|d| d.route.as_ref()).map(|r| r.disc_radius),
+            ),
+        },
+        AnyPlan::Lines(l) => travelling_disc(l.detour.as_ref(), l.lines.route.as_ref().map(|r| r.disc_radius)),
+        AnyPlan::Continuum(c) => render::Decorations {
+            rings: c
+                .affine_map::<D>()
+                .map(|map| box_outlines(&map, c.boxes.as_ref().map(|b| b.reference_sides.as_slice())))
+                .unwrap_or_default(),
+            ..Default::default()
+        },
+    }
+}
+
 /// The pictures of a plan file in D dimensions, checked as `formshift verify` checks it.
 fn plan_file_pictures<const D: usize>(
     pictures: &Pictures,
@@ -133,7 +156,7 @@ fn plan_file_pictures<const D: usize>(
         source,
         &report,
         &check.options.obstacles,
-        &Default::default(),
+        &outlines_of::<D>(plan),
     );
     let law = check.motion.law().clone();
     Ok(pictures.files(

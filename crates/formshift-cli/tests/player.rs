@@ -698,3 +698,44 @@ fn ten_thousand_agents_open_with_fewer_samples_and_the_page_says_so() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The scene header a page holds.
+fn scene_of(page: &Path) -> Value {
+    let html = std::fs::read_to_string(page).expect("the page");
+    let start = html.find("<script id=\"scene\" type=\"application/json\">").expect("the scene") + 43;
+    let end = start + html[start..].find("</script>").expect("its end");
+    serde_json::from_str(&html[start..end].replace("<\\/", "</")).expect("the scene's JSON")
+}
+
+#[test]
+fn a_plan_file_shows_the_same_group_outlines_as_its_planner() {
+    let references = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference");
+    for stem in [
+        "obstacles-through-a-door",
+        "obstacles-placed-boxes",
+        "obstacles-square-to-rectangle",
+        "homotopy-drones-through-a-window-3d",
+    ] {
+        let dir = scratch("player", &format!("outlines-{stem}"));
+        let scenario = scenario_of(stem);
+        let (planned, viewed, plan) = (dir.join("planned.html"), dir.join("viewed.html"), dir.join("plan.json"));
+        let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--out").arg(&plan).arg("--html").arg(&planned));
+        assert_eq!(code, 0, "{stem}: {out}{err}");
+        let (code, out, err) = run(bin()
+            .arg("view")
+            .arg(&plan)
+            .arg("--scenario")
+            .arg(&scenario)
+            .arg("--html")
+            .arg(&viewed));
+        assert_eq!(code, 0, "{stem}: {out}{err}");
+        let (a, b) = (scene_of(&planned), scene_of(&viewed));
+        let outlines = a["rings"].as_array().map_or(0, Vec::len) + a["discs"].as_array().map_or(0, Vec::len);
+        assert!(outlines > 0, "{stem}: the plan has the group's outlines");
+        for key in ["rings", "discs", "obstacles", "times", "series", "radius", "clearance"] {
+            assert_eq!(a[key], b[key], "{stem}: {key} from the plan file as from the planner");
+        }
+        assert!(references.join(stem).exists(), "{stem} is a shipped example");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
