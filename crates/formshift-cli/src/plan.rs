@@ -406,7 +406,10 @@ pub(crate) fn travelling_disc(detour: Option<&formshift::route::Detour>, disc_ra
 /// The travelling sphere at five instants of its route (of a travel formation: while
 /// it travels, within `window`), seen from above, and the obstacles grown by the
 /// clearance its centre keeps.
-pub(crate) fn travelling_sphere(route: Option<&formshift::homotopy::space_route::SpaceRoute>, window: Option<[f64; 2]>) -> render::Decorations {
+pub(crate) fn travelling_sphere(
+    route: Option<&formshift::homotopy::space_route::SpaceRoute>,
+    window: Option<[f64; 2]>,
+) -> render::Decorations {
     let Some(r) = route else {
         return render::Decorations::default();
     };

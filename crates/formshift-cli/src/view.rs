@@ -17,7 +17,9 @@ use std::path::{Path, PathBuf};
 /// The arguments of `formshift view`.
 #[derive(clap::Args)]
 pub(crate) struct ViewArgs {
-    /// Plan (JSON) or trajectory CSV (t,agent,x,y and z in 3-D; straight lines between samples).
+    /// Plan (JSON), trajectory CSV (t,agent,x,y and z in 3-D; straight lines between
+    /// samples), or a flyable file: a folder of Crazyswarm CSVs, a cflib JSON file or a
+    /// Skybrush .skyc.
     pub input: PathBuf,
     /// Write the player here: one self-contained HTML file (no network access; opens from disk).
     #[arg(long)]
@@ -188,6 +190,10 @@ pub(crate) fn run(a: ViewArgs) -> Result<(), Failure> {
         }
     }
     let loaded = a.scenario.as_deref().map(|p| load_scenario(p).map(|s| (p, s))).transpose()?;
+    if let Some(show) = show_file(&a.input)? {
+        let files = show_pictures(&pictures, &a.input, &show, loaded.as_ref().map(|(_, s)| s), a.radius, samples);
+        return write_all(files);
+    }
     let text = read(&a.input)?;
     let files = if text.trim_start().starts_with('{') {
         let plan = load_plan(&a.input)?;
@@ -223,4 +229,66 @@ fn sampled_pictures<const D: usize>(
     let source = format!("{} (samples, straight lines between them)", input.display());
     let context = context(name, source, &report, &obstacles, &Default::default());
     Ok(pictures.files(&Linear(sampled), &context, samples))
+}
+
+/// The input read as a flyable file, if it is one: a folder (Crazyswarm CSVs), a ZIP
+/// (a Skybrush show) or JSON with a `drones` list and no plan `format` (cflib).
+fn show_file(input: &Path) -> Result<Option<formshift_flight::read::Show>, Failure> {
+    let is_show = input.is_dir()
+        || std::fs::read(input).is_ok_and(|bytes| {
+            bytes.starts_with(b"PK")
+                || serde_json::from_slice::<serde_json::Value>(&bytes).is_ok_and(|v| v.get("drones").is_some() && v.get("format").is_none())
+        });
+    if !is_show {
+        return Ok(None);
+    }
+    formshift_flight::read::read_path(input)
+        .map(Some)
+        .map_err(|e| bad_input(e.to_string()))
+}
+
+/// The pictures of a flyable file: its drones' pieces as they fly them, checked by the
+/// verifier (in float32 for the Crazyflie's formats) for the radius given, else the
+/// scenario's, else half a Skybrush show's `minDistance`, with the scenario's obstacles
+/// and limits.
+fn show_pictures(
+    pictures: &Pictures,
+    input: &Path,
+    show: &formshift_flight::read::Show,
+    scenario: Option<&formshift::scenario::AnyScenario>,
+    radius: Option<f64>,
+    samples: Samples,
+) -> Vec<(PathBuf, Vec<u8>)> {
+    let show_radius = show
+        .validation
+        .as_ref()
+        .and_then(|v| v.get("minDistance"))
+        .and_then(serde_json::Value::as_f64)
+        .filter(|d| d.is_finite() && *d >= 0.0)
+        .map(|d| d / 2.0);
+    let options = formshift::verify::VerifyOptions::<3> {
+        radius: radius.or_else(|| scenario.map(|s| s.radius())).or(show_radius).unwrap_or(0.0),
+        obstacles: scenario.map(|s| s.obstacles().0.to_vec()).unwrap_or_default(),
+        clearance: scenario.map_or(0.0, |s| s.obstacles().1),
+        ..Default::default()
+    };
+    let trajectories = formshift::verify::Trajectories::Pieces {
+        agents: if show.float32 {
+            show.drones.iter().map(|d| d.rounded_to_f32()).collect()
+        } else {
+            show.drones.clone()
+        },
+        float32: show.float32,
+    };
+    let mut report = formshift::verify::verify(&trajectories, &options);
+    if let Some(l) = scenario.and_then(|s| s.limits()) {
+        report.check_limits(Some(l.max_speed), Some(l.max_accel));
+    }
+    let name = show
+        .title
+        .clone()
+        .unwrap_or_else(|| input.file_stem().map_or("show".to_string(), |s| s.to_string_lossy().into_owned()));
+    let source = format!("{} ({}, {} drones)", input.display(), show.format.words(), show.drones.len());
+    let context = context(name, source, &report, &options.obstacles, &Default::default());
+    pictures.files(&formshift_view::scene::Flown(&show.drones), &context, samples)
 }

@@ -739,3 +739,183 @@ fn a_plan_file_shows_the_same_group_outlines_as_its_planner() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `formshift export`'s printed deviation from the plan (m).
+fn printed_deviation(stdout: &str) -> f64 {
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("largest deviation from the plan"))
+        .expect("the deviation line");
+    line.split("largest deviation from the plan ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .expect("a figure")
+}
+
+#[test]
+fn every_export_format_plays_where_the_plan_puts_the_agents() {
+    let browser = chromium();
+    let references = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference");
+    for stem in ["homotopy-drones-round-a-ball-3d", "square-to-circle-limits"] {
+        let dir = scratch("player", &format!("exports-{stem}"));
+        let plan_file = references.join(stem).join("plan.json");
+        let scenario_file = scenario_of(stem);
+        let plan = AnyPlan::from_json(&std::fs::read_to_string(&plan_file).expect("plan")).expect("a plan");
+        let text = std::fs::read_to_string(&scenario_file).expect("scenario");
+        let name = scenario_file.display().to_string();
+        let scenario = AnyScenario::parse(&text, Format::of_path(&name), &name).expect("the scenario");
+        let exports: [(&str, &[&str], &str); 4] = [
+            ("crazyswarm", &[], "csvs"),
+            ("cflib", &[], "cflib.json"),
+            ("cflib", &["--compressed"], "compressed.json"),
+            ("skyc", &[], "show.skyc"),
+        ];
+        for (format, extra, out) in exports {
+            let file = dir.join(out);
+            let (code, stdout, err) = run(bin()
+                .arg("export")
+                .arg(&plan_file)
+                .args(["--format", format, "--altitude", "1.5", "--out"])
+                .arg(&file)
+                .args(extra));
+            assert_eq!(code, 0, "{stem} {out}: {stdout}{err}");
+            // Millimetres and milliseconds for the compressed format and float32 for
+            // the Crazyflie's: within a few millimetres of the fit.
+            let allowed = printed_deviation(&stdout) + 3e-3;
+            let page = dir.join(format!("{out}.html"));
+            let (code, o, e) = run(bin()
+                .arg("view")
+                .arg(&file)
+                .arg("--scenario")
+                .arg(&scenario_file)
+                .arg("--html")
+                .arg(&page));
+            assert_eq!(code, 0, "{stem} {out}: view: {o}{e}");
+            let script = r#"
+              const f = window.formshift, out = { errors: f.errors, times: [], positions: [], source: f.scene.source };
+              const ts = f.scene.times;
+              for (const i of [0, Math.floor(ts.length / 4), Math.floor(ts.length / 2), ts.length - 1]) {
+                f.seek(ts[i]); out.times.push(f.time()); out.positions.push(f.positions());
+              }
+              report(out);
+            "#;
+            let shown = run_script(&browser, &page, &dir, script, 3000);
+            assert_eq!(shown["errors"], Value::Array(vec![]), "{stem} {out}: errors");
+            let times = shown["times"].as_array().expect("times");
+            let worst = times
+                .iter()
+                .enumerate()
+                .map(|(i, t)| {
+                    let t = t.as_f64().expect("t");
+                    let page_points = points(&shown["positions"][i]);
+                    let planned: Vec<[f64; 3]> = match plan.dimension() {
+                        2 => Plan::<2>::load(&plan, &scenario).at(t).iter().map(|p| [p[0], p[1], 1.5]).collect(),
+                        _ => Plan::<3>::load(&plan, &scenario).at(t),
+                    };
+                    page_points
+                        .iter()
+                        .zip(&planned)
+                        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).powi(2)).sum::<f64>().sqrt())
+                        .fold(0.0, f64::max)
+                })
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= allowed,
+                "{stem} {out}: the page is {worst} m from the plan (allowed {allowed})"
+            );
+            let source = shown["source"].as_str().expect("source");
+            assert!(source.contains(out), "{stem}: the page names {out}: {source}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// A ZIP of `entries` (name, text).
+fn zip_of(entries: &[(&str, String)]) -> Vec<u8> {
+    use std::io::Write;
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for (name, text) in entries {
+        zip.start_file(*name, zip::write::SimpleFileOptions::default()).expect("entry");
+        zip.write_all(text.as_bytes()).expect("write");
+    }
+    zip.finish().expect("zip").into_inner()
+}
+
+#[test]
+fn a_bad_show_file_exits_2_naming_the_entry_and_the_drone() {
+    let dir = scratch("player", "bad-shows");
+    let page = dir.join("page.html");
+    let show = |trajectory: &str| {
+        format!(
+            r#"{{"version": 1, "swarm": {{"drones": [{{"type": "generic", "settings": {{"name": "a", "trajectory": {trajectory}}}}}]}}}}"#
+        )
+    };
+    let good = r#"{"version": 1, "points": [[0, [0, 0, 0], []], [1, [1, 0, 0], []]]}"#;
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("no-show.skyc", zip_of(&[("other.json", "{}".into())]), "show.json: no such entry"),
+        (
+            "outside.skyc",
+            zip_of(&[("show.json", show(r#"{"$ref": "../../etc/t.json"}"#))]),
+            "points outside the archive",
+        ),
+        (
+            "missing.skyc",
+            zip_of(&[("show.json", show(r#"{"$ref": "./drones/t.json#"}"#))]),
+            "drones/t.json: no such entry",
+        ),
+        (
+            "three.skyc",
+            zip_of(&[(
+                "show.json",
+                show(r#"{"version": 1, "points": [[0, [0, 0, 0], []], [1, [1, 0, 0], [[0, 1, 0], [1, 1, 0], [2, 1, 0]]]]}"#),
+            )]),
+            "points[1][2]: drone 0: 3 control points",
+        ),
+        (
+            "times.skyc",
+            zip_of(&[(
+                "show.json",
+                show(r#"{"version": 1, "points": [[0, [0, 0, 0], []], [0, [1, 0, 0], []]]}"#),
+            )]),
+            "points[1]: drone 0: time 0 s does not increase",
+        ),
+        (
+            "cflib.json",
+            br#"{"drones": [{"id": 0, "pieces": [{"duration": 1, "y": [0,0,0,0,0,0,0,0], "z": [0,0,0,0,0,0,0,0]}]}]}"#.to_vec(),
+            "pieces[0]: x: drone 0: is missing",
+        ),
+    ];
+    for (name, bytes, named) in cases {
+        let input = dir.join(name);
+        std::fs::write(&input, bytes).expect("write");
+        let (code, out, err) = run(bin().arg("view").arg(&input).arg("--html").arg(&page));
+        assert_eq!(code, 2, "{name}: {out}{err}");
+        assert!(
+            err.contains(name) && err.contains(named),
+            "{name}: the message names {named}: {err}"
+        );
+        assert!(!page.exists(), "{name}: no page written");
+    }
+    // The same show with its trajectory in its own entry is read.
+    let input = dir.join("ref.skyc");
+    std::fs::write(
+        &input,
+        zip_of(&[
+            ("show.json", show(r#"{"$ref": "./drones/t.json#"}"#)),
+            ("drones/t.json", good.to_string()),
+        ]),
+    )
+    .expect("write");
+    let (code, out, err) = run(bin().arg("view").arg(&input).arg("--html").arg(&page));
+    assert_eq!(code, 0, "a $ref inside the archive: {out}{err}");
+    let scene = scene_of(&page);
+    assert_eq!(scene["agents"], 1, "one drone");
+    assert_eq!(scene["duration"], 1.0, "one second");
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).expect("dir");
+    let _ = std::fs::remove_file(&page);
+    let (code, _, err) = run(bin().arg("view").arg(&empty).arg("--html").arg(&page));
+    assert!(code == 2 && err.contains("holds no .csv trajectory"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -7,7 +7,8 @@
 //! point held after the end — by the independent verifier, and written in the clients'
 //! formats: [`crazyswarm`] (one CSV per drone), [`cflib`] (one JSON file of `Poly4D`
 //! pieces) and [`skyc`] (a Skybrush show of cubic Bézier segments, C², evaluated in
-//! double precision as its JavaScript player does).
+//! double precision as its JavaScript player does); [`read`] reads all three back as
+//! their clients do.
 //!
 //! The fit ([`formshift_motion::fit`]) shares its joints across the group: continuous
 //! in position, velocity, acceleration and jerk, at rest at both ends, starting and
@@ -23,6 +24,7 @@
 pub mod cflib;
 pub mod compressed;
 pub mod crazyswarm;
+pub mod read;
 pub mod skyc;
 
 use formshift_motion::fit::{fit_adaptive, FitError, FitKind, RestAtEnds, Samples, Spline};

@@ -4,6 +4,7 @@
 
 use formshift_motion::geometry::{closest_pair, Obstacle, Point, Shape};
 use formshift_motion::path::GroupPath;
+use formshift_motion::poly::PiecewisePoly;
 use formshift_motion::timing::TimeLaw;
 use formshift_motion::trajectory::Sampled;
 use formshift_verify::Report;
@@ -124,6 +125,36 @@ impl<const D: usize> Motion<D> for Linear<'_, D> {
 
     fn basis(&self) -> &'static str {
         "straight lines between the file's samples: speeds exact, accelerations by finite differences"
+    }
+}
+
+/// Degree-7 pieces per agent in time, as a flight controller flies them (the firmware's
+/// piece rule; each drone at rest at its last point after its end).
+pub struct Flown<'a>(pub &'a [PiecewisePoly<3>]);
+
+impl Motion<3> for Flown<'_> {
+    fn agents(&self) -> usize {
+        self.0.len()
+    }
+
+    fn duration(&self) -> f64 {
+        self.0.iter().map(PiecewisePoly::duration).fold(0.0, f64::max)
+    }
+
+    fn states(&self, t: f64, out: &mut Vec<State<3>>) {
+        out.clear();
+        out.extend(self.0.iter().map(|p| {
+            let [position, velocity, acceleration] = p.evaluate(t);
+            State {
+                position,
+                velocity,
+                acceleration,
+            }
+        }));
+    }
+
+    fn basis(&self) -> &'static str {
+        "exact derivatives of the flown pieces"
     }
 }
 
