@@ -453,6 +453,9 @@ fn the_controls_play_step_seek_and_show_an_agent() {
       const left = 64, right = 14;
       chart.dispatchEvent(new MouseEvent("click", { clientX: r.left + left + 0.75 * (r.width - left - right), clientY: r.top + 40, bubbles: true }));
       out.chartSeek = f.time() / f.scene.duration;
+      // The summary's link goes to the certified closest approach.
+      document.getElementById("closest-approach").click();
+      out.approach = f.time() - f.scene.report.separation.at_t;
       // Hovering over an agent shows its index, position, speed and goal.
       f.seek(0.5 * f.scene.duration);
       const s = f.screen()[3], c = f.canvasRect();
@@ -491,6 +494,7 @@ fn the_controls_play_step_seek_and_show_an_agent() {
     close("home", 0.0);
     let chart = out["chartSeek"].as_f64().expect("chart seek");
     assert!((chart - 0.75).abs() < 0.01, "the chart click seeks to 3/4: {chart}");
+    close("approach", 0.0);
     let tip = out["tip"].as_str().expect("a tip over agent 3");
     assert!(tip.starts_with("agent 3\n"), "{tip}");
     for line in ["position (", "speed ", "start ", "goal "] {

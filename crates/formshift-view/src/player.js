@@ -690,6 +690,16 @@
     if (scene.max_speed || scene.max_accel) parts.push("limits " + fmt(scene.max_speed) + " m/s, " + fmt(scene.max_accel) + " m/s²");
     const summary = document.getElementById("summary");
     summary.textContent = parts.join(" · ") + " · ";
+    if (report && report.separation) {
+      // A link to the instant of the certified closest approach.
+      const go = document.createElement("a");
+      go.href = "#";
+      go.id = "closest-approach";
+      go.textContent = "go to the closest approach (t = " + fmt(report.separation.at_t, 5) + " s)";
+      go.addEventListener("click", (e) => { e.preventDefault(); pause(); seek(report.separation.at_t); });
+      summary.appendChild(go);
+      summary.appendChild(document.createTextNode(" · "));
+    }
     const verdict = document.createElement("span");
     const ok = passed();
     verdict.className = ok === false ? "fail" : "pass";
