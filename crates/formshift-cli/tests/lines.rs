@@ -158,3 +158,31 @@ fn compare_prints_every_method_beside_the_straight_line_plan() {
     let (code, _, err) = run(bin().arg("compare").arg("no-such-file.toml"));
     assert_eq!(code, 2, "{err}");
 }
+
+/// With an acceleration limit and no speed limit, two agents moving 6 m take the
+/// bang-bang time 2√(L/a) = 2√6 s (the law once took 77 s here), and the verifier
+/// certifies the limit over continuous time.
+#[test]
+fn an_acceleration_limit_alone_gives_the_bang_bang_duration() {
+    let dir = scratch("lines", "acceleration-only");
+    let scenario = dir.join("acc.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"acceleration only\"\nmethod = \"lines\"\n[agents]\nradius = 0.1\n\
+         start = [[0.0, 0.0], [0.0, 2.0]]\ngoal = [[6.0, 0.0], [6.0, 2.0]]\n[limits]\nmax_accel = 1.0\n",
+    )
+    .expect("write");
+    let (code, out, err) = run(bin().arg("plan").arg(&scenario).arg("--json"));
+    assert_eq!(code, 0, "{out}{err}");
+    let summary: serde_json::Value = serde_json::from_str(&out).expect("the summary");
+    let report = &summary["verification"];
+    let duration = report["duration"].as_f64().expect("duration");
+    let want = 2.0 * 6f64.sqrt();
+    assert!(
+        duration >= want * (1.0 - 1e-9) && duration <= want * 1.001,
+        "{duration} s, closed form {want} s"
+    );
+    let accel = report["acceleration"]["bound"].as_f64().expect("accel");
+    assert!(accel <= 1.0 && accel > 0.99, "certified acceleration {accel}");
+    assert_eq!(report["limits"]["accel_ok"], true, "within the limit");
+}

@@ -386,11 +386,14 @@ impl Obstacle {
             Shape::Circle { center, radius } => point_segment_distance(*center, [a3[0], a3[1]], [b3[0], b3[1]]) - radius,
             Shape::Sphere { center, radius } => point_segment_distance3(*center, a3, b3) - radius,
             Shape::Box { min, max } => {
-                let d2 = segment_box_distance_2(a3, b3, min, max);
-                if d2 > 0.0 {
-                    d2.sqrt()
-                } else {
+                // Whether the segment meets the box is decided on the box grown by a few
+                // rounding units: the squared distance of a segment through the box can
+                // round to 1e-32 instead of 0, and a tiny positive bound would then stand
+                // for a segment that goes deep inside.
+                if segment_meets_box(a3, b3, min, max) {
                     -0.5 * (0..3).map(|c| max[c] - min[c]).fold(f64::INFINITY, f64::min)
+                } else {
+                    segment_box_distance_2(a3, b3, min, max).sqrt()
                 }
             }
         }
@@ -608,6 +611,32 @@ pub fn segment_segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 
 /// Squared distance from the segment a–b to the box: the squared distance from a point
 /// to a box is a convex piecewise quadratic along the segment, with breaks where a
 /// coordinate crosses a face plane; its minimum on each piece is in closed form.
+/// Whether the segment from `a` to `b` meets the box grown by 1e-12 of the largest
+/// coordinate involved (slab clipping of t ∈ [0, 1]): true for every segment that
+/// meets the box itself, whatever the rounding.
+fn segment_meets_box(a: [f64; 3], b: [f64; 3], min: &[f64; 3], max: &[f64; 3]) -> bool {
+    let largest = a.iter().chain(&b).chain(min).chain(max).fold(1.0f64, |m, x| m.max(x.abs()));
+    let grow = 1e-12 * largest;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for c in 0..3 {
+        let (lo, hi) = (min[c] - grow, max[c] + grow);
+        let d = b[c] - a[c];
+        if d == 0.0 {
+            if a[c] < lo || a[c] > hi {
+                return false;
+            }
+            continue;
+        }
+        let (ta, tb) = ((lo - a[c]) / d, (hi - a[c]) / d);
+        t0 = t0.max(ta.min(tb));
+        t1 = t1.min(ta.max(tb));
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
+}
+
 fn segment_box_distance_2(a: [f64; 3], b: [f64; 3], min: &[f64; 3], max: &[f64; 3]) -> f64 {
     let d = sub3(b, a);
     let mut breaks = vec![0.0, 1.0];
@@ -694,6 +723,38 @@ fn first_crossing(v: &[[f64; 2]]) -> Option<(usize, usize)> {
 
 #[cfg(test)]
 mod tests {
+
+    /// A segment straight through a box whose squared distance rounds to 4.9e-32
+    /// (a random verifier test found it): the bound is the inside one, below the
+    /// signed distance everywhere along the segment.
+    #[test]
+    fn a_segment_through_a_box_gets_the_inside_bound_despite_rounding() {
+        let (min, max) = (
+            [-2.3557813962591316, -0.20482567648871863, -1.5351264721276328],
+            [-0.8557813962591316, 0.4951743235112813, -0.3351264721276328],
+        );
+        let cube = Obstacle::cuboid(min, max).expect("a box");
+        let (a, b) = (
+            [2.6300137397790095, 3.8887459170413265, -0.23289813998840714],
+            [-2.8851065144295704, -1.508881315346322, -1.856196821346745],
+        );
+        let bound = cube.segment_lower_bound(&a, &b);
+        let deepest = (0..=10_000)
+            .map(|k| {
+                let t = k as f64 / 10_000.0;
+                cube.signed_distance(&std::array::from_fn::<f64, 3, _>(|c| a[c] + t * (b[c] - a[c])))
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(deepest < -0.2, "the segment goes inside: {deepest}");
+        assert!(bound <= deepest, "bound {bound} above the deepest {deepest}");
+        // A segment beside the box keeps its exact distance.
+        let beside = cube.segment_lower_bound(&[0.0, 0.0, 0.0], &[0.0, 1.0, 0.0]);
+        assert!(
+            (beside - (0.8557813962591316f64.powi(2) + 0.3351264721276328f64.powi(2)).sqrt()).abs() < 1e-12,
+            "{beside}"
+        );
+    }
+
     use super::*;
     use proptest::prelude::*;
 

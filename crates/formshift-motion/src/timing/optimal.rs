@@ -259,9 +259,15 @@ impl Stage {
             if hi - lo <= 1e-10 * hi {
                 break;
             }
-            let newton = match at_hi {
-                Some((g, dg)) if dg < 0.0 && dg.is_finite() => hi - g / dg,
-                _ => 0.5 * (lo + hi),
+            // Far apart (the top of an unbounded x, say 1e150, above a bound near 1),
+            // a Newton step from `hi` cancels to nothing: halve the range's logarithm.
+            let newton = if hi > 1e6 * lo.max(f64::MIN_POSITIVE) {
+                (lo.max(hi * 1e-300) * hi).sqrt()
+            } else {
+                match at_hi {
+                    Some((g, dg)) if dg < 0.0 && dg.is_finite() => hi - g / dg,
+                    _ => 0.5 * (lo + hi),
+                }
             };
             let c = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
             let m = self.margin(c, a, next);
@@ -338,8 +344,10 @@ pub fn grid_optimal_law<const D: usize, P: GroupPath<D> + Sync>(path: &P, limits
     let n_grid = points.len() - 1;
     let stages = build_stages(path, &points, &limits);
     let a = limits.max_accel;
-    // With no acceleration limit, x is bounded by the speed limit alone; keep it finite.
-    let cap = 1e300;
+    // With no speed limit, x along a straight stretch is bounded by the backward pass
+    // alone; keep it finite, and its square too (the margin squares x: at 1e300 that
+    // overflows, ∞ × 0 is NaN, and the acceleration terms silently bound nothing).
+    let cap = 1e150;
     // Backward: b[i] = largest x_i from which x_N = 0 is reachable.
     let mut b = vec![0.0; n_grid + 1];
     for i in (0..n_grid).rev() {
@@ -450,7 +458,10 @@ fn refine<const D: usize, P: GroupPath<D> + Sync>(path: &P, points: Vec<f64>, gr
                 .fold((0.0f64, 0.0f64), |acc, (d, c)| (acc.0.max(norm(d)), acc.1.max(norm(c))))
         })
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-    let (d_scale, c_scale) = (scales.0.max(1e-300), scales.1.max(1e-300));
+    // x'' is measured against x' where it is (nearly) zero: on a straight path the
+    // rounding in x'' is no reason to split.
+    let d_scale = scales.0.max(1e-300);
+    let c_scale = scales.1.max(1e-9 * d_scale).max(1e-300);
     let change = |a: f64, b: f64| -> f64 {
         let w = 1e-9 * (b - a);
         let (left, right) = (jets(a + w), jets(b - w));
@@ -731,6 +742,50 @@ mod tests {
             }
             assert!(g.law.rate(0.0) == 0.0 && g.law.rate(g.law.duration) == 0.0, "rest to rest");
         }
+    }
+
+    /// With an acceleration limit alone, a straight line's fastest law is bang-bang:
+    /// 2√(L/a). (The grid once took x up to 1e300 where the path is straight, x² was
+    /// infinite, and the acceleration terms bounded nothing: 3.5 s where 4.9 s is the
+    /// least, slowed 22-fold by the continuous-time check.)
+    #[test]
+    fn an_acceleration_limit_alone_gives_the_bang_bang_optimum() {
+        for (len, a) in [(6.0, 1.0), (1.0, 0.5), (250.0, 3.0)] {
+            let limits = Limits {
+                max_speed: f64::INFINITY,
+                max_accel: a,
+            };
+            let want = 2.0 * (len / a).sqrt();
+            for path in [
+                line(len),
+                HermitePath::straight_lines(&[[0.0, 0.0]], &[[len, 0.0]]).expect("a line"),
+            ] {
+                let g = grid_optimal_law(&path, &limits, 1000).expect("feasible");
+                assert!(
+                    g.law.duration >= want * (1.0 - 1e-9) && g.law.duration <= 1.01 * want,
+                    "L = {len}, a = {a}: {} vs closed form {want}",
+                    g.law.duration
+                );
+                // The peak speed of bang-bang, √(aL), at the middle.
+                let mid = g.law.t_of_s(path_midpoint_s(&path, len));
+                let speed = (0..1).map(|k| path.velocity(k, g.law.s(mid))[0] * g.law.rate(mid)).sum::<f64>();
+                assert!((speed - (a * len).sqrt()).abs() <= 0.02 * (a * len).sqrt(), "peak {speed}");
+            }
+        }
+    }
+
+    /// The s at which a one-agent straight path along x is halfway.
+    fn path_midpoint_s(path: &HermitePath<2>, len: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let m = 0.5 * (lo + hi);
+            if path.position(0, m)[0] < 0.5 * len {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        0.5 * (lo + hi)
     }
 
     /// The time-optimal law along a straight line of length 4 under speed 1.5 and
