@@ -37,6 +37,7 @@
 // `!(x <= limit)` is deliberate throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod assignment;
 pub mod compare;
 pub mod continuum;
 pub mod homotopy;

@@ -26,9 +26,9 @@ use crate::path::HermitePath;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Largest group the optimal assignment takes: its cost matrix holds n² numbers
-/// (5000 agents: 200 MB) and the solver's work grows as n³.
-pub const MAX_ASSIGNMENT_AGENTS: usize = 5000;
+/// Largest group the optimal assignment takes: it holds a few nearest goals per agent,
+/// but checks every one of the n² pairs against its duals (10⁴ agents: 10⁸ pairs).
+pub const MAX_ASSIGNMENT_AGENTS: usize = 50_000;
 
 /// How goals are given to agents.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -87,7 +87,7 @@ pub struct LinesPlan<const D: usize> {
 #[non_exhaustive]
 pub enum LinesError {
     /// Too many agents for the optimal assignment.
-    #[error("{agents} agents is more than the optimal assignment takes ({MAX_ASSIGNMENT_AGENTS}: its cost matrix has n² entries); use assignment = \"labelled\" or fewer agents")]
+    #[error("{agents} agents is more than the optimal assignment takes ({MAX_ASSIGNMENT_AGENTS}: it checks all n² pairs); use assignment = \"labelled\" or fewer agents")]
     TooMany {
         /// The group's size.
         agents: usize,
@@ -144,13 +144,9 @@ pub fn assign<const D: usize>(start: &[Point<D>], goal: &[Point<D>], assignment:
             if n > MAX_ASSIGNMENT_AGENTS {
                 return Err(LinesError::TooMany { agents: n });
             }
-            let cost: Vec<f64> = start.iter().flat_map(|a| goal.iter().map(move |b| squared(a, b))).collect();
-            let (rows, cols) = lsap::solve(n, n, &cost, false).map_err(|e| LinesError::Assignment(format!("{e:?}")))?;
-            let mut goal_of = vec![usize::MAX; n];
-            for (r, c) in rows.into_iter().zip(cols) {
-                goal_of[r] = c;
-            }
-            if goal_of.contains(&usize::MAX) {
+            let (goal_of, _) = crate::assignment::optimal(start, goal);
+            let mut taken = vec![false; n];
+            if goal_of.iter().any(|&g| g >= n || std::mem::replace(&mut taken[g], true)) {
                 return Err(LinesError::Assignment("an agent was left without a goal".into()));
             }
             Ok(goal_of)
