@@ -47,16 +47,7 @@ impl<const D: usize> Samples<D> {
     /// (agent, t).
     pub fn even(agents: usize, duration: f64, count: usize, position: impl Fn(usize, f64) -> Point<D> + Sync) -> Samples<D> {
         use rayon::prelude::*;
-        let count = count.max(2);
-        let times: Vec<f64> = (0..count)
-            .map(|k| {
-                if k + 1 == count {
-                    duration
-                } else {
-                    duration * k as f64 / (count - 1) as f64
-                }
-            })
-            .collect();
+        let times = crate::trajectory::even_times(duration, count);
         let positions = (0..agents)
             .into_par_iter()
             .map(|a| times.iter().map(|&t| position(a, t)).collect())

@@ -92,6 +92,21 @@ impl<const D: usize> Sampled<D> {
     }
 }
 
+/// `count` (at least 2) evenly spaced times over [0, `duration`], both ends included
+/// (the last exactly `duration`).
+pub fn even_times(duration: f64, count: usize) -> Vec<f64> {
+    let count = count.max(2);
+    (0..count)
+        .map(|i| {
+            if i + 1 == count {
+                duration
+            } else {
+                duration * i as f64 / (count - 1) as f64
+            }
+        })
+        .collect()
+}
+
 /// Writes `samples` evenly spaced samples over [0, T] (both ends included).
 pub fn write_csv<W: Write, const D: usize>(out: &mut W, path: &impl GroupPath<D>, law: &TimeLaw, samples: usize) -> std::io::Result<()> {
     let ids: Vec<usize> = (0..path.agent_count()).collect();
@@ -112,14 +127,8 @@ pub fn write_csv_with_ids<W: Write, const D: usize>(
     let mut header = vec!["t".to_string(), "agent".to_string()];
     header.extend(names.iter().take(D).map(|s| s.to_string()));
     w.write_record(&header)?;
-    let samples = samples.max(2);
     let mut row: Vec<String> = Vec::with_capacity(D + 2);
-    for i in 0..samples {
-        let t = if i + 1 == samples {
-            law.duration
-        } else {
-            law.duration * i as f64 / (samples - 1) as f64
-        };
+    for t in even_times(law.duration, samples) {
         let s = law.s(t);
         for (j, id) in ids.iter().enumerate().take(path.agent_count()) {
             let p = path.position(j, s);

@@ -398,15 +398,7 @@ pub fn scene<const D: usize>(motion: &impl Motion<D>, context: &Context, samples
         Samples::Exactly(m) => (m.max(2), false),
     };
     let duration = motion.duration();
-    let times: Vec<f64> = (0..samples)
-        .map(|i| {
-            if i + 1 == samples {
-                duration
-            } else {
-                duration * i as f64 / (samples - 1) as f64
-            }
-        })
-        .collect();
+    let times = formshift_motion::trajectory::even_times(duration, samples);
     let instants: Vec<Instant<D>> = times.par_iter().map(|&t| instant(motion, t, context)).collect();
     let n = motion.agents();
     let (mut lo, mut hi) = (vec![f64::INFINITY; D], vec![f64::NEG_INFINITY; D]);

@@ -46,13 +46,21 @@ impl<const D: usize> Cells<D> {
                 hi[c] = hi[c].max(p[c]);
             }
         }
-        let volume: f64 = (0..D).map(|c| (hi[c] - lo[c]).max(1e-300)).product();
+        // About two points per cell over the axes the points spread along (a flat
+        // formation in space has one fewer), and never more cells than 4n + 16.
         let extent = (0..D).map(|c| hi[c] - lo[c]).fold(0.0, f64::max).max(1e-300);
-        let cell = (2.0 * volume / points.len().max(1) as f64)
-            .powf(1.0 / D as f64)
+        let spread: Vec<f64> = (0..D).map(|c| hi[c] - lo[c]).filter(|&e| e > 1e-9 * extent).collect();
+        let volume: f64 = spread.iter().product::<f64>().max(1e-300);
+        let mut cell = (2.0 * volume / points.len().max(1) as f64)
+            .powf(1.0 / spread.len().max(1) as f64)
             .clamp(extent * 1e-6, extent)
             .max(1e-300);
-        let dims: [usize; D] = std::array::from_fn(|c| (((hi[c] - lo[c]) / cell).floor() as usize + 1).min(1 << 20));
+        let dims_for = |cell: f64| -> [usize; D] { std::array::from_fn(|c| (((hi[c] - lo[c]) / cell).floor() as usize + 1).min(1 << 20)) };
+        let mut dims = dims_for(cell);
+        while dims.iter().product::<usize>() > 4 * points.len() + 16 {
+            cell *= 1.5;
+            dims = dims_for(cell);
+        }
         let mut grid = Cells {
             origin: lo,
             cell,
@@ -438,6 +446,23 @@ mod tests {
             .collect();
         let (goal_of, _) = optimal(&cube, &sphere);
         let (ours, dense) = (cost_of(&cube, &sphere, &goal_of), dense_cost(&cube, &sphere));
+        assert!((ours - dense).abs() <= 1e-9 * dense, "{ours} against the dense {dense}");
+    }
+
+    /// A flat formation in space (every z the same) and points on one line: the grid
+    /// stays small and the optimum is the dense one.
+    #[test]
+    fn flat_and_collinear_sets_match_the_dense_optimum() {
+        let mut noise = Noise(5);
+        let flat: Vec<Point<3>> = (0..200).map(|_| [10.0 * noise.next(), 10.0 * noise.next(), 1.5]).collect();
+        let lifted: Vec<Point<3>> = (0..200).map(|_| [10.0 * noise.next(), 10.0 * noise.next(), 4.0]).collect();
+        let (goal_of, _) = optimal(&flat, &lifted);
+        let (ours, dense) = (cost_of(&flat, &lifted, &goal_of), dense_cost(&flat, &lifted));
+        assert!((ours - dense).abs() <= 1e-9 * dense, "{ours} against the dense {dense}");
+        let line: Vec<Point<2>> = (0..150).map(|k| [k as f64, 0.0]).collect();
+        let other: Vec<Point<2>> = (0..150).map(|k| [0.5 * k as f64, 0.0]).collect();
+        let (goal_of, _) = optimal(&line, &other);
+        let (ours, dense) = (cost_of(&line, &other, &goal_of), dense_cost(&line, &other));
         assert!((ours - dense).abs() <= 1e-9 * dense, "{ours} against the dense {dense}");
     }
 
