@@ -4,6 +4,7 @@
 use formshift::path::GroupPath;
 use formshift::timing::TimeLaw;
 use formshift::track::Tracking;
+use formshift_view::escape;
 use formshift_view::plots::{nice_step, short};
 use std::fmt::Write;
 
@@ -17,13 +18,6 @@ const TIME_DOTS: usize = 40;
 fn colour(k: usize) -> String {
     let hue = (k as f64 * 137.507_764) % 360.0;
     format!("hsl({hue:.1},70%,42%)")
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// The drawing area: world bounds mapped onto the picture (y flipped, since SVG's y

@@ -190,23 +190,39 @@ pub(crate) fn run(a: ViewArgs) -> Result<(), Failure> {
         }
     }
     let loaded = a.scenario.as_deref().map(|p| load_scenario(p).map(|s| (p, s))).transpose()?;
-    if let Some(show) = show_file(&a.input)? {
-        let files = show_pictures(&pictures, &a.input, &show, loaded.as_ref().map(|(_, s)| s), a.radius, samples);
-        return write_all(files);
+    let input = &a.input;
+    let scenario = loaded.as_ref().map(|(_, s)| s);
+    let shown = |show: Result<formshift_flight::read::Show, formshift_flight::read::ReadError>| {
+        show.map(|show| show_pictures(&pictures, input, &show, scenario, a.radius, samples))
+            .map_err(|e| bad_input(e.to_string()))
+    };
+    if input.is_dir() {
+        return write_all(shown(formshift_flight::read::read_crazyswarm(input))?);
     }
-    let text = read(&a.input)?;
+    // The file is read once: a ZIP is a Skybrush show, JSON with a `drones` list and no
+    // plan `format` a cflib file, other JSON a plan, anything else a trajectory CSV.
+    let bytes = std::fs::read(input).map_err(|e| bad_input(format!("{}: cannot read: {e}", input.display())))?;
+    let name = input.display().to_string();
+    if bytes.starts_with(b"PK") {
+        return write_all(shown(formshift_flight::read::read_skyc(&bytes, &name))?);
+    }
+    let text = String::from_utf8(bytes).map_err(|e| bad_input(format!("{name}: cannot read: {e}")))?;
     let files = if text.trim_start().starts_with('{') {
-        let plan = load_plan(&a.input)?;
+        let is_cflib =
+            serde_json::from_str::<serde_json::Value>(&text).is_ok_and(|v| v.get("drones").is_some() && v.get("format").is_none());
+        if is_cflib {
+            return write_all(shown(formshift_flight::read::read_cflib(&text, &name))?);
+        }
+        let plan = AnyPlan::from_json(&text).map_err(|e| bad_input(format!("{name}: {e}")))?;
         match plan.dimension() {
-            2 => plan_file_pictures::<2>(&pictures, &a.input, &plan, loaded.as_ref(), a.radius, samples)?,
-            _ => plan_file_pictures::<3>(&pictures, &a.input, &plan, loaded.as_ref(), a.radius, samples)?,
+            2 => plan_file_pictures::<2>(&pictures, input, &plan, loaded.as_ref(), a.radius, samples)?,
+            _ => plan_file_pictures::<3>(&pictures, input, &plan, loaded.as_ref(), a.radius, samples)?,
         }
     } else {
-        let sampled = read_csv(&text).map_err(|e| bad_input(format!("{}: {e}", a.input.display())))?;
-        let scenario = loaded.as_ref().map(|(_, s)| s);
+        let sampled = read_csv(&text).map_err(|e| bad_input(format!("{name}: {e}")))?;
         match sampled {
-            AnySampled::Planar(s) => sampled_pictures(&pictures, &a.input, &s, scenario, a.radius, samples)?,
-            AnySampled::Spatial(s) => sampled_pictures(&pictures, &a.input, &s, scenario, a.radius, samples)?,
+            AnySampled::Planar(s) => sampled_pictures(&pictures, input, &s, scenario, a.radius, samples)?,
+            AnySampled::Spatial(s) => sampled_pictures(&pictures, input, &s, scenario, a.radius, samples)?,
         }
     };
     write_all(files)
@@ -229,22 +245,6 @@ fn sampled_pictures<const D: usize>(
     let source = format!("{} (samples, straight lines between them)", input.display());
     let context = context(name, source, &report, &obstacles, &Default::default());
     Ok(pictures.files(&Linear(sampled), &context, samples))
-}
-
-/// The input read as a flyable file, if it is one: a folder (Crazyswarm CSVs), a ZIP
-/// (a Skybrush show) or JSON with a `drones` list and no plan `format` (cflib).
-fn show_file(input: &Path) -> Result<Option<formshift_flight::read::Show>, Failure> {
-    let is_show = input.is_dir()
-        || std::fs::read(input).is_ok_and(|bytes| {
-            bytes.starts_with(b"PK")
-                || serde_json::from_slice::<serde_json::Value>(&bytes).is_ok_and(|v| v.get("drones").is_some() && v.get("format").is_none())
-        });
-    if !is_show {
-        return Ok(None);
-    }
-    formshift_flight::read::read_path(input)
-        .map(Some)
-        .map_err(|e| bad_input(e.to_string()))
 }
 
 /// The pictures of a flyable file: its drones' pieces as they fly them, checked by the

@@ -16,3 +16,11 @@ pub mod browser;
 pub mod player;
 pub mod plots;
 pub mod scene;
+
+/// Text for HTML or SVG: `&`, `<`, `>` and `"` escaped.
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}

@@ -4,6 +4,7 @@
 //! The page's Content-Security-Policy forbids every fetch (`default-src 'none'`): it
 //! cannot load anything from anywhere, so it works offline by construction.
 
+use crate::escape;
 use crate::scene::Scene;
 use base64::Engine as _;
 
@@ -14,13 +15,6 @@ const SCRIPT: &str = include_str!("player.js");
 /// (the same string to JSON and to base64 readers).
 fn script_safe(text: &str) -> String {
     text.replace("</", "<\\/")
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 fn base64_f32(values: &[f32]) -> String {

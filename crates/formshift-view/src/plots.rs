@@ -3,6 +3,7 @@
 //! threshold (2 × radius, the limits, the required clearance) and the verifier's
 //! certified figure over continuous time marked where it is attained.
 
+use crate::escape;
 use crate::scene::Scene;
 use std::fmt::Write;
 
@@ -13,10 +14,6 @@ const RIGHT: f64 = 20.0;
 const TOP: f64 = 24.0;
 const BOTTOM: f64 = 26.0;
 const TITLE: f64 = 34.0;
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
 
 /// A number to four significant digits, as the page writes it.
 pub fn short(x: f64) -> String {
